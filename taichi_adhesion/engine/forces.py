@@ -1,0 +1,206 @@
+"""Force and energy kernels. Every kernel is a gather: automaton i sums the forces on itself,
+so the hot path needs no float atomics. Terms are selected by a run-time bit mask
+(see ``terms.py``); a term that is off costs one branch.
+"""
+
+import math
+
+import taichi as ti
+
+from ..params import ModelParams
+from . import potentials as pot
+from .grid import CellGrid
+from .state import State
+from .terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
+
+
+@ti.data_oriented
+class Forces:
+    """Evaluates Eqs. 2, 4, 5 (or Hooke), 6, 7, 9 and the tether spring on a ``State``."""
+
+    def __init__(self, params: ModelParams, state: State, grid: CellGrid, skin: float) -> None:
+        p = params
+        self.s, self.g = state, grid
+        self.C, self.c = p.pair.C, p.pair.c
+        self.D, self.d = p.pair.D, p.pair.d
+        self.rc_rep2 = p.pair.repulsion_cutoff ** 2
+        self.rc_att2 = p.pair.attraction_cutoff ** 2
+        self.direct_attraction = p.pair.attraction == "direct"
+        # Cells to search for the direct attraction: automata move < skin/2 since binning.
+        self.att_reach = int(math.ceil((p.pair.attraction_cutoff + skin) / grid.cell))
+        self.rep_shift = p.pair.C * math.exp(-self.rc_rep2 / p.pair.c ** 2)
+        self.att_shift = p.pair.D * math.exp(-self.rc_att2 / p.pair.d ** 2)
+        self.plate_C, self.plate_c = p.plate.C, p.plate.c
+        self.harmonic = p.bonds.model == "harmonic"
+        self.K0, self.a, self.R0 = p.bonds.K0, p.bonds.a, p.bonds.R0
+        b = p.ball
+        self.R, self.U0rep, self.Rrep, self.U0adh, self.Radh = b.R, b.U0rep, b.Rrep, b.U0adh, b.Radh
+        self.ball_cut = b.cutoff
+        self.rep_ball_shift = b.U0rep * math.exp(-b.cutoff / b.Rrep)
+        self.adh_ball_shift = b.U0adh * math.exp(-(b.cutoff / b.Radh) ** 2)
+        self.glue = p.adhesion.rule == "glue"
+        self.tether = p.adhesion.rule == "tether"
+        self.k = p.adhesion.k
+        self.eta, self.cv = p.dissipation.eta, p.dissipation.cv
+        self.rc_diss2 = p.dissipation.cutoff ** 2
+
+    @ti.func
+    def glued(self, i):
+        """1 if automaton i moves rigidly with the ball (rule "glue"), else 0."""
+        res = 0
+        if ti.static(self.glue):
+            res = self.s.attached[i]
+        return res
+
+    @ti.func
+    def short_range(self, i, mask: ti.i32):
+        """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy)."""
+        s = self.s
+        xi, vi = s.x[i], s.v[i]
+        fi = ti.Vector([0.0, 0.0])
+        ei = 0.0
+        for k in range(self.g.nbr_count[i]):
+            j = self.g.nbr[i, k]
+            dx = xi - s.x[j]
+            r2 = dx.norm_sqr()
+            if (mask & REP) and r2 < self.rc_rep2:
+                e, gfac = pot.gaussian(r2, self.C, self.c)
+                fi += gfac * dx
+                ei += 0.5 * (e - self.rep_shift)
+            if (mask & DISS) and r2 < self.rc_diss2:
+                fi -= self.eta * pot.dissipation_weight(r2, self.cv) * (vi - s.v[j])
+        return fi, ei
+
+    @ti.func
+    def attraction(self, i):
+        """Eq. 2 attraction −D·exp(−(r/d)²) by direct summation over cells within reach."""
+        s, g = self.s, self.g
+        xi = s.x[i]
+        fi = ti.Vector([0.0, 0.0])
+        ei = 0.0
+        cx, cy = g.cell_coords(xi)
+        for oy in range(-self.att_reach, self.att_reach + 1):
+            ccy = cy + oy
+            if 0 <= ccy < g.ncy:
+                for ox in range(-self.att_reach, self.att_reach + 1):
+                    ccx = cx + ox
+                    if 0 <= ccx < g.ncx:
+                        c = ccy * g.ncx + ccx
+                        for q in range(g.cell_start[c], g.cell_start[c] + g.cell_count[c]):
+                            j = g.sorted[q]
+                            dx = xi - s.x[j]
+                            r2 = dx.norm_sqr()
+                            if j != i and r2 < self.rc_att2:
+                                e, gfac = pot.gaussian(r2, self.D, self.d)
+                                fi -= gfac * dx
+                                ei -= 0.5 * (e - self.att_shift)
+        return fi, ei
+
+    @ti.func
+    def bonds(self, i):
+        s = self.s
+        xi = s.x[i]
+        fi = ti.Vector([0.0, 0.0])
+        ei = 0.0
+        for b in ti.static(range(6)):
+            j = s.bonds[i, b]
+            if j >= 0:
+                dx = xi - s.x[j]
+                r = dx.norm()
+                e, gfac = 0.0, 0.0
+                if ti.static(self.harmonic):
+                    e, gfac = pot.bond_harmonic(r, self.K0, self.a)
+                else:
+                    e, gfac = pot.bond_eq5(r, self.K0, self.a, self.R0)
+                fi += gfac * dx
+                ei += 0.5 * e
+        return fi, ei
+
+    @ti.func
+    def ball_terms(self, i, mask: ti.i32):
+        """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy)."""
+        s = self.s
+        xb = s.ball_x[None]
+        dx = s.x[i] - xb
+        fi = ti.Vector([0.0, 0.0])
+        ei = 0.0
+        if mask & (BALL_REP | BALL_ADH):
+            r = dx.norm()
+            sep = r - self.R
+            if sep < self.ball_cut:
+                n = dx / r
+                if mask & BALL_REP:
+                    e, fr = pot.ball_repulsion(sep, self.U0rep, self.Rrep)
+                    fi += fr * n
+                    ei += e - self.rep_ball_shift
+                if mask & BALL_ADH:
+                    e, fa = pot.ball_adhesion(sep, self.U0adh, self.Radh)
+                    fi += fa * n
+                    ei += e - self.adh_ball_shift
+        if ti.static(self.tether):
+            if (mask & TETHER) and s.attached[i] == 1:
+                stretch = dx - s.anchor[i]
+                fi -= self.k * stretch
+                ei += 0.5 * self.k * stretch.norm_sqr()
+        return fi, ei
+
+    @ti.func
+    def automaton(self, i, mask: ti.i32):
+        """Total (slab force, ball force, energy) on automaton i for the terms in mask."""
+        s = self.s
+        f_slab = ti.Vector([0.0, 0.0])
+        f_ball = ti.Vector([0.0, 0.0])
+        e = 0.0
+        if mask & (REP | DISS):
+            df, de = self.short_range(i, mask)
+            f_slab += df
+            e += de
+        if ti.static(self.direct_attraction):
+            if mask & ATT:
+                df, de = self.attraction(i)
+                f_slab += df
+                e += de
+        if mask & PLATE:
+            ep, fy = pot.plate(s.x[i][1], self.plate_C, self.plate_c)
+            f_slab[1] += fy
+            e += ep
+        if mask & BONDS:
+            df, de = self.bonds(i)
+            f_slab += df
+            e += de
+        if self.glued(i) == 0:
+            f_ball, de = self.ball_terms(i, mask)
+            e += de
+        return f_slab, f_ball, e
+
+    @ti.kernel
+    def evaluate(self, mask: ti.i32):
+        """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
+        s = self.s
+        for i in range(s.n):
+            f_slab, f_ball, _ = self.automaton(i, mask)
+            s.f[i] = f_slab + f_ball
+            s.f_ball[i] = f_ball
+        # Serial reduction: the same summation order on every run.
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            total = ti.Vector([0.0, 0.0])
+            for i in range(s.n):
+                if self.glued(i) == 1:
+                    total += s.f[i]
+                else:
+                    total -= s.f_ball[i]
+            s.ball_f[None] = total
+
+    @ti.kernel
+    def potential_energy(self, mask: ti.i32) -> float:
+        """Total potential energy of the terms in mask (each pair counted once)."""
+        s = self.s
+        for i in range(s.n):
+            _, _, e = self.automaton(i, mask)
+            s.energy[i] = e
+        total = 0.0
+        ti.loop_config(serialize=True)
+        for i in range(s.n):
+            total += s.energy[i]
+        return total

@@ -1,0 +1,155 @@
+"""Dense cell grid (count -> prefix sum -> scatter) and a Verlet neighbour list with a skin.
+
+Counting and scattering run serially (a few microseconds for 10^4 automata) so that the order
+of automata inside a cell, and hence every force sum, is the same on every run.
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+
+class GridEscape(RuntimeError):
+    """An automaton left the cell grid or has a non-finite position."""
+
+
+class NeighbourOverflow(RuntimeError):
+    """An automaton has more neighbours than the list can hold."""
+
+
+@ti.data_oriented
+class CellGrid:
+    """Cells of side ``cell`` covering [lo, hi] (a rectangle fixed at construction).
+
+    x: the Taichi vector field of positions, shape [n]. ``cutoff`` is the list radius
+    (interaction cutoff + skin); ``cell`` must be >= cutoff so that 3x3 cells hold every pair.
+    """
+
+    def __init__(self, x, lo: np.ndarray, hi: np.ndarray, cutoff: float, capacity: int, real) -> None:
+        self.x = x
+        self.n = x.shape[0]
+        self.cell = float(cutoff)
+        self.cutoff = float(cutoff)
+        self.lo = np.asarray(lo, float)
+        self.nc = np.maximum(1, np.ceil((np.asarray(hi) - self.lo) / self.cell).astype(int))
+        self.hi = self.lo + self.nc * self.cell
+        # Scalars for the kernels (compile-time constants).
+        self.x0, self.y0 = float(self.lo[0]), float(self.lo[1])
+        self.x1, self.y1 = float(self.hi[0]), float(self.hi[1])
+        self.ncx, self.ncy = int(self.nc[0]), int(self.nc[1])
+        self.capacity = int(capacity)
+        ncell = int(self.nc[0] * self.nc[1])
+        self.cell_count = ti.field(ti.i32, ncell)
+        self.cell_start = ti.field(ti.i32, ncell)
+        self.cell_of = ti.field(ti.i32, self.n)
+        self.slot = ti.field(ti.i32, self.n)
+        self.sorted = ti.field(ti.i32, self.n)
+        self.nbr_count = ti.field(ti.i32, self.n)
+        self.nbr = ti.field(ti.i32, (self.n, self.capacity))
+        self.x_built = ti.Vector.field(2, real, self.n)
+        self.status = ti.field(ti.i32, 2)  # [first escaped automaton + 1, largest neighbour count]
+        self.max_disp2 = ti.field(real, ())
+        self.builds = 0
+
+    @ti.func
+    def cell_coords(self, p):
+        cx = ti.cast(ti.floor((p[0] - self.x0) / self.cell), ti.i32)
+        cy = ti.cast(ti.floor((p[1] - self.y0) / self.cell), ti.i32)
+        return cx, cy
+
+    @ti.kernel
+    def _bin(self):
+        for c in self.cell_count:
+            self.cell_count[c] = 0
+        self.status[0] = 0
+        ti.loop_config(serialize=True)
+        for i in range(self.n):
+            p = self.x[i]
+            inside = (p[0] >= self.x0) and (p[0] < self.x1) and (p[1] >= self.y0) and (p[1] < self.y1)
+            if not inside:
+                if self.status[0] == 0:
+                    self.status[0] = i + 1
+                self.cell_of[i] = -1
+            else:
+                cx, cy = self.cell_coords(p)
+                c = cy * self.ncx + cx
+                self.cell_of[i] = c
+                self.slot[i] = self.cell_count[c]
+                self.cell_count[c] += 1
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            total = 0
+            for c in range(self.ncx * self.ncy):
+                self.cell_start[c] = total
+                total += self.cell_count[c]
+        for i in range(self.n):
+            c = self.cell_of[i]
+            if c >= 0:
+                self.sorted[self.cell_start[c] + self.slot[i]] = i
+            self.x_built[i] = self.x[i]
+
+    @ti.kernel
+    def _fill(self):
+        self.status[1] = 0
+        for i in range(self.n):
+            p = self.x[i]
+            cx, cy = self.cell_coords(p)
+            cnt = 0
+            for dy in ti.static(range(-1, 2)):
+                for dx in ti.static(range(-1, 2)):
+                    ccx, ccy = cx + dx, cy + dy
+                    if 0 <= ccx < self.ncx and 0 <= ccy < self.ncy:
+                        c = ccy * self.ncx + ccx
+                        for k in range(self.cell_start[c], self.cell_start[c] + self.cell_count[c]):
+                            j = self.sorted[k]
+                            if j != i and (self.x[j] - p).norm_sqr() < self.cutoff * self.cutoff:
+                                if cnt < self.capacity:
+                                    self.nbr[i, cnt] = j
+                                cnt += 1
+            self.nbr_count[i] = ti.min(cnt, self.capacity)
+            ti.atomic_max(self.status[1], cnt)
+
+    def build(self) -> None:
+        """Bin every automaton and rebuild the neighbour list; raise on escape or overflow."""
+        self._bin()
+        escaped = int(self.status[0])
+        if escaped:
+            i = escaped - 1
+            p = self.x[i]
+            raise GridEscape(
+                f"automaton {i} at ({p[0]:.6g}, {p[1]:.6g}) left the grid "
+                f"[{self.x0:.6g}, {self.x1:.6g}] x [{self.y0:.6g}, {self.y1:.6g}] "
+                f"or has a non-finite position (increase Numerics.margin if the slab legitimately "
+                f"moves that far; otherwise the run has become unstable: reduce dt)")
+        self._fill()
+        needed = int(self.status[1])
+        if needed > self.capacity:
+            raise NeighbourOverflow(
+                f"an automaton has {needed} neighbours within {self.cutoff:.6g} but the list holds "
+                f"{self.capacity}; set Numerics.neighbour_capacity >= {math.ceil(1.5 * needed)}")
+        self.builds += 1
+
+    @ti.kernel
+    def _displacement(self) -> float:
+        self.max_disp2[None] = 0.0
+        for i in range(self.n):
+            ti.atomic_max(self.max_disp2[None], (self.x[i] - self.x_built[i]).norm_sqr())
+        return self.max_disp2[None]
+
+    def update(self, skin: float) -> bool:
+        """Rebuild if any automaton moved more than skin/2 since the last build (or a NaN
+        appeared). Returns True when it rebuilt."""
+        d2 = self._displacement()
+        if not (d2 <= 0.25 * skin * skin):
+            self.build()
+            return True
+        return False
+
+    def pairs(self) -> np.ndarray:
+        """The neighbour list as ndarray(shape=[n_pairs, 2]) of (i, j), each ordered pair once."""
+        counts = self.nbr_count.to_numpy()
+        table = self.nbr.to_numpy()
+        i = np.repeat(np.arange(self.n), counts)
+        j = np.concatenate([table[k, :counts[k]] for k in range(self.n)]) if self.n else np.zeros(0, int)
+        return np.stack([i, j], axis=1)

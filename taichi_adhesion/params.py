@@ -1,0 +1,282 @@
+"""Model and numerics parameters as frozen, validated dataclasses.
+
+Defaults are the published values of the paper (Section 3, last paragraph) except where
+``docs/model.md`` documents a reading: harmonic bonds by default (Eq. 5 taken literally has no
+force), U0adh negative (the text says U0adh < 0, the list prints 0.1), finite cutoffs.
+Every dataclass validates itself on construction and raises ``ValueError`` naming the field,
+the bad value and what is allowed.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+BOND_MODELS = ("harmonic", "eq5")
+ANCHORS = ("glued", "free")
+ATTRACTION_METHODS = ("direct", "off")
+ADHESION_RULES = ("tether", "glue", "off")
+DETACH_CRITERIA = ("stretch", "force", "displacement")
+
+
+def _fail(cls: str, name: str, value: Any, allowed: str) -> None:
+    raise ValueError(f"{cls}.{name} = {value!r} is invalid: {allowed}")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _positive(obj: Any, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if not (_is_number(v) and math.isfinite(v) and v > 0):
+            _fail(type(obj).__name__, n, v, "must be a finite number > 0")
+
+
+def _non_negative(obj: Any, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if not (_is_number(v) and math.isfinite(v) and v >= 0):
+            _fail(type(obj).__name__, n, v, "must be a finite number >= 0")
+
+
+def _finite(obj: Any, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if not (_is_number(v) and math.isfinite(v)):
+            _fail(type(obj).__name__, n, v, "must be a finite number")
+
+
+def _choice(obj: Any, name: str, allowed: tuple[str, ...]) -> None:
+    v = getattr(obj, name)
+    if v not in allowed:
+        _fail(type(obj).__name__, name, v, f"allowed values are {', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class Slab:
+    """The elastic slab: a triangular lattice of automata (paper: N = 8000, Lx = 200, Ly = 35).
+
+    ``columns`` automata per row, ``rows`` rows of spacing sqrt(3)/2·spacing, odd rows shifted by
+    half a spacing. The bottom row sits at ``bottom_y`` above the plate (Eq. 4). ``anchor``:
+    ``"glued"`` holds the bottom row fixed (the elastomer adheres to the glass), ``"free"`` leaves
+    it to the plate repulsion alone.
+    """
+
+    columns: int = 200
+    rows: int = 40
+    spacing: float = 1.0
+    mass: float = 0.1
+    bottom_y: float = 1.0
+    anchor: str = "glued"
+
+    def __post_init__(self) -> None:
+        for n in ("columns", "rows"):
+            v = getattr(self, n)
+            if not (isinstance(v, int) and not isinstance(v, bool) and v >= 2):
+                _fail("Slab", n, v, "must be an integer >= 2")
+        _positive(self, "spacing", "mass")
+        _finite(self, "bottom_y")
+        _choice(self, "anchor", ANCHORS)
+
+    @property
+    def n(self) -> int:
+        """Number of automata."""
+        return self.columns * self.rows
+
+
+@dataclass(frozen=True)
+class Pair:
+    """Automaton–automaton potential, Eq. 2: U = C·exp(-(r/c)²) − D·exp(-(r/d)²).
+
+    Repulsion and attraction are separate terms with their own cutoffs; both energies are shifted
+    to zero at their cutoff so that the energy is continuous. ``attraction``: ``"direct"`` sums
+    all pairs within ``attraction_cutoff``; ``"off"`` drops the term.
+    """
+
+    C: float = 10.0
+    c: float = 1.0
+    D: float = 0.1
+    d: float = 10.0
+    repulsion_cutoff: float = 3.5
+    attraction_cutoff: float = 30.0
+    attraction: str = "direct"
+
+    def __post_init__(self) -> None:
+        _positive(self, "c", "d", "repulsion_cutoff", "attraction_cutoff")
+        _non_negative(self, "C", "D")
+        _choice(self, "attraction", ATTRACTION_METHODS)
+
+
+@dataclass(frozen=True)
+class Plate:
+    """Bottom plate, Eq. 4: U = C·exp(-y/c) on every automaton (paper: same C, c as Eq. 2)."""
+
+    C: float = 10.0
+    c: float = 1.0
+
+    def __post_init__(self) -> None:
+        _non_negative(self, "C")
+        _positive(self, "c")
+
+
+@dataclass(frozen=True)
+class Bonds:
+    """Elastic bonds between initial lattice neighbours.
+
+    ``model="harmonic"``: U = K0/2·(r − a)² (the paper's Hooke alternative, our default);
+    ``model="eq5"``: U = K0·[1 − (r/a)²]·exp(−(r/R0)²), Eq. 5 taken literally.
+    """
+
+    model: str = "harmonic"
+    K0: float = 1.0
+    a: float = 1.0
+    R0: float = 1e-5
+
+    def __post_init__(self) -> None:
+        _choice(self, "model", BOND_MODELS)
+        _non_negative(self, "K0")
+        _positive(self, "a", "R0")
+
+
+@dataclass(frozen=True)
+class Ball:
+    """The rigid ball (a disc in 2D) and its potentials, Eqs. 6, 7 and 13.
+
+    Eq. 6: U = U0rep·exp(−(r − R)/Rrep); Eq. 7: U = U0adh·exp(−((r − R)/Radh)²), r the distance
+    from the automaton to the centre. Both are cut at r − R = ``cutoff``. ``gamma`` is the
+    mobility of the overdamped vertical motion (Eq. 13).
+    """
+
+    R: float = 30.0
+    U0rep: float = 1.0
+    Rrep: float = 1.0
+    U0adh: float = -0.1
+    Radh: float = 0.1
+    gamma: float = 0.1
+    cutoff: float = 15.0
+
+    def __post_init__(self) -> None:
+        _positive(self, "R", "Rrep", "Radh", "gamma", "cutoff")
+        _non_negative(self, "U0rep")
+        _finite(self, "U0adh")
+        if self.U0adh > 0:
+            _fail("Ball", "U0adh", self.U0adh, "must be <= 0 (Eq. 7 is an attraction, U0adh < 0)")
+
+
+@dataclass(frozen=True)
+class Dissipation:
+    """Pairwise velocity dissipation, Eqs. 9–10: f_i = −η Σ_j (v_i − v_j)·exp(−(r_ij/cv)²)."""
+
+    eta: float = 0.25
+    cv: float = 2.0
+    cutoff: float = 6.0
+
+    def __post_init__(self) -> None:
+        _non_negative(self, "eta")
+        _positive(self, "cv", "cutoff")
+
+
+@dataclass(frozen=True)
+class Adhesion:
+    """The adhesion rule, Eqs. 11–12.
+
+    Attach a free automaton when |r − R| ≤ ``dR_crit`` and its speed relative to the ball is at
+    most ``dv_crit`` (``math.inf`` disables the velocity test). Readings (``rule``):
+
+    - ``"tether"``: a spring ``k`` ties the automaton to a ball-fixed anchor set at attachment;
+      the spring acts back on the ball.
+    - ``"glue"``: the automaton moves rigidly with the ball; the slab's force on it goes to the
+      ball.
+    - ``"off"``: no rule.
+
+    Detachment (``detach``): ``"stretch"``: k·|r − anchor| > f_crit (tether only);
+    ``"force"``: |slab force on the automaton| > f_crit; ``"displacement"``:
+    k·|r − r_attach| > f_crit, r_attach the lab-frame position at attachment.
+    """
+
+    rule: str = "tether"
+    detach: str = "stretch"
+    dR_crit: float = 1.0
+    dv_crit: float = 1.0
+    k: float = 3.0
+    f_crit: float = 3.0
+
+    def __post_init__(self) -> None:
+        _choice(self, "rule", ADHESION_RULES)
+        _choice(self, "detach", DETACH_CRITERIA)
+        _positive(self, "dR_crit", "k", "f_crit")
+        if not (_is_number(self.dv_crit) and self.dv_crit > 0):
+            _fail("Adhesion", "dv_crit", self.dv_crit, "must be > 0 (math.inf disables it)")
+        if self.rule == "glue" and self.detach == "stretch":
+            _fail("Adhesion", "detach", self.detach,
+                  "'stretch' needs rule='tether'; use 'force' or 'displacement' with 'glue'")
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Time step and neighbour-search settings.
+
+    ``skin``: the neighbour list holds pairs within cutoff + skin and is rebuilt when an automaton
+    has moved more than skin/2. ``margin``: empty space around the slab covered by the cell grid;
+    an automaton leaving the grid is an error. ``neighbour_capacity``: slots per automaton in the
+    neighbour list (0 = estimated from the lattice density with a factor 2 headroom).
+    """
+
+    dt: float = 0.02
+    skin: float = 0.5
+    margin: float = 40.0
+    neighbour_capacity: int = 0
+
+    def __post_init__(self) -> None:
+        _positive(self, "dt", "skin", "margin")
+        v = self.neighbour_capacity
+        if not (isinstance(v, int) and not isinstance(v, bool) and v >= 0):
+            _fail("Numerics", "neighbour_capacity", v, "must be an integer >= 0 (0 = automatic)")
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Every setting of the model and its numerics; defaults are the paper's values."""
+
+    slab: Slab = field(default_factory=Slab)
+    pair: Pair = field(default_factory=Pair)
+    plate: Plate = field(default_factory=Plate)
+    bonds: Bonds = field(default_factory=Bonds)
+    ball: Ball = field(default_factory=Ball)
+    dissipation: Dissipation = field(default_factory=Dissipation)
+    adhesion: Adhesion = field(default_factory=Adhesion)
+    numerics: Numerics = field(default_factory=Numerics)
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            expected = f.default_factory  # type: ignore[misc]
+            if not isinstance(v, expected):  # type: ignore[arg-type]
+                _fail("ModelParams", f.name, v, f"must be a {expected.__name__} instance")
+
+    @property
+    def short_cutoff(self) -> float:
+        """The largest short-range cutoff (Eq. 2 repulsion, Eq. 9 dissipation)."""
+        return max(self.pair.repulsion_cutoff, self.dissipation.cutoff)
+
+    def replace(self, **groups: dict[str, Any]) -> "ModelParams":
+        """A copy with some fields changed, e.g. ``p.replace(ball={"R": 20})``."""
+        kw = {}
+        for name, changes in groups.items():
+            if name not in {f.name for f in dataclasses.fields(self)}:
+                _fail("ModelParams", name, changes, "unknown parameter group")
+            group = getattr(self, name)
+            known = {f.name for f in dataclasses.fields(group)}
+            for key in changes:
+                if key not in known:
+                    _fail(type(group).__name__, key, changes[key],
+                          f"unknown field; fields are {', '.join(sorted(known))}")
+            kw[name] = dataclasses.replace(group, **changes)
+        return dataclasses.replace(self, **kw)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested plain dict (for files and hashing)."""
+        return dataclasses.asdict(self)

@@ -1,0 +1,74 @@
+"""Shared test configurations: small perturbed slabs with the ball close to the surface."""
+from __future__ import annotations
+
+import numpy as np
+
+from taichi_adhesion import ModelParams, Simulation, reference
+from taichi_adhesion.lattice import triangular
+
+SMALL = dict(slab={"columns": 14, "rows": 7},
+             pair={"repulsion_cutoff": 2.5, "attraction_cutoff": 7.0},
+             dissipation={"cutoff": 3.0})
+
+
+def small_params(**groups) -> ModelParams:
+    merged = {k: dict(v) for k, v in SMALL.items()}
+    for k, v in groups.items():
+        merged.setdefault(k, {}).update(v)
+    return ModelParams().replace(**merged)
+
+
+def perturbed_case(params: ModelParams, seed: int = 0, amplitude: float = 0.15):
+    """Perturbed lattice, random velocities, ball overlapping the top surface, some automata
+    attached near the ball (anchors offset so the tether springs are stretched)."""
+    rng = np.random.default_rng(seed)
+    lat = triangular(params.slab)
+    x = lat.positions + rng.uniform(-amplitude, amplitude, lat.positions.shape)
+    v = rng.normal(0.0, 0.3, x.shape)
+    top = lat.positions[:, 1].max()
+    R = params.ball.R
+    ball = np.array([lat.positions[:, 0].mean() + 0.3, top + R - 0.4])
+    dist = np.linalg.norm(x - ball, axis=1) - R
+    attached = np.abs(dist) < 0.8
+    anchor = x - ball + rng.uniform(-0.3, 0.3, x.shape)
+    return lat, x, v, ball, attached, anchor
+
+
+def engine_for(params: ModelParams, case) -> Simulation:
+    lat, x, v, ball, attached, anchor = case
+    sim = Simulation(params, lattice=lat, ball_position=ball)
+    sim.set_state(x, v)
+    sim.set_attachment(attached, anchor)
+    return sim
+
+
+def relative_error(a: np.ndarray, b: np.ndarray, floor: float = 0.0) -> float:
+    """max |a − b| / max(max |b|, floor) (0 when both vanish). ``floor`` keeps a term whose
+    force is negligible (e.g. Eq. 7 at 8 Radh from the surface, ~1e-28) from dominating."""
+    scale = max(np.abs(b).max(), floor)
+    diff = np.abs(a - b).max()
+    return 0.0 if scale == 0 and diff == 0 else diff / max(scale, 1e-300)
+
+
+def oracle_errors(params: ModelParams, seed: int = 0, floor: float = 0.0) -> dict[str, float]:
+    """Relative error of engine vs NumPy oracle: each term's force and energy, totals, ball force.
+    ``floor``: force and energy scales below it count as ``floor`` (see ``relative_error``)."""
+    case = perturbed_case(params, seed)
+    lat, x, v, ball, attached, anchor = case
+    sim = engine_for(params, case)
+    x, v = sim.positions, sim.velocities  # the engine's (possibly f32-rounded) state
+    ball = sim.ball.position
+    args = (params, lat.bonds, x, v, ball, attached, anchor)
+    eargs = (params, lat.bonds, x, ball, attached, anchor)
+    active = sim.terms
+    err = {}
+    for t in active:
+        ref = reference.term_forces(*args, t)
+        err[f"force:{t}"] = relative_error(sim.compute_forces([t]), ref, floor)
+        if t != "dissipation":
+            e_ref = reference.term_energy(*eargs, t)
+            e = sim.potential_energy([t])
+            err[f"energy:{t}"] = abs(e - e_ref) / max(abs(e_ref), floor, 1e-12)
+    err["force:total"] = relative_error(sim.compute_forces(), reference.forces(*args, active))
+    err["ball_force"] = relative_error(np.array(sim.ball_force()), reference.ball_force(*args))
+    return err

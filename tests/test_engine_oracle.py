@@ -1,0 +1,65 @@
+"""The Taichi kernels against the plain-NumPy oracle (taichi_adhesion.reference), term by term
+and in total, with the ball close to the slab, for both bond models and both adhesion rules."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cases import engine_for, oracle_errors, perturbed_case, small_params
+
+CONFIGS = {
+    "harmonic-tether": {},
+    "harmonic-glue": {"adhesion": {"rule": "glue", "detach": "force"}},
+    "eq5-tether": {"bonds": {"model": "eq5", "R0": 1.5}},
+    "eq5-glue": {"bonds": {"model": "eq5", "R0": 1.5}, "adhesion": {"rule": "glue", "detach": "force"}},
+    "eq5-literal": {"bonds": {"model": "eq5"}},
+    "no-attraction": {"pair": {"attraction": "off"}},
+}
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+def test_kernels_match_oracle_f64(name):
+    errors = oracle_errors(small_params(**CONFIGS[name]), seed=1)
+    bad = {k: v for k, v in errors.items() if not v < 1e-10}
+    assert not bad, bad
+
+
+def test_kernels_match_oracle_without_ball():
+    """Ball far away: no ball force at all, slab terms still match."""
+    params = small_params()
+    lat, x, v, _, attached, anchor = perturbed_case(params, seed=2)
+    sim = engine_for(params, (lat, x, v, np.array([0.0, 500.0]), np.zeros(lat.n, bool), anchor))
+    assert sim.ball_force() == (0.0, 0.0)
+    from taichi_adhesion import reference
+    ref = reference.forces(params, lat.bonds, x, v, np.array([0.0, 500.0]), np.zeros(lat.n, bool),
+                           anchor, sim.terms)
+    assert np.abs(sim.compute_forces() - ref).max() < 1e-10 * np.abs(ref).max()
+
+
+F32_SCRIPT = """
+import json, sys
+sys.path.insert(0, {tests!r})
+from taichi_adhesion import runtime
+runtime.init(precision="f32")
+from cases import oracle_errors, small_params
+out = {{}}
+for name, groups in json.loads({configs!r}).items():
+    out[name] = oracle_errors(small_params(**groups), seed=1, floor=1e-3)
+print(json.dumps(out))
+"""
+
+
+def test_kernels_match_oracle_f32():
+    """f32 kernels agree with the f64 oracle to < 1e-4 relative (run in a fresh process).
+    Scales below 1e-3 (forces are O(1–10) here) count as 1e-3, so a term that is ~1e-28 on
+    every automaton is judged by its absolute error."""
+    configs = {k: CONFIGS[k] for k in ("harmonic-tether", "harmonic-glue", "eq5-tether")}
+    script = F32_SCRIPT.format(tests=os.path.dirname(__file__), configs=json.dumps(configs))
+    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-2000:]
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    bad = {(n, k): v for n, errs in out.items() for k, v in errs.items() if not v < 1e-4}
+    assert not bad, bad
