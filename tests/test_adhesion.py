@@ -1,0 +1,118 @@
+"""The adhesion rule (Eqs. 11–12) and the overdamped ball (Eq. 13)."""
+import numpy as np
+import pytest
+
+from taichi_adhesion import Simulation
+from cases import small_params
+
+TINY = 1e-9  # a step this short leaves the state unchanged to ~1e-8: decisions see the input
+
+
+def ball_over_surface(params, gap: float):
+    """Simulation with the ball centred over the slab, its bottom `gap` above the top row."""
+    sim = Simulation(params)
+    top = sim.lattice.positions[:, 1].max()
+    x0 = sim.lattice.positions[:, 0].mean()
+    sim.set_ball((x0, top + params.ball.R + gap))
+    return sim
+
+
+def surface_distance(sim):
+    return np.linalg.norm(sim.positions - sim.ball.position, axis=1) - sim.params.ball.R
+
+
+def test_ball_obeys_eq13_when_nothing_touches_it():
+    params = small_params(numerics={"dt": 0.01})
+    sim = ball_over_surface(params, gap=40.0)
+    y0 = sim.ball.position.copy()
+    sim.drive(load=25.0, vx=1.0, vertical=True)
+    sim.step(100)
+    assert sim.ball_force() == (0.0, 0.0)
+    expected = y0 + np.array([1.0, -params.ball.gamma * 25.0]) * 1.0
+    assert np.allclose(sim.ball.position, expected, rtol=0, atol=1e-12)
+    assert np.allclose(sim.ball.velocity, [1.0, -2.5])
+
+
+def test_attach_within_dR_and_below_dv():
+    params = small_params(numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    v = np.zeros((sim.n, 2))
+    fast = np.arange(sim.n) % 2 == 0
+    v[fast] = [0.0, 2.5]  # faster than dv_crit = 1 relative to the resting ball
+    sim.set_state(sim.positions, v)
+    s = surface_distance(sim)
+    sim.step()
+    expected = (np.abs(s) <= params.adhesion.dR_crit) & ~fast & ~sim.lattice.fixed
+    assert expected.sum() >= 3
+    assert np.array_equal(sim.attached, expected)
+    assert sim.n_attached == expected.sum()
+
+
+def test_rule_off_attaches_nothing():
+    params = small_params(adhesion={"rule": "off"}, numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    assert not sim.attached.any()
+
+
+@pytest.mark.parametrize("lift,still_attached", [(0.9, True), (1.1, False)])
+def test_tether_breaks_when_k_stretch_exceeds_f_crit(lift, still_attached):
+    params = small_params(adhesion={"dv_crit": np.inf}, numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    held = sim.attached.copy()
+    assert held.sum() >= 3
+    sim.set_ball(sim.ball.position + [0.0, lift])  # stretch = lift (f_crit/k = 1)
+    sim.step()
+    assert np.array_equal(sim.attached[held], np.full(held.sum(), still_attached))
+
+
+def test_glued_automata_move_with_the_ball():
+    params = small_params(adhesion={"rule": "glue", "detach": "displacement", "dv_crit": np.inf})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    glued = sim.attached.copy()
+    assert glued.sum() >= 3
+    sim.drive(vx=1.0)
+    sim.step(20)  # 0.4 of sliding: below the displacement limit f_crit/k = 1
+    still = sim.attached & glued
+    assert still.sum() == glued.sum()
+    x = sim.positions
+    assert np.allclose(x[still], sim.ball.position + sim.anchors[still], atol=1e-12)
+    assert np.allclose(sim.velocities[still], sim.ball.velocity, atol=1e-12)
+
+
+def test_glue_displacement_criterion_releases_after_f_crit_over_k():
+    params = small_params(adhesion={"rule": "glue", "detach": "displacement", "dv_crit": np.inf},
+                          numerics={"dt": 0.01})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    glued = np.flatnonzero(sim.attached)
+    sim.drive(vx=1.0)
+    sim.step(95)  # 0.95 of sliding: all still held
+    assert sim.attached[glued].all()
+    first = sim.state.x_attach.to_numpy()[glued]
+    sim.step(10)  # past 1.0 = f_crit/k: released; at rest relative to the ball and still within
+    # dR_crit, each is re-glued in the next step, at a new lab-frame attachment point.
+    moved = sim.state.x_attach.to_numpy()[glued] - first
+    assert np.all((moved[:, 0] > 1.0) & (moved[:, 0] < 1.1)), moved
+
+
+def _glued_and_slab_force(f_crit: float):
+    params = small_params(adhesion={"rule": "glue", "detach": "force", "dv_crit": np.inf,
+                                    "f_crit": f_crit}, numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    slab_terms = ("repulsion", "attraction", "plate", "bonds", "dissipation")
+    return sim, sim.attached.copy(), np.linalg.norm(sim.compute_forces(slab_terms), axis=1)
+
+
+def test_glue_force_criterion_uses_the_slab_force():
+    _, glued, f_slab = _glued_and_slab_force(f_crit=1e6)
+    threshold = float(np.median(f_slab[glued]))  # releases about half of them
+    sim, glued2, f_slab2 = _glued_and_slab_force(f_crit=threshold)
+    assert np.array_equal(glued, glued2) and np.allclose(f_slab, f_slab2)
+    sim.step()
+    expect_release = glued & (f_slab > threshold)
+    assert expect_release.any() and (glued & ~expect_release).any()
+    assert np.array_equal(sim.attached[glued], ~expect_release[glued])

@@ -1,0 +1,60 @@
+"""Every validation rule of the parameter dataclasses raises a ValueError naming the field."""
+import math
+
+import pytest
+
+from taichi_adhesion import (Adhesion, Ball, Bonds, Dissipation, ModelParams, Numerics, Pair,
+                             Plate, Slab)
+
+BAD = [
+    (Slab, "columns", 1), (Slab, "rows", 2.5), (Slab, "rows", True), (Slab, "spacing", 0.0),
+    (Slab, "mass", -0.1), (Slab, "bottom_y", math.nan), (Slab, "anchor", "nailed"),
+    (Pair, "C", -1.0), (Pair, "D", math.inf), (Pair, "c", 0.0), (Pair, "d", -10.0),
+    (Pair, "repulsion_cutoff", 0.0), (Pair, "attraction_cutoff", math.inf),
+    (Pair, "attraction", "fft"),
+    (Plate, "C", -10.0), (Plate, "c", 0.0),
+    (Bonds, "model", "spring"), (Bonds, "K0", -1.0), (Bonds, "K0", True), (Bonds, "a", 0.0),
+    (Bonds, "R0", -1e-5),
+    (Ball, "R", 0.0), (Ball, "U0rep", -1.0), (Ball, "Rrep", 0.0), (Ball, "U0adh", 0.1),
+    (Ball, "Radh", -0.1), (Ball, "gamma", 0.0), (Ball, "cutoff", math.nan),
+    (Dissipation, "eta", -0.25), (Dissipation, "cv", 0.0), (Dissipation, "cutoff", -1.0),
+    (Adhesion, "rule", "velcro"), (Adhesion, "detach", "never"), (Adhesion, "dR_crit", 0.0),
+    (Adhesion, "dv_crit", 0.0), (Adhesion, "k", -3.0), (Adhesion, "f_crit", 0.0),
+    (Numerics, "dt", 0.0), (Numerics, "dt", -0.01), (Numerics, "skin", 0.0),
+    (Numerics, "margin", -1.0), (Numerics, "neighbour_capacity", -5),
+    (Numerics, "neighbour_capacity", 2.5),
+]
+
+
+@pytest.mark.parametrize("cls,name,value", BAD, ids=[f"{c.__name__}.{n}={v!r}" for c, n, v in BAD])
+def test_bad_value_raises_naming_the_field(cls, name, value):
+    with pytest.raises(ValueError, match=rf"{cls.__name__}\.{name} = "):
+        cls(**{name: value})
+
+
+def test_glue_rule_rejects_the_stretch_criterion():
+    with pytest.raises(ValueError, match="Adhesion.detach = 'stretch'.*rule='tether'"):
+        Adhesion(rule="glue", detach="stretch")
+
+
+def test_model_params_rejects_a_wrong_group_type():
+    with pytest.raises(ValueError, match="ModelParams.ball = "):
+        ModelParams(ball=Slab())
+
+
+def test_replace_rejects_unknown_groups_and_fields():
+    with pytest.raises(ValueError, match="ModelParams.balls"):
+        ModelParams().replace(balls={"R": 1.0})
+    with pytest.raises(ValueError, match="Ball.radius = 1.0 is invalid: unknown field"):
+        ModelParams().replace(ball={"radius": 1.0})
+
+
+def test_defaults_are_the_paper_values():
+    p = ModelParams()
+    assert p.slab.n == 8000 and p.slab.mass == 0.1
+    assert (p.pair.C, p.pair.c, p.pair.D, p.pair.d) == (10.0, 1.0, 0.1, 10.0)
+    assert (p.bonds.K0, p.bonds.a, p.bonds.R0) == (1.0, 1.0, 1e-5)
+    assert (p.ball.R, p.ball.Rrep, p.ball.U0rep, p.ball.Radh, p.ball.U0adh, p.ball.gamma) == \
+        (30.0, 1.0, 1.0, 0.1, -0.1, 0.1)
+    assert (p.dissipation.cv, p.dissipation.eta) == (2.0, 0.25)
+    assert (p.adhesion.dR_crit, p.adhesion.f_crit, p.adhesion.k, p.adhesion.dv_crit) == (1.0, 3.0, 3.0, 1.0)

@@ -1,0 +1,36 @@
+"""runtime.init: once per process, clear errors for bad or conflicting requests."""
+import subprocess
+import sys
+
+import pytest
+
+from taichi_adhesion import runtime
+
+
+def test_same_init_again_is_a_no_op(taichi_runtime):
+    assert runtime.init(arch="cpu", precision="f64", threads=2) is taichi_runtime
+
+
+def test_different_init_raises(taichi_runtime):
+    with pytest.raises(RuntimeError, match="already initialised.*precision=f32"):
+        runtime.init(arch="cpu", precision="f32", threads=2)
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"arch": "tpu"}, "arch = 'tpu' is invalid"),
+    ({"precision": "f16"}, "precision = 'f16' is invalid"),
+    ({"threads": 0}, "threads = 0 is invalid"),
+])
+def test_bad_arguments_raise(kw, match):
+    with pytest.raises(ValueError, match=match):
+        runtime.init(**kw)
+
+
+def test_missing_gpu_is_an_error_not_a_silent_cpu_fallback():
+    code = ("from taichi_adhesion import runtime\n"
+            "try:\n    runtime.init(arch='cuda')\n"
+            "except RuntimeError as e:\n    print('ERR', e)\n"
+            "else:\n    print('OK', runtime.current().backend)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300).stdout
+    # On a machine with CUDA this reports the backend; without one it must say so clearly.
+    assert out.startswith("OK cuda") or "no such device" in out, out
