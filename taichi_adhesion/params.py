@@ -15,7 +15,7 @@ from typing import Any
 
 BOND_MODELS = ("harmonic", "eq5")
 ANCHORS = ("glued", "free")
-ATTRACTION_METHODS = ("direct", "off")
+ATTRACTION_METHODS = ("direct", "pm", "off")
 ADHESION_RULES = ("tether", "glue", "off")
 DETACH_CRITERIA = ("stretch", "force", "displacement")
 
@@ -93,7 +93,9 @@ class Pair:
 
     Repulsion and attraction are separate terms with their own cutoffs; both energies are shifted
     to zero at their cutoff so that the energy is continuous. ``attraction``: ``"direct"`` sums
-    all pairs within ``attraction_cutoff``; ``"off"`` drops the term.
+    all pairs within ``attraction_cutoff``; ``"pm"`` evaluates the uncut sum on a particle–mesh
+    grid of spacing ``pm_spacing`` (no cutoff; error set by the spacing, docs/performance.md);
+    ``"off"`` drops the term.
     """
 
     C: float = 10.0
@@ -103,9 +105,13 @@ class Pair:
     repulsion_cutoff: float = 3.5
     attraction_cutoff: float = 30.0
     attraction: str = "direct"
+    pm_spacing: float = 2.0
 
     def __post_init__(self) -> None:
-        _positive(self, "c", "d", "repulsion_cutoff", "attraction_cutoff")
+        _positive(self, "c", "d", "repulsion_cutoff", "attraction_cutoff", "pm_spacing")
+        if self.pm_spacing > 0.5 * self.d:
+            _fail("Pair", "pm_spacing", self.pm_spacing,
+                  f"must be <= d/2 = {0.5 * self.d:g} (the grid must resolve the attraction)")
         _non_negative(self, "C", "D")
         _choice(self, "attraction", ATTRACTION_METHODS)
 

@@ -10,6 +10,7 @@ import taichi as ti
 from ..params import ModelParams
 from . import potentials as pot
 from .grid import CellGrid
+from .pm import ParticleMesh
 from .state import State
 from .terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
 
@@ -18,7 +19,8 @@ from .terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
 class Forces:
     """Evaluates Eqs. 2, 4, 5 (or Hooke), 6, 7, 9 and the tether spring on a ``State``."""
 
-    def __init__(self, params: ModelParams, state: State, grid: CellGrid, skin: float) -> None:
+    def __init__(self, params: ModelParams, state: State, grid: CellGrid, skin: float,
+                 deterministic: bool = True) -> None:
         p = params
         self.s, self.g = state, grid
         self.C, self.c = p.pair.C, p.pair.c
@@ -26,6 +28,11 @@ class Forces:
         self.rc_rep2 = p.pair.repulsion_cutoff ** 2
         self.rc_att2 = p.pair.attraction_cutoff ** 2
         self.direct_attraction = p.pair.attraction == "direct"
+        self.pm = None
+        self.pm_attraction = p.pair.attraction == "pm"
+        if self.pm_attraction:
+            self.pm = ParticleMesh(state, grid.lo, grid.hi, p.pair.d, p.pair.pm_spacing,
+                                   state.real, deterministic)
         # Cells to search for the direct attraction: automata move < skin/2 since binning.
         self.att_reach = int(math.ceil((p.pair.attraction_cutoff + skin) / grid.cell))
         self.rep_shift = p.pair.C * math.exp(-self.rc_rep2 / p.pair.c ** 2)
@@ -160,6 +167,10 @@ class Forces:
                 df, de = self.attraction(i)
                 f_slab += df
                 e += de
+        if ti.static(self.pm_attraction):
+            if mask & ATT:
+                f_slab += self.D * self.pm.gradient(s.x[i])
+                e -= 0.5 * self.D * (self.pm.potential(s.x[i]) - 1.0)
         if mask & PLATE:
             ep, fy = pot.plate(s.x[i][1], self.plate_C, self.plate_c)
             f_slab[1] += fy
@@ -173,8 +184,20 @@ class Forces:
             e += de
         return f_slab, f_ball, e
 
+    def evaluate(self, mask: int) -> None:
+        """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
+        if self.pm is not None and mask & ATT:
+            self.pm.prepare(energy=False)
+        self._evaluate(mask)
+
+    def potential_energy(self, mask: int) -> float:
+        """Total potential energy of the terms in mask (each pair counted once)."""
+        if self.pm is not None and mask & ATT:
+            self.pm.prepare(energy=True)
+        return self._potential_energy(mask)
+
     @ti.kernel
-    def evaluate(self, mask: ti.i32):
+    def _evaluate(self, mask: ti.i32):
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
         s = self.s
         for i in range(s.n):
@@ -193,8 +216,7 @@ class Forces:
             s.ball_f[None] = total
 
     @ti.kernel
-    def potential_energy(self, mask: ti.i32) -> float:
-        """Total potential energy of the terms in mask (each pair counted once)."""
+    def _potential_energy(self, mask: ti.i32) -> float:
         s = self.s
         for i in range(s.n):
             _, _, e = self.automaton(i, mask)

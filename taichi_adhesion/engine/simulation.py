@@ -61,7 +61,8 @@ class Simulation:
         list_cut = p.short_cutoff + p.numerics.skin
         capacity = p.numerics.neighbour_capacity or _estimate_capacity(list_cut, p.slab.spacing)
         self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real)
-        self.forces = Forces(p, self.state, self.grid, p.numerics.skin)
+        self.forces = Forces(p, self.state, self.grid, p.numerics.skin,
+                             deterministic=self.runtime.backend in ("x64", "arm64"))
         self.integrator = Integrator(p, self.state)
         self.rule = AdhesionRule(p, self.state)
         self._mask = T.mask(default_terms(p))
