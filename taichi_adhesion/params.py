@@ -91,8 +91,8 @@ class Slab:
 class Pair:
     """Automaton–automaton potential, Eq. 2: U = C·exp(-(r/c)²) − D·exp(-(r/d)²).
 
-    Repulsion and attraction are separate terms with their own cutoffs; both energies are shifted
-    to zero at their cutoff so that the energy is continuous. ``attraction``: ``"direct"`` sums
+    Repulsion and attraction are separate terms with their own cutoffs, each in shifted-force
+    form (energy and force go continuously to zero at the cutoff). ``attraction``: ``"direct"`` sums
     all pairs within ``attraction_cutoff``; ``"pm"`` evaluates the uncut sum on a particle–mesh
     grid of spacing ``pm_spacing`` (no cutoff; error set by the spacing, docs/performance.md);
     ``"off"`` drops the term.
@@ -104,12 +104,12 @@ class Pair:
     d: float = 10.0
     repulsion_cutoff: float = 3.5
     attraction_cutoff: float = 30.0
-    attraction: str = "direct"
+    attraction: str = "pm"
     pm_spacing: float = 2.0
 
     def __post_init__(self) -> None:
         _positive(self, "c", "d", "repulsion_cutoff", "attraction_cutoff", "pm_spacing")
-        if self.pm_spacing > 0.5 * self.d:
+        if self.attraction == "pm" and self.pm_spacing > 0.5 * self.d:
             _fail("Pair", "pm_spacing", self.pm_spacing,
                   f"must be <= d/2 = {0.5 * self.d:g} (the grid must resolve the attraction)")
         _non_negative(self, "C", "D")
@@ -152,7 +152,7 @@ class Ball:
     """The rigid ball (a disc in 2D) and its potentials, Eqs. 6, 7 and 13.
 
     Eq. 6: U = U0rep·exp(−(r − R)/Rrep); Eq. 7: U = U0adh·exp(−((r − R)/Radh)²), r the distance
-    from the automaton to the centre. Both are cut at r − R = ``cutoff``. ``gamma`` is the
+    from the automaton to the centre. Both are cut (shifted-force) at r − R = ``cutoff``. ``gamma`` is the
     mobility of the overdamped vertical motion (Eq. 13).
     """
 

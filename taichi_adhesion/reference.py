@@ -81,51 +81,56 @@ def _ball_geometry(params: ModelParams, x: np.ndarray, ball: np.ndarray,
 
 
 # --------------------------------------------------------------------------------------------
-# Eq. 2, first part: repulsion U = C [exp(-(r/c)²) - exp(-(rc/c)²)], r < rc
+# Eq. 2: U(r) = A exp(-(r/w)²) with A = C, w = c (repulsion) or A = -D, w = d (attraction),
+# shifted-force at the cutoff rc: U_sf = U(r) - U(rc) - (r - rc) U'(rc) for r < rc, else 0.
 # --------------------------------------------------------------------------------------------
 
-def _repulsion_energy(p: ModelParams, bonds, x, ball, attached, anchor) -> float:
-    """Eq. 2 (repulsive Gaussian), shifted to zero at ``pair.repulsion_cutoff``."""
-    C, c, rc = p.pair.C, p.pair.c, p.pair.repulsion_cutoff
+def _gaussian_sf(r: np.ndarray, A: float, w: float, rc: float) -> tuple[np.ndarray, np.ndarray]:
+    """Shifted-force Gaussian: (U_sf(r), -dU_sf/dr) for r < rc, zero beyond."""
+    u = A * np.exp(-(r / w) ** 2)
+    du = -2.0 * A * r / w**2 * np.exp(-(r / w) ** 2)
+    u_c = A * np.exp(-(rc / w) ** 2)
+    du_c = -2.0 * A * rc / w**2 * np.exp(-(rc / w) ** 2)
+    inside = r < rc
+    return (np.where(inside, u - u_c - (r - rc) * du_c, 0.0),
+            np.where(inside, -(du - du_c), 0.0))
+
+
+def _pair_energy(x, A, w, rc) -> float:
     _, r, off = _pairs(x)
-    mask = off & (r < rc)
-    u = np.where(mask, C * (np.exp(-(r / c) ** 2) - np.exp(-(rc / c) ** 2)), 0.0)
-    return float(0.5 * u.sum())
+    u, _ = _gaussian_sf(r, A, w, rc)
+    return float(0.5 * np.sum(np.where(off, u, 0.0)))
+
+
+def _pair_forces(x, A, w, rc) -> np.ndarray:
+    """f_i = Σ_j (-dU_sf/dr)(r_ij) (x_i - x_j)/r_ij."""
+    dx, r, off = _pairs(x)
+    _, f = _gaussian_sf(r, A, w, rc)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(off & (r > 0), f / r, 0.0)
+    return np.sum(scale[:, :, None] * dx, axis=1)
+
+
+def _repulsion_energy(p: ModelParams, bonds, x, ball, attached, anchor) -> float:
+    """Eq. 2 repulsive Gaussian C exp(-(r/c)²), shifted-force at ``pair.repulsion_cutoff``."""
+    return _pair_energy(x, p.pair.C, p.pair.c, p.pair.repulsion_cutoff)
 
 
 def _repulsion_forces(p: ModelParams, bonds, x, v, ball, attached, anchor) -> np.ndarray:
-    """-dU/dx_i of Eq. 2 repulsion: f_i = Σ_j 2C/c² exp(-(r/c)²) (x_i - x_j)."""
-    C, c, rc = p.pair.C, p.pair.c, p.pair.repulsion_cutoff
-    dx, r, off = _pairs(x)
-    mask = off & (r < rc)
-    w = np.where(mask, 2.0 * C / c**2 * np.exp(-(r / c) ** 2), 0.0)
-    return np.sum(w[:, :, None] * dx, axis=1)
+    return _pair_forces(x, p.pair.C, p.pair.c, p.pair.repulsion_cutoff)
 
-
-# --------------------------------------------------------------------------------------------
-# Eq. 2, second part: attraction U = -D [exp(-(r/d)²) - exp(-(rc/d)²)], r < rc
-# --------------------------------------------------------------------------------------------
 
 def _attraction_energy(p: ModelParams, bonds, x, ball, attached, anchor) -> float:
-    """Eq. 2 (attractive Gaussian), shifted to zero at ``pair.attraction_cutoff``."""
+    """Eq. 2 attractive Gaussian -D exp(-(r/d)²), shifted-force at ``pair.attraction_cutoff``."""
     if p.pair.attraction == "off":
         return 0.0
-    D, d, rc = p.pair.D, p.pair.d, p.pair.attraction_cutoff
-    _, r, off = _pairs(x)
-    mask = off & (r < rc)
-    u = np.where(mask, -D * (np.exp(-(r / d) ** 2) - np.exp(-(rc / d) ** 2)), 0.0)
-    return float(0.5 * u.sum())
+    return _pair_energy(x, -p.pair.D, p.pair.d, p.pair.attraction_cutoff)
 
 
 def _attraction_forces(p: ModelParams, bonds, x, v, ball, attached, anchor) -> np.ndarray:
-    """-dU/dx_i of Eq. 2 attraction: f_i = -Σ_j 2D/d² exp(-(r/d)²) (x_i - x_j)."""
     if p.pair.attraction == "off":
         return np.zeros_like(x, dtype=np.float64)
-    D, d, rc = p.pair.D, p.pair.d, p.pair.attraction_cutoff
-    dx, r, off = _pairs(x)
-    mask = off & (r < rc)
-    w = np.where(mask, -2.0 * D / d**2 * np.exp(-(r / d) ** 2), 0.0)
-    return np.sum(w[:, :, None] * dx, axis=1)
+    return _pair_forces(x, -p.pair.D, p.pair.d, p.pair.attraction_cutoff)
 
 
 # --------------------------------------------------------------------------------------------
@@ -194,43 +199,50 @@ def _bonds_forces(p: ModelParams, bonds, x, v, ball, attached, anchor) -> np.nda
 
 
 # --------------------------------------------------------------------------------------------
-# Eq. 6: ball repulsion U = U0rep [exp(-s/Rrep) - exp(-cut/Rrep)], s = |x - ball| - R < cut
+# Eqs. 6-7: ball terms U(s), s = |x - ball| - R, shifted-force at s = cut:
+# U_sf = U(s) - U(cut) - (s - cut) U'(cut) for s < cut, on non-glued automata.
 # --------------------------------------------------------------------------------------------
 
+def _ball_sf(p: ModelParams, x, ball, attached, U, dU) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(U_sf, -dU_sf/ds, outward normal) per automaton for a ball potential U(s) with derivative dU."""
+    cut = p.ball.cutoff
+    s, n, active = _ball_geometry(p, x, ball, attached)
+    u = U(s) - U(cut) - (s - cut) * dU(cut)
+    f = -(dU(s) - dU(cut))
+    return np.where(active, u, 0.0), np.where(active, f, 0.0), n
+
+
+def _eq6(p: ModelParams):
+    U0, Rr = p.ball.U0rep, p.ball.Rrep
+    return (lambda s: U0 * np.exp(-s / Rr)), (lambda s: -U0 / Rr * np.exp(-s / Rr))
+
+
+def _eq7(p: ModelParams):
+    U0, Ra = p.ball.U0adh, p.ball.Radh
+    return ((lambda s: U0 * np.exp(-(s / Ra) ** 2)),
+            (lambda s: -2.0 * U0 * s / Ra**2 * np.exp(-(s / Ra) ** 2)))
+
+
 def _ball_repulsion_energy(p: ModelParams, bonds, x, ball, attached, anchor) -> float:
-    """Eq. 6 on non-glued automata, shifted to zero at ``ball.cutoff``."""
-    U0, Rr, cut = p.ball.U0rep, p.ball.Rrep, p.ball.cutoff
-    s, _, active = _ball_geometry(p, x, ball, attached)
-    u = np.where(active, U0 * (np.exp(-s / Rr) - np.exp(-cut / Rr)), 0.0)
+    """Eq. 6: U0rep exp(-s/Rrep), shifted-force at ``ball.cutoff``."""
+    u, _, _ = _ball_sf(p, x, ball, attached, *_eq6(p))
     return float(np.sum(u))
 
 
 def _ball_repulsion_forces(p: ModelParams, bonds, x, v, ball, attached, anchor) -> np.ndarray:
-    """-dU/dx_i of Eq. 6: f_i = U0rep/Rrep exp(-s/Rrep) n_i, n_i the outward normal."""
-    U0, Rr = p.ball.U0rep, p.ball.Rrep
-    s, n, active = _ball_geometry(p, x, ball, attached)
-    w = np.where(active, U0 / Rr * np.exp(-s / Rr), 0.0)
-    return w[:, None] * n
+    _, f, n = _ball_sf(p, x, ball, attached, *_eq6(p))
+    return f[:, None] * n
 
-
-# --------------------------------------------------------------------------------------------
-# Eq. 7: ball adhesion U = U0adh [exp(-(s/Radh)²) - exp(-(cut/Radh)²)], s < cut
-# --------------------------------------------------------------------------------------------
 
 def _ball_adhesion_energy(p: ModelParams, bonds, x, ball, attached, anchor) -> float:
-    """Eq. 7 on non-glued automata (U0adh < 0), shifted to zero at ``ball.cutoff``."""
-    U0, Ra, cut = p.ball.U0adh, p.ball.Radh, p.ball.cutoff
-    s, _, active = _ball_geometry(p, x, ball, attached)
-    u = np.where(active, U0 * (np.exp(-(s / Ra) ** 2) - np.exp(-(cut / Ra) ** 2)), 0.0)
+    """Eq. 7: U0adh exp(-(s/Radh)²) (U0adh < 0), shifted-force at ``ball.cutoff``."""
+    u, _, _ = _ball_sf(p, x, ball, attached, *_eq7(p))
     return float(np.sum(u))
 
 
 def _ball_adhesion_forces(p: ModelParams, bonds, x, v, ball, attached, anchor) -> np.ndarray:
-    """-dU/dx_i of Eq. 7: f_i = 2 U0adh s/Radh² exp(-(s/Radh)²) n_i (towards the ball)."""
-    U0, Ra = p.ball.U0adh, p.ball.Radh
-    s, n, active = _ball_geometry(p, x, ball, attached)
-    w = np.where(active, 2.0 * U0 * s / Ra**2 * np.exp(-(s / Ra) ** 2), 0.0)
-    return w[:, None] * n
+    _, f, n = _ball_sf(p, x, ball, attached, *_eq7(p))
+    return f[:, None] * n
 
 
 # --------------------------------------------------------------------------------------------

@@ -7,7 +7,7 @@ from taichi_adhesion import ModelParams, Simulation, reference
 from taichi_adhesion.lattice import triangular
 
 SMALL = dict(slab={"columns": 14, "rows": 7},
-             pair={"repulsion_cutoff": 2.5, "attraction_cutoff": 7.0},
+             pair={"repulsion_cutoff": 2.5, "attraction_cutoff": 7.0, "attraction": "direct"},
              dissipation={"cutoff": 3.0})
 
 

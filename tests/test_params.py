@@ -11,7 +11,7 @@ BAD = [
     (Slab, "mass", -0.1), (Slab, "bottom_y", math.nan), (Slab, "anchor", "nailed"),
     (Pair, "C", -1.0), (Pair, "D", math.inf), (Pair, "c", 0.0), (Pair, "d", -10.0),
     (Pair, "repulsion_cutoff", 0.0), (Pair, "attraction_cutoff", math.inf),
-    (Pair, "attraction", "fft"),
+    (Pair, "attraction", "fft"), (Pair, "pm_spacing", 0.0),
     (Plate, "C", -10.0), (Plate, "c", 0.0),
     (Bonds, "model", "spring"), (Bonds, "K0", -1.0), (Bonds, "K0", True), (Bonds, "a", 0.0),
     (Bonds, "R0", -1e-5),
@@ -30,6 +30,12 @@ BAD = [
 def test_bad_value_raises_naming_the_field(cls, name, value):
     with pytest.raises(ValueError, match=rf"{cls.__name__}\.{name} = "):
         cls(**{name: value})
+
+
+def test_pm_spacing_must_resolve_the_attraction():
+    with pytest.raises(ValueError, match=r"Pair.pm_spacing = 6.0 .*d/2 = 5"):
+        Pair(attraction="pm", pm_spacing=6.0)
+    Pair(attraction="direct", d=2.0)  # irrelevant without the particle-mesh method
 
 
 def test_glue_rule_rejects_the_stretch_criterion():

@@ -23,7 +23,7 @@ BASE = {
     "slab": {"columns": 12, "rows": 6},
     # A short attraction cutoff so that the cut is exercised inside the small slab.
     # Non-unit lengths/stiffnesses so that c vs c**2 style slips cannot hide.
-    "pair": {"attraction_cutoff": 6.5, "c": 1.1},
+    "pair": {"attraction_cutoff": 6.5, "c": 1.1, "attraction": "direct"},
     "plate": {"c": 0.8},
     "bonds": {"K0": 1.3, "a": 1.05},
     "adhesion": {"k": 2.5},
@@ -233,10 +233,16 @@ def test_pair_directions_values_and_cutoff_shift() -> None:
     att_f = ref.term_forces(p, bonds, x, v, ball, att, anc, "attraction")
     assert rep[0, 0] < 0 < rep[1, 0]  # pushed apart
     assert att_f[0, 0] > 0 > att_f[1, 0]  # pulled together
-    # Pair counted once, with the shift.
+    # Pair counted once, shifted-force: U(r) - U(rc) - (r - rc) U'(rc).
     C, c, D, d = p.pair.C, p.pair.c, p.pair.D, p.pair.d
-    e_rep = C * (np.exp(-(1.2 / c) ** 2) - np.exp(-(p.pair.repulsion_cutoff / c) ** 2))
-    e_att = -D * (np.exp(-(1.2 / d) ** 2) - np.exp(-(30.0 / d) ** 2))
+
+    def sf(A, w, r, rc):
+        u = lambda q: A * np.exp(-(q / w) ** 2)
+        du = lambda q: -2.0 * A * q / w**2 * np.exp(-(q / w) ** 2)
+        return u(r) - u(rc) - (r - rc) * du(rc)
+
+    e_rep = sf(C, c, 1.2, p.pair.repulsion_cutoff)
+    e_att = sf(-D, d, 1.2, 30.0)
     assert ref.term_energy(p, bonds, x, ball, att, anc, "repulsion") == pytest.approx(e_rep)
     assert ref.term_energy(p, bonds, x, ball, att, anc, "attraction") == pytest.approx(e_att)
     # Energies go continuously to zero at the cutoffs, and vanish beyond.
@@ -246,6 +252,9 @@ def test_pair_directions_values_and_cutoff_shift() -> None:
             assert abs(ref.term_energy(p, b, x2, ball2, a2, an2, term)) <= tol, (term, r)
         b, x2, v2, ball2, a2, an2 = _two(p, rc + 1e-9)
         assert np.all(ref.term_forces(p, b, x2, v2, ball2, a2, an2, term) == 0.0)
+        # ... and so do the forces (shifted-force form).
+        b, x2, v2, ball2, a2, an2 = _two(p, rc - 1e-9)
+        assert np.abs(ref.term_forces(p, b, x2, v2, ball2, a2, an2, term)).max() < 1e-8
     # Attraction off.
     off = make_params(pair={"attraction": "off"})
     assert ref.term_energy(off, bonds, x, ball, att, anc, "attraction") == 0.0

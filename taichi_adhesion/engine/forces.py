@@ -35,16 +35,17 @@ class Forces:
                                    state.real, deterministic)
         # Cells to search for the direct attraction: automata move < skin/2 since binning.
         self.att_reach = int(math.ceil((p.pair.attraction_cutoff + skin) / grid.cell))
-        self.rep_shift = p.pair.C * math.exp(-self.rc_rep2 / p.pair.c ** 2)
-        self.att_shift = p.pair.D * math.exp(-self.rc_att2 / p.pair.d ** 2)
+        self.rc_rep, self.rc_att = p.pair.repulsion_cutoff, p.pair.attraction_cutoff
+        self.rep_uc, self.rep_fc = pot.gaussian_cut(p.pair.C, p.pair.c, self.rc_rep)
+        self.att_uc, self.att_fc = pot.gaussian_cut(-p.pair.D, p.pair.d, self.rc_att)
         self.plate_C, self.plate_c = p.plate.C, p.plate.c
         self.harmonic = p.bonds.model == "harmonic"
         self.K0, self.a, self.R0 = p.bonds.K0, p.bonds.a, p.bonds.R0
         b = p.ball
         self.R, self.U0rep, self.Rrep, self.U0adh, self.Radh = b.R, b.U0rep, b.Rrep, b.U0adh, b.Radh
         self.ball_cut = b.cutoff
-        self.rep_ball_shift = b.U0rep * math.exp(-b.cutoff / b.Rrep)
-        self.adh_ball_shift = b.U0adh * math.exp(-(b.cutoff / b.Radh) ** 2)
+        self.brep_uc, self.brep_fc = pot.ball_repulsion_cut(b.U0rep, b.Rrep, b.cutoff)
+        self.badh_uc, self.badh_fc = pot.ball_adhesion_cut(b.U0adh, b.Radh, b.cutoff)
         self.glue = p.adhesion.rule == "glue"
         self.tether = p.adhesion.rule == "tether"
         self.k = p.adhesion.k
@@ -71,9 +72,9 @@ class Forces:
             dx = xi - s.x[j]
             r2 = dx.norm_sqr()
             if (mask & REP) and r2 < self.rc_rep2:
-                e, gfac = pot.gaussian(r2, self.C, self.c)
+                e, gfac = pot.gaussian(r2, self.C, self.c, self.rc_rep, self.rep_uc, self.rep_fc)
                 fi += gfac * dx
-                ei += 0.5 * (e - self.rep_shift)
+                ei += 0.5 * e
             if (mask & DISS) and r2 < self.rc_diss2:
                 fi -= self.eta * pot.dissipation_weight(r2, self.cv) * (vi - s.v[j])
         return fi, ei
@@ -98,9 +99,10 @@ class Forces:
                             dx = xi - s.x[j]
                             r2 = dx.norm_sqr()
                             if j != i and r2 < self.rc_att2:
-                                e, gfac = pot.gaussian(r2, self.D, self.d)
-                                fi -= gfac * dx
-                                ei -= 0.5 * (e - self.att_shift)
+                                e, gfac = pot.gaussian(r2, -self.D, self.d, self.rc_att,
+                                                       self.att_uc, self.att_fc)
+                                fi += gfac * dx
+                                ei += 0.5 * e
         return fi, ei
 
     @ti.func
@@ -137,13 +139,15 @@ class Forces:
             if sep < self.ball_cut:
                 n = dx / r
                 if mask & BALL_REP:
-                    e, fr = pot.ball_repulsion(sep, self.U0rep, self.Rrep)
+                    e, fr = pot.ball_repulsion(sep, self.U0rep, self.Rrep, self.ball_cut,
+                                               self.brep_uc, self.brep_fc)
                     fi += fr * n
-                    ei += e - self.rep_ball_shift
+                    ei += e
                 if mask & BALL_ADH:
-                    e, fa = pot.ball_adhesion(sep, self.U0adh, self.Radh)
+                    e, fa = pot.ball_adhesion(sep, self.U0adh, self.Radh, self.ball_cut,
+                                              self.badh_uc, self.badh_fc)
                     fi += fa * n
-                    ei += e - self.adh_ball_shift
+                    ei += e
         if ti.static(self.tether):
             if (mask & TETHER) and s.attached[i] == 1:
                 stretch = dx - s.anchor[i]

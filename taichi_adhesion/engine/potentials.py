@@ -1,17 +1,32 @@
 """One ``ti.func`` per paper equation. Each returns (energy, force factor) where the force on
 the automaton is ``factor * separation`` for pair terms and ``factor * unit normal`` for the
-ball and plate terms. Energies are not shifted here; callers subtract the value at the cutoff.
+ball and plate terms. Terms with a cutoff are *shifted-force*: U_sf = U(r) − U(rc) − (r − rc)·U′(rc),
+so energy and force both go continuously to zero at the cutoff; ``shifted_force`` gives the
+(U(rc), −U′(rc)) pair the callers pass in.
 """
-from __future__ import annotations
+import math
 
 import taichi as ti
 
 
+def shifted_force(U, dU, rc: float) -> tuple[float, float]:
+    """(U(rc), −U′(rc)) of a potential U with derivative dU, for the shifted-force form."""
+    return float(U(rc)), float(-dU(rc))
+
+
+def gaussian_cut(A: float, w: float, rc: float) -> tuple[float, float]:
+    """shifted_force of Eq. 2's A·exp(−r²/w²) at rc."""
+    return shifted_force(lambda r: A * math.exp(-(r / w) ** 2),
+                         lambda r: -2.0 * A * r / w ** 2 * math.exp(-(r / w) ** 2), rc)
+
+
 @ti.func
-def gaussian(r2, A, w):
-    """Eq. 2 term A·exp(−r²/w²). Force on i from j: −dU/dr·(x_i − x_j)/r = factor·(x_i − x_j)."""
+def gaussian(r2, A, w, rc, u_c, f_c):
+    """Eq. 2 term A·exp(−r²/w²), shifted-force at rc (u_c, f_c = U(rc), −U′(rc)); r² < rc².
+    Force on i from j: factor·(x_i − x_j)."""
     e = A * ti.exp(-r2 / (w * w))
-    return e, 2.0 * e / (w * w)
+    r = ti.sqrt(r2)
+    return e - u_c + (r - rc) * f_c, 2.0 * e / (w * w) - f_c / r
 
 
 @ti.func
@@ -37,18 +52,28 @@ def bond_eq5(r, K, a, R0):
     return u, -dudr_over_r
 
 
+def ball_repulsion_cut(U0: float, Rrep: float, cut: float) -> tuple[float, float]:
+    return shifted_force(lambda s: U0 * math.exp(-s / Rrep),
+                         lambda s: -U0 / Rrep * math.exp(-s / Rrep), cut)
+
+
+def ball_adhesion_cut(U0: float, Radh: float, cut: float) -> tuple[float, float]:
+    return shifted_force(lambda s: U0 * math.exp(-(s / Radh) ** 2),
+                         lambda s: -2.0 * U0 * s / Radh ** 2 * math.exp(-(s / Radh) ** 2), cut)
+
+
 @ti.func
-def ball_repulsion(s, U0, Rrep):
-    """Eq. 6: U = U0·exp(−s/Rrep), s = r − R; returns (U, −dU/ds) (outward force magnitude)."""
+def ball_repulsion(s, U0, Rrep, cut, u_c, f_c):
+    """Eq. 6: U = U0·exp(−s/Rrep), s = r − R, shifted-force at cut; returns (U, −dU/ds)."""
     e = U0 * ti.exp(-s / Rrep)
-    return e, e / Rrep
+    return e - u_c + (s - cut) * f_c, e / Rrep - f_c
 
 
 @ti.func
-def ball_adhesion(s, U0, Radh):
-    """Eq. 7: U = U0·exp(−(s/Radh)²), s = r − R; returns (U, −dU/ds)."""
+def ball_adhesion(s, U0, Radh, cut, u_c, f_c):
+    """Eq. 7: U = U0·exp(−(s/Radh)²), s = r − R, shifted-force at cut; returns (U, −dU/ds)."""
     e = U0 * ti.exp(-(s * s) / (Radh * Radh))
-    return e, 2.0 * s * e / (Radh * Radh)
+    return e - u_c + (s - cut) * f_c, 2.0 * s * e / (Radh * Radh) - f_c
 
 
 @ti.func

@@ -1,0 +1,68 @@
+"""The slab at mechanical equilibrium, found once by FIRE minimisation and cached on disk.
+
+The paper relaxes for t ∈ [0, 2] only; with the published parameters the slab swells by tens
+of percent and breathes slowly, so the protocol starts from a minimised slab instead
+(docs/model.md). The cache key is a hash of every parameter that shapes the equilibrium.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .params import ModelParams
+
+SLAB_TERMS = ("repulsion", "attraction", "plate", "bonds")
+
+
+def cache_dir() -> Path:
+    """``$TAICHI_ADHESION_CACHE`` or ``~/.cache/taichi_adhesion``."""
+    root = os.environ.get("TAICHI_ADHESION_CACHE") or Path.home() / ".cache" / "taichi_adhesion"
+    return Path(root)
+
+
+def cache_key(params: ModelParams, ftol: float, precision: str) -> str:
+    """Hash of what the equilibrium depends on (slab, Eq. 2, Eq. 4, bonds, tolerance, precision)."""
+    d = params.to_dict()
+    relevant = {k: d[k] for k in ("slab", "pair", "plate", "bonds")}
+    relevant["numerics"] = {"skin": d["numerics"]["skin"], "margin": d["numerics"]["margin"]}
+    relevant["ftol"] = ftol
+    relevant["precision"] = precision
+    blob = json.dumps(relevant, sort_keys=True).encode()
+    return hashlib.sha256(blob).hexdigest()[:20]
+
+
+def relaxed_slab(params: ModelParams, ftol: float = 1e-3, max_steps: int = 50_000,
+                 use_cache: bool = True, verbose: bool = False) -> np.ndarray:
+    """Positions, ndarray(shape=[n, 2]), of the slab minimised without the ball.
+
+    ftol: the largest residual force on a free automaton (default 1e-3: accelerations of 1e-2
+    with m = 0.1, far below those of the protocol). Raises ``RuntimeError`` if FIRE does not
+    reach it within ``max_steps``.
+    """
+    from . import runtime
+    from .engine import Simulation
+
+    precision = runtime.current().precision
+    path = cache_dir() / f"slab-{cache_key(params, ftol, precision)}.npy"
+    if use_cache and path.exists():
+        return np.load(path)
+    sim = Simulation(params)
+    sim.set_terms(t for t in SLAB_TERMS if t != "attraction" or params.pair.attraction != "off")
+    report = (lambda step, f: print(f"  relaxing slab: step {step}, max force {f:.3g}", flush=True)) \
+        if verbose else None
+    result = sim.minimise(ftol=ftol, max_steps=max_steps, progress=report)
+    if not result.converged:
+        raise RuntimeError(
+            f"slab minimisation did not converge: max force {result.max_force:.3g} > ftol = {ftol:g} "
+            f"after {result.steps} FIRE steps; raise max_steps or ftol")
+    positions = sim.positions
+    if use_cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp.npy")
+        np.save(tmp, positions)
+        tmp.replace(path)
+    return positions

@@ -1,0 +1,37 @@
+"""The cached minimised slab."""
+import numpy as np
+import pytest
+
+from taichi_adhesion import Simulation
+from taichi_adhesion.equilibrium import cache_key, relaxed_slab
+from cases import small_params
+
+
+def test_relaxed_slab_is_force_free_and_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path))
+    params = small_params(slab={"columns": 16, "rows": 6}, bonds={"K0": 10.0})
+    x = relaxed_slab(params, ftol=1e-6)
+    files = list(tmp_path.glob("slab-*.npy"))
+    assert len(files) == 1
+    sim = Simulation(params)
+    sim.set_state(x)
+    f = sim.compute_forces(("repulsion", "attraction", "plate", "bonds"))
+    assert np.abs(f[~sim.lattice.fixed]).max() < 1e-6
+    # A second call reads the file (same array) instead of minimising again.
+    np.save(files[0], x + 1.0)
+    assert np.array_equal(relaxed_slab(params, ftol=1e-6), x + 1.0)
+
+
+def test_cache_key_depends_on_what_shapes_the_slab():
+    p = small_params()
+    k = cache_key(p, 1e-3, "f64")
+    assert cache_key(p.replace(bonds={"K0": 2.0}), 1e-3, "f64") != k
+    assert cache_key(p, 1e-3, "f32") != k
+    assert cache_key(p.replace(ball={"R": 10.0}), 1e-3, "f64") == k  # the ball plays no part
+
+
+def test_non_convergence_is_an_error(tmp_path, monkeypatch):
+    monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path))
+    with pytest.raises(RuntimeError, match="did not converge.*max_steps"):
+        relaxed_slab(small_params(), ftol=1e-12, max_steps=3)
+    assert not list(tmp_path.glob("*.npy"))
