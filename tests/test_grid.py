@@ -95,3 +95,10 @@ def test_skin_rebuild_keeps_lists_exact(sim):
     sim.state.x.from_numpy(x + 3 * step)
     assert sim.grid.update(skin) is True and sim.grid.builds == builds + 1
     sim.set_state(x)
+
+
+def test_neighbour_overflow_names_the_capacity_to_set():
+    from taichi_adhesion import NeighbourOverflow
+    params = small_params(numerics={"neighbour_capacity": 8})
+    with pytest.raises(NeighbourOverflow, match=r"list holds 8; set Numerics.neighbour_capacity >= \d+"):
+        Simulation(params)
