@@ -3,7 +3,8 @@
 Order of one step (forces f(t) known):
 1. free automata: v += f/m·dt/2, x += v·dt;
 2. ball: X += Vx·dt (prescribed); if vertical motion is on, dY/dt = γ·(F_y − P) (Eq. 13, explicit
-   with the slab force of the last evaluation); glued automata follow the ball;
+   with the slab force of the last evaluation), else Y moves at a prescribed Vy; glued automata
+   follow the ball;
 3. adhesion rule (``adhesion.py``); 4. forces f(t + dt), with the dissipation evaluated at the
    half-step velocities; 5. free automata: v += f/m·dt/2.
 """
@@ -46,10 +47,11 @@ class Integrator:
                 s.v[i] += 0.5 * dt * self.inv_m * s.f[i]
 
     @ti.kernel
-    def move_ball(self, dt: float, load: float, vx: float, vertical: ti.i32):
-        """Eq. 13: (1/γ)·dY/dt = −(P − F_y); X moves at the prescribed Vx."""
+    def move_ball(self, dt: float, load: float, vx: float, vy_set: float, vertical: ti.i32):
+        """Eq. 13: (1/γ)·dY/dt = −(P − F_y) when vertical, else Y moves at the prescribed vy_set;
+        X moves at the prescribed vx."""
         s = self.s
-        vy = 0.0
+        vy = vy_set
         if vertical:
             vy = self.gamma * (s.ball_f[None][1] - load)
         s.ball_v[None] = ti.Vector([vx, vy])

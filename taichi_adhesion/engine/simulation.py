@@ -71,6 +71,7 @@ class Simulation:
         self.steps = 0
         self.load = 0.0
         self.vx = 0.0
+        self.vy = 0.0
         self.vertical = False
         self.n_attached = 0
         self._ready = False
@@ -142,6 +143,11 @@ class Simulation:
 
     # --- terms -----------------------------------------------------------------------------
     @property
+    def available_terms(self) -> tuple[str, ...]:
+        """The terms these parameters switch on (what ``set_terms`` may choose from)."""
+        return default_terms(self.params)
+
+    @property
     def terms(self) -> tuple[str, ...]:
         """The physics terms the dynamics uses now."""
         return T.names(self._mask)
@@ -191,13 +197,16 @@ class Simulation:
 
     # --- dynamics ------------------------------------------------------------------------------
     def drive(self, load: float | None = None, vx: float | None = None,
-              vertical: bool | None = None) -> None:
+              vertical: bool | None = None, vy: float | None = None) -> None:
         """Set the ball's protocol: load P (Eq. 13, positive presses down), prescribed horizontal
-        speed vx, and whether the vertical overdamped motion is on."""
+        speed vx, whether the vertical overdamped motion (Eq. 13) is on, and otherwise the
+        prescribed vertical speed vy (0: the ball's height is held)."""
         if load is not None:
             self.load = _finite("load", load)
         if vx is not None:
             self.vx = _finite("vx", vx)
+        if vy is not None:
+            self.vy = _finite("vy", vy)
         if vertical is not None:
             self.vertical = bool(vertical)
 
@@ -211,7 +220,7 @@ class Simulation:
         use_rule = self.rule.enabled
         for _ in range(n):
             self.integrator.kick_drift(dt)
-            self.integrator.move_ball(dt, self.load, self.vx, int(self.vertical))
+            self.integrator.move_ball(dt, self.load, self.vx, self.vy, int(self.vertical))
             if use_rule:
                 self.n_attached = int(self.rule.apply())
             self.grid.update(skin)

@@ -1,0 +1,73 @@
+"""Observables of a run (Figure 2): contact length A, friction Fx, normal force Fz, indentation
+depth D_ind, ball state, attachment counts and energies. Definitions in docs/model.md.
+
+Contact: an automaton is *in contact* when the adhesion rule holds it (attached) or it lies
+within δR_crit of the ball surface, |r − R| ≤ δR_crit. A = (number in contact) × lattice spacing.
+Indentation: D_ind = y_surface − (Y − R), the depth of the ball's lowest point below the
+undeformed top surface y_surface (the mean height of the top row of the starting slab);
+negative when the ball levitates.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+OBSERVABLES: dict[str, tuple[int, ...]] = {
+    "contact_length": (),
+    "n_contact": (),
+    "n_attached": (),
+    "Fx": (),
+    "Fz": (),
+    "indentation": (),
+    "ball_position": (2,),
+    "ball_velocity": (2,),
+    "kinetic_energy": (),
+    "potential_energy": (),
+    "phase": (),
+}
+"""Name → per-record shape of everything a run records."""
+
+
+@dataclass(frozen=True)
+class Reference:
+    """What observables are measured against: the undeformed surface of the starting slab."""
+
+    surface_y: float
+    spacing: float
+    R: float
+    dR_crit: float
+
+
+def in_contact(positions: np.ndarray, attached: np.ndarray, ball: np.ndarray, R: float,
+               dR_crit: float) -> np.ndarray:
+    """ndarray(shape=[n], bool): attached, or within dR_crit of the ball surface."""
+    s = np.linalg.norm(positions - ball, axis=1) - R
+    return attached | (np.abs(s) <= dR_crit)
+
+
+def indentation(ball_y: float, ref: Reference) -> float:
+    """D_ind = y_surface − (Y − R)."""
+    return ref.surface_y - (ball_y - ref.R)
+
+
+def measure(sim, ref: Reference, phase: int, with_energy: bool = True) -> dict[str, float | np.ndarray]:
+    """One record of every observable in OBSERVABLES from a Simulation."""
+    x = sim.positions
+    ball = sim.ball
+    attached = sim.attached
+    contact = in_contact(x, attached, ball.position, ref.R, ref.dR_crit)
+    fx, fy = sim.ball_force()
+    return {
+        "contact_length": float(contact.sum() * ref.spacing),
+        "n_contact": float(contact.sum()),
+        "n_attached": float(attached.sum()),
+        "Fx": fx,
+        "Fz": fy,
+        "indentation": indentation(float(ball.position[1]), ref),
+        "ball_position": ball.position,
+        "ball_velocity": ball.velocity,
+        "kinetic_energy": sim.kinetic_energy(),
+        "potential_energy": sim.potential_energy() if with_energy else float("nan"),
+        "phase": float(phase),
+    }
