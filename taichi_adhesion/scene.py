@@ -17,7 +17,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from .engine.terms import TERMS
+from .terms import TERMS
 
 BALL_MODES = ("rest", "load", "pull", "lift")
 """rest: the ball is held still; load: overdamped vertical motion under the load P (Eq. 13);

@@ -2,7 +2,7 @@
 from .grid import GridEscape, NeighbourOverflow
 from .minimise import MinimiseResult
 from .simulation import BallState, Simulation, default_terms
-from .terms import TERMS
+from ..terms import TERMS
 
 __all__ = ["Simulation", "BallState", "MinimiseResult", "GridEscape", "NeighbourOverflow",
            "TERMS", "default_terms"]

@@ -12,7 +12,7 @@ from . import potentials as pot
 from .grid import CellGrid
 from .pm import ParticleMesh
 from .state import State
-from .terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
+from ..terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
 
 
 @ti.data_oriented

@@ -10,7 +10,7 @@ import numpy as np
 from .. import runtime
 from ..lattice import Lattice, triangular
 from ..params import ModelParams
-from . import terms as T
+from .. import terms as T
 from .adhesion import AdhesionRule
 from .forces import Forces
 from .grid import CellGrid
