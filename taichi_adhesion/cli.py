@@ -1,0 +1,239 @@
+"""`taichi-adhesion`: run scenes, sweep loads, inspect and export run files.
+
+Bad input exits with status 2 and a one-line message; a run that blows up exits with 3 (its
+file keeps what it had and records the diagnosis); Ctrl-C exits with 130 after marking the file
+interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import os
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED = 2, 3, 130
+
+
+class UsageError(Exception):
+    """Bad command-line input: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (no usage dump): `taichi-adhesion: error: ...`, exit 2."""
+
+    def error(self, message: str):
+        print(f"taichi-adhesion: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _float(name: str):
+    def parse(text: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
+    return parse
+
+
+def _loads(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--loads must be comma-separated numbers (e.g. -50,-45,0,25), got {text!r}") from None
+
+
+def _setting(text: str) -> tuple[str, str, Any]:
+    if "=" not in text or "." not in text.split("=", 1)[0]:
+        raise argparse.ArgumentTypeError(f"--set expects GROUP.FIELD=VALUE (e.g. bonds.K0=10), got {text!r}")
+    key, value = text.split("=", 1)
+    group, name = key.split(".", 1)
+    try:
+        parsed = ast.literal_eval(value)
+    except (ValueError, SyntaxError):
+        parsed = value  # a bare word such as glue or harmonic
+    return group.strip(), name.strip(), parsed
+
+
+def _add_model_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scene", default="paper",
+                   help="built-in scene (paper, indent, lift) or a scene .toml file (default: paper)")
+    p.add_argument("--t-end", type=_float("--t-end"), default=None,
+                   help="stop at this simulated time (default: the scene's duration)")
+    p.add_argument("--dt", type=_float("--dt"), default=None, help="time step (default 0.02)")
+    p.add_argument("--set", dest="settings", type=_setting, action="append", default=[],
+                   metavar="GROUP.FIELD=VALUE",
+                   help="override a model parameter, e.g. --set bonds.K0=10 --set adhesion.rule=glue "
+                        "(repeatable; groups: slab, pair, plate, bonds, ball, dissipation, adhesion, numerics)")
+    p.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
+    p.add_argument("--precision", default="f64", help="f64 (default) or f32")
+    p.add_argument("--threads", type=int, default=None, help="CPU threads (default: all)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="taichi-adhesion", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run one scene at one load into an H5MD file")
+    r.add_argument("--load", type=_float("--load"), default=None,
+                   help="normal load P (positive presses the ball down; default: the scene's)")
+    r.add_argument("--out", required=True, help="output .h5 file")
+    _add_model_args(r)
+    s = sub.add_parser("sweep", help="run a scene at several loads (resumes: complete runs are skipped)")
+    s.add_argument("--loads", type=_loads, default=[-50, -45, -10, -5, 0, 25, 50, 75, 100],
+                   help="comma-separated loads (default: the paper's nine)")
+    s.add_argument("--out-dir", required=True, help="directory for the run files")
+    s.add_argument("--jobs", type=int, default=1, help="runs in parallel processes (default 1)")
+    _add_model_args(s)
+    i = sub.add_parser("info", help="print what a run file holds")
+    i.add_argument("file")
+    e = sub.add_parser("export", help="export a run for ParaView (xdmf) or OVITO (xyz)")
+    e.add_argument("file")
+    e.add_argument("--format", choices=("xyz", "xdmf"), required=True)
+    e.add_argument("--out", default=None, help="output path (default: beside the run file)")
+    e.add_argument("--every", type=int, default=1, help="xyz: every k-th snapshot")
+    return ap
+
+
+def _model(args) -> tuple:
+    from . import runtime
+    from .params import ModelParams
+    from .scene import SceneError, resolve
+
+    try:
+        runtime.init(arch=args.arch, precision=args.precision, threads=args.threads)
+    except (ValueError, RuntimeError) as e:
+        raise UsageError(str(e)) from None
+    load = getattr(args, "load", None)
+    try:
+        scene, overrides = resolve(args.scene, load)
+    except SceneError as e:
+        raise UsageError(str(e)) from None
+    groups: dict[str, dict[str, Any]] = {k: dict(v) for k, v in overrides.items()}
+    for group, name, value in args.settings:
+        groups.setdefault(group, {})[name] = value
+    if args.dt is not None:
+        groups.setdefault("numerics", {})["dt"] = args.dt
+    try:
+        params = ModelParams().replace(**groups)
+        if args.t_end is not None:
+            scene = scene.truncated(args.t_end)
+    except (ValueError, TypeError) as e:
+        raise UsageError(str(e)) from None
+    return params, scene
+
+
+def _writable(path: Path) -> None:
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"cannot write {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise UsageError(f"cannot write {path}: permission denied")
+    existed = path.exists()
+    try:  # the real test (root passes os.access everywhere, /proc refuses even root)
+        with open(path, "ab"):
+            pass
+    except OSError as e:
+        raise UsageError(f"cannot write {path}: {e.strerror}") from None
+    if not existed:
+        path.unlink()
+
+
+def cmd_run(args) -> int:
+    from .runner import run
+
+    out = Path(args.out)
+    _writable(out)
+    params, scene = _model(args)
+    result = run(out, params, scene, progress=not args.quiet)
+    if not args.quiet:
+        print(f"{result.path}: {result.status}, {result.steps} steps in {result.wall_s:.1f} s")
+    return 0
+
+
+def cmd_sweep(args) -> int:
+    from .runner import sweep
+
+    out_dir = Path(args.out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"--out-dir {out_dir} is not a directory")
+    if args.jobs < 1:
+        raise UsageError(f"--jobs = {args.jobs} is invalid: must be >= 1")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"cannot create {out_dir}: {e.strerror}") from None
+    _writable(out_dir / "x.h5")
+    params, scene = _model(args)
+    paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet)
+    if not args.quiet:
+        for p in paths:
+            print(p)
+    return 0
+
+
+def cmd_info(args) -> int:
+    from .h5md import open_run
+
+    try:
+        run = open_run(args.file)
+    except (OSError, ValueError) as e:
+        raise UsageError(str(e)) from None
+    scene = run.parameters.get("scene", {})
+    print(f"{args.file}: status {run.status}{' — ' + run.message if run.message else ''}")
+    print(f"  scene {scene.get('name', '?')}, load P = {scene.get('load', '?')}, "
+          f"creator {run.metadata.get('creator_version', '?')} ({run.metadata.get('git_commit', '?')[:10]}), "
+          f"{run.metadata.get('arch', '?')}/{run.metadata.get('precision', '?')}")
+    for name, series in run.observables.items():
+        t = series.time
+        span = f"t = {t[0]:.4g} … {t[-1]:.4g}" if len(t) else "empty"
+        last = series.value[-1] if len(t) else None
+        print(f"  observable {name:18s} {len(t):6d} records, {span}, last = {last}")
+    for name, series in run.snapshots.items():
+        print(f"  snapshot   {name:18s} {len(series.time):6d} frames, shape {series.value.shape[1:]}")
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .h5md import export_xyz, write_xdmf
+
+    path = Path(args.file)
+    if not path.exists():
+        raise UsageError(f"no such run file: {path}")
+    if args.format == "xyz":
+        out = Path(args.out) if args.out else path.with_suffix(".xyz")
+        _writable(out)
+        print(export_xyz(path, out, every=args.every))
+    else:
+        out = Path(args.out) if args.out else path.with_suffix(".xdmf")
+        _writable(out)
+        print(write_xdmf(path, out))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from .runner import RunFailed
+
+    command = {"run": cmd_run, "sweep": cmd_sweep, "info": cmd_info, "export": cmd_export}[args.command]
+    try:
+        return command(args)
+    except UsageError as e:
+        print(f"taichi-adhesion: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as e:
+        print(f"taichi-adhesion: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except RunFailed as e:
+        print(f"taichi-adhesion: run failed: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("\ntaichi-adhesion: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

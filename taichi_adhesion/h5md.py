@@ -1,0 +1,582 @@
+"""Simulation runs as H5MD 1.1 files, robust to the writer being killed; XDMF and XYZ exports.
+
+A run file is HDF5 in the H5MD 1.1 layout::
+
+    /h5md                       version = [1, 1]; author (name), creator (name, version)
+    /particles/slab/box         dimension = 2, boundary = ["none", "none"], lo; edges (2,)
+    /particles/slab/<field>     step (K,), time (K,), value (K, N, 2) or (K, N) for "attached"
+    /observables/<name>         step (K,), time (K,), value (K, *shape)
+    /parameters                 the parameters dict: groups and attributes (None is "none")
+    /taichi_adhesion            format; metadata (group); status, message; committed record counts
+
+The snapshot fields share one ``step`` and one ``time`` dataset (HDF5 hard links, as H5MD
+allows); so do the observables.
+
+The writer creates every dataset up front and then switches to HDF5 SWMR mode, in which the
+file stays consistent on disk at every moment. A record is committed in two phases: its
+datasets are extended, written and flushed, then the record counter is rewritten and flushed.
+Readers show only committed records, so a writer killed at any moment (SIGKILL included) leaves
+a file that :func:`open_run` reads, holding every record committed before the kill. Such a file
+is marked as still open for writing: HDF5 opens it only as an SWMR reader (as ``open_run``
+does) until ``h5clear -s FILE`` clears the mark.
+
+This module uses only NumPy, h5py and the standard library (no Taichi), for plotting code.
+"""
+from __future__ import annotations
+
+import errno
+import operator
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+from xml.etree import ElementTree as ET
+
+import h5py
+import numpy as np
+from h5py import h5s, h5t
+
+CREATOR = "taichi_adhesion"
+FORMAT = 1
+STATUSES = ("running", "complete", "failed", "interrupted")
+
+_LIBVER = ("v110", "latest")  # SWMR needs the 1.10 format; readable by any HDF5 >= 1.10
+_MESSAGE_BYTES = 4096
+_CHUNK_RECORDS = 512  # records per chunk of step, time and observable values
+_GZIP_LEVEL = 4
+_COMPRESSIONS = (None, "gzip", "lzf")
+_FIELD_LAYOUTS: dict[str, tuple[tuple[int, ...], type]] = {"attached": ((), np.int8)}
+_DEFAULT_LAYOUT: tuple[tuple[int, ...], type] = ((2,), np.float64)  # any other field: (N, 2) floats
+
+
+# ----------------------------------------------------------------------------------- writing
+
+
+class RunWriter:
+    """Writes one run file; see the module docstring for the layout and the kill guarantee.
+
+    ``observables`` maps each name to its per-record shape (``()`` scalar, ``(2,)`` vector);
+    every :meth:`write_observables` record holds all of them. ``snapshot_fields`` are
+    per-automaton arrays, ``(N, 2)`` floats except ``"attached"`` (``(N,)`` int8); every
+    :meth:`write_snapshot` holds all of them. Used as a context manager, the run ends
+    ``complete`` on a clean exit, ``interrupted`` on KeyboardInterrupt/SystemExit and ``failed``
+    on any other exception, unless :meth:`set_status` already ended it.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, n_particles: int, box: np.ndarray,
+                 parameters: dict[str, Any], metadata: dict[str, Any],
+                 observables: dict[str, tuple[int, ...]],
+                 snapshot_fields: tuple[str, ...] = ("position", "velocity"),
+                 compression: str | None = "gzip") -> None:
+        if isinstance(n_particles, bool) or not isinstance(n_particles, (int, np.integer)) or n_particles < 1:
+            raise ValueError(f"n_particles = {n_particles!r} is invalid: must be an integer >= 1")
+        box = _checked_box(box)
+        observable_layouts = {_checked_name(name, "observable"): (_checked_shape(name, shape), np.float64)
+                              for name, shape in observables.items()}
+        fields = tuple(_checked_name(name, "snapshot field") for name in snapshot_fields)
+        if len(set(fields)) != len(fields):
+            raise ValueError(f"snapshot_fields = {snapshot_fields!r} has duplicates")
+        field_layouts = {name: ((int(n_particles), *shape), dtype) for name in fields
+                         for shape, dtype in [_FIELD_LAYOUTS.get(name, _DEFAULT_LAYOUT)]}
+        if compression not in _COMPRESSIONS:
+            raise ValueError(f"compression = {compression!r} is invalid: allowed are "
+                             f"{', '.join(map(repr, _COMPRESSIONS))}")
+        if "creator_version" not in metadata:
+            raise ValueError("metadata has no 'creator_version' (needed for /h5md/creator)")
+        params_tree = _encode_tree(parameters, "parameters")
+        metadata_tree = _encode_tree(metadata, "metadata")
+
+        self.path = os.fspath(path)
+        self.n_particles = int(n_particles)
+        self._status = "running"
+        self._file: h5py.File | None = h5py.File(self.path, "w", libver=_LIBVER)
+        try:
+            f = self._file
+            _write_h5md_header(f, str(metadata["creator_version"]), str(metadata.get("author", "unknown")))
+            slab = f.create_group("particles/slab", track_order=True)
+            _write_box(slab, box)
+            _write_tree(f.create_group("parameters", track_order=True), params_tree)
+            app = f.create_group(CREATOR)
+            app.attrs["format"] = FORMAT
+            _write_tree(app.create_group("metadata", track_order=True), metadata_tree)
+            self._status_ds = app.create_dataset("status", data=np.bytes_(self._status), dtype="S16")
+            self._message_ds = app.create_dataset("message", data=np.bytes_(b""), dtype=f"S{_MESSAGE_BYTES}")
+            self._snapshots = _Elements(slab, field_layouts, app.create_dataset(
+                "snapshot_records", data=0, dtype=np.int64), "snapshot field", chunk_records=1,
+                compress=_compression_options(compression))
+            self._observables = _Elements(f.create_group("observables", track_order=True),
+                                          observable_layouts, app.create_dataset(
+                                              "observable_records", data=0, dtype=np.int64),
+                                          "observable", chunk_records=_CHUNK_RECORDS, compress={})
+            f.swmr_mode = True
+        except BaseException:
+            self._file.close()
+            os.remove(self.path)
+            raise
+
+    @property
+    def status(self) -> str:
+        return self._status
+
+    def write_observables(self, step: int, time: float, values: dict[str, Any]) -> None:
+        """Append one record holding every declared observable."""
+        self._require_open()
+        self._observables.append(step, time, values)
+
+    def write_snapshot(self, step: int, time: float, /, **fields: np.ndarray) -> None:
+        """Append one snapshot holding every declared field, e.g. ``position=(N, 2) array``."""
+        self._require_open()
+        self._snapshots.append(step, time, fields)
+
+    def set_status(self, status: str, message: str = "") -> None:
+        """Record the run's status (one of STATUSES) and a message (UTF-8, cut at 4096 bytes)."""
+        if status not in STATUSES:
+            raise ValueError(f"status = {status!r} is invalid: allowed are {', '.join(STATUSES)}")
+        self._require_open()
+        self._message_ds[()] = np.bytes_(_utf8_prefix(str(message), _MESSAGE_BYTES))
+        self._status_ds[()] = np.bytes_(status)
+        self._status = status
+        self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close the file (idempotent); the status is left as it is."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self) -> RunWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: object) -> None:
+        try:
+            if self._file is not None and self._status == "running":
+                if exc_type is None:
+                    self.set_status("complete")
+                elif issubclass(exc_type, Exception):
+                    self.set_status("failed", f"{exc_type.__name__}: {exc}")
+                else:
+                    self.set_status("interrupted", exc_type.__name__)
+        finally:
+            self.close()
+
+    def _require_open(self) -> None:
+        if self._file is None:
+            raise ValueError(f"run file {self.path} is closed")
+
+
+class _Column:
+    """An extensible dataset appended one record at a time through h5py's low-level API, with
+    every HDF5 object made once: several times faster than ``resize`` + ``ds[i] = x``, and it
+    creates no h5py objects per record, whose clean-up callbacks would swallow a Ctrl-C."""
+
+    def __init__(self, dataset: h5py.Dataset) -> None:
+        self._id = dataset.id
+        self._dtype = dataset.dtype
+        self._mtype = h5t.py_create(dataset.dtype)
+        self._row = (1, *dataset.shape[1:])
+        self._memory = h5s.create_simple(self._row)
+        self._space = dataset.id.get_space()
+
+    def write(self, index: int, row: Any) -> None:
+        """Set record ``index``, extending the dataset to ``index + 1`` records."""
+        extent = (index + 1, *self._row[1:])
+        self._id.set_extent(extent)
+        self._space.set_extent_simple(extent)
+        self._space.select_hyperslab((index, *(0 for _ in self._row[1:])), self._row)
+        data = np.ascontiguousarray(row, dtype=self._dtype).reshape(self._row)
+        self._id.write(self._memory, self._space, data, mtype=self._mtype)
+
+
+class _Scalar:
+    """A scalar dataset rewritten in place, the low-level way of :class:`_Column`."""
+
+    def __init__(self, dataset: h5py.Dataset) -> None:
+        self._id = dataset.id
+        self._dtype = dataset.dtype
+        self._mtype = h5t.py_create(dataset.dtype)
+        self._space = h5s.create(h5s.SCALAR)
+
+    def write(self, value: Any) -> None:
+        self._id.write(self._space, self._space, np.asarray(value, dtype=self._dtype), mtype=self._mtype)
+
+
+class _Elements:
+    """H5MD time-dependent elements written together, record by record, sharing (by hard links)
+    one ``step`` and one ``time`` dataset, with a counter of the committed records."""
+
+    def __init__(self, parent: h5py.Group, layouts: dict[str, tuple[tuple[int, ...], type]],
+                 counter: h5py.Dataset, what: str, *, chunk_records: int, compress: dict[str, Any]) -> None:
+        self._layouts, self._counter, self._what = layouts, _Scalar(counter), what
+        self._file = parent.file
+        self._values: dict[str, _Column] = {}
+        self._clock: list[_Column] = []  # time, step
+        first: h5py.Group | None = None
+        for name, (shape, dtype) in layouts.items():
+            group = parent.create_group(name)
+            if first is None:
+                first = group
+                self._clock = [_Column(group.create_dataset(
+                    key, shape=(0,), maxshape=(None,), chunks=(_CHUNK_RECORDS,), dtype=dtype_))
+                    for key, dtype_ in (("time", np.float64), ("step", np.int64))]
+            else:
+                group["step"], group["time"] = first["step"], first["time"]
+            self._values[name] = _Column(group.create_dataset(
+                "value", shape=(0, *shape), maxshape=(None, *shape), chunks=(chunk_records, *shape),
+                dtype=dtype, **compress))
+        self._count = 0
+
+    def append(self, step: int, time: float, values: dict[str, Any]) -> None:
+        """Write and commit one record (a partial record left by an error is overwritten)."""
+        arrays = _checked_record(values, self._layouts, self._what)
+        clock = (float(time), operator.index(step))
+        for name, column in self._values.items():
+            column.write(self._count, arrays[name])
+        for column, item in zip(self._clock, clock):
+            column.write(self._count, item)
+        self._file.flush()  # the record reaches the file before the counter that makes it visible
+        self._count += 1
+        self._counter.write(self._count)
+        self._file.flush()
+
+
+def _checked_box(box: np.ndarray) -> np.ndarray:
+    box = np.asarray(box, dtype=np.float64)
+    if box.shape != (2, 2) or not np.all(np.isfinite(box)) or not np.all(box[1] > box[0]):
+        raise ValueError(f"box = {box.tolist()!r} is invalid: must be finite [[xlo, ylo], [xhi, yhi]] "
+                         "with hi > lo")
+    return box
+
+
+def _checked_name(name: object, what: str) -> str:
+    if not isinstance(name, str) or not name or "/" in name or name == ".":
+        raise ValueError(f"{what} name {name!r} is invalid: must be a non-empty string without '/'")
+    return name
+
+
+def _checked_shape(name: str, shape: object) -> tuple[int, ...]:
+    dims = tuple(shape) if isinstance(shape, (tuple, list)) else None
+    if dims is None or not all(isinstance(d, (int, np.integer)) and not isinstance(d, bool) and d >= 1
+                               for d in dims):
+        raise ValueError(f"observable {name!r}: shape {shape!r} is invalid: must be a tuple of "
+                         "integers >= 1 (() for a scalar)")
+    return tuple(int(d) for d in dims)
+
+
+def _checked_record(values: dict[str, Any], layouts: dict[str, tuple[tuple[int, ...], type]],
+                    what: str) -> dict[str, np.ndarray]:
+    """Every declared name present, no other, each of its declared shape; as arrays."""
+    unknown = [name for name in values if name not in layouts]
+    if unknown:
+        raise ValueError(f"unknown {what}(s) {', '.join(map(repr, unknown))}; declared: "
+                         f"{', '.join(map(repr, layouts))}")
+    missing = [name for name in layouts if name not in values]
+    if missing:
+        raise ValueError(f"missing {what}(s) {', '.join(map(repr, missing))}: every record holds "
+                         f"all of {', '.join(map(repr, layouts))}")
+    arrays = {}
+    for name, (shape, dtype) in layouts.items():
+        try:
+            a = np.asarray(values[name], dtype=dtype)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{what} {name!r} = {values[name]!r} is not numeric: {e}") from None
+        if a.shape != shape:
+            raise ValueError(f"{what} {name!r} has shape {a.shape}, expected {shape}")
+        arrays[name] = a
+    return arrays
+
+
+def _compression_options(compression: str | None) -> dict[str, Any]:
+    if compression is None:
+        return {}
+    if compression == "gzip":
+        return {"compression": "gzip", "compression_opts": _GZIP_LEVEL, "shuffle": True}
+    return {"compression": compression, "shuffle": True}
+
+
+def _write_h5md_header(f: h5py.File, creator_version: str, author: str) -> None:
+    h5md = f.create_group("h5md")
+    h5md.attrs["version"] = np.array([1, 1], dtype=np.int32)
+    h5md.create_group("author").attrs["name"] = np.bytes_(author.encode())
+    creator = h5md.create_group("creator")
+    creator.attrs["name"] = np.bytes_(CREATOR)
+    creator.attrs["version"] = np.bytes_(creator_version.encode())
+
+
+def _write_box(slab: h5py.Group, box: np.ndarray) -> None:
+    group = slab.create_group("box")
+    group.attrs["dimension"] = np.int32(2)
+    group.attrs["boundary"] = np.array([b"none", b"none"])
+    group.attrs["lo"] = box[0]
+    group.create_dataset("edges", data=box[1] - box[0])
+
+
+def _encode_tree(tree: object, where: str) -> dict[str, Any]:
+    """Validate a nested dict of plain values and turn its leaves into HDF5 attribute values."""
+    if not isinstance(tree, dict):
+        raise ValueError(f"{where} must be a dict, got {type(tree).__name__}")
+    out: dict[str, Any] = {}
+    for key, value in tree.items():
+        path = f"{where}/{_checked_name(key, f'{where} key')}"
+        out[key] = _encode_tree(value, path) if isinstance(value, dict) else _encode_value(value, path)
+    return out
+
+
+def _encode_value(value: object, where: str) -> Any:
+    if value is None:
+        return "none"
+    if isinstance(value, (bool, int, float, str, np.bool_, np.integer, np.floating)):
+        return value
+    if isinstance(value, (list, tuple, np.ndarray)):
+        try:
+            array = np.asarray(value)
+        except ValueError:
+            array = None  # ragged
+        if array is not None and array.dtype.kind in "biuf":
+            return array
+        if (array is not None and array.dtype.kind == "U"
+                and all(isinstance(x, str) for x in np.asarray(value, dtype=object).flat)):
+            return array.astype(h5py.string_dtype())
+    raise ValueError(f"{where} = {value!r} cannot be stored: allowed are str, int, float, bool, None, "
+                     "dicts and rectangular lists of numbers or of strings")
+
+
+def _write_tree(group: h5py.Group, tree: dict[str, Any]) -> None:
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            _write_tree(group.create_group(key, track_order=True), value)
+        else:
+            group.attrs[key] = value
+
+
+def _utf8_prefix(text: str, limit: int) -> bytes:
+    """``text`` as UTF-8, cut to at most ``limit`` bytes at a character boundary."""
+    return text.encode()[:limit].decode(errors="ignore").encode()
+
+
+# ----------------------------------------------------------------------------------- reading
+
+
+@dataclass
+class Series:
+    """One H5MD time-dependent element: ``value[k]`` was recorded at ``step[k]``, ``time[k]``."""
+
+    step: np.ndarray
+    time: np.ndarray
+    value: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.step)
+
+
+@dataclass
+class Run:
+    """A run file read into memory (committed records only)."""
+
+    path: str
+    status: str
+    message: str
+    complete: bool
+    parameters: dict[str, Any]
+    metadata: dict[str, Any]
+    box: np.ndarray
+    observables: dict[str, Series]
+    snapshots: dict[str, Series]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """``run["Fx"]`` is ``run.observables["Fx"].value``."""
+        try:
+            return self.observables[name].value
+        except KeyError:
+            raise KeyError(f"no observable {name!r} in {self.path}; observables: "
+                           f"{', '.join(self.observables) or 'none'}") from None
+
+
+def open_run(path: str | os.PathLike) -> Run:
+    """Read a run file, finished, still being written or left by a killed writer.
+
+    Raises FileNotFoundError if there is no such file, ValueError if it is not a run file.
+    """
+    path = os.fspath(path)
+    with _open(path) as f:
+        app = f[CREATOR]
+        status = _text(app["status"][()])
+        return Run(path=path, status=status, message=_text(app["message"][()]),
+                   complete=status == "complete", parameters=_read_tree(f["parameters"]),
+                   metadata=_read_tree(app["metadata"]), box=_read_box(f),
+                   observables=_read_elements(f["observables"], int(app["observable_records"][()])),
+                   snapshots=_read_elements(f["particles/slab"], int(app["snapshot_records"][()])))
+
+
+def _open(path: str) -> h5py.File:
+    """Open a run file read-only as an SWMR reader (which also opens files never closed)."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(errno.ENOENT, "no such run file", path)
+    try:
+        f = h5py.File(path, "r", swmr=True)
+    except OSError as e:
+        raise ValueError(f"{path} is not a taichi_adhesion run file (not readable as HDF5: {e})") from e
+    creator = f.get("h5md/creator")
+    if creator is None or _text(creator.attrs.get("name", b"")) != CREATOR or CREATOR not in f:
+        f.close()
+        raise ValueError(f"{path} is not a taichi_adhesion run file (no /h5md/creator name={CREATOR!r})")
+    if f[CREATOR].attrs.get("format") != FORMAT:
+        found = f[CREATOR].attrs.get("format")
+        f.close()
+        raise ValueError(f"{path} is a taichi_adhesion run file of format {found}; this reader reads "
+                         f"format {FORMAT}")
+    return f
+
+
+def _read_box(f: h5py.File) -> np.ndarray:
+    """[[xlo, ylo], [xhi, yhi]] from the H5MD box (edges) and its ``lo`` attribute."""
+    box = f["particles/slab/box"]
+    lo = np.asarray(box.attrs["lo"], dtype=np.float64)
+    return np.array([lo, lo + box["edges"][()]])
+
+
+def _elements(group: h5py.Group) -> dict[str, h5py.Group]:
+    """The H5MD time-dependent elements (groups with step, time, value) directly in ``group``."""
+    return {name: g for name, g in group.items()
+            if isinstance(g, h5py.Group) and {"step", "time", "value"} <= set(g)}
+
+
+def _committed(elements: dict[str, h5py.Group], n: int) -> int:
+    """Records readable in every element: the committed count, bounded by every dataset length."""
+    return min([n, *(len(g[k]) for g in elements.values() for k in ("step", "time", "value"))])
+
+
+def _read_elements(group: h5py.Group, n: int) -> dict[str, Series]:
+    elements = _elements(group)
+    n = _committed(elements, n)
+    return {name: Series(step=g["step"][:n].astype(np.int64), time=g["time"][:n].astype(np.float64),
+                         value=g["value"][:n]) for name, g in elements.items()}
+
+
+def _read_tree(group: h5py.Group) -> dict[str, Any]:
+    tree = {key: _decode(value) for key, value in group.attrs.items()}
+    tree.update((key, _read_tree(sub)) for key, sub in group.items())
+    return tree
+
+
+def _decode(value: Any) -> Any:
+    """An attribute value as plain Python (str, int, float, bool, nested lists)."""
+    if isinstance(value, np.ndarray):
+        return _decode(value.tolist())
+    if isinstance(value, list):
+        return [_decode(x) for x in value]
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _text(value: bytes | str) -> str:
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+# ----------------------------------------------------------------------------------- exports
+
+
+def write_xdmf(h5_path: str | os.PathLike, xdmf_path: str | os.PathLike | None = None) -> str:
+    """Write an XDMF 3 file describing the position snapshots for ParaView; return its path.
+
+    A temporal collection of Polyvertex grids, one per snapshot, reading hyperslabs of the run
+    file (referenced relative to the XDMF file). Two-component fields become ``<name>_x`` and
+    ``<name>_y`` scalars (ParaView wants three-component vectors), (N,) fields one scalar.
+    A run whose writer was killed must first be cleared with ``h5clear -s`` for ParaView, whose
+    HDF5 opens files as a plain (not SWMR) reader.
+    """
+    h5_path = os.fspath(h5_path)
+    xdmf_path = os.fspath(xdmf_path) if xdmf_path is not None else str(Path(h5_path).with_suffix(".xdmf"))
+    source = os.path.relpath(os.path.abspath(h5_path), os.path.dirname(os.path.abspath(xdmf_path)))
+    with _open(h5_path) as f:
+        elements, n = _snapshots(f, h5_path)
+        position = elements["position"]
+        times, steps = position["time"][:n], position["step"][:n]
+        root = ET.Element("Xdmf", Version="3.0")
+        collection = ET.SubElement(ET.SubElement(root, "Domain"), "Grid", Name="slab",
+                                   GridType="Collection", CollectionType="Temporal")
+        for k in range(n):
+            grid = ET.SubElement(collection, "Grid", Name=f"step_{steps[k]}", GridType="Uniform")
+            ET.SubElement(grid, "Time", Value=repr(float(times[k])))
+            ET.SubElement(grid, "Topology", TopologyType="Polyvertex",
+                          NumberOfElements=str(position["value"].shape[1]), NodesPerElement="1")
+            _hyperslab(ET.SubElement(grid, "Geometry", GeometryType="XY"), position["value"], source, k)
+            for name, element in elements.items():
+                value = element["value"]
+                if name == "position":
+                    continue
+                if value.ndim == 2:
+                    _hyperslab(_scalar(grid, name), value, source, k)
+                else:
+                    for component, axis in enumerate("xy"):
+                        _hyperslab(_scalar(grid, f"{name}_{axis}"), value, source, k, component)
+    ET.indent(root)
+    ET.ElementTree(root).write(xdmf_path, encoding="utf-8", xml_declaration=True)
+    return xdmf_path
+
+
+def _snapshots(f: h5py.File, path: str) -> tuple[dict[str, h5py.Group], int]:
+    """The snapshot elements of an open run file and their committed length."""
+    elements = _elements(f["particles/slab"])
+    if "position" not in elements:
+        raise ValueError(f"{path} has no position snapshots")
+    return elements, _committed(elements, int(f[CREATOR]["snapshot_records"][()]))
+
+
+def _scalar(grid: ET.Element, name: str) -> ET.Element:
+    return ET.SubElement(grid, "Attribute", Name=name, AttributeType="Scalar", Center="Node")
+
+
+def _hyperslab(parent: ET.Element, dataset: h5py.Dataset, source: str, k: int,
+               component: int | None = None) -> None:
+    """A DataItem selecting record ``k`` (and one component of the last axis) of ``dataset``."""
+    rank = dataset.ndim
+    start = [k] + [0] * (rank - 1)
+    count = [1, *dataset.shape[1:]]
+    if component is not None:
+        start[-1], count[-1] = component, 1
+    slab = ET.SubElement(parent, "DataItem", ItemType="HyperSlab", Type="HyperSlab",
+                         Dimensions=" ".join(map(str, count)))
+    selection = ET.SubElement(slab, "DataItem", Dimensions=f"3 {rank}", NumberType="Int", Format="XML")
+    selection.text = "\n".join(" ".join(map(str, row)) for row in (start, [1] * rank, count))
+    kind = {"f": "Float", "i": "Int", "u": "UInt"}[dataset.dtype.kind]
+    if kind == "Int" and dataset.dtype.itemsize == 1:
+        kind = "Char"
+    data = ET.SubElement(slab, "DataItem", Dimensions=" ".join(map(str, dataset.shape)), NumberType=kind,
+                         Precision=str(dataset.dtype.itemsize), Format="HDF")
+    data.text = f"{source}:{dataset.name}"
+
+
+def export_xyz(h5_path: str | os.PathLike, out_path: str | os.PathLike, every: int = 1) -> str:
+    """Write every ``every``-th position snapshot as extended XYZ (OVITO, ASE); return the path.
+
+    Per frame: N, a comment line with the box as ``Lattice`` (unit thickness in z) and
+    ``Origin``, ``Properties``, ``Time`` and ``Step``, then ``A x y 0 vx vy 0`` per automaton
+    (velocities if recorded; ``attached`` appended as an integer column if recorded).
+    """
+    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+        raise ValueError(f"every = {every!r} is invalid: must be an integer >= 1")
+    h5_path, out_path = os.fspath(h5_path), os.fspath(out_path)
+    with _open(h5_path) as f:
+        elements, n = _snapshots(f, h5_path)
+        columns = [(name, prop, fmt) for name, prop, fmt in (
+            ("position", "pos:R:3", "%.10g %.10g 0"), ("velocity", "velo:R:3", "%.10g %.10g 0"),
+            ("attached", "attached:I:1", "%d")) if name in elements]
+        fmt = "A " + " ".join(fmt for _, _, fmt in columns)
+        box = _read_box(f)
+        lx, ly = (repr(float(x)) for x in box[1] - box[0])
+        x0, y0 = (repr(float(x)) for x in box[0])
+        header = (f'Lattice="{lx} 0 0 0 {ly} 0 0 0 1" Origin="{x0} {y0} -0.5" pbc="F F F" '
+                  f'Properties=species:S:1:{":".join(prop for _, prop, _ in columns)}')
+        position = elements["position"]
+        n_particles = position["value"].shape[1]
+        with open(out_path, "w", encoding="ascii") as out:
+            for k in range(0, n, every):
+                data = [elements[name]["value"][k].reshape(n_particles, -1) for name, _, _ in columns]
+                out.write(f"{n_particles}\n{header} Time={float(position['time'][k])!r} "
+                          f"Step={int(position['step'][k])}\n")
+                np.savetxt(out, np.hstack(data), fmt=fmt)
+    return out_path

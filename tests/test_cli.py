@@ -1,0 +1,158 @@
+"""The `taichi-adhesion` command line: runs, sweeps, info, export, and its error handling."""
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+
+from taichi_adhesion.h5md import open_run
+
+SMALL = ["--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
+         "--threads", "1"]
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory):
+    e = dict(os.environ)
+    e["TAICHI_ADHESION_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+    return e
+
+
+def cli(env, *args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "taichi_adhesion.cli", *args], env=env,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_run_records_on_the_trigger(env, tmp_path):
+    out = tmp_path / "r.h5"
+    res = cli(env, "run", "--load", "25", "--t-end", "3", "--out", str(out), *SMALL)
+    assert res.returncode == 0, res.stderr
+    run = open_run(out)
+    assert run.complete
+    steps = run.observables["Fx"].step
+    # record_every = 10 steps, dt = 0.02: t = 3 is 150 steps -> records at 0, 10, ..., 150
+    assert np.array_equal(steps, np.arange(0, 151, 10))
+    assert np.allclose(run.observables["Fx"].time, steps * 0.02)
+    for name in ("contact_length", "Fz", "indentation", "n_attached", "kinetic_energy"):
+        assert len(run.observables[name].value) == len(steps)
+    assert run.observables["ball_position"].value.shape == (len(steps), 2)
+    assert run.snapshots["position"].value.shape[1:] == (240, 2)
+    assert run.parameters["scene"]["load"] == 25.0
+    assert run.parameters["model"]["slab"]["columns"] == 30
+    with h5py.File(out, "r") as f:
+        assert list(f["h5md"].attrs["version"]) == [1, 1]
+    # The ball pressed with P = 25 goes down during the load phase (t in [2, 3]).
+    y = run.observables["ball_position"].value[:, 1]
+    t = run.observables["ball_position"].time
+    assert y[t >= 2.9].mean() < y[t <= 2.0].mean()
+    info = cli(env, "info", str(out))
+    assert info.returncode == 0 and "status complete" in info.stdout and "Fx" in info.stdout
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_killed_run_leaves_a_readable_file(env, tmp_path, sig):
+    out = tmp_path / f"killed_{sig.name}.h5"
+    # Make sure the equilibrium is cached so that the run is stepping when we kill it.
+    assert cli(env, "run", "--t-end", "0.1", "--out", str(tmp_path / "warm.h5"), *SMALL).returncode == 0
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", "run", "--t-end", "200",
+                             "--out", str(out), *SMALL], env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        time.sleep(0.5)
+        if out.exists():
+            try:
+                if len(open_run(out).observables["Fx"].step) > 5:
+                    break
+            except Exception:
+                pass
+    proc.send_signal(sig)
+    proc.wait(timeout=60)
+    run = open_run(out)
+    n = len(run.observables["Fx"].step)
+    assert n > 5 and not run.complete
+    assert all(len(s.time) == len(s.step) == len(s.value) for s in run.observables.values())
+    if sig == signal.SIGINT:
+        assert proc.returncode == 130 and run.status == "interrupted"
+
+
+def test_sweep_skips_complete_runs(env, tmp_path):
+    d = tmp_path / "sweep"
+    args = ["sweep", "--loads", "0,25", "--t-end", "2.2", "--out-dir", str(d), *SMALL]
+    res = cli(env, *args)
+    assert res.returncode == 0, res.stderr
+    files = sorted(d.glob("*.h5"))
+    assert [f.name for f in files] == ["paper_P+0.h5", "paper_P+25.h5"]
+    mtimes = {f: f.stat().st_mtime_ns for f in files}
+    files[1].unlink()  # half done
+    res = cli(env, *args)
+    assert res.returncode == 0 and "paper_P+0.h5: complete, skipped" in res.stderr
+    assert files[0].stat().st_mtime_ns == mtimes[files[0]]
+    assert open_run(files[1]).complete
+    res = cli(env, *args)
+    assert res.stderr.count("complete, skipped") == 2
+
+
+@pytest.mark.parametrize("args,match", [
+    (["run", "--load", "heavy", "--out", "x.h5"], "--load must be a number"),
+    (["run", "--dt", "-0.01", "--out", "{tmp}/x.h5"], "Numerics.dt = -0.01"),
+    (["run", "--arch", "tpu", "--out", "{tmp}/x.h5"], "arch = 'tpu' is invalid"),
+    (["run", "--scene", "moon", "--out", "{tmp}/x.h5"], "unknown scene 'moon'"),
+    (["run", "--out", "/nonexistent/dir/x.h5"], "directory /nonexistent/dir does not exist"),
+    (["run", "--set", "bonds.K9=1", "--out", "{tmp}/x.h5"], "Bonds.K9 = 1 is invalid: unknown field"),
+    (["run", "--scene", "{tmp}/bad.toml", "--out", "{tmp}/x.h5"], r"bad.toml:3: unknown key 'lod'"),
+    (["sweep", "--loads", "1,a", "--out-dir", "{tmp}"], "--loads must be comma-separated numbers"),
+    (["info", "{tmp}/none.h5"], "none.h5"),
+])
+def test_bad_input_is_one_clear_line(env, tmp_path, args, match):
+    (tmp_path / "bad.toml").write_text('[scene]\nname = "b"\nlod = 3\n[[phase]]\nname = "a"\nduration = 1\n')
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    res = cli(env, *args, timeout=120)
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    lines = [l for l in res.stderr.splitlines() if l.strip() and not l.startswith("[Taichi]")]
+    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+    import re
+    assert re.search(match, lines[0]), lines[0]
+
+
+def test_unwritable_output(env, tmp_path):
+    """A read-only directory (as a normal user) or /proc (where even root cannot create files)."""
+    if os.geteuid() == 0:
+        target = "/proc/taichi_adhesion_test.h5"
+    else:
+        d = tmp_path / "ro"
+        d.mkdir()
+        d.chmod(0o500)
+        target = str(d / "x.h5")
+    res = cli(env, "run", "--t-end", "0.1", "--out", target, *SMALL)
+    lines = [l for l in res.stderr.splitlines() if l.strip() and not l.startswith("[Taichi]")]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert "taichi_adhesion_test.h5" in lines[0] or "permission denied" in lines[0]
+
+
+def test_export_xdmf_and_xyz(env, tmp_path):
+    out = tmp_path / "e.h5"
+    assert cli(env, "run", "--t-end", "1", "--out", str(out), *SMALL).returncode == 0
+    res = cli(env, "export", str(out), "--format", "xdmf")
+    assert res.returncode == 0, res.stderr
+    tree = ET.parse(tmp_path / "e.xdmf")
+    with h5py.File(out, "r") as f:
+        for item in tree.iter("DataItem"):
+            text = (item.text or "").strip()
+            if ":" in text:
+                path = text.split(":", 1)[1]
+                assert path in f, path
+    res = cli(env, "export", str(out), "--format", "xyz")
+    assert res.returncode == 0, res.stderr
+    first = (tmp_path / "e.xyz").read_text().splitlines()[0]
+    assert first.strip() == "240"
+
+
+def test_help_documents_every_flag(env):
+    res = cli(env, "run", "--help")
+    for flag in ("--load", "--scene", "--t-end", "--dt", "--arch", "--precision", "--out", "--set"):
+        assert flag in res.stdout
