@@ -20,7 +20,7 @@ import numpy as np
 
 from . import __version__, runtime
 from .equilibrium import relaxed_slab
-from .h5md import RunWriter, open_run
+from .h5md import RunWriter, open_run, write_xdmf
 from .observables import OBSERVABLES, Reference, measure
 from .params import ModelParams
 from .scene import Phase, Scene
@@ -170,7 +170,16 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
         writer.close()
         if old_term is not None:
             signal.signal(signal.SIGTERM, old_term)
+        _sidecar(out)
     return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
+
+
+def _sidecar(path: Path) -> None:
+    """ParaView XDMF next to the run file; a run never fails because of it."""
+    try:
+        write_xdmf(path)
+    except (OSError, ValueError, KeyError) as e:
+        print(f"warning: no XDMF sidecar for {path}: {e}", file=sys.stderr)
 
 
 def _main_thread() -> bool:

@@ -50,6 +50,7 @@ def test_run_records_on_the_trigger(env, tmp_path):
     y = run.observables["ball_position"].value[:, 1]
     t = run.observables["ball_position"].time
     assert y[t >= 2.9].mean() < y[t <= 2.0].mean()
+    assert (tmp_path / "r.xdmf").exists()  # ParaView sidecar written beside every run
     info = cli(env, "info", str(out))
     assert info.returncode == 0 and "status complete" in info.stdout and "Fx" in info.stdout
 
@@ -156,3 +157,18 @@ def test_help_documents_every_flag(env):
     res = cli(env, "run", "--help")
     for flag in ("--load", "--scene", "--t-end", "--dt", "--arch", "--precision", "--out", "--set"):
         assert flag in res.stdout
+
+
+@pytest.mark.slow
+def test_acceptance_command_full_size(env, tmp_path):
+    """The issue's acceptance run: N = 8000, P = 25, t = 20 on the CPU."""
+    out = tmp_path / "r.h5"
+    res = subprocess.run(["taichi-adhesion", "run", "--load", "25", "--t-end", "20", "--out", str(out)],
+                         env=env, capture_output=True, text=True, timeout=1800)
+    assert res.returncode == 0, res.stderr[-2000:]
+    run = open_run(out)
+    assert run.complete and len(run.observables["Fx"].step) == 101
+    t = run.observables["Fz"].time
+    # settled under the load before the pull starts: Fz within 5 % of P at t = 12
+    assert abs(run["Fz"][np.argmin(abs(t - 12.0))] - 25.0) < 0.05 * 25.0
+    assert run["indentation"][-1] > 0
