@@ -201,6 +201,10 @@ class Adhesion:
     Detachment (``detach``): ``"stretch"``: k·|r − anchor| > f_crit (tether only);
     ``"force"``: |slab force on the automaton| > f_crit; ``"displacement"``:
     k·|r − r_attach| > f_crit, r_attach the lab-frame position at attachment.
+
+    ``spread``: each attachment draws its own threshold f_crit·(1 + spread·u), u uniform in
+    [−1, 1] from a hash of (``seed``, automaton, attachment count) — deterministic, so that the
+    bonds of one contact do not all break in the same step. 0 (default): one threshold.
     """
 
     rule: str = "tether"
@@ -209,11 +213,17 @@ class Adhesion:
     dv_crit: float = 1.0
     k: float = 3.0
     f_crit: float = 3.0
+    spread: float = 0.0
+    seed: int = 0
 
     def __post_init__(self) -> None:
         _choice(self, "rule", ADHESION_RULES)
         _choice(self, "detach", DETACH_CRITERIA)
         _positive(self, "dR_crit", "k", "f_crit")
+        if not (_is_number(self.spread) and 0 <= self.spread < 1):
+            _fail("Adhesion", "spread", self.spread, "must be a number in [0, 1)")
+        if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**31):
+            _fail("Adhesion", "seed", self.seed, "must be an integer in [0, 2^31)")
         if not (_is_number(self.dv_crit) and self.dv_crit > 0):
             _fail("Adhesion", "dv_crit", self.dv_crit, "must be > 0 (math.inf disables it)")
         if self.rule == "glue" and self.detach == "stretch":

@@ -116,3 +116,40 @@ def test_glue_force_criterion_uses_the_slab_force():
     expect_release = glued & (f_slab > threshold)
     assert expect_release.any() and (glued & ~expect_release).any()
     assert np.array_equal(sim.attached[glued], ~expect_release[glued])
+
+
+def test_spread_draws_reproducible_thresholds_within_bounds():
+    def thresholds(seed):
+        params = small_params(adhesion={"dv_crit": np.inf, "spread": 0.5, "seed": seed},
+                              slab={"columns": 40, "rows": 7}, ball={"R": 60.0},
+                              numerics={"dt": TINY})
+        sim = ball_over_surface(params, gap=0.3)
+        sim.step()
+        held = sim.attached
+        return held, sim.rule.factor.to_numpy()[held]
+    held, q = thresholds(0)
+    assert held.sum() >= 15
+    assert np.all((q >= 0.5) & (q <= 1.5)) and np.ptp(q) > 0.5  # spread over the range
+    held2, q2 = thresholds(0)
+    assert np.array_equal(held, held2) and np.array_equal(q, q2)  # reproducible
+    _, q3 = thresholds(7)
+    assert not np.array_equal(q, q3)  # the seed matters
+
+
+def test_spread_staggers_the_release():
+    """With spread, a tether contact lets go over a range of stretches, not in one step."""
+    params = small_params(adhesion={"dv_crit": np.inf, "spread": 0.5},
+                          slab={"columns": 40, "rows": 7}, ball={"R": 60.0},
+                          numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    held = sim.attached.copy()
+    q = sim.rule.factor.to_numpy()
+    released_at = []
+    for lift in (0.6, 0.9, 1.2, 1.45):
+        sim.set_ball(sim.ball.position + [0.0, lift - (released_at[-1][0] if released_at else 0.0)])
+        sim.step()
+        released_at.append((lift, int((held & ~sim.attached).sum())))
+    counts = [c for _, c in released_at]
+    assert counts[0] < counts[1] < counts[2] < counts[3] or counts[0] < counts[-1]
+    assert counts[0] == int((held & (q < 0.6)).sum())

@@ -20,6 +20,8 @@ BAD = [
     (Dissipation, "eta", -0.25), (Dissipation, "cv", 0.0), (Dissipation, "cutoff", -1.0),
     (Adhesion, "rule", "velcro"), (Adhesion, "detach", "never"), (Adhesion, "dR_crit", 0.0),
     (Adhesion, "dv_crit", 0.0), (Adhesion, "k", -3.0), (Adhesion, "f_crit", 0.0),
+    (Adhesion, "spread", 1.0), (Adhesion, "spread", -0.1), (Adhesion, "seed", -1),
+    (Adhesion, "seed", 1.5),
     (Numerics, "dt", 0.0), (Numerics, "dt", -0.01), (Numerics, "skin", 0.0),
     (Numerics, "margin", -1.0), (Numerics, "neighbour_capacity", -5),
     (Numerics, "neighbour_capacity", 2.5),

@@ -2,7 +2,9 @@
 
 Each automaton decides for itself (no cross-automaton writes): an attached one checks its
 detachment criterion; a free one attaches when |r − R| ≤ δR_crit and |v − V_ball| ≤ δv_crit.
-An automaton that detaches in a step cannot re-attach in the same step.
+An automaton that detaches in a step cannot re-attach in the same step. With
+``Adhesion.spread`` > 0 each attachment draws its own threshold factor from a counter-based hash
+(reproducible, independent of thread scheduling).
 """
 
 import math
@@ -25,18 +27,36 @@ class AdhesionRule:
         self.dR = a.dR_crit
         self.dv2 = a.dv_crit ** 2 if math.isfinite(a.dv_crit) else -1.0
         self.limit = a.f_crit / a.k  # stretch or displacement at which k·|Δr| = f_crit
-        self.f_crit2 = a.f_crit ** 2
+        self.f_crit = a.f_crit
+        self.spread = a.spread
+        self.salt = (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32
+        self.factor = ti.field(state.real, state.n)  # this attachment's threshold factor
+        self.count = ti.field(ti.i32, state.n)       # attachments so far (hash counter)
+        self.factor.fill(1.0)
+
+    @ti.func
+    def uniform(self, i, k):
+        """A reproducible number in [0, 1) from (seed, i, k): a 32-bit integer hash."""
+        h = ti.cast(i, ti.u32) * ti.u32(0x9E3779B1) ^ (ti.cast(k, ti.u32) * ti.u32(0x85EBCA77)) \
+            ^ ti.u32(self.salt)
+        h ^= h >> 15
+        h *= ti.u32(0x2C1B3C6D)
+        h ^= h >> 12
+        h *= ti.u32(0x297A2D39)
+        h ^= h >> 15
+        return ti.cast(h >> 8, ti.f64) / 16777216.0
 
     @ti.func
     def should_detach(self, i):
         s = self.s
         res = False
+        q = self.factor[i]
         if ti.static(self.criterion == "stretch"):
-            res = (s.x[i] - s.ball_x[None] - s.anchor[i]).norm_sqr() > self.limit ** 2
+            res = (s.x[i] - s.ball_x[None] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "displacement"):
-            res = (s.x[i] - s.x_attach[i]).norm_sqr() > self.limit ** 2
+            res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * self.limit) ** 2
         else:  # "force": the slab's force on the automaton (ball terms excluded)
-            res = (s.f[i] - s.f_ball[i]).norm_sqr() > self.f_crit2
+            res = (s.f[i] - s.f_ball[i]).norm_sqr() > (q * self.f_crit) ** 2
         return res
 
     @ti.kernel
@@ -58,6 +78,10 @@ class AdhesionRule:
                         s.attached[i] = 1
                         s.anchor[i] = dx
                         s.x_attach[i] = s.x[i]
+                        if ti.static(self.spread > 0):
+                            u = self.uniform(i, self.count[i])
+                            self.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
+                        self.count[i] += 1
                         if ti.static(self.glue):
                             s.v[i] = s.ball_v[None]
         count = 0
