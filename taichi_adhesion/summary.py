@@ -1,0 +1,78 @@
+"""One-line summaries of runs (read from files only): the state at the end of loading, and the
+means over the sliding window. Used by calibration sweeps, validation and studies."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .h5md import Run
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    load: float
+    status: str
+    t_end: float
+    D_load: float        # indentation at the end of the load phase
+    A_load: float        # contact length there
+    Fz_load: float
+    D_rate_load: float   # dD_ind/dt over the last 2 time units of loading (settled: ~0)
+    A_slide: float       # means over the last `window` of the run
+    Fx_slide: float
+    Fz_slide: float
+    D_slide: float
+    D_rate_slide: float  # dD_ind/dt over that window (detaching: ≈ −γ·|P|)
+    contact_lost_at: float  # first time after loading with no automaton in contact (nan: never)
+
+    @property
+    def detached(self) -> bool:
+        return bool(np.isfinite(self.contact_lost_at))
+
+    def as_dict(self) -> dict:
+        return {**asdict(self), "detached": self.detached}
+
+
+def _phase_end(run: Run, name: str) -> float:
+    scene = run.parameters["scene"]
+    phases = scene["phases"]
+    t = 0.0
+    for key in sorted(phases):
+        t += float(phases[key]["duration"])
+        if phases[key]["name"] == name:
+            return t
+    raise KeyError(f"run has no phase {name!r}")
+
+
+def _slope(t: np.ndarray, y: np.ndarray) -> float:
+    return float(np.polyfit(t, y, 1)[0]) if len(t) >= 2 else float("nan")
+
+
+def summarise(run: Run, window: float = 10.0, load_phase: str = "load") -> RunSummary:
+    obs = run.observables
+    t = obs["indentation"].time
+    D, A = obs["indentation"].value, obs["contact_length"].value
+    Fx, Fz = obs["Fx"].value, obs["Fz"].value
+    t_load = min(_phase_end(run, load_phase), t[-1])
+    k = int(np.argmin(np.abs(t - t_load)))
+    settle = (t >= t_load - 2.0) & (t <= t_load)
+    slide = t >= t[-1] - window
+    lost = np.flatnonzero((t > t_load) & (A == 0))
+    return RunSummary(
+        load=float(run.parameters["scene"]["load"]), status=run.status, t_end=float(t[-1]),
+        D_load=float(D[k]), A_load=float(A[k]), Fz_load=float(Fz[k]),
+        D_rate_load=_slope(t[settle], D[settle]),
+        A_slide=float(A[slide].mean()), Fx_slide=float(Fx[slide].mean()),
+        Fz_slide=float(Fz[slide].mean()), D_slide=float(D[slide].mean()),
+        D_rate_slide=_slope(t[slide], D[slide]),
+        contact_lost_at=float(t[lost[0]]) if len(lost) else float("nan"))
+
+
+HEADER = ("| P | D(load end) | dD/dt | A | Fz | A slide | Fx slide | Fz slide | D slide | dD/dt slide "
+          "| contact lost at |\n|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def table_row(s: RunSummary) -> str:
+    return (f"| {s.load:g} | {s.D_load:.2f} | {s.D_rate_load:.3f} | {s.A_load:.0f} | {s.Fz_load:.1f} | "
+            f"{s.A_slide:.1f} | {s.Fx_slide:.1f} | {s.Fz_slide:.1f} | {s.D_slide:.2f} | "
+            f"{s.D_rate_slide:.3f} | {s.contact_lost_at:.1f} |")

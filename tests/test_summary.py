@@ -1,0 +1,38 @@
+"""Run summaries computed from files (synthetic runs: no simulation)."""
+import numpy as np
+
+from taichi_adhesion.h5md import RunWriter, open_run
+from taichi_adhesion.observables import OBSERVABLES
+from taichi_adhesion.runner import _plain
+from taichi_adhesion.scene import paper
+from taichi_adhesion.summary import summarise
+
+
+def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1):
+    scene = paper(load).truncated(t_end)
+    w = RunWriter(path, n_particles=4, box=np.array([[0.0, 0.0], [10.0, 10.0]]),
+                  parameters={"scene": _plain(scene.to_dict())}, metadata={"creator_version": "t"},
+                  observables=OBSERVABLES, snapshot_fields=("position",))
+    for k, t in enumerate(np.arange(0.0, t_end + 1e-9, dt)):
+        values = {name: (np.zeros(shape) if shape else 0.0) for name, shape in OBSERVABLES.items()}
+        values.update(indentation=D_of_t(t), contact_length=A_of_t(t), Fx=-0.5 * A_of_t(t),
+                      Fz=float(load))
+        w.write_observables(k, float(t), values)
+    w.set_status("complete")
+    w.close()
+    return open_run(path)
+
+
+def test_settled_contact_is_summarised(tmp_path):
+    run = synthetic(tmp_path / "a.h5", 25.0, lambda t: min(t, 4.0), lambda t: 30.0)
+    s = summarise(run)
+    assert s.D_load == 4.0 and abs(s.D_rate_load) < 1e-9 and s.A_load == 30.0
+    assert s.Fx_slide == -15.0 and not s.detached and s.Fz_load == 25.0
+
+
+def test_detachment_is_detected_with_its_rate(tmp_path):
+    D = lambda t: 0.0 if t < 12 else -5.0 * (t - 12.0)
+    A = lambda t: 20.0 if t < 14 else 0.0
+    s = summarise(synthetic(tmp_path / "b.h5", -50.0, D, A))
+    assert s.detached and 14.0 <= s.contact_lost_at <= 14.2
+    assert abs(s.D_rate_slide + 5.0) < 1e-9
