@@ -84,7 +84,7 @@ def test_killed_run_leaves_a_readable_file(env, tmp_path, sig):
 def test_sweep_skips_complete_runs(env, tmp_path):
     d = tmp_path / "sweep"
     args = ["sweep", "--loads", "0,25", "--t-end", "2.2", "--out-dir", str(d), *SMALL]
-    res = cli(env, *args)
+    res = cli(env, *args, "--jobs", "2")  # two worker processes
     assert res.returncode == 0, res.stderr
     files = sorted(d.glob("*.h5"))
     assert [f.name for f in files] == ["paper_P+0.h5", "paper_P+25.h5"]
