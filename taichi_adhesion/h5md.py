@@ -210,20 +210,17 @@ class _Elements:
         self._layouts, self._counter, self._what = layouts, _Scalar(counter), what
         self._file = parent.file
         self._values: dict[str, _Column] = {}
-        self._clock: list[_Column] = []  # time, step
+        self._clock: list[_Column] = []  # time, step: made in the first element, linked from the others
         first: h5py.Group | None = None
         for name, (shape, dtype) in layouts.items():
             group = parent.create_group(name)
             if first is None:
                 first = group
-                self._clock = [_Column(group.create_dataset(
-                    key, shape=(0,), maxshape=(None,), chunks=(_CHUNK_RECORDS,), dtype=dtype_))
-                    for key, dtype_ in (("time", np.float64), ("step", np.int64))]
+                self._clock = [_Column(_extensible(group, "time", (), np.float64, _CHUNK_RECORDS)),
+                               _Column(_extensible(group, "step", (), np.int64, _CHUNK_RECORDS))]
             else:
-                group["step"], group["time"] = first["step"], first["time"]
-            self._values[name] = _Column(group.create_dataset(
-                "value", shape=(0, *shape), maxshape=(None, *shape), chunks=(chunk_records, *shape),
-                dtype=dtype, **compress))
+                group["time"], group["step"] = first["time"], first["step"]
+            self._values[name] = _Column(_extensible(group, "value", shape, dtype, chunk_records, **compress))
         self._count = 0
 
     def append(self, step: int, time: float, values: dict[str, Any]) -> None:
@@ -238,6 +235,13 @@ class _Elements:
         self._count += 1
         self._counter.write(self._count)
         self._file.flush()
+
+
+def _extensible(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: type, chunk_records: int,
+                **compress: Any) -> h5py.Dataset:
+    """An empty dataset of records of ``shape``, extensible along its first axis."""
+    return group.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape),
+                                chunks=(chunk_records, *shape), dtype=dtype, **compress)
 
 
 def _checked_box(box: np.ndarray) -> np.ndarray:
@@ -330,12 +334,11 @@ def _encode_value(value: object, where: str) -> Any:
     if isinstance(value, (list, tuple, np.ndarray)):
         try:
             array = np.asarray(value)
-        except ValueError:
-            array = None  # ragged
-        if array is not None and array.dtype.kind in "biuf":
+        except ValueError:  # ragged nested lists
+            array = np.asarray(None)  # dtype object: rejected below
+        if array.dtype.kind in "biuf":
             return array
-        if (array is not None and array.dtype.kind == "U"
-                and all(isinstance(x, str) for x in np.asarray(value, dtype=object).flat)):
+        if array.dtype.kind == "U" and all(isinstance(x, str) for x in np.asarray(value, dtype=object).flat):
             return array.astype(h5py.string_dtype())
     raise ValueError(f"{where} = {value!r} cannot be stored: allowed are str, int, float, bool, None, "
                      "dicts and rectangular lists of numbers or of strings")
@@ -420,8 +423,8 @@ def _open(path: str) -> h5py.File:
     if creator is None or _text(creator.attrs.get("name", b"")) != CREATOR or CREATOR not in f:
         f.close()
         raise ValueError(f"{path} is not a taichi_adhesion run file (no /h5md/creator name={CREATOR!r})")
-    if f[CREATOR].attrs.get("format") != FORMAT:
-        found = f[CREATOR].attrs.get("format")
+    found = f[CREATOR].attrs.get("format")
+    if found != FORMAT:
         f.close()
         raise ValueError(f"{path} is a taichi_adhesion run file of format {found}; this reader reads "
                          f"format {FORMAT}")
@@ -551,7 +554,7 @@ def _hyperslab(parent: ET.Element, dataset: h5py.Dataset, source: str, k: int,
 
 
 def export_xyz(h5_path: str | os.PathLike, out_path: str | os.PathLike, every: int = 1) -> str:
-    """Write every ``every``-th position snapshot as extended XYZ (OVITO, ASE); return the path.
+    """Write every ``every``-th position snapshot as extended XYZ for OVITO; return the path.
 
     Per frame: N, a comment line with the box as ``Lattice`` (unit thickness in z) and
     ``Origin``, ``Properties``, ``Time`` and ``Step``, then ``A x y 0 vx vy 0`` per automaton

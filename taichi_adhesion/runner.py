@@ -6,6 +6,7 @@ up (NaN, an automaton leaving the grid) stops, keeps what it wrote, and records 
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import signal
@@ -20,6 +21,7 @@ import numpy as np
 
 from . import __version__, runtime
 from .equilibrium import relaxed_slab
+from .lattice import triangular
 from .h5md import RunWriter, open_run, write_xdmf
 from .observables import OBSERVABLES, Reference, measure
 from .params import ModelParams
@@ -117,8 +119,8 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
     rt = runtime.current()
     t_wall = time.monotonic()
     x0 = relaxed_slab(params, ftol=slab_ftol, verbose=progress)
-    sim = Simulation(params)
-    sim.set_state(x0)
+    # The cell grid is laid around the starting (minimised) slab, not the lattice as built.
+    sim = Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
     top = sim.lattice.top
     surface_y = float(x0[top, 1].mean())
     ball_x = scene.ball_x if scene.ball_x is not None else \

@@ -163,7 +163,12 @@ def test_help_documents_every_flag(env):
 def test_acceptance_command_full_size(env, tmp_path):
     """The issue's acceptance run: N = 8000, P = 25, t = 20 on the CPU."""
     out = tmp_path / "r.h5"
-    res = subprocess.run(["taichi-adhesion", "run", "--load", "25", "--t-end", "20", "--out", str(out)],
+    import shutil
+    from pathlib import Path
+    exe = Path(sys.executable).parent / "taichi-adhesion"  # the installed console script
+    exe = str(exe) if exe.exists() else shutil.which("taichi-adhesion")
+    assert exe, "the taichi-adhesion console script is not installed"
+    res = subprocess.run([exe, "run", "--load", "25", "--t-end", "20", "--out", str(out)],
                          env=env, capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-2000:]
     run = open_run(out)

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -124,6 +125,7 @@ def test_status_lifecycle(tmp_path):
     with pytest.raises(ValueError, match="status = 'done' is invalid"):
         w.set_status("done")
     w.set_status("complete", "all steps done")
+    assert w.status == "complete"
     w.close()
     w.close()
     run = open_run(path)
@@ -152,10 +154,9 @@ def test_context_manager_sets_the_final_status(tmp_path, error, status, message)
 
 def test_context_manager_keeps_a_status_already_set(tmp_path):
     path = tmp_path / "run.h5"
-    with pytest.raises(ValueError):
-        with make_writer(path) as w:
-            w.set_status("failed", "grid escape at step 7")
-            raise ValueError("later")
+    with pytest.raises(ValueError, match="later"), make_writer(path) as w:
+        w.set_status("failed", "grid escape at step 7")
+        raise ValueError("later")
     assert (open_run(path).status, open_run(path).message) == ("failed", "grid escape at step 7")
 
 
@@ -401,7 +402,7 @@ def test_xyz_export_parses_back(tmp_path):
     with make_writer(path) as w:
         write_records(w, 5, snapshot_every=1)
     out = export_xyz(path, tmp_path / "run.xyz", every=2)
-    lines = open(out).read().splitlines()
+    lines = Path(out).read_text().splitlines()
     assert len(lines) == 3 * (N + 2)
     run = open_run(path)
     for frame, k in enumerate((0, 2, 4)):

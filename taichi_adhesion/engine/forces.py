@@ -188,6 +188,72 @@ class Forces:
             e += de
         return f_slab, f_ball, e
 
+    @ti.func
+    def pair_hessian_yy(self, dx, dudr, d2udr2):
+        """yy component of the Hessian of a radial pair potential with U′ = dudr, U″ = d2udr2."""
+        r = dx.norm()
+        ny2 = dx[1] * dx[1] / (r * r)
+        return d2udr2 * ny2 + dudr / r * (1.0 - ny2)
+
+    @ti.kernel
+    def ball_jacobian(self, mask: ti.i32):
+        """K = −∂F_y/∂Y (automata held, glued ones carried) and W = −∂F_y/∂V_y (the dissipation
+        the glued automata feel) of the slab's force on the ball, for the implicit ball step."""
+        s = self.s
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            K = 0.0
+            W = 0.0
+            for i in range(s.n):
+                if self.glued(i) == 1:
+                    xi = s.x[i]
+                    if mask & (REP | DISS):
+                        for q in range(self.g.nbr_count[i]):
+                            j = self.g.nbr[i, q]
+                            if self.glued(j) == 0:
+                                dx = xi - s.x[j]
+                                r2 = dx.norm_sqr()
+                                if (mask & REP) and r2 < self.rc_rep2:
+                                    g = self.C * ti.exp(-r2 / (self.c * self.c))
+                                    r = ti.sqrt(r2)
+                                    K += self.pair_hessian_yy(
+                                        dx, -2.0 * r / (self.c * self.c) * g + self.rep_fc,
+                                        (4.0 * r2 / self.c ** 4 - 2.0 / (self.c * self.c)) * g)
+                                if (mask & DISS) and r2 < self.rc_diss2:
+                                    W += self.eta * pot.dissipation_weight(r2, self.cv)
+                    if ti.static(self.harmonic):
+                        if mask & BONDS:
+                            for b in ti.static(range(6)):
+                                j = s.bonds[i, b]
+                                if j >= 0:
+                                    if self.glued(j) == 0:
+                                        dx = xi - s.x[j]
+                                        K += self.pair_hessian_yy(dx, self.K0 * (dx.norm() - self.a), self.K0)
+                    if mask & PLATE:
+                        K += self.plate_C / (self.plate_c * self.plate_c) * ti.exp(-xi[1] / self.plate_c)
+                else:
+                    dx = s.x[i] - s.ball_x[None]
+                    r = dx.norm()
+                    sep = r - self.R
+                    if sep < self.ball_cut:
+                        ny2 = dx[1] * dx[1] / (r * r)
+                        d1, d2 = 0.0, 0.0
+                        if mask & BALL_REP:
+                            e = self.U0rep * ti.exp(-sep / self.Rrep)
+                            d1 += -e / self.Rrep + self.brep_fc
+                            d2 += e / (self.Rrep * self.Rrep)
+                        if mask & BALL_ADH:
+                            a2 = self.Radh * self.Radh
+                            e = self.U0adh * ti.exp(-sep * sep / a2)
+                            d1 += -2.0 * sep / a2 * e + self.badh_fc
+                            d2 += (4.0 * sep * sep / (a2 * a2) - 2.0 / a2) * e
+                        K += d2 * ny2 + d1 / r * (1.0 - ny2)
+                    if ti.static(self.tether):
+                        if (mask & TETHER) and s.attached[i] == 1:
+                            K += self.k
+            s.ball_k[None] = K
+            s.ball_w[None] = W
+
     def evaluate(self, mask: int) -> None:
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
         if self.pm is not None and mask & ATT:

@@ -2,9 +2,11 @@
 
 Order of one step (forces f(t) known):
 1. free automata: v += f/m·dt/2, x += v·dt;
-2. ball: X += Vx·dt (prescribed); if vertical motion is on, dY/dt = γ·(F_y − P) (Eq. 13, explicit
-   with the slab force of the last evaluation), else Y moves at a prescribed Vy; glued automata
-   follow the ball;
+2. ball: X += Vx·dt (prescribed); if vertical motion is on, Eq. 13 dY/dt = γ·(F_y − P) by a
+   linearised implicit Euler step, V_y = γ·(F_y + W·V_y,old − P)/(1 + γ·W + γ·dt·K), with K the
+   contact stiffness −∂F_y/∂Y and W the damping −∂F_y/∂V_y of the glued automata (an explicit
+   step is unstable once γ·dt·K > 2 or γ·W > 1; the fixed point F_y = P is unchanged); else Y
+   moves at a prescribed Vy; glued automata follow the ball;
 3. adhesion rule (``adhesion.py``); 4. forces f(t + dt), with the dissipation evaluated at the
    half-step velocities; 5. free automata: v += f/m·dt/2.
 """
@@ -53,7 +55,10 @@ class Integrator:
         s = self.s
         vy = vy_set
         if vertical:
-            vy = self.gamma * (s.ball_f[None][1] - load)
+            k = ti.max(s.ball_k[None], 0.0)
+            w = s.ball_w[None]
+            f0 = s.ball_f[None][1] + w * s.ball_v[None][1]
+            vy = self.gamma * (f0 - load) / (1.0 + self.gamma * w + self.gamma * dt * k)
         s.ball_v[None] = ti.Vector([vx, vy])
         s.ball_x[None] += dt * s.ball_v[None]
         if ti.static(self.glue):

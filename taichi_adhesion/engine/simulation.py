@@ -190,6 +190,12 @@ class Simulation:
     def momentum(self) -> np.ndarray:
         return np.asarray(self.integrator.momentum(), dtype=np.float64)
 
+    def ball_stiffness(self) -> tuple[float, float]:
+        """(K, W): −∂F_y/∂Y and −∂F_y/∂V_y of the slab's force on the ball at the current state
+        (automata held; glued ones carried with the ball), as used by the implicit ball step."""
+        self.forces.ball_jacobian(self._mask)
+        return float(self.state.ball_k[None]), float(self.state.ball_w[None])
+
     def ball_force(self) -> tuple[float, float]:
         """(Fx, Fy): the force the slab exerts on the ball (Eqs. 13–14), active terms."""
         f = self.state.ball_f.to_numpy()
@@ -219,6 +225,8 @@ class Simulation:
         dt, skin = self.dt, self.params.numerics.skin
         use_rule = self.rule.enabled
         for _ in range(n):
+            if self.vertical:
+                self.forces.ball_jacobian(self._mask)
             self.integrator.kick_drift(dt)
             self.integrator.move_ball(dt, self.load, self.vx, self.vy, int(self.vertical))
             if use_rule:

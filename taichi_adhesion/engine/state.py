@@ -17,7 +17,8 @@ class State:
     anchor: ball-frame offset of an attached automaton (tether anchor or glue position).
     x_attach: lab-frame position at attachment (for the displacement criterion).
     bonds: [n, 6] neighbour table, −1 padded.
-    ball_x, ball_v, ball_f: the ball's centre, velocity and the force the slab exerts on it.
+    ball_x, ball_v, ball_f: the ball's centre, velocity and the force the slab exerts on it;
+    ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y.
     """
 
     def __init__(self, lattice: Lattice, real) -> None:
@@ -37,6 +38,8 @@ class State:
         self.ball_x = ti.Vector.field(2, real, ())
         self.ball_v = ti.Vector.field(2, real, ())
         self.ball_f = ti.Vector.field(2, real, ())
+        self.ball_k = ti.field(real, ())  # −∂F_y/∂Y, for the implicit ball step
+        self.ball_w = ti.field(real, ())  # −∂F_y/∂V_y through glued automata
         self.x.from_numpy(lattice.positions.astype(self.np_dtype))
         self.bonds.from_numpy(lattice.bonds.astype(np.int32))
         self.fixed.from_numpy(lattice.fixed.astype(np.int32))
