@@ -60,6 +60,8 @@ def _setting(text: str) -> tuple[str, str, Any]:
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default="paper",
                    help="built-in scene (paper, indent, lift) or a scene .toml file (default: paper)")
+    p.add_argument("--preset", default="paper",
+                   help="parameter set: paper (published values, default) or calibrated (docs/model.md)")
     p.add_argument("--t-end", type=_float("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
     p.add_argument("--dt", type=_float("--dt"), default=None, help="time step (default 0.02)")
@@ -99,7 +101,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _model(args) -> tuple:
     from . import runtime
-    from .params import ModelParams
     from .scene import SceneError, resolve
 
     try:
@@ -116,8 +117,9 @@ def _model(args) -> tuple:
         groups.setdefault(group, {})[name] = value
     if args.dt is not None:
         groups.setdefault("numerics", {})["dt"] = args.dt
+    from .presets import preset
     try:
-        params = ModelParams().replace(**groups)
+        params = preset(args.preset).replace(**groups)
         if args.t_end is not None:
             scene = scene.truncated(args.t_end)
     except (ValueError, TypeError) as e:

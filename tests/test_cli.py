@@ -108,6 +108,7 @@ def test_sweep_skips_complete_runs(env, tmp_path):
     (["run", "--scene", "{tmp}/bad.toml", "--out", "{tmp}/x.h5"], r"bad.toml:3: unknown key 'lod'"),
     (["sweep", "--loads", "1,a", "--out-dir", "{tmp}"], "--loads must be comma-separated numbers"),
     (["info", "{tmp}/none.h5"], "none.h5"),
+    (["run", "--preset", "best", "--out", "{tmp}/x.h5"], "preset = 'best' is invalid"),
 ])
 def test_bad_input_is_one_clear_line(env, tmp_path, args, match):
     (tmp_path / "bad.toml").write_text('[scene]\nname = "b"\nlod = 3\n[[phase]]\nname = "a"\nduration = 1\n')
