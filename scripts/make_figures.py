@@ -24,7 +24,8 @@ from pathlib import Path
 from typing import Sequence
 
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.scene import Phase, Scene, indent, lift, paper
+from taichi_adhesion.presets import PRESETS, preset
+from taichi_adhesion.scene import Scene, indent, lift, paper
 
 FIG2_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 FIG3_LOAD, FIG4_LOAD, FIG5_LOAD, FIG6_LOAD = 25.0, 100.0, -40.0, 75.0
@@ -54,16 +55,22 @@ class Job:
 # ---------------------------------------------------------------------------- protocol
 
 
-def protocol(quick: bool) -> tuple[ModelParams, dict[str, Scene]]:
-    """The model parameters and the base scenes (paper, indent, lift) of a full or quick run."""
-    params = ModelParams()
+def protocol(quick: bool, preset_name: str = "calibrated") -> tuple[ModelParams, dict[str, Scene]]:
+    """The model parameters (a named preset) and the base scenes (paper, indent, lift) of a full
+    or quick run."""
+    params = preset(preset_name)
     scenes = {"paper": paper(), "indent": indent(), "lift": lift()}
     if quick:
         params = params.replace(slab=QUICK_SLAB, ball=QUICK_BALL)
-        scenes = {name: dataclasses.replace(s, snapshot_every=QUICK_SNAPSHOT_EVERY, phases=tuple(
-            dataclasses.replace(p, duration=QUICK_DURATIONS.get(p.name, p.duration)) for p in s.phases))
-            for name, s in scenes.items()}
+        scenes = {name: _shortened(s) for name, s in scenes.items()}
     return params, scenes
+
+
+def _shortened(scene: Scene) -> Scene:
+    """The --quick version of a scene: QUICK_DURATIONS phases, QUICK_SNAPSHOT_EVERY snapshots."""
+    phases = tuple(dataclasses.replace(p, duration=QUICK_DURATIONS.get(p.name, p.duration))
+                   for p in scene.phases)
+    return dataclasses.replace(scene, phases=phases, snapshot_every=QUICK_SNAPSHOT_EVERY)
 
 
 def dense(scene: Scene, params: ModelParams, frames: int) -> Scene:
@@ -88,14 +95,16 @@ def run_file(runs: Path, scene: Scene, load: float, dense_run: bool = False) -> 
     return path.with_name(f"{path.stem}_snap{scene.snapshot_every}.h5") if dense_run else path
 
 
-def runs_dir(runs: str | os.PathLike, quick: bool) -> Path:
-    """Quick runs live in their own sub-directory, never beside full ones."""
-    return Path(runs) / "quick" if quick else Path(runs)
+def runs_dir(runs: str | os.PathLike, quick: bool, preset_name: str = "calibrated") -> Path:
+    """Each preset's runs live in their own sub-directory, quick runs in a further one, so
+    that runs of different settings never mix."""
+    base = Path(runs) / preset_name
+    return base / "quick" if quick else base
 
 
-def figure_jobs(runs: Path, quick: bool) -> dict[str, list[Job]]:
+def figure_jobs(runs: Path, quick: bool, preset_name: str = "calibrated") -> dict[str, list[Job]]:
     """The runs each figure reads, by figure name."""
-    params, scenes = protocol(quick)
+    params, scenes = protocol(quick, preset_name)
     sweep = [Job(run_file(runs, scenes["paper"], p), params, scenes["paper"].with_load(p),
                  f"fig2 P={p:g}") for p in FIG2_LOADS]
     fig3 = [j for j in sweep if j.scene.load == FIG3_LOAD]
@@ -226,12 +235,14 @@ def draw(name: str, jobs: list[Job], out: Path, cmap: str) -> list[Path]:
 def make_parser(what: str = "figures", doc: str | None = None) -> argparse.ArgumentParser:
     """The options shared by make_figures and make_videos."""
     ap = argparse.ArgumentParser(description=(doc or __doc__).splitlines()[0])
+    ap.add_argument("--preset", default="calibrated", choices=PRESETS,
+                    help="parameter set (default calibrated; paper = the published values, docs/model.md)")
     ap.add_argument("--runs", default="runs", help="directory of the run files (default runs/; "
-                                                   "--quick uses <runs>/quick)")
+                                                   "runs go to <runs>/<preset>[/quick])")
     ap.add_argument("--out", default=None, help=f"output directory (default {what}/, "
                                                 f"--quick: {what}/quick)")
     ap.add_argument("--quick", action="store_true",
-                    help="small slab (80 x 16), R = 15, short phases: a few minutes on 2 cores")
+                    help="small slab (80 x 16), R = 15, short phases: about 1.5 min on 2 cores")
     ap.add_argument("--cmap", default="jet", help="colour map (default jet, as in the paper)")
     ap.add_argument("--jobs", type=int, default=1, help="runs simulated in parallel (default 1)")
     ap.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
@@ -253,9 +264,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         ap.error(f"--cmap {args.cmap!r} is not a matplotlib colour map")
     if args.jobs < 1:
         ap.error(f"--jobs = {args.jobs} is invalid: must be >= 1")
-    runs = runs_dir(args.runs, args.quick)
+    runs = runs_dir(args.runs, args.quick, args.preset)
     out = Path(args.out) if args.out else Path("figures") / ("quick" if args.quick else "")
-    jobs = figure_jobs(runs, args.quick)
+    jobs = figure_jobs(runs, args.quick, args.preset)
     names = list(jobs)
     if args.only:
         wanted = {f"fig{n.strip()}" for n in args.only.split(",") if n.strip()}
@@ -264,7 +275,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             ap.error(f"--only: no figure(s) {', '.join(sorted(unknown))}; figures are 2-6")
         names = [n for n in names if n in wanted]
     t0 = time.monotonic()
-    print(f"[figures] {'quick' if args.quick else 'full'} protocol: runs in {runs}, figures into {out}",
+    print(f"[figures] {'quick' if args.quick else 'full'} protocol, preset {args.preset}: runs in {runs}, "
+          f"figures into {out}",
           flush=True)
     ensure_runs([j for n in names for j in jobs[n]], n_jobs=args.jobs, arch=args.arch,
                 precision=args.precision, threads=args.threads)

@@ -22,9 +22,10 @@ VIDEOS = (("S1", 25.0), ("S2", -40.0), ("S3", -5.0))
 """Supplementary Videos S1–S3: name and load P."""
 
 
-def video_jobs(runs: Path, quick: bool, frames: int = DENSE_FRAMES) -> dict[str, Job]:
+def video_jobs(runs: Path, quick: bool, frames: int = DENSE_FRAMES,
+               preset_name: str = "calibrated") -> dict[str, Job]:
     """The dense paper-scene run of each video, by video name."""
-    params, scenes = protocol(quick)
+    params, scenes = protocol(quick, preset_name)
     scene = dense(scenes["paper"], params, frames)
     return {name: Job(run_file(runs, scene, load, True), params, scene.with_load(load),
                       f"{name} P={load:g}") for name, load in VIDEOS}
@@ -58,9 +59,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         ap.error(f"--jobs = {args.jobs} is invalid: must be >= 1")
     if not args.fps > 0:
         ap.error(f"--fps = {args.fps} is invalid: must be > 0")
-    runs = runs_dir(args.runs, args.quick)
+    runs = runs_dir(args.runs, args.quick, args.preset)
     out = Path(args.out) if args.out else Path("videos") / ("quick" if args.quick else "")
-    jobs = video_jobs(runs, args.quick)
+    jobs = video_jobs(runs, args.quick, preset_name=args.preset)
     names = list(jobs)
     if args.only:
         wanted = {n.strip() for n in args.only.split(",") if n.strip()}

@@ -463,11 +463,11 @@ def figure_fields(run: Run | str | os.PathLike, k: int, *, cmap: str = DEFAULT_C
     limits = field_limits([frame], [window])
     aspect = (window.y1 - window.y0) / (window.x1 - window.x0)
     width = 7.5
-    fig = Figure(figsize=(width, 3 * aspect * width * 0.82 + 0.9), layout="constrained")
+    fig = Figure(figsize=(width, 3 * aspect * width * 0.82 + 0.9), layout="compressed")
     panels = FieldPanels(fig, limits, cmap=cmap, layout="column", spacing=lattice_spacing(run))
-    fig.get_layout_engine().execute(fig)
-    panels.draw(frame, window)
     fig.suptitle(_field_caption(frame, title or "Snapshot"), fontsize="medium")
+    panels.freeze(window)
+    panels.draw(frame, window)
     return fig
 
 
@@ -501,12 +501,41 @@ def load_colour(load: float, positive_loads: Sequence[float] = ()) -> tuple[floa
 
 
 def _phase_lines(ax, spans: Sequence[PhaseSpan], labels: bool) -> None:
+    """Dashed lines at the phase changes; phase names above the axes (a phase too short for a
+    centred name gets it left-aligned at its start)."""
     for p in spans[:-1]:
         ax.axvline(p.end, color="0.45", linestyle="--", linewidth=0.9, zorder=0)
-    if labels:
+    if labels and spans:
+        total = spans[-1].end - spans[0].start
         for p in spans:
-            ax.text(0.5 * (p.start + p.end), 1.0, p.name, transform=ax.get_xaxis_transform(),
-                    ha="center", va="bottom", fontsize="small", color="0.3")
+            narrow = p.end - p.start < 0.12 * total
+            ax.text(p.start if narrow else 0.5 * (p.start + p.end), 1.0, p.name,
+                    transform=ax.get_xaxis_transform(), ha="left" if narrow else "center",
+                    va="bottom", fontsize="small", color="0.3")
+
+
+OFF_SCALE = 5.0
+"""Figure 2: a curve whose range is this many times the median range of the curves leaves the
+plot (the detaching runs' D_ind "goes to infinity", caption of Figure 2) instead of squashing
+the others."""
+
+
+def _robust_ylim(ax, curves: Sequence[tuple[str, np.ndarray]]) -> list[str]:
+    """Fit the y range to the curves except those whose range exceeds OFF_SCALE × the median
+    range; returns the labels of the curves left off scale."""
+    spans = [(tag, float(np.nanmin(y)), float(np.nanmax(y))) for tag, y in curves
+             if np.any(np.isfinite(y))]
+    if len(spans) < 3:
+        return []
+    median = float(np.median([hi - lo for _, lo, hi in spans]))
+    kept = [(lo, hi) for _, lo, hi in spans if hi - lo <= OFF_SCALE * max(median, 1e-12)]
+    off = [tag for tag, lo, hi in spans if hi - lo > OFF_SCALE * max(median, 1e-12)]
+    if not off or not kept:
+        return []
+    lo, hi = min(k[0] for k in kept), max(k[1] for k in kept)
+    pad = 0.08 * (hi - lo or 1.0)
+    ax.set_ylim(lo - pad, hi + pad)
+    return off
 
 
 def figure2(runs: Sequence[Run | str | os.PathLike]) -> Figure:
@@ -522,6 +551,7 @@ def figure2(runs: Sequence[Run | str | os.PathLike]) -> Figure:
     spans = phases(loaded[0])
     handles = []
     for ax, (name, title, label) in zip(axes.ravel(), FIG2_OBSERVABLES):
+        curves = []
         for r in loaded:
             series = r.observables[name]
             tag = f"P = {number_label(load_of(r))}"
@@ -529,8 +559,13 @@ def figure2(runs: Sequence[Run | str | os.PathLike]) -> Figure:
                 tag += f" ({r.status} at t = {series.time[-1]:.3g})" if len(series) else f" ({r.status})"
             (line,) = ax.plot(series.time, series.value, color=load_colour(load_of(r), positives),
                               linewidth=1.4, label=tag)
+            curves.append((number_label(load_of(r)), series.value))
             if ax is axes[0, 0]:
                 handles.append(line)
+        off = _robust_ylim(ax, curves)
+        if off:
+            ax.text(0.99, 0.02, f"P = {', '.join(off)}: off scale", transform=ax.transAxes,
+                    ha="right", va="bottom", fontsize="small", color="0.3")
         _phase_lines(ax, spans, labels=ax in axes[0])
         ax.set_title(title, loc="left", fontsize="medium", pad=14 if ax in axes[0] else 6)
         ax.set_ylabel(label)
@@ -622,7 +657,8 @@ def figure6(run: Run | str | os.PathLike, *, cmap: str = DEFAULT_CMAP, n_x: int 
     ax_v.set_ylabel("t (dimensionless)")
     if len(spans) > 1:
         ax_g.legend(loc="upper right", fontsize="small", framealpha=0.85)
-    fig.suptitle(f"P = {number_label(load_of(run))}, R = {R:g}, $V_x$ = {vx:g}", fontsize="medium")
+    fig.suptitle(f"Figure 6, {run.parameters['scene'].get('name', '?')} scene: "
+                 f"P = {number_label(load_of(run))}, R = {R:g}, $V_x$ = {vx:g}", fontsize="medium")
     return fig
 
 

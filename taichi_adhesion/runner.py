@@ -151,12 +151,14 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
             n = int(round(phase.duration / sim.dt))
             done = 0
             while done < n:
-                chunk = min(scene.record_every - sim.steps % scene.record_every, n - done)
+                chunk = min(_to_next(sim.steps, scene.record_every),
+                            _to_next(sim.steps, scene.snapshot_every), n - done)
                 sim.step(chunk)
                 done += chunk
-                if sim.steps % scene.record_every == 0 or done == n:
-                    snap = scene.snapshot_every and sim.steps % scene.snapshot_every == 0
-                    _record(writer, sim, ref, k, scene, snapshot=bool(snap))
+                record = sim.steps % scene.record_every == 0 or done == n
+                snap = bool(scene.snapshot_every) and sim.steps % scene.snapshot_every == 0
+                if record or snap:
+                    _record(writer, sim, ref, k, scene, observe=record, snapshot=snap)
                 bar.update(sim.time, sim.steps, phase.name)
         status = "complete"
         writer.set_status("complete")
@@ -189,10 +191,18 @@ def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _record(writer: RunWriter, sim, ref: Reference, phase: int, scene: Scene, snapshot: bool) -> None:
-    values = measure(sim, ref, phase)
-    _check(values, sim.time, sim.steps)
-    writer.write_observables(sim.steps, sim.time, values)
+def _to_next(step: int, every: int) -> int:
+    """Steps until the next multiple of ``every`` (a trigger); a large number if it is off."""
+    return every - step % every if every else 1 << 62
+
+
+def _record(writer: RunWriter, sim, ref: Reference, phase: int, scene: Scene,
+            snapshot: bool, observe: bool = True) -> None:
+    """Observables (on the record trigger) and a snapshot (on the snapshot trigger)."""
+    if observe:
+        values = measure(sim, ref, phase)
+        _check(values, sim.time, sim.steps)
+        writer.write_observables(sim.steps, sim.time, values)
     if snapshot:
         writer.write_snapshot(sim.steps, sim.time, position=sim.positions,
                               velocity=sim.velocities, attached=sim.attached.astype(np.int8))

@@ -28,7 +28,7 @@ __all__ = ["VideoInfo", "write_video", "frame_header", "MIN_FRAMES"]
 MIN_FRAMES = 100
 """Fewer snapshots than this make a run too coarse for a video (the paper's videos are smooth)."""
 
-_BALL_MODES = {"rest": "ball held at rest", "load": "ball under the load P (Eq. 13)",
+_BALL_MODES = {"rest": "ball held at rest", "load": "ball under the load P, Eq. 13",
                "pull": "ball pulled at $V_x$ under the load P", "lift": "ball lifted"}
 
 

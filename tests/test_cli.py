@@ -42,6 +42,8 @@ def test_run_records_on_the_trigger(env, tmp_path):
         assert len(run.observables[name].value) == len(steps)
     assert run.observables["ball_position"].value.shape == (len(steps), 2)
     assert run.snapshots["position"].value.shape[1:] == (240, 2)
+    # snapshot_every = 250 steps: t = 0 and t = 5 would be the ones; t = 3 has only t = 0
+    assert np.array_equal(run.snapshots["position"].step, [0])
     assert run.parameters["scene"]["load"] == 25.0
     assert run.parameters["model"]["slab"]["columns"] == 30
     with h5py.File(out, "r") as f:
@@ -178,3 +180,15 @@ def test_acceptance_command_full_size(env, tmp_path):
     # settled under the load before the pull starts: Fz within 5 % of P at t = 12
     assert abs(run["Fz"][np.argmin(abs(t - 12.0))] - 25.0) < 0.05 * 25.0
     assert run["indentation"][-1] > 0
+
+
+def test_snapshot_trigger_is_independent_of_the_record_trigger(env, tmp_path):
+    toml = tmp_path / "s.toml"
+    toml.write_text('[scene]\nname = "s"\nrecord_every = 10\nsnapshot_every = 25\n'
+                    '[[phase]]\nname = "relax"\nduration = 2.0\n')
+    out = tmp_path / "s.h5"
+    res = cli(env, "run", "--scene", str(toml), "--out", str(out), *SMALL)
+    assert res.returncode == 0, res.stderr
+    run = open_run(out)
+    assert np.array_equal(run.snapshots["position"].step, [0, 25, 50, 75, 100])
+    assert np.array_equal(run.observables["Fx"].step, np.arange(0, 101, 10))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import imageio.v2 as imageio
-import numpy as np
 import pytest
 
 from taichi_adhesion import figures as F
