@@ -252,18 +252,23 @@ def make_parser(what: str = "figures", doc: str | None = None) -> argparse.Argum
     return ap
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def check_common(ap: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """Validate the options of make_parser (exits with a one-line usage error)."""
     import matplotlib
 
-    ap = make_parser("figures")
-    ap.add_argument("--only", default=None, help="comma-separated figure numbers, e.g. 2,6")
-    args = ap.parse_args(argv)
     try:
         matplotlib.colormaps[args.cmap]
     except KeyError:
         ap.error(f"--cmap {args.cmap!r} is not a matplotlib colour map")
     if args.jobs < 1:
         ap.error(f"--jobs = {args.jobs} is invalid: must be >= 1")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = make_parser("figures")
+    ap.add_argument("--only", default=None, help="comma-separated figure numbers, e.g. 2,6")
+    args = ap.parse_args(argv)
+    check_common(ap, args)
     runs = runs_dir(args.runs, args.quick, args.preset)
     out = Path(args.out) if args.out else Path("figures") / ("quick" if args.quick else "")
     jobs = figure_jobs(runs, args.quick, args.preset)

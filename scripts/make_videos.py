@@ -16,7 +16,8 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-from make_figures import DENSE_FRAMES, Job, dense, ensure_runs, make_parser, protocol, run_file, runs_dir
+from make_figures import (DENSE_FRAMES, Job, check_common, dense, ensure_runs, make_parser, protocol,
+                          run_file, runs_dir)
 
 VIDEOS = (("S1", 25.0), ("S2", -40.0), ("S3", -5.0))
 """Supplementary Videos S1–S3: name and load P."""
@@ -45,18 +46,11 @@ def _render(job: Job, out: Path, cmap: str, fps: float) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    import matplotlib
-
     ap = make_parser("videos", __doc__)
     ap.add_argument("--fps", type=float, default=15.0, help="frames per second (default 15)")
     ap.add_argument("--only", default=None, help="comma-separated videos, e.g. S1,S3")
     args = ap.parse_args(argv)
-    try:
-        matplotlib.colormaps[args.cmap]
-    except KeyError:
-        ap.error(f"--cmap {args.cmap!r} is not a matplotlib colour map")
-    if args.jobs < 1:
-        ap.error(f"--jobs = {args.jobs} is invalid: must be >= 1")
+    check_common(ap, args)
     if not args.fps > 0:
         ap.error(f"--fps = {args.fps} is invalid: must be > 0")
     runs = runs_dir(args.runs, args.quick, args.preset)
