@@ -89,6 +89,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out-dir", required=True, help="directory for the run files")
     s.add_argument("--jobs", type=int, default=1, help="runs in parallel processes (default 1)")
     _add_model_args(s)
+    c = sub.add_parser("pcrit", help="find the critical negative load P_crit by bisection")
+    c.add_argument("--lo", type=_float("--lo"), default=-50.0, help="a load that detaches (default -50)")
+    c.add_argument("--hi", type=_float("--hi"), default=-5.0, help="a load that keeps contact (default -5)")
+    c.add_argument("--tol", type=_float("--tol"), default=1.0, help="half-width of the result (default 1)")
+    c.add_argument("--out-dir", required=True, help="directory for the probe runs (reused: resumes)")
+    _add_model_args(c)
     i = sub.add_parser("info", help="print what a run file holds")
     i.add_argument("file")
     e = sub.add_parser("export", help="export a run for ParaView (xdmf) or OVITO (xyz)")
@@ -176,6 +182,25 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_pcrit(args) -> int:
+    from .pcrit import find_pcrit
+
+    out_dir = Path(args.out_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"cannot create {out_dir}: {e.strerror}") from None
+    _writable(out_dir / "x.h5")
+    params, scene = _model(args)
+    try:
+        res = find_pcrit(params, scene, out_dir, args.lo, args.hi, args.tol, progress=not args.quiet)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    print(f"P_crit = {res.estimate:g} ± {res.half_width:g} (detaches at {res.detaching:g}, "
+          f"keeps contact at {res.holding:g}; {len(res.probes)} runs)")
+    return 0
+
+
 def cmd_info(args) -> int:
     from .h5md import open_run
 
@@ -220,7 +245,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from .runner import RunFailed
 
-    command = {"run": cmd_run, "sweep": cmd_sweep, "info": cmd_info, "export": cmd_export}[args.command]
+    command = {"run": cmd_run, "sweep": cmd_sweep, "pcrit": cmd_pcrit, "info": cmd_info,
+               "export": cmd_export}[args.command]
     try:
         return command(args)
     except UsageError as e:

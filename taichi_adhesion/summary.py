@@ -27,7 +27,8 @@ class RunSummary:
 
     @property
     def detached(self) -> bool:
-        return bool(np.isfinite(self.contact_lost_at))
+        """No automaton in contact during the whole final window."""
+        return self.A_slide == 0.0
 
     def as_dict(self) -> dict:
         return {**asdict(self), "detached": self.detached}

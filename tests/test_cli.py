@@ -192,3 +192,21 @@ def test_snapshot_trigger_is_independent_of_the_record_trigger(env, tmp_path):
     run = open_run(out)
     assert np.array_equal(run.snapshots["position"].step, [0, 25, 50, 75, 100])
     assert np.array_equal(run.observables["Fx"].step, np.arange(0, 101, 10))
+
+
+def test_pcrit_bisection_brackets_the_critical_load(env, tmp_path):
+    d = tmp_path / "pcrit"
+    args = ["pcrit", "--lo", "-120", "--hi", "10", "--tol", "20", "--t-end", "9", "--out-dir", str(d),
+            *SMALL]
+    res = cli(env, *args)
+    assert res.returncode == 0, res.stderr
+    import re
+    m = re.search(r"P_crit = (\S+) ± (\S+) \(detaches at (\S+), keeps contact at (\S+);", res.stdout)
+    est, half, det, hold = (float(v) for v in m.groups())
+    assert half <= 20 and det < hold and est == pytest.approx((det + hold) / 2)
+    from taichi_adhesion.summary import summarise
+    assert summarise(open_run(d / f"paper_P{det:+g}.h5"), 5.0).detached
+    assert not summarise(open_run(d / f"paper_P{hold:+g}.h5"), 5.0).detached
+    # A bracket that does not bracket is a clear error (the runs are reused: no new simulation).
+    res = cli(env, "pcrit", "--lo", f"{hold:g}", "--hi", "10", "--t-end", "9", "--out-dir", str(d), *SMALL)
+    assert res.returncode == 2 and "does not bracket" in res.stderr
