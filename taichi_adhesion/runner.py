@@ -233,7 +233,8 @@ def run_path(out_dir: Path, scene: Scene, load: float) -> Path:
 def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | None = None,
           scene: Scene | None = None, jobs: int = 1, progress: bool = True) -> list[Path]:
     """Run ``scene`` at each load into ``out_dir``; complete runs are skipped (resume).
-    jobs > 1 runs that many in parallel processes."""
+    jobs > 1 runs that many in parallel processes. A run that fails does not stop the others;
+    ``RunFailed`` listing the failures is raised at the end."""
     from .scene import paper
 
     params = params if params is not None else ModelParams()
@@ -251,20 +252,37 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
         todo.append((path, load))
     if not todo:
         return paths
+    failures: list[str] = []
+
+    def failed(path: Path, err: Exception) -> None:
+        failures.append(f"{path.name}: {err}")
+        if progress:
+            print(f"[sweep] {path.name}: failed ({err}); going on with the others", file=sys.stderr)
+
     if jobs <= 1:
         for path, load in todo:
-            run(path, params, scene.with_load(load), progress=progress)
-        return paths
-    import multiprocessing as mp
-    rt = runtime.current()
-    ctx = mp.get_context("spawn")
-    threads = rt.threads or max(1, (os.cpu_count() or 1) // jobs)
-    with ctx.Pool(jobs) as pool:
-        results = [pool.apply_async(_sweep_worker, ((rt.arch, rt.precision, threads), str(path),
-                                                     params, scene.with_load(load), progress))
-                   for path, load in todo]
-        for r in results:
-            r.get()
+            try:
+                run(path, params, scene.with_load(load), progress=progress)
+            except RunFailed as e:
+                failed(path, e)
+    else:
+        import multiprocessing as mp
+        rt = runtime.current()
+        ctx = mp.get_context("spawn")
+        threads = rt.threads or max(1, (os.cpu_count() or 1) // jobs)
+        with ctx.Pool(jobs) as pool:
+            results = [(path, pool.apply_async(_sweep_worker, ((rt.arch, rt.precision, threads),
+                                                               str(path), params,
+                                                               scene.with_load(load), progress)))
+                       for path, load in todo]
+            for path, r in results:
+                try:
+                    r.get()
+                except RunFailed as e:
+                    failed(path, e)
+    if failures:
+        raise RunFailed(f"{len(failures)} of {len(todo)} runs failed (their files hold the "
+                        f"diagnosis): " + "; ".join(failures))
     return paths
 
 

@@ -210,3 +210,16 @@ def test_pcrit_bisection_brackets_the_critical_load(env, tmp_path):
     # A bracket that does not bracket is a clear error (the runs are reused: no new simulation).
     res = cli(env, "pcrit", "--lo", f"{hold:g}", "--hi", "10", "--t-end", "9", "--out-dir", str(d), *SMALL)
     assert res.returncode == 2 and "does not bracket" in res.stderr
+
+
+def test_a_failing_run_does_not_stop_the_sweep(env, tmp_path):
+    """dt far above the stability limit: every run blows up; each still gets its file with the
+    diagnosis, and the sweep exits 3 naming them."""
+    d = tmp_path / "bad"
+    res = cli(env, "sweep", "--loads", "0,25", "--t-end", "3", "--dt", "0.5", "--out-dir", str(d),
+              *SMALL)
+    assert res.returncode == 3, res.stderr
+    assert "2 of 2 runs failed" in res.stderr
+    for name in ("paper_P+0.h5", "paper_P+25.h5"):
+        run = open_run(d / name)
+        assert run.status == "failed" and run.message
