@@ -149,6 +149,19 @@ def _writable(path: Path) -> None:
         path.unlink()
 
 
+def _out_dir(text: str) -> Path:
+    """An output directory for run files: created if needed, and writable."""
+    out_dir = Path(text)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"--out-dir {out_dir} is not a directory")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"cannot create {out_dir}: {e.strerror}") from None
+    _writable(out_dir / "x.h5")
+    return out_dir
+
+
 def cmd_run(args) -> int:
     from .runner import run
 
@@ -164,16 +177,9 @@ def cmd_run(args) -> int:
 def cmd_sweep(args) -> int:
     from .runner import sweep
 
-    out_dir = Path(args.out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"--out-dir {out_dir} is not a directory")
     if args.jobs < 1:
         raise UsageError(f"--jobs = {args.jobs} is invalid: must be >= 1")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise UsageError(f"cannot create {out_dir}: {e.strerror}") from None
-    _writable(out_dir / "x.h5")
+    out_dir = _out_dir(args.out_dir)
     params, scene = _model(args)
     paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet)
     if not args.quiet:
@@ -185,12 +191,7 @@ def cmd_sweep(args) -> int:
 def cmd_pcrit(args) -> int:
     from .pcrit import find_pcrit
 
-    out_dir = Path(args.out_dir)
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise UsageError(f"cannot create {out_dir}: {e.strerror}") from None
-    _writable(out_dir / "x.h5")
+    out_dir = _out_dir(args.out_dir)
     params, scene = _model(args)
     try:
         res = find_pcrit(params, scene, out_dir, args.lo, args.hi, args.tol, progress=not args.quiet)
