@@ -141,6 +141,45 @@ class Simulation:
         self.n_attached = int(att.sum())
         self._refresh()
 
+    # --- checkpoints ---------------------------------------------------------------------------
+    def checkpoint(self) -> dict[str, np.ndarray]:
+        """Everything the dynamics depends on, as numpy arrays (for ``restore``).
+
+        The neighbour list is rebuilt first, so a run that checkpoints and a run restored from
+        that checkpoint continue from the same list and give bitwise the same trajectory."""
+        self.grid.build()
+        s = self.state
+        out = {name: getattr(s, name).to_numpy() for name in _STATE_FIELDS}
+        out["rule_factor"] = self.rule.factor.to_numpy()
+        out["rule_count"] = self.rule.count.to_numpy()
+        out["clock"] = np.array([self.time, self.dt], dtype=np.float64)
+        out["counters"] = np.array([self.steps, self.n_attached, self._mask], dtype=np.int64)
+        out["drive"] = np.array([self.load, self.vx, self.vy, float(self.vertical)])
+        return out
+
+    def restore(self, checkpoint: dict[str, np.ndarray]) -> None:
+        """Continue exactly from a ``checkpoint()`` of a Simulation with the same parameters."""
+        missing = [k for k in (*_STATE_FIELDS, "rule_factor", "rule_count", "clock", "counters",
+                               "drive") if k not in checkpoint]
+        if missing:
+            raise ValueError(f"checkpoint lacks {', '.join(missing)}")
+        s = self.state
+        for name in _STATE_FIELDS:
+            field = getattr(s, name)
+            value, like = np.asarray(checkpoint[name]), field.to_numpy()
+            if value.shape != like.shape:
+                raise ValueError(f"checkpoint field {name} has shape {value.shape}; this "
+                                 f"simulation needs {like.shape}")
+            field.from_numpy(value.astype(like.dtype))
+        self.rule.factor.from_numpy(np.asarray(checkpoint["rule_factor"]).astype(s.np_dtype))
+        self.rule.count.from_numpy(np.asarray(checkpoint["rule_count"]).astype(np.int32))
+        self.time, self.dt = (float(v) for v in checkpoint["clock"])
+        steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
+        self.steps, self.n_attached, self._mask = steps, n_attached, mask
+        load, vx, vy, vertical = (float(v) for v in checkpoint["drive"])
+        self.drive(load=load, vx=vx, vy=vy, vertical=bool(vertical))
+        self.grid.build()  # forces stay as saved: they hold the half-step dissipation
+
     # --- terms -----------------------------------------------------------------------------
     @property
     def available_terms(self) -> tuple[str, ...]:
@@ -254,6 +293,11 @@ class Simulation:
         fire.stop()
         self._refresh()
         return result
+
+
+# State fields a checkpoint holds (forces included: the last evaluation used half-step velocities).
+_STATE_FIELDS = ("x", "v", "f", "f_ball", "attached", "anchor", "x_attach", "ball_x", "ball_v",
+                 "ball_f", "ball_k", "ball_w")
 
 
 def _estimate_capacity(cutoff: float, spacing: float) -> int:
