@@ -59,32 +59,26 @@ class AdhesionRule:
             res = (s.f[i] - s.f_ball[i]).norm_sqr() > (q * self.f_crit) ** 2
         return res
 
-    @ti.kernel
-    def apply(self) -> ti.i32:
-        """Update attachments; return the number of attached automata."""
+    @ti.func
+    def update(self, i):
+        """Attach or detach automaton i (not fixed) for the current positions and ball."""
         s = self.s
-        for i in range(s.n):
-            if s.fixed[i] == 0:
-                if s.attached[i] == 1:
-                    if self.should_detach(i):
-                        s.attached[i] = 0
-                else:
-                    dx = s.x[i] - s.ball_x[None]
-                    close = ti.abs(dx.norm() - self.R) <= self.dR
-                    slow = True
-                    if ti.static(self.dv2 >= 0.0):
-                        slow = (s.v[i] - s.ball_v[None]).norm_sqr() <= self.dv2
-                    if close and slow:
-                        s.attached[i] = 1
-                        s.anchor[i] = dx
-                        s.x_attach[i] = s.x[i]
-                        if ti.static(self.spread > 0):
-                            u = self.uniform(i, self.count[i])
-                            self.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
-                        self.count[i] += 1
-                        if ti.static(self.glue):
-                            s.v[i] = s.ball_v[None]
-        count = 0
-        for i in range(s.n):
-            count += s.attached[i]
-        return count
+        if s.attached[i] == 1:
+            if self.should_detach(i):
+                s.attached[i] = 0
+        else:
+            dx = s.x[i] - s.ball_x[None]
+            close = ti.abs(dx.norm() - self.R) <= self.dR
+            slow = True
+            if ti.static(self.dv2 >= 0.0):
+                slow = (s.v[i] - s.ball_v[None]).norm_sqr() <= self.dv2
+            if close and slow:
+                s.attached[i] = 1
+                s.anchor[i] = dx
+                s.x_attach[i] = s.x[i]
+                if ti.static(self.spread > 0):
+                    u = self.uniform(i, self.count[i])
+                    self.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
+                self.count[i] += 1
+                if ti.static(self.glue):
+                    s.v[i] = s.ball_v[None]

@@ -51,6 +51,10 @@ class Forces:
         self.k = p.adhesion.k
         self.eta, self.cv = p.dissipation.eta, p.dissipation.cv
         self.rc_diss2 = p.dissipation.cutoff ** 2
+        # exp(−r²/c²) = w^k with w = exp(−r²/cv²) when k = (cv/c)² is a small integer and the
+        # repulsion lies inside the dissipation cutoff: one exponential per pair, not two.
+        self.rep_power = pot.exp_power(p.dissipation.cv, p.pair.c) \
+            if p.pair.repulsion_cutoff <= p.dissipation.cutoff else 0
 
     @ti.func
     def glued(self, i):
@@ -71,12 +75,22 @@ class Forces:
             j = self.g.nbr[i, k]
             dx = xi - s.x[j]
             r2 = dx.norm_sqr()
+            w = 0.0
+            if (mask & DISS) and r2 < self.rc_diss2:
+                w = pot.dissipation_weight(r2, self.cv)
+                fi -= self.eta * w * (vi - s.v[j])
             if (mask & REP) and r2 < self.rc_rep2:
-                e, gfac = pot.gaussian(r2, self.C, self.c, self.rc_rep, self.rep_uc, self.rep_fc)
+                g = 0.0
+                if ti.static(self.rep_power > 0):
+                    if mask & DISS:
+                        g = self.C * pot.int_power(w, self.rep_power)
+                    else:
+                        g = self.C * ti.exp(-r2 / (self.c * self.c))
+                else:
+                    g = self.C * ti.exp(-r2 / (self.c * self.c))
+                e, gfac = pot.gaussian_from(g, r2, self.c, self.rc_rep, self.rep_uc, self.rep_fc)
                 fi += gfac * dx
                 ei += 0.5 * e
-            if (mask & DISS) and r2 < self.rc_diss2:
-                fi -= self.eta * pot.dissipation_weight(r2, self.cv) * (vi - s.v[j])
         return fi, ei
 
     @ti.func
@@ -199,66 +213,72 @@ class Forces:
     def ball_jacobian(self, mask: ti.i32):
         """K = −∂F_y/∂Y (automata held, glued ones carried) and W = −∂F_y/∂V_y (the dissipation
         the glued automata feel) of the slab's force on the ball, for the implicit ball step."""
-        s = self.s
         ti.loop_config(serialize=True)
         for _ in range(1):
-            K = 0.0
-            W = 0.0
-            for i in range(s.n):
-                if self.glued(i) == 1:
-                    xi = s.x[i]
-                    if mask & (REP | DISS):
-                        for q in range(self.g.nbr_count[i]):
-                            j = self.g.nbr[i, q]
-                            if self.glued(j) == 0:
-                                dx = xi - s.x[j]
-                                r2 = dx.norm_sqr()
-                                if (mask & REP) and r2 < self.rc_rep2:
-                                    g = self.C * ti.exp(-r2 / (self.c * self.c))
-                                    r = ti.sqrt(r2)
-                                    K += self.pair_hessian_yy(
-                                        dx, -2.0 * r / (self.c * self.c) * g + self.rep_fc,
-                                        (4.0 * r2 / self.c ** 4 - 2.0 / (self.c * self.c)) * g)
-                                if (mask & DISS) and r2 < self.rc_diss2:
-                                    W += self.eta * pot.dissipation_weight(r2, self.cv)
-                    if ti.static(self.harmonic):
-                        if mask & BONDS:
-                            for b in ti.static(range(6)):
-                                j = s.bonds[i, b]
-                                if j >= 0:
-                                    if self.glued(j) == 0:
-                                        dx = xi - s.x[j]
-                                        K += self.pair_hessian_yy(dx, self.K0 * (dx.norm() - self.a), self.K0)
-                    if mask & PLATE:
-                        K += self.plate_C / (self.plate_c * self.plate_c) * ti.exp(-xi[1] / self.plate_c)
-                else:
-                    dx = s.x[i] - s.ball_x[None]
-                    r = dx.norm()
-                    sep = r - self.R
-                    if sep < self.ball_cut:
-                        ny2 = dx[1] * dx[1] / (r * r)
-                        d1, d2 = 0.0, 0.0
-                        if mask & BALL_REP:
-                            e = self.U0rep * ti.exp(-sep / self.Rrep)
-                            d1 += -e / self.Rrep + self.brep_fc
-                            d2 += e / (self.Rrep * self.Rrep)
-                        if mask & BALL_ADH:
-                            a2 = self.Radh * self.Radh
-                            e = self.U0adh * ti.exp(-sep * sep / a2)
-                            d1 += -2.0 * sep / a2 * e + self.badh_fc
-                            d2 += (4.0 * sep * sep / (a2 * a2) - 2.0 / a2) * e
-                        K += d2 * ny2 + d1 / r * (1.0 - ny2)
-                    if ti.static(self.tether):
-                        if (mask & TETHER) and s.attached[i] == 1:
-                            K += self.k
-            s.ball_k[None] = K
-            s.ball_w[None] = W
+            self.jacobian(mask)
 
-    def evaluate(self, mask: int) -> None:
-        """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
+    @ti.func
+    def jacobian(self, mask: ti.i32):
+        """``ball_jacobian``'s body, serial (a fixed summation order)."""
+        s = self.s
+        K = 0.0
+        W = 0.0
+        for i in range(s.n):
+            if self.glued(i) == 1:
+                xi = s.x[i]
+                if mask & (REP | DISS):
+                    for q in range(self.g.nbr_count[i]):
+                        j = self.g.nbr[i, q]
+                        if self.glued(j) == 0:
+                            dx = xi - s.x[j]
+                            r2 = dx.norm_sqr()
+                            if (mask & REP) and r2 < self.rc_rep2:
+                                g = self.C * ti.exp(-r2 / (self.c * self.c))
+                                r = ti.sqrt(r2)
+                                K += self.pair_hessian_yy(
+                                    dx, -2.0 * r / (self.c * self.c) * g + self.rep_fc,
+                                    (4.0 * r2 / self.c ** 4 - 2.0 / (self.c * self.c)) * g)
+                            if (mask & DISS) and r2 < self.rc_diss2:
+                                W += self.eta * pot.dissipation_weight(r2, self.cv)
+                if ti.static(self.harmonic):
+                    if mask & BONDS:
+                        for b in ti.static(range(6)):
+                            j = s.bonds[i, b]
+                            if j >= 0:
+                                if self.glued(j) == 0:
+                                    dx = xi - s.x[j]
+                                    K += self.pair_hessian_yy(dx, self.K0 * (dx.norm() - self.a), self.K0)
+                if mask & PLATE:
+                    K += self.plate_C / (self.plate_c * self.plate_c) * ti.exp(-xi[1] / self.plate_c)
+            else:
+                dx = s.x[i] - s.ball_x[None]
+                r = dx.norm()
+                sep = r - self.R
+                if sep < self.ball_cut:
+                    ny2 = dx[1] * dx[1] / (r * r)
+                    d1, d2 = 0.0, 0.0
+                    if mask & BALL_REP:
+                        e = self.U0rep * ti.exp(-sep / self.Rrep)
+                        d1 += -e / self.Rrep + self.brep_fc
+                        d2 += e / (self.Rrep * self.Rrep)
+                    if mask & BALL_ADH:
+                        a2 = self.Radh * self.Radh
+                        e = self.U0adh * ti.exp(-sep * sep / a2)
+                        d1 += -2.0 * sep / a2 * e + self.badh_fc
+                        d2 += (4.0 * sep * sep / (a2 * a2) - 2.0 / a2) * e
+                    K += d2 * ny2 + d1 / r * (1.0 - ny2)
+                if ti.static(self.tether):
+                    if (mask & TETHER) and s.attached[i] == 1:
+                        K += self.k
+        s.ball_k[None] = K
+        s.ball_w[None] = W
+
+    def evaluate(self, mask: int, jacobian: bool = True) -> None:
+        """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14);
+        jacobian: also the ball's K and W (``ball_jacobian``) at the new positions."""
         if self.pm is not None and mask & ATT:
             self.pm.prepare(energy=False)
-        self._evaluate(mask)
+        self._evaluate(mask, int(jacobian))
 
     def potential_energy(self, mask: int) -> float:
         """Total potential energy of the terms in mask (each pair counted once)."""
@@ -267,7 +287,7 @@ class Forces:
         return self._potential_energy(mask)
 
     @ti.kernel
-    def _evaluate(self, mask: ti.i32):
+    def _evaluate(self, mask: ti.i32, jacobian: ti.i32):
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
         s = self.s
         for i in range(s.n):
@@ -284,6 +304,8 @@ class Forces:
                 else:
                     total -= s.f_ball[i]
             s.ball_f[None] = total
+            if jacobian:
+                self.jacobian(mask)
 
     @ti.kernel
     def _potential_energy(self, mask: ti.i32) -> float:

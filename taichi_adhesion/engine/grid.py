@@ -130,17 +130,23 @@ class CellGrid:
                 f"{self.capacity}; set Numerics.neighbour_capacity >= {math.ceil(1.5 * needed)}")
         self.builds += 1
 
+    @ti.func
+    def displacement2(self, i):
+        """Squared displacement of automaton i since the list was built."""
+        return (self.x[i] - self.x_built[i]).norm_sqr()
+
     @ti.kernel
     def _displacement(self) -> float:
         self.max_disp2[None] = 0.0
         for i in range(self.n):
-            ti.atomic_max(self.max_disp2[None], (self.x[i] - self.x_built[i]).norm_sqr())
+            ti.atomic_max(self.max_disp2[None], self.displacement2(i))
         return self.max_disp2[None]
 
-    def update(self, skin: float) -> bool:
+    def update(self, skin: float, displacement2: float | None = None) -> bool:
         """Rebuild if any automaton moved more than skin/2 since the last build (or a NaN
-        appeared). Returns True when it rebuilt."""
-        d2 = self._displacement()
+        appeared); displacement2: the largest squared displacement if already known.
+        Returns True when it rebuilt."""
+        d2 = self._displacement() if displacement2 is None else displacement2
         if not (d2 <= 0.25 * skin * skin):
             self.build()
             return True

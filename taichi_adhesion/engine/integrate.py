@@ -1,30 +1,45 @@
 """Velocity Verlet for the automata (Eqs. 8, 10) and the overdamped ball (Eq. 13).
 
 Order of one step (forces f(t) known):
-1. free automata: v += f/m·dt/2, x += v·dt;
-2. ball: X += Vx·dt (prescribed); if vertical motion is on, Eq. 13 dY/dt = γ·(F_y − P) by a
+1. ball: X += Vx·dt (prescribed); if vertical motion is on, Eq. 13 dY/dt = γ·(F_y − P) by a
    linearised implicit Euler step, V_y = γ·(F_y + W·V_y,old − P)/(1 + γ·W + γ·dt·K), with K the
    contact stiffness −∂F_y/∂Y and W the damping −∂F_y/∂V_y of the glued automata (an explicit
    step is unstable once γ·dt·K > 2 or γ·W > 1; the fixed point F_y = P is unchanged); else Y
-   moves at a prescribed Vy; glued automata follow the ball;
-3. adhesion rule (``adhesion.py``); 4. forces f(t + dt), with the dissipation evaluated at the
-   half-step velocities; 5. free automata: v += f/m·dt/2.
+   moves at a prescribed Vy;
+2. per automaton: free ones v += f/m·dt/2, x += v·dt; glued ones follow the ball; then the
+   adhesion rule (``adhesion.py``) and the displacement since the neighbour list was built;
+3. forces f(t + dt), with the dissipation evaluated at the half-step velocities;
+4. free automata: v += f/m·dt/2.
+Steps 1–2 are one kernel (``advance``); inside a chunk of steps the closing half kick of step
+k is carried out at the start of ``advance`` for step k + 1 (the same arithmetic), so a step
+costs two kernel launches plus the force evaluation.
 """
 
 import taichi as ti
 
 from ..params import ModelParams
+from .adhesion import AdhesionRule
+from .grid import CellGrid
 from .state import State
 
 
 @ti.data_oriented
 class Integrator:
-    def __init__(self, params: ModelParams, state: State) -> None:
+    """serial: run the per-automaton loop on one thread (cheaper than a parallel launch for
+    small slabs on the CPU, and bitwise reproducible)."""
+
+    def __init__(self, params: ModelParams, state: State, rule: AdhesionRule, grid: CellGrid,
+                 serial: bool) -> None:
         self.s = state
+        self.rule, self.grid = rule, grid
+        self.use_rule = rule.enabled
+        self.serial = serial
         self.inv_m = 1.0 / params.slab.mass
         self.m = params.slab.mass
         self.gamma = params.ball.gamma
         self.glue = params.adhesion.rule == "glue"
+        self.n_attached = ti.field(ti.i32, ())
+        self.disp2 = ti.field(state.real, ())
 
     @ti.func
     def moves_freely(self, i):
@@ -33,39 +48,54 @@ class Integrator:
             res = res and self.s.attached[i] == 0
         return res
 
+    @ti.func
+    def half_kick(self, i, h):
+        self.s.v[i] += h * (self.inv_m * self.s.f[i])
+
     @ti.kernel
-    def kick_drift(self, dt: float):
+    def advance(self, dt: float, kick0: float, load: float, vx: float, vy_set: float,
+                vertical: ti.i32) -> float:
+        """Steps 1–2, after the deferred half kick kick0 (dt/2, or 0 at the start of a chunk).
+        Returns the largest squared displacement since the neighbour list was built."""
         s = self.s
+        ti.loop_config(serialize=True)
+        for _ in range(1):  # Eq. 13: (1/γ)·dY/dt = −(P − F_y), or Y moves at vy_set
+            vy = vy_set
+            if vertical:
+                k = ti.max(s.ball_k[None], 0.0)
+                w = s.ball_w[None]
+                f0 = s.ball_f[None][1] + w * s.ball_v[None][1]
+                vy = self.gamma * (f0 - load) / (1.0 + self.gamma * w + self.gamma * dt * k)
+            s.ball_v[None] = ti.Vector([vx, vy])
+            s.ball_x[None] += dt * s.ball_v[None]
+            self.disp2[None] = 0.0
+            self.n_attached[None] = 0
+        ti.loop_config(serialize=ti.static(self.serial))
         for i in range(s.n):
             if self.moves_freely(i):
-                s.v[i] += 0.5 * dt * self.inv_m * s.f[i]
+                if kick0 > 0.0:
+                    self.half_kick(i, kick0)
+                self.half_kick(i, 0.5 * dt)
                 s.x[i] += dt * s.v[i]
-
-    @ti.kernel
-    def kick(self, dt: float):
-        s = self.s
-        for i in range(s.n):
-            if self.moves_freely(i):
-                s.v[i] += 0.5 * dt * self.inv_m * s.f[i]
-
-    @ti.kernel
-    def move_ball(self, dt: float, load: float, vx: float, vy_set: float, vertical: ti.i32):
-        """Eq. 13: (1/γ)·dY/dt = −(P − F_y) when vertical, else Y moves at the prescribed vy_set;
-        X moves at the prescribed vx."""
-        s = self.s
-        vy = vy_set
-        if vertical:
-            k = ti.max(s.ball_k[None], 0.0)
-            w = s.ball_w[None]
-            f0 = s.ball_f[None][1] + w * s.ball_v[None][1]
-            vy = self.gamma * (f0 - load) / (1.0 + self.gamma * w + self.gamma * dt * k)
-        s.ball_v[None] = ti.Vector([vx, vy])
-        s.ball_x[None] += dt * s.ball_v[None]
-        if ti.static(self.glue):
-            for i in range(s.n):
+            if ti.static(self.glue):
                 if s.attached[i] == 1:
                     s.x[i] = s.ball_x[None] + s.anchor[i]
                     s.v[i] = s.ball_v[None]
+            if ti.static(self.use_rule):
+                if s.fixed[i] == 0:
+                    self.rule.update(i)
+            self.n_attached[None] += s.attached[i]
+            ti.atomic_max(self.disp2[None], self.grid.displacement2(i))
+        return self.disp2[None]
+
+    @ti.kernel
+    def kick(self, dt: float):
+        """Step 4 for every free automaton."""
+        s = self.s
+        ti.loop_config(serialize=ti.static(self.serial))
+        for i in range(s.n):
+            if self.moves_freely(i):
+                self.half_kick(i, 0.5 * dt)
 
     @ti.kernel
     def kinetic_energy(self) -> float:

@@ -81,6 +81,9 @@ class ParticleMesh:
         self.phi_y = ti.field(real, shape)  # (k ⊗ k') * rho
         self.phi = ti.field(real, shape)    # (k ⊗ k) * rho, for the energy
         self.deterministic = deterministic
+        # [x0, x1, y0, y1]: the nodes the last deposit touched (inclusive); all of them at first.
+        self.box = ti.field(ti.i32, 4)
+        self.box.from_numpy(np.array([0, self.gx - 1, 0, self.gy - 1], dtype=np.int32))
 
     @ti.func
     def stencil(self, p):
@@ -95,42 +98,54 @@ class ParticleMesh:
 
     @ti.kernel
     def deposit(self):
-        for I in ti.grouped(self.rho):
-            self.rho[I] = 0.0
+        """Density of the automata on the nodes; records the box of nodes it touched."""
+        # Clear the box the previous deposit used (nodes outside it are zero already).
+        ti.loop_config(serialize=ti.static(self.deterministic))
+        for ix, iy in ti.ndrange((self.box[0], self.box[1] + 1), (self.box[2], self.box[3] + 1)):
+            self.rho[ix, iy] = 0.0
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            self.box[0], self.box[1] = self.gx, -1
+            self.box[2], self.box[3] = self.gy, -1
         s = self.s
-        # Serial on the CPU: a fixed summation order (bitwise reproducible) and no float atomics.
+        # Serial on the CPU: a fixed summation order (bitwise reproducible) and no float atomics;
+        # for a few 10^4 automata it is also cheaper than a parallel launch.
         ti.loop_config(serialize=ti.static(self.deterministic))
         for i in range(s.n):
             bx, by, wx, wy = self.stencil(s.x[i])
             for a in ti.static(range(4)):
                 for b in ti.static(range(4)):
                     self.rho[bx + a, by + b] += wx[a] * wy[b]
+            ti.atomic_min(self.box[0], bx)
+            ti.atomic_max(self.box[1], bx + 3)
+            ti.atomic_min(self.box[2], by)
+            ti.atomic_max(self.box[3], by + 3)
 
     @ti.kernel
     def convolve(self, energy: ti.i32):
+        """The 1-D passes over the box of occupied nodes: the density is zero outside it, and
+        the fields are read back only inside it (at the same positions)."""
         m = self.m
-        for ix, iy in self.rho:
+        x0, x1, y0, y1 = self.box[0], self.box[1] + 1, self.box[2], self.box[3] + 1
+        for ix, iy in ti.ndrange((x0, x1), (y0, y1)):
             sk = 0.0
             skp = 0.0
-            for q in range(-m, m + 1):
-                jx = ix - q
-                if 0 <= jx < self.gx:
-                    r = self.rho[jx, iy]
-                    sk += self.k[q + m] * r
-                    skp += self.kp[q + m] * r
+            for jx in range(ti.max(x0, ix - m), ti.min(x1, ix + m + 1)):
+                r = self.rho[jx, iy]
+                sk += self.k[ix - jx + m] * r
+                skp += self.kp[ix - jx + m] * r
             self.cx_k[ix, iy] = sk
             self.cx_kp[ix, iy] = skp
-        for ix, iy in self.rho:
+        for ix, iy in ti.ndrange((x0, x1), (y0, y1)):
             fx = 0.0
             fy = 0.0
             e = 0.0
-            for q in range(-m, m + 1):
-                jy = iy - q
-                if 0 <= jy < self.gy:
-                    fx += self.k[q + m] * self.cx_kp[ix, jy]
-                    fy += self.kp[q + m] * self.cx_k[ix, jy]
-                    if energy:
-                        e += self.k[q + m] * self.cx_k[ix, jy]
+            for jy in range(ti.max(y0, iy - m), ti.min(y1, iy + m + 1)):
+                q = iy - jy + m
+                fx += self.k[q] * self.cx_kp[ix, jy]
+                fy += self.kp[q] * self.cx_k[ix, jy]
+                if energy:
+                    e += self.k[q] * self.cx_k[ix, jy]
             self.phi_x[ix, iy] = fx
             self.phi_y[ix, iy] = fy
             if energy:

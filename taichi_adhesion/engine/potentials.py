@@ -24,9 +24,33 @@ def gaussian_cut(A: float, w: float, rc: float) -> tuple[float, float]:
 def gaussian(r2, A, w, rc, u_c, f_c):
     """Eq. 2 term A·exp(−r²/w²), shifted-force at rc (u_c, f_c = U(rc), −U′(rc)); r² < rc².
     Force on i from j: factor·(x_i − x_j)."""
-    e = A * ti.exp(-r2 / (w * w))
+    return gaussian_from(A * ti.exp(-r2 / (w * w)), r2, w, rc, u_c, f_c)
+
+
+@ti.func
+def gaussian_from(e, r2, w, rc, u_c, f_c):
+    """``gaussian`` given its value e = A·exp(−r²/w²) at r²."""
     r = ti.sqrt(r2)
     return e - u_c + (r - rc) * f_c, 2.0 * e / (w * w) - f_c / r
+
+
+def exp_power(w_outer: float, w_inner: float, largest: int = 8) -> int:
+    """k if exp(−r²/w_inner²) = exp(−r²/w_outer²)^k for an integer 1 <= k <= largest, else 0."""
+    ratio = (w_outer / w_inner) ** 2
+    k = round(ratio)
+    return k if 1 <= k <= largest and abs(ratio - k) < 1e-12 * ratio else 0
+
+
+@ti.func
+def int_power(x, k: ti.template()):
+    """x**k for a compile-time integer k >= 1, by repeated squaring."""
+    result = x
+    if ti.static(k > 1):
+        half = int_power(x, k // 2)
+        result = half * half
+        if ti.static(k % 2 == 1):
+            result *= x
+    return result
 
 
 @ti.func

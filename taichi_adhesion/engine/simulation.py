@@ -63,8 +63,10 @@ class Simulation:
         self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real)
         self.forces = Forces(p, self.state, self.grid, p.numerics.skin,
                              deterministic=self.runtime.backend in ("x64", "arm64"))
-        self.integrator = Integrator(p, self.state)
         self.rule = AdhesionRule(p, self.state)
+        cpu = self.runtime.backend in ("x64", "arm64")
+        self.integrator = Integrator(p, self.state, self.rule, self.grid,
+                                     serial=cpu and self.n <= SERIAL_LIMIT)
         self._mask = T.mask(default_terms(p))
         self.dt = p.numerics.dt
         self.time = 0.0
@@ -73,7 +75,6 @@ class Simulation:
         self.vx = 0.0
         self.vy = 0.0
         self.vertical = False
-        self.n_attached = 0
         self._ready = False
         if ball_position is None:
             top = lat.positions[:, 1].max()
@@ -123,6 +124,11 @@ class Simulation:
         return self.state.attached.to_numpy().astype(bool)
 
     @property
+    def n_attached(self) -> int:
+        """How many automata the adhesion rule holds."""
+        return int(self.integrator.n_attached[None])
+
+    @property
     def anchors(self) -> np.ndarray:
         """Ball-frame offsets of the attached automata, ndarray(shape=[n, 2])."""
         return self.state.anchor.to_numpy().astype(np.float64)
@@ -138,7 +144,7 @@ class Simulation:
         self.state.attached.from_numpy(att.astype(np.int32))
         self.state.anchor.from_numpy(anc.astype(self.state.np_dtype))
         self.state.x_attach.from_numpy(self.positions.astype(self.state.np_dtype))
-        self.n_attached = int(att.sum())
+        self.integrator.n_attached[None] = int(att.sum())
         self._refresh()
 
     # --- checkpoints ---------------------------------------------------------------------------
@@ -175,7 +181,8 @@ class Simulation:
         self.rule.count.from_numpy(np.asarray(checkpoint["rule_count"]).astype(np.int32))
         self.time, self.dt = (float(v) for v in checkpoint["clock"])
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
-        self.steps, self.n_attached, self._mask = steps, n_attached, mask
+        self.steps, self._mask = steps, mask
+        self.integrator.n_attached[None] = n_attached
         load, vx, vy, vertical = (float(v) for v in checkpoint["drive"])
         self.drive(load=load, vx=vx, vy=vy, vertical=bool(vertical))
         self.grid.build()  # forces stay as saved: they hold the half-step dissipation
@@ -253,6 +260,8 @@ class Simulation:
         if vy is not None:
             self.vy = _finite("vy", vy)
         if vertical is not None:
+            if vertical and not self.vertical:  # K and W are kept current only while vertical
+                self.forces.ball_jacobian(self._mask)
             self.vertical = bool(vertical)
 
     def step(self, n: int = 1) -> None:
@@ -262,19 +271,15 @@ class Simulation:
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f"dt = {self.dt!r} is invalid: must be a finite number > 0")
         dt, skin = self.dt, self.params.numerics.skin
-        use_rule = self.rule.enabled
-        for _ in range(n):
-            if self.vertical:
-                self.forces.ball_jacobian(self._mask)
-            self.integrator.kick_drift(dt)
-            self.integrator.move_ball(dt, self.load, self.vx, self.vy, int(self.vertical))
-            if use_rule:
-                self.n_attached = int(self.rule.apply())
-            self.grid.update(skin)
-            self.forces.evaluate(self._mask)
-            self.integrator.kick(dt)
+        for k in range(n):
+            d2 = self.integrator.advance(dt, 0.5 * dt if k else 0.0, self.load, self.vx,
+                                         self.vy, int(self.vertical))
+            self.grid.update(skin, d2)
+            self.forces.evaluate(self._mask, jacobian=self.vertical)
             self.steps += 1
             self.time += dt
+        if n:
+            self.integrator.kick(dt)
 
     def minimise(self, ftol: float = 1e-6, max_steps: int = 100_000,
                  progress: Callable[[int, float], None] | None = None) -> MinimiseResult:
@@ -294,6 +299,9 @@ class Simulation:
         self._refresh()
         return result
 
+
+# Slabs up to this many automata run the per-automaton integrator loop on one CPU thread.
+SERIAL_LIMIT = 1 << 16
 
 # State fields a checkpoint holds (forces included: the last evaluation used half-step velocities).
 _STATE_FIELDS = ("x", "v", "f", "f_ball", "attached", "anchor", "x_attach", "ball_x", "ball_v",
