@@ -1,0 +1,585 @@
+"""Parameter studies: one run file per point of a grid or a list over any parameters, run on
+Dask (sequentially in-process without it), summarised into a table and phase diagrams.
+
+A study file::
+
+    [study]
+    scene = "paper"          # built-in scene or a scene .toml (relative to this file)
+    preset = "calibrated"    # paper | calibrated
+    out = "load_adhesion"    # run directory, relative to this file (default: the file's stem)
+    window = 10.0            # final time window of the summary's means
+    plot = ["scene.load", "ball.U0adh"]  # phase-diagram axes (default: the first two swept keys)
+
+    [set]                    # fixed overrides
+    "slab.columns" = 100
+
+    [grid]                   # the cartesian product; or [[points]] tables, an explicit list
+    "scene.load" = [-10, 25, 50]
+    "ball.U0adh" = [-0.1, -0.2]
+
+Keys are ``GROUP.FIELD`` of ModelParams (as ``--set``) or ``scene.KEY`` with KEY one of
+SCENE_KEYS (``vx``: the speed of every pull phase; ``t_end``: the scene cut there). Each point
+runs into ``<out>/<key=value>_....h5`` (swept keys only); complete runs are reused, so a study
+resumes. A point that fails is recorded with its error and the others go on.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import io
+import itertools
+import logging
+import math
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator, Sequence
+from urllib.parse import quote
+
+import numpy as np
+
+from .equilibrium import cache_key
+from .h5md import open_run
+from .params import ModelParams
+from .presets import preset
+from .scene import BUILTIN, Scene, _line_of, resolve, tomllib
+
+SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
+STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
+COLUMNS = ("Fx", "A", "D_ind", "tau", "detached", "status", "error", "file")
+"""Summary columns after the swept parameters: means over the final window of the friction
+force, contact length and indentation, τ = Fx/A, whether contact was lost for the whole window."""
+
+Setting = tuple[str, str, Any]  # (group, field, value), as cli._setting parses ``--set``
+
+
+@dataclass(frozen=True)
+class Point:
+    values: tuple[tuple[str, Any], ...]  # the swept (key, value) pairs, in the study's order
+    params: ModelParams
+    scene: Scene
+
+    @property
+    def name(self) -> str:
+        """File stem: ``load=+25_ball.U0adh=-0.1`` (percent-encoded where not filesystem-safe)."""
+        return "_".join(_label(key, v) for key, v in self.values)
+
+
+@dataclass(frozen=True)
+class Study:
+    source: Path
+    out: Path
+    keys: tuple[str, ...]   # the swept parameters
+    points: tuple[Point, ...]
+    window: float
+    plot_axes: tuple[str, ...]
+
+    def path(self, point: Point) -> Path:
+        return self.out / f"{point.name}.h5"
+
+
+def _label(key: str, value: Any) -> str:
+    """``load=+25``, ``ball.U0adh=-0.1``: a filesystem-safe ``key=value``."""
+    return f"{key.removeprefix('scene.')}={quote(_text(value), safe='+=.-')}"
+
+
+def _text(v: Any) -> str:
+    """A value as text: numbers short (``+25``, ``-0.1``) but exact, booleans as TOML's."""
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, (int, float)):
+        short = f"{v:+g}"
+        return short if float(short) == v else f"{v:+}"
+    return str(v)
+
+
+# ----------------------------------------------------------------------------- study files
+
+class _Source:
+    """A study file's text, to name the line of a key in errors (as scene files do)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            self.text = path.read_text()
+            self.doc = tomllib.loads(self.text)
+        except OSError as e:
+            raise ValueError(f"cannot read study file {path}: {e.strerror}") from None
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"{path}: not valid TOML: {e}") from None
+
+    def where(self, key: str, occurrence: int = 0) -> str:
+        headers = (i for i, text in enumerate(self.text.splitlines(), 1) if text.strip().strip("[]") == key)
+        line = _line_of(self.text, key, occurrence) or _line_of(self.text, f'"{key}"', occurrence) \
+            or next(headers, None)
+        return f"{self.path}:{line}" if line else str(self.path)
+
+    def fail(self, key: str, value: Any, allowed: str, occurrence: int = 0) -> None:
+        raise ValueError(f"{self.where(key, occurrence)}: {key} = {value!r} is invalid: {allowed}")
+
+    def table(self, name: str) -> dict[str, Any]:
+        table = self.doc.get(name, {})
+        if not isinstance(table, dict):
+            self.fail(name, table, f"[{name}] must be a table")
+        return table
+
+
+def load_study(path: str | Path, out: str | Path | None = None,
+               settings: Sequence[Setting] = ()) -> Study:
+    """Read and check a study file; ``settings`` (from ``--set``) add to its fixed overrides.
+    Bad keys and values raise ``ValueError`` naming the file, line, key, value and what is
+    allowed; every point's parameters are built (so validated) before anything runs."""
+    src = _Source(Path(path))
+    for key in src.doc:
+        if key not in ("study", "set", "grid", "points"):
+            src.fail(key, src.doc[key], "allowed tables are [study], [set], [grid], [[points]]")
+    head = src.table("study")
+    for key, value in head.items():
+        if key not in STUDY_KEYS:
+            src.fail(key, value, f"unknown key in [study]; keys are {', '.join(STUDY_KEYS)}")
+        if key in ("scene", "preset", "out") and not isinstance(value, str):
+            src.fail(key, value, "must be a string")
+    window = head.get("window", 10.0)
+    if not (isinstance(window, (int, float)) and not isinstance(window, bool) and window > 0):
+        src.fail("window", window, "must be a number > 0")
+    params, scene = _base(src, head)
+    fixed = {**_flat(src.table("set")), **{f"{g}.{f}": v for g, f, v in settings}}
+    keys, combos, singles = _sweep(src)
+    for key in keys:
+        if key in fixed:
+            src.fail(key, fixed[key], "this key is swept; it cannot also be fixed in [set] or by --set")
+    # The fixed settings together, then each swept value on top of them, to name the bad line
+    # (the errors of params and scene name the field and the value).
+    error = _failure(params, scene, fixed)
+    if error:
+        key = next((k for k in fixed if _failure(params, scene, {k: fixed[k]})), "set")
+        raise ValueError(f"{src.where(key)}: {error}")
+    for key, value, occurrence in singles:
+        error = _failure(params, scene, {**fixed, key: value})
+        if error:
+            raise ValueError(f"{src.where(key, occurrence)}: {error}")
+    points = []
+    for combo in combos:
+        values = tuple(zip(keys, combo))
+        try:
+            points.append(Point(values, *_apply(params, scene, {**fixed, **dict(values)})))
+        except ValueError as e:
+            raise ValueError(f"{src.path}: point {dict(values)}: {e}") from None
+    names = [p.name for p in points]
+    if len(set(names)) != len(names):
+        raise ValueError(f"{src.path}: two points share a run file name: {sorted(names)}")
+    axes = head.get("plot", list(keys[:2]))
+    if not (isinstance(axes, list) and 1 <= len(axes) <= 2 and all(a in keys for a in axes)):
+        src.fail("plot", axes, f"one or two of the swept keys {', '.join(keys)}")
+    out = Path(out) if out is not None else src.path.parent / head.get("out", src.path.stem)
+    return Study(src.path, out, keys, tuple(points), float(window), tuple(axes))
+
+
+def _base(src: _Source, head: dict[str, Any]) -> tuple[ModelParams, Scene]:
+    """The preset with the scene file's ``[params]``, and the scene (a name or a file beside
+    the study file)."""
+    try:
+        params = preset(head.get("preset", "paper"))
+    except ValueError as e:
+        raise ValueError(f"{src.where('preset')}: {e}") from None
+    name = head.get("scene", "paper")
+    try:
+        scene, overrides = resolve(name if name in BUILTIN else str(src.path.parent / name))
+        return params.replace(**overrides), scene
+    except ValueError as e:
+        raise ValueError(f"{src.where('scene')}: {e}") from None
+
+
+def _sweep(src: _Source) -> tuple[tuple[str, ...], list[tuple[Any, ...]], list[tuple[str, Any, int]]]:
+    """The swept keys, the value combinations (one per point) and every (key, value,
+    occurrence of the key in the file) on its own, from ``[grid]`` or ``[[points]]``."""
+    doc = src.doc
+    if ("grid" in doc) == ("points" in doc):
+        raise ValueError(f"{src.path}: a study needs either a [grid] table or [[points]] tables")
+    if "grid" in doc:
+        grid = _flat(src.table("grid"))
+        for key, values in grid.items():
+            if not (isinstance(values, list) and values):
+                src.fail(key, values, "a [grid] entry is a non-empty list of values")
+        keys = tuple(grid)
+        combos = list(itertools.product(*grid.values()))
+        singles = [(k, v, 0) for k, vs in grid.items() for v in vs]
+    else:
+        tables = doc["points"]
+        rows = [_flat(t) for t in tables] if isinstance(tables, list) and \
+            all(isinstance(t, dict) for t in tables) else []
+        if not rows or any(set(r) != set(rows[0]) for r in rows):
+            src.fail("points", tables, "[[points]] tables must all set the same keys")
+        keys = tuple(rows[0])
+        combos = [tuple(r[k] for k in keys) for r in rows]
+        singles = [(k, r[k], i) for i, r in enumerate(rows) for k in keys]
+    if not keys:
+        raise ValueError(f"{src.path}: the study sweeps no parameter")
+    return keys, combos, singles
+
+
+def _flat(table: dict[str, Any]) -> dict[str, Any]:
+    """``{"ball": {"R": 8}}`` (TOML's ``ball.R = 8``) and ``{"ball.R": 8}`` both as ``ball.R``."""
+    flat = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            flat.update({f"{key}.{name}": v for name, v in value.items()})
+        else:
+            flat[key] = value
+    return flat
+
+
+def _failure(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> str:
+    """Why ``_apply`` refuses these settings ('' if it does not)."""
+    try:
+        _apply(params, scene, settings)
+        return ""
+    except ValueError as e:
+        return str(e)
+
+
+def _apply(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> tuple[ModelParams, Scene]:
+    """``params`` and ``scene`` with ``GROUP.FIELD`` / ``scene.KEY`` settings applied."""
+    groups: dict[str, dict[str, Any]] = {}
+    changes: dict[str, Any] = {}
+    for key, value in settings.items():
+        group, dot, name = key.partition(".")
+        if not (dot and group and name):
+            raise ValueError(f"{key} = {value!r} is invalid: keys are GROUP.FIELD (e.g. bonds.K0) or scene.KEY")
+        if group == "scene" and name not in SCENE_KEYS:
+            raise ValueError(f"{key} = {value!r} is invalid: scene keys are {', '.join(SCENE_KEYS)}")
+        (changes if group == "scene" else groups.setdefault(group, {}))[name] = value
+    if "vx" in changes:
+        if not any(p.ball == "pull" for p in scene.phases):
+            raise ValueError(f"scene.vx = {changes['vx']!r} is invalid: scene {scene.name!r} has no pull phase")
+        scene = dataclasses.replace(scene, phases=tuple(
+            dataclasses.replace(p, vx=changes["vx"]) if p.ball == "pull" else p for p in scene.phases))
+    scene = dataclasses.replace(scene, **{k: v for k, v in changes.items() if k not in ("vx", "t_end")})
+    if "t_end" in changes:
+        scene = scene.truncated(changes["t_end"])
+    return params.replace(**groups), scene
+
+
+# ------------------------------------------------------------------------------- execution
+
+RuntimeArgs = tuple[str, str, int | None]  # arch, precision, threads: runtime.init's arguments
+
+
+SLAB_FTOL = 1e-3  # the relaxed slab's force tolerance (runner.run's slab_ftol)
+
+
+def _run_point(path: str, params: ModelParams, scene: Scene, rt: RuntimeArgs,
+               slab: None = None) -> str:
+    """Run one point in this process (Taichi initialised here on first use; a process keeps
+    it); '' or the error text. ``slab``: the result of ``_relax``, only so that Dask runs the
+    point after its slab is cached."""
+    from . import runtime
+    from .runner import run
+
+    try:
+        runtime.init(*rt)
+        run(path, params, scene, progress=False, slab_ftol=SLAB_FTOL)
+        return ""
+    except Exception as e:  # noqa: BLE001 - any failure is the point's, the study goes on
+        return f"{type(e).__name__}: {e}"
+
+
+def _relax(params: ModelParams, rt: RuntimeArgs) -> None:
+    """Minimise and cache the slab once for all the points that start from it (else each
+    worker would minimise the same slab at the same time)."""
+    from . import runtime
+    from .equilibrium import relaxed_slab
+
+    runtime.init(*rt)
+    relaxed_slab(params, ftol=SLAB_FTOL)
+
+
+def _complete(study: Study, point: Point) -> bool:
+    """The point's run file is complete. Raises ``ValueError`` if it was run with other
+    parameters (the study file or ``--set`` changed since): it would be reused silently."""
+    from .runner import _plain
+
+    try:
+        run = open_run(study.path(point))
+    except (OSError, ValueError, KeyError):
+        return False
+    want = _as_recorded({"model": point.params.to_dict(), "scene": _plain(point.scene.to_dict())})
+    if run.complete and {k: run.parameters.get(k) for k in want} != want:
+        raise ValueError(f"{study.path(point)} is a complete run of other parameters than this "
+                         f"point's (the study changed since): delete it or choose another --out")
+    return run.complete
+
+
+def _as_recorded(tree: Any) -> Any:
+    """A parameter tree as a run file gives it back (None is stored as 'none')."""
+    if isinstance(tree, dict):
+        return {k: _as_recorded(v) for k, v in tree.items()}
+    if isinstance(tree, (list, tuple)):
+        return [_as_recorded(v) for v in tree]
+    return "none" if tree is None else tree
+
+
+def _sequential(study: Study, todo: list[Point], rt: RuntimeArgs) -> Iterator[tuple[Point, str]]:
+    for p in todo:
+        yield p, _run_point(str(study.path(p)), p.params, p.scene, rt)
+
+
+def _on_dask(study: Study, todo: list[Point], rt: RuntimeArgs, scheduler: str | None,
+             workers: int) -> Iterator[tuple[Point, str]]:
+    """Each point one task, after one task per distinct slab. A worker that dies is restarted
+    by its nanny and its task rerun (up to ``distributed.scheduler.allowed-failures`` times,
+    then the point fails)."""
+    from distributed import Client, LocalCluster, as_completed
+
+    cluster = None if scheduler else LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+        silence_logs=logging.ERROR)
+    try:
+        with Client(scheduler or cluster) as client:
+            slabs: dict[str, Any] = {}
+            futures = {}
+            for p in todo:
+                key = cache_key(p.params, SLAB_FTOL, rt[1])
+                if key not in slabs:
+                    slabs[key] = client.submit(_relax, p.params, rt, pure=False)
+                futures[client.submit(_run_point, str(study.path(p)), p.params, p.scene, rt,
+                                      slabs[key], pure=False)] = p
+            for future in as_completed(futures):
+                try:
+                    error = future.result()
+                except Exception as e:  # noqa: BLE001 - KilledWorker, a lost scheduler, ...
+                    error = f"{type(e).__name__}: {e}"
+                yield futures[future], error
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def run_study(study: Study, scheduler: str | None = None, workers: int | None = None,
+              arch: str = "cpu", precision: str = "f64", threads: int | None = None,
+              progress: bool = True) -> list[dict[str, Any]]:
+    """Run the points whose files are not complete, then write and return the summary rows.
+
+    scheduler: ``tcp://HOST:PORT`` of a running Dask scheduler; None starts a LocalCluster of
+    ``workers`` processes (default: one per core) with ``threads`` Taichi threads each
+    (default: cores / workers). Without Dask the points run one after another here.
+    """
+    def log(text: str) -> None:
+        if progress:
+            print(f"[study] {text}", file=sys.stderr, flush=True)
+
+    study.out.mkdir(parents=True, exist_ok=True)
+    todo = [p for p in study.points if not _complete(study, p)]
+    log(f"{study.source}: {len(study.points)} points, {len(study.points) - len(todo)} complete "
+        f"(skipped), {len(todo)} to run into {study.out}")
+    errors: dict[str, str] = {}
+    if todo:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            if scheduler:
+                raise ValueError("--scheduler needs Dask: pip install 'taichi_adhesion[dask]'") from None
+            log("Dask is not installed: running the points sequentially in this process")
+            results = _sequential(study, todo, (arch, precision, threads))
+        else:
+            n = workers or min(os.cpu_count() or 1, len(todo))
+            per_worker = threads if threads or scheduler else max(1, (os.cpu_count() or 1) // n)
+            log(f"on {scheduler or f'a LocalCluster of {n} workers'}")
+            results = _on_dask(study, todo, (arch, precision, per_worker), scheduler, n)
+        for k, (point, error) in enumerate(results, 1):
+            errors[point.name] = error
+            log(f"{k}/{len(todo)} {point.name}: {'failed: ' + error if error else 'done'}")
+    rows = summary_rows(study, errors)
+    write_summary(study, rows)
+    return rows
+
+
+# -------------------------------------------------------------------------------- summary
+
+def summary_rows(study: Study, errors: dict[str, str] | None = None) -> list[dict[str, Any]]:
+    """One row per point, from its run file (``summary.summarise`` over the final window)."""
+    from .summary import summarise
+
+    rows = []
+    for p in study.points:
+        path = study.path(p)
+        error = (errors or {}).get(p.name, "")
+        row = {**dict(p.values), "Fx": math.nan, "A": math.nan, "D_ind": math.nan,
+               "tau": math.nan, "detached": "", "status": "failed" if error else "missing",
+               "error": error, "file": path.name}
+        if path.exists():
+            try:
+                run = open_run(path)
+                row.update(status=run.status, error=error or run.message)
+                if run.complete:
+                    s = summarise(run, study.window)
+                    row.update(Fx=s.Fx_slide, A=s.A_slide, D_ind=s.D_slide,
+                               tau=s.Fx_slide / s.A_slide if s.A_slide > 0 else math.nan,
+                               detached="yes" if s.detached else "no")
+            except (OSError, ValueError, KeyError) as e:
+                row["error"] = error or f"{type(e).__name__}: {e}"
+        rows.append(row)
+    return rows
+
+
+def write_summary(study: Study, rows: list[dict[str, Any]]) -> tuple[Path, Path]:
+    """``summary.csv`` and ``summary.h5`` (one dataset per column) in the study directory;
+    left untouched when the table has not changed."""
+    import h5py
+
+    columns = (*study.keys, *COLUMNS)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    csv_path, h5_path = study.out / "summary.csv", study.out / "summary.h5"
+    if csv_path.exists() and h5_path.exists() and csv_path.read_text() == buf.getvalue():
+        return csv_path, h5_path
+    with h5py.File(h5_path, "w") as f:
+        f.attrs["study"] = str(study.source)
+        f.attrs["columns"] = list(columns)
+        for c in columns:
+            values = [r[c] for r in rows]
+            numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+            f[c] = np.asarray(values, dtype=float) if numeric else \
+                np.asarray([_text(v) if c in study.keys else str(v) for v in values], dtype=h5py.string_dtype())
+    csv_path.write_text(buf.getvalue())
+    return csv_path, h5_path
+
+
+# ------------------------------------------------------------------------------ phase diagrams
+
+def plot_study(study: Study, rows: list[dict[str, Any]]) -> list[Path]:
+    """Phase diagrams in the plane of the two plot axes: steady Fx (colour) and detached
+    yes/no. One PNG per combination of the other swept parameters."""
+    from matplotlib.figure import Figure
+
+    x_key, y_key = (study.plot_axes + ("",))[:2]
+    others = [k for k in study.keys if k not in study.plot_axes]
+    paths = []
+    for combo, group in itertools.groupby(sorted(rows, key=lambda r: [_text(r[k]) for k in others]),
+                                          key=lambda r: tuple(r[k] for k in others)):
+        group = list(group)
+        xs, x_ticks = _axis([r[x_key] for r in group])
+        ys, y_ticks = _axis([r[y_key] for r in group] if y_key else [0] * len(group))
+        fig = Figure(figsize=(10, 4), layout="constrained")
+        ax_f, ax_d = fig.subplots(1, 2, sharey=True)
+        fx = np.array([r["Fx"] for r in group], dtype=float)
+        ok = np.isfinite(fx)
+        sc = ax_f.scatter(xs[ok], ys[ok], c=fx[ok], marker="s", s=400, cmap="viridis")
+        fig.colorbar(sc, ax=ax_f, label="steady $F_x$")
+        for state, colour in (("no", "tab:blue"), ("yes", "tab:red"), ("", "lightgrey")):
+            on = np.array([r["detached"] == state for r in group])
+            if on.any():
+                label = {"no": "in contact", "yes": "detached", "": "failed / no summary"}[state]
+                ax_d.scatter(xs[on], ys[on], c=colour, marker="s", s=400, label=label)
+        ax_d.legend(loc="best", fontsize="small")
+        for ax, title in ((ax_f, "steady friction force"), (ax_d, "detachment")):
+            ax.set_title(title)
+            ax.margins(0.15)
+            ax.set_xlabel(x_key)
+            if x_ticks:
+                ax.set_xticks(range(len(x_ticks)), x_ticks)
+        ax_f.set_ylabel(y_key)
+        if y_ticks or not y_key:
+            ax_f.set_yticks(range(len(y_ticks)), y_ticks)
+        suffix = "".join(f"_{_label(k, v)}" for k, v in zip(others, combo))
+        fig.suptitle(f"{study.source.name}{suffix.replace('_', '  ')}")
+        paths.append(study.out / f"phase{suffix}.png")
+        fig.savefig(paths[-1], dpi=120)
+    return paths
+
+
+def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
+    """Numeric values as they are; others as positions 0, 1, ... with their tick labels."""
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        return np.asarray(values, dtype=float), []
+    labels = sorted({_text(v) for v in values})
+    return np.array([labels.index(_text(v)) for v in values], dtype=float), labels
+
+
+# ----------------------------------------------------------------------------- command line
+
+def _add_arguments(p: argparse.ArgumentParser) -> None:
+    from .cli import _setting
+
+    p.add_argument("study", metavar="STUDY.toml", help="the study file")
+    p.add_argument("--out", default=None,
+                   help="directory of the run files and the summary (default: the study's `out`)")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="a running Dask scheduler (default: start a LocalCluster)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="LocalCluster worker processes (default: one per core)")
+    p.add_argument("--set", dest="settings", type=_setting, action="append", default=[],
+                   metavar="GROUP.FIELD=VALUE", help="a fixed override on top of the file's [set]")
+    p.add_argument("--plot", action="store_true", help="draw the phase diagrams (PNG)")
+    p.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
+    p.add_argument("--precision", default="f64", help="f64 (default) or f32")
+    p.add_argument("--threads", type=int, default=None,
+                   help="Taichi CPU threads per worker (default: cores / workers)")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+def register(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``study`` subcommand to an argparse subparsers object; its handler is
+    ``args.handler`` (``cmd_study``)."""
+    p = subparsers.add_parser("study", help="run a parameter study (grid or points) on Dask; resumes")
+    _add_arguments(p)
+    p.set_defaults(handler=cmd_study)
+    return p
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    """Bad input raises ``cli.UsageError`` (exit 2); failed points ``RunFailed`` (exit 3)
+    after the summary is written."""
+    from .cli import UsageError, _out_dir
+    from .runner import RunFailed
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
+    if args.scheduler and args.workers is not None:
+        raise UsageError("--workers applies to the LocalCluster only, not with --scheduler")
+    try:
+        study = load_study(args.study, args.out, args.settings)
+        _out_dir(str(study.out))
+        rows = run_study(study, args.scheduler, args.workers, args.arch, args.precision,
+                         args.threads, progress=not args.quiet)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    paths = plot_study(study, rows) if args.plot else []
+    if not args.quiet:
+        for path in (study.out / "summary.csv", study.out / "summary.h5", *paths):
+            print(path)
+    failed = [r for r in rows if r["status"] != "complete"]
+    if failed:
+        raise RunFailed(f"{len(failed)} of {len(rows)} points failed (summary: {study.out / 'summary.csv'}): "
+                        + "; ".join(f"{r['file']}: {r['error'] or r['status']}" for r in failed))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m taichi_adhesion.study``; exits as ``taichi-adhesion``: 2 bad input, 3 failed
+    points, 130 interrupted."""
+    from .cli import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_USAGE, UsageError, _Parser
+    from .runner import RunFailed
+
+    parser = _Parser(prog="taichi-adhesion study", description=__doc__.splitlines()[0])
+    _add_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return cmd_study(args)
+    except (UsageError, OSError) as e:
+        print(f"taichi-adhesion: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except RunFailed as e:
+        print(f"taichi-adhesion: study: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("\ntaichi-adhesion: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

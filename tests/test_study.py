@@ -1,0 +1,193 @@
+"""Parameter studies: a 2×2 grid on a 2-worker LocalCluster, resuming, a worker killed
+mid-run, the sequential fallback without Dask (with a failing point), bad study files."""
+import argparse
+import csv
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+
+import h5py
+import pytest
+
+from taichi_adhesion.h5md import open_run
+from taichi_adhesion.study import cmd_study, load_study, main, register, run_study
+
+SCENE = """[scene]
+name = "short"
+record_every = 10
+snapshot_every = 100
+
+[[phase]]
+name = "relax"
+duration = 0.4
+
+[[phase]]
+name = "load"
+duration = 2.0
+ball = "load"
+
+[[phase]]
+name = "pull"
+duration = {pull}
+ball = "pull"
+vx = 1.0
+"""
+
+SMALL = """[set]
+slab.columns = 30
+slab.rows = 8
+"ball.R" = 8.0
+"""
+
+
+@pytest.fixture(scope="module", autouse=True)
+def slab_cache(tmp_path_factory):
+    """The relaxed slab cached for this module's processes (Dask workers inherit it)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("TAICHI_ADHESION_CACHE", str(tmp_path_factory.mktemp("cache")))
+        yield
+
+
+def study_file(tmp_path, body, pull=1.6, name="s.toml"):
+    (tmp_path / "scene.toml").write_text(SCENE.format(pull=pull))
+    path = tmp_path / name
+    path.write_text('[study]\nscene = "scene.toml"\nwindow = 1.0\n' + SMALL + body)
+    return path
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_grid_on_a_local_cluster_then_resumes_without_work(tmp_path, capsys):
+    path = study_file(tmp_path, '"scene.vx" = 0.5\n\n[grid]\nscene.load = [10, 40]\n'
+                                '"ball.U0adh" = [-0.1, -0.3]\n')
+    assert main([str(path), "--workers", "2", "--threads", "1", "--plot"]) == 0
+    out = tmp_path / "s"
+    assert "LocalCluster of 2 workers" in capsys.readouterr().err
+    rows = read_csv(out / "summary.csv")
+    assert [(r["scene.load"], r["ball.U0adh"]) for r in rows] == \
+        [("10", "-0.1"), ("10", "-0.3"), ("40", "-0.1"), ("40", "-0.3")]
+    for r in rows:
+        assert r["status"] == "complete" and r["error"] == "" and r["detached"] == "no"
+        Fx, A, D, tau = (float(r[k]) for k in ("Fx", "A", "D_ind", "tau"))
+        assert all(math.isfinite(v) for v in (Fx, A, D, tau)) and A > 0
+        assert tau == pytest.approx(Fx / A)
+        run = open_run(out / r["file"])
+        assert run.complete and run.parameters["scene"]["load"] == float(r["scene.load"])
+        assert run.parameters["model"]["ball"]["U0adh"] == float(r["ball.U0adh"])
+        assert run.parameters["model"]["slab"]["columns"] == 30  # the fixed [set]
+        assert run.parameters["scene"]["phases"]["02"]["vx"] == 0.5  # scene.vx: the pull speed
+    assert rows[0]["file"] == "load=+10_ball.U0adh=-0.1.h5"
+    by = {(float(r["scene.load"]), float(r["ball.U0adh"])): r for r in rows}
+    for u in (-0.1, -0.3):  # the heavier load indents deeper
+        assert float(by[40, u]["D_ind"]) > float(by[10, u]["D_ind"]) > 0
+    with h5py.File(out / "summary.h5", "r") as f:
+        assert list(f["scene.load"][()]) == [10, 10, 40, 40]
+        assert [s.decode() for s in f["status"][()]] == ["complete"] * 4
+        assert list(f["Fx"][()]) == pytest.approx([float(r["Fx"]) for r in rows])
+    assert (out / "phase.png").stat().st_size > 10_000
+
+    before = {p: p.stat().st_mtime_ns for p in out.iterdir()}
+    assert main([str(path), "--workers", "2"]) == 0
+    assert "4 complete (skipped), 0 to run" in capsys.readouterr().err
+    assert {p: p.stat().st_mtime_ns for p in out.iterdir()} == before
+
+
+def test_a_worker_killed_mid_run_does_not_lose_the_study(tmp_path):
+    from distributed import Client, LocalCluster
+
+    study = load_study(study_file(tmp_path, '[grid]\nscene.load = [10, 40]\n', pull=8.0))
+    killed, finished = [], threading.Event()
+
+    def kill_a_busy_worker(client):
+        while not finished.wait(0.05):
+            for f in study.out.glob("*.h5"):
+                try:
+                    run = open_run(f)
+                except (OSError, ValueError):
+                    continue
+                if run.status == "running" and len(run.observables["Fx"].step) >= 5:
+                    busy = [w for w, keys in client.processing().items() if keys]
+                    pids = client.run(os.getpid, workers=busy[:1])
+                    os.kill(next(iter(pids.values())), signal.SIGKILL)
+                    killed.append(f.name)
+                    return
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        watcher = threading.Thread(target=kill_a_busy_worker, args=(client,))
+        watcher.start()
+        try:
+            rows = run_study(study, scheduler=cluster.scheduler_address, threads=1, progress=False)
+        finally:
+            finished.set()
+            watcher.join()
+    assert killed, "no worker was killed while a run was in progress"
+    assert [r["status"] for r in rows] == ["complete", "complete"], rows
+    assert all(open_run(study.out / r["file"]).complete for r in rows)
+
+
+def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
+    """dt = 0.5 is far above the stability limit: that point blows up, the other completes."""
+    path = study_file(tmp_path, '[[points]]\nnumerics.dt = 0.02\n\n[[points]]\nnumerics.dt = 0.5\n')
+    code = ("import sys; sys.modules['distributed'] = None; "
+            "from taichi_adhesion.study import main; sys.exit(main(sys.argv[1:]))")
+    res = subprocess.run([sys.executable, "-c", code, str(path), "--threads", "1"],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 3, res.stderr
+    assert "Dask is not installed: running the points sequentially" in res.stderr
+    assert "1 of 2 points failed" in res.stderr
+    good, bad = read_csv(tmp_path / "s" / "summary.csv")
+    assert good["file"] == "numerics.dt=+0.02.h5" and good["status"] == "complete"
+    assert math.isfinite(float(good["Fx"]))
+    assert bad["status"] == "failed" and "non-finite" in bad["error"] and bad["Fx"] == "nan"
+
+
+@pytest.mark.parametrize("body,match", [
+    ('[grid]\n"ball.U0adh" = [-0.1, 0.5]\n', r"s.toml:9: Ball.U0adh = 0.5 is invalid: must be <= 0"),
+    ("[grid]\nball.R9 = [1]\n", r"s.toml:9: Ball.R9 = 1 is invalid: unknown field; fields are R, "),
+    ("[grid]\nscene.speed = [1]\n", r"s.toml:9: scene.speed = 1 is invalid: scene keys are load, vx, t_end"),
+    ("[grid]\nscene.load = 3\n", r"s.toml:9: scene.load = 3 is invalid: a \[grid\] entry is a non-empty list"),
+    ("[grid]\nscene.vx = [1, 0]\n", r"s.toml:9: phase 'pull': vx = 0 is invalid: a 'pull' phase needs vx != 0"),
+    ("[[points]]\nscene.load = 1\n[[points]]\nscene.load = 'heavy'\n",
+     r"s.toml:11: scene 'short': load = 'heavy' is invalid: must be a finite number"),
+    ("[[points]]\nscene.load = 1\n[[points]]\nball.R = 9\n", r"points = .* must all set the same keys"),
+    ("[grid]\n'slab.columns' = [20, 30]\n", r"slab.columns = 30 is invalid: this key is swept"),
+    ("[grid]\nx = [1]\n", r"s.toml:9: x = 1 is invalid: keys are GROUP.FIELD"),
+    ("[gird]\nscene.load = [1]\n", r"s.toml:8: gird = .* allowed tables are \[study\], \[set\], \[grid\]"),
+    ("", r"s.toml: a study needs either a \[grid\] table or \[\[points\]\] tables"),
+])
+def test_bad_study_files_name_the_key(tmp_path, body, match):
+    with pytest.raises(ValueError, match=match):
+        load_study(study_file(tmp_path, body))
+
+
+def test_bad_study_header_through_the_command_line(tmp_path, capsys):
+    path = study_file(tmp_path, "[grid]\nscene.load = [1]\n")
+    path.write_text(path.read_text().replace('window = 1.0', 'preset = "best"'))
+    assert main([str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "s.toml:3: preset = 'best' is invalid: allowed values are paper" in err[0]
+
+
+def test_changed_fixed_settings_do_not_reuse_old_runs(tmp_path):
+    """A complete run of other parameters under a point's name is an error, not reused."""
+    path = study_file(tmp_path, "[grid]\nscene.load = [10]\n", pull=0.2)
+    study = load_study(path)
+    assert [r["status"] for r in run_study(study, workers=1, threads=1, progress=False)] == ["complete"]
+    changed = load_study(path, settings=[("ball", "U0adh", -0.2)])
+    with pytest.raises(ValueError, match=r"load=\+10.h5 is a complete run of other parameters"):
+        run_study(changed, progress=False)
+
+
+def test_register_adds_the_study_subcommand():
+    parser = argparse.ArgumentParser(prog="taichi-adhesion")
+    register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["study", "s.toml", "--workers", "3", "--set", "bonds.K0=10"])
+    assert args.handler is cmd_study and args.workers == 3
+    assert args.settings == [("bonds", "K0", 10)]
