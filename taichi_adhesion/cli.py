@@ -1,8 +1,8 @@
-"""`taichi-adhesion`: run scenes, sweep loads, inspect and export run files.
+"""`taichi-adhesion`: run scenes, resume them, sweep loads, inspect and export run files.
 
-Bad input exits with status 2 and a one-line message; a run that blows up exits with 3 (its
-file keeps what it had and records the diagnosis); Ctrl-C exits with 130 after marking the file
-interrupted.
+Bad input exits with status 2 and a one-line message naming the value and what to do; a run
+that blows up exits with 3 (its file keeps what it had, its last good checkpoint and the
+diagnosis); Ctrl-C exits with 130 after marking the file interrupted (`run --resume` goes on).
 """
 from __future__ import annotations
 
@@ -57,10 +57,22 @@ def _setting(text: str) -> tuple[str, str, Any]:
     return group.strip(), name.strip(), parsed
 
 
+def _count(name: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"{name} must be a whole number >= 1, got {text!r}")
+        return value
+    return parse
+
+
 def _add_model_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--scene", default="paper",
+    p.add_argument("--scene", default=None,
                    help="built-in scene (paper, indent, lift) or a scene .toml file (default: paper)")
-    p.add_argument("--preset", default="paper",
+    p.add_argument("--preset", default=None,
                    help="parameter set: paper (published values, default) or calibrated (docs/model.md)")
     p.add_argument("--t-end", type=_float("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
@@ -69,10 +81,15 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
                    metavar="GROUP.FIELD=VALUE",
                    help="override a model parameter, e.g. --set bonds.K0=10 --set adhesion.rule=glue "
                         "(repeatable; groups: slab, pair, plate, bonds, ball, dissipation, adhesion, numerics)")
-    p.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
-    p.add_argument("--precision", default="f64", help="f64 (default) or f32")
-    p.add_argument("--threads", type=int, default=None, help="CPU threads (default: all)")
+    p.add_argument("--arch", default=None, help="cpu (default), gpu, cuda, vulkan or metal")
+    p.add_argument("--precision", default=None, help="f64 (default) or f32")
+    p.add_argument("--threads", type=_count("--threads"), default=None, help="CPU threads (default: all)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
+
+
+_MODEL_FLAGS = {"scene": "--scene", "preset": "--preset", "t_end": "--t-end", "dt": "--dt",
+                "settings": "--set", "load": "--load"}
+"""Flags that define a run (which ``run --resume`` takes from the file instead)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -81,13 +98,21 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run one scene at one load into an H5MD file")
     r.add_argument("--load", type=_float("--load"), default=None,
                    help="normal load P (positive presses the ball down; default: the scene's)")
-    r.add_argument("--out", required=True, help="output .h5 file")
+    target = r.add_mutually_exclusive_group(required=True)
+    target.add_argument("--out", help="output .h5 file")
+    target.add_argument("--resume", metavar="FILE",
+                        help="continue a killed or interrupted run from its last checkpoint (the "
+                             "model and scene come from FILE)")
+    r.add_argument("--guard-every", type=_count("--guard-every"), default=None,
+                   help="steps between stability checks (default 10)")
+    r.add_argument("--checkpoint-every", type=_count("--checkpoint-every"), default=None,
+                   help="steps between checkpoints for --resume (default 500)")
     _add_model_args(r)
     s = sub.add_parser("sweep", help="run a scene at several loads (resumes: complete runs are skipped)")
     s.add_argument("--loads", type=_loads, default=[-50, -45, -10, -5, 0, 25, 50, 75, 100],
                    help="comma-separated loads (default: the paper's nine)")
     s.add_argument("--out-dir", required=True, help="directory for the run files")
-    s.add_argument("--jobs", type=int, default=1, help="runs in parallel processes (default 1)")
+    s.add_argument("--jobs", type=_count("--jobs"), default=1, help="runs in parallel processes (default 1)")
     _add_model_args(s)
     c = sub.add_parser("pcrit", help="find the critical negative load P_crit by bisection")
     c.add_argument("--lo", type=_float("--lo"), default=-50.0, help="a load that detaches (default -50)")
@@ -105,17 +130,24 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def _model(args) -> tuple:
+def _runtime(args, arch: str = "cpu", precision: str = "f64", threads: int | None = None) -> None:
+    """Initialise Taichi from the flags; the keyword values stand for flags not given."""
     from . import runtime
-    from .scene import SceneError, resolve
 
     try:
-        runtime.init(arch=args.arch, precision=args.precision, threads=args.threads)
+        runtime.init(arch=args.arch or arch, precision=args.precision or precision,
+                     threads=args.threads if args.threads is not None else threads)
     except (ValueError, RuntimeError) as e:
         raise UsageError(str(e)) from None
+
+
+def _model(args) -> tuple:
+    from .scene import SceneError, resolve
+
+    _runtime(args)
     load = getattr(args, "load", None)
     try:
-        scene, overrides = resolve(args.scene, load)
+        scene, overrides = resolve(args.scene or "paper", load)
     except SceneError as e:
         raise UsageError(str(e)) from None
     groups: dict[str, dict[str, Any]] = {k: dict(v) for k, v in overrides.items()}
@@ -125,7 +157,7 @@ def _model(args) -> tuple:
         groups.setdefault("numerics", {})["dt"] = args.dt
     from .presets import preset
     try:
-        params = preset(args.preset).replace(**groups)
+        params = preset(args.preset or "paper").replace(**groups)
         if args.t_end is not None:
             scene = scene.truncated(args.t_end)
     except (ValueError, TypeError) as e:
@@ -136,9 +168,10 @@ def _model(args) -> tuple:
 def _writable(path: Path) -> None:
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
-        raise UsageError(f"cannot write {path}: directory {parent} does not exist")
+        raise UsageError(f"cannot write {path}: directory {parent} does not exist (create it "
+                         f"or choose another path)")
     if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise UsageError(f"cannot write {path}: permission denied")
+        raise UsageError(f"cannot write {path}: permission denied (choose a writable path)")
     existed = path.exists()
     try:  # the real test (root passes os.access everywhere, /proc refuses even root)
         with open(path, "ab"):
@@ -165,20 +198,51 @@ def _out_dir(text: str) -> Path:
 def cmd_run(args) -> int:
     from .runner import run
 
+    if args.resume is not None:
+        return _resume(args)
     out = Path(args.out)
     _writable(out)
     params, scene = _model(args)
-    result = run(out, params, scene, progress=not args.quiet)
+    every = {k: v for k, v in (("guard_every", args.guard_every),
+                               ("checkpoint_every", args.checkpoint_every)) if v is not None}
+    result = run(out, params, scene, progress=not args.quiet, **every)
     if not args.quiet:
         print(f"{result.path}: {result.status}, {result.steps} steps in {result.wall_s:.1f} s")
+    return 0
+
+
+def _resume(args) -> int:
+    """``run --resume FILE``: the run's own model, scene, settings and (unless given) runtime."""
+    from .h5md import open_run
+    from .runner import resume
+
+    given = [flag for name, flag in _MODEL_FLAGS.items() if getattr(args, name) not in (None, [])]
+    given += [flag for flag in ("--guard-every", "--checkpoint-every")
+              if getattr(args, flag[2:].replace("-", "_")) is not None]
+    if given:
+        raise UsageError(f"{', '.join(given)} cannot change a resumed run (--resume takes the model, "
+                         f"scene and settings from {args.resume}): drop them, or start a new run with --out")
+    path = Path(args.resume)
+    try:
+        meta = open_run(path).metadata
+    except (OSError, ValueError) as e:
+        raise UsageError(f"cannot resume {path}: {e}") from None
+    _writable(path)
+    threads = meta.get("threads")
+    _runtime(args, arch=meta.get("arch", "cpu"), precision=meta.get("precision", "f64"),
+             threads=threads if isinstance(threads, int) else None)
+    try:
+        result = resume(path, progress=not args.quiet)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    if not args.quiet:
+        print(f"{result.path}: {result.status}, at step {result.steps} after {result.wall_s:.1f} s")
     return 0
 
 
 def cmd_sweep(args) -> int:
     from .runner import sweep
 
-    if args.jobs < 1:
-        raise UsageError(f"--jobs = {args.jobs} is invalid: must be >= 1")
     out_dir = _out_dir(args.out_dir)
     params, scene = _model(args)
     paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet)

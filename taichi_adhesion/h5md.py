@@ -7,7 +7,9 @@ A run file is HDF5 in the H5MD 1.1 layout::
     /particles/slab/<field>     step (K,), time (K,), value (K, N, 2) or (K, N) for "attached"
     /observables/<name>         step (K,), time (K,), value (K, *shape)
     /parameters                 the parameters dict: groups and attributes (None is "none")
-    /taichi_adhesion            format; metadata (group); status, message; committed record counts
+    /taichi_adhesion            format; metadata (group); status, message, diagnosis (JSON);
+                                committed record counts
+    /taichi_adhesion/checkpoint slot0/<name>, slot1/<name> (fixed arrays), slot_step (2,), current
 
 The snapshot fields share one ``step`` and one ``time`` dataset (HDF5 hard links, as H5MD
 allows); so do the observables.
@@ -20,11 +22,16 @@ a file that :func:`open_run` reads, holding every record committed before the ki
 is marked as still open for writing: HDF5 opens it only as an SWMR reader (as ``open_run``
 does) until ``h5clear -s FILE`` clears the mark.
 
+A checkpoint (the arrays a run needs to continue) is kept in two fixed slots written in place:
+the new one goes to the slot not in use, is flushed, and only then does ``current`` point at
+it, so a writer killed while writing a checkpoint leaves the previous one readable.
+
 This module uses only NumPy, h5py and the standard library (no Taichi), for plotting code.
 """
 from __future__ import annotations
 
 import errno
+import json
 import operator
 import os
 from dataclasses import dataclass
@@ -42,6 +49,7 @@ STATUSES = ("running", "complete", "failed", "interrupted")
 
 _LIBVER = ("v110", "latest")  # SWMR needs the 1.10 format; readable by any HDF5 >= 1.10
 _MESSAGE_BYTES = 4096
+_CHECKPOINT = "checkpoint"
 _CHUNK_RECORDS = 512  # records per chunk of step, time and observable values
 _GZIP_LEVEL = 4
 _COMPRESSIONS = (None, "gzip", "lzf")
@@ -60,14 +68,17 @@ class RunWriter:
     per-automaton arrays, ``(N, 2)`` floats except ``"attached"`` (``(N,)`` int8); every
     :meth:`write_snapshot` holds all of them. Used as a context manager, the run ends
     ``complete`` on a clean exit, ``interrupted`` on KeyboardInterrupt/SystemExit and ``failed``
-    on any other exception, unless :meth:`set_status` already ended it.
+    on any other exception, unless :meth:`set_status` already ended it. ``checkpoint``, a
+    template (name -> array), declares the arrays of :meth:`write_checkpoint` (their shapes
+    and dtypes); without it the file holds no checkpoint.
     """
 
     def __init__(self, path: str | os.PathLike, *, n_particles: int, box: np.ndarray,
                  parameters: dict[str, Any], metadata: dict[str, Any],
                  observables: dict[str, tuple[int, ...]],
                  snapshot_fields: tuple[str, ...] = ("position", "velocity"),
-                 compression: str | None = "gzip") -> None:
+                 compression: str | None = "gzip",
+                 checkpoint: dict[str, np.ndarray] | None = None) -> None:
         if isinstance(n_particles, bool) or not isinstance(n_particles, (int, np.integer)) or n_particles < 1:
             raise ValueError(f"n_particles = {n_particles!r} is invalid: must be an integer >= 1")
         box = _checked_box(box)
@@ -85,6 +96,8 @@ class RunWriter:
             raise ValueError("metadata has no 'creator_version' (needed for /h5md/creator)")
         params_tree = _encode_tree(parameters, "parameters")
         metadata_tree = _encode_tree(metadata, "metadata")
+        checkpoint_layouts = {_checked_name(name, "checkpoint array"): (np.shape(a), np.asarray(a).dtype)
+                              for name, a in (checkpoint or {}).items()}
 
         self.path = os.fspath(path)
         self.n_particles = int(n_particles)
@@ -101,6 +114,10 @@ class RunWriter:
             _write_tree(app.create_group("metadata", track_order=True), metadata_tree)
             self._status_ds = app.create_dataset("status", data=np.bytes_(self._status), dtype="S16")
             self._message_ds = app.create_dataset("message", data=np.bytes_(b""), dtype=f"S{_MESSAGE_BYTES}")
+            self._diagnosis_ds = app.create_dataset("diagnosis", data=np.bytes_(b""),
+                                                    dtype=f"S{_MESSAGE_BYTES}")
+            self._checkpoints = _Checkpoints(app.create_group(_CHECKPOINT), checkpoint_layouts) \
+                if checkpoint_layouts else None
             self._snapshots = _Elements(slab, field_layouts, app.create_dataset(
                 "snapshot_records", data=0, dtype=np.int64), "snapshot field", chunk_records=1,
                 compress=_compression_options(compression))
@@ -128,12 +145,30 @@ class RunWriter:
         self._require_open()
         self._snapshots.append(step, time, fields)
 
-    def set_status(self, status: str, message: str = "") -> None:
-        """Record the run's status (one of STATUSES) and a message (UTF-8, cut at 4096 bytes)."""
+    def write_checkpoint(self, step: int, arrays: dict[str, np.ndarray]) -> None:
+        """Replace the checkpoint by ``arrays`` (every declared name, of its shape), taken at
+        ``step``; a writer killed meanwhile leaves the previous checkpoint readable."""
+        self._require_open()
+        if self._checkpoints is None:
+            raise ValueError(f"run file {self.path} was created without a checkpoint template")
+        self._checkpoints.write(operator.index(step), arrays)
+
+    def append_history(self, run: Run, last_step: int) -> None:
+        """Append the records of ``run`` (read by :func:`open_run`) up to ``last_step``: its
+        observables and snapshots, which must be the ones this writer declares."""
+        self._require_open()
+        self._observables.extend(run.observables, last_step)
+        self._snapshots.extend(run.snapshots, last_step)
+
+    def set_status(self, status: str, message: str = "", diagnosis: dict[str, Any] | None = None) -> None:
+        """Record the run's status (one of STATUSES), a message and a diagnosis (a dict of
+        plain values, stored as JSON), each UTF-8 cut at 4096 bytes."""
         if status not in STATUSES:
             raise ValueError(f"status = {status!r} is invalid: allowed are {', '.join(STATUSES)}")
         self._require_open()
         self._message_ds[()] = np.bytes_(_utf8_prefix(str(message), _MESSAGE_BYTES))
+        self._diagnosis_ds[()] = np.bytes_(_utf8_prefix(json.dumps(diagnosis) if diagnosis else "",
+                                                        _MESSAGE_BYTES))
         self._status_ds[()] = np.bytes_(status)
         self._status = status
         self._file.flush()
@@ -180,25 +215,63 @@ class _Column:
 
     def write(self, index: int, row: Any) -> None:
         """Set record ``index``, extending the dataset to ``index + 1`` records."""
-        extent = (index + 1, *self._row[1:])
+        self._write(index, self._memory, self._row, row)
+
+    def write_block(self, index: int, rows: np.ndarray) -> None:
+        """Set records ``index`` to ``index + len(rows) - 1``, extending the dataset to them."""
+        block = (len(rows), *self._row[1:])
+        self._write(index, h5s.create_simple(block), block, rows)
+
+    def _write(self, index: int, memory: h5s.SpaceID, block: tuple[int, ...], data: Any) -> None:
+        extent = (index + block[0], *block[1:])
         self._id.set_extent(extent)
         self._space.set_extent_simple(extent)
-        self._space.select_hyperslab((index, *(0 for _ in self._row[1:])), self._row)
-        data = np.ascontiguousarray(row, dtype=self._dtype).reshape(self._row)
-        self._id.write(self._memory, self._space, data, mtype=self._mtype)
+        self._space.select_hyperslab((index, *(0 for _ in block[1:])), block)
+        data = np.ascontiguousarray(data, dtype=self._dtype).reshape(block)
+        self._id.write(memory, self._space, data, mtype=self._mtype)
 
 
-class _Scalar:
-    """A scalar dataset rewritten in place, the low-level way of :class:`_Column`."""
+class _Whole:
+    """A fixed-shape dataset (a scalar or an array) rewritten whole in place, the low-level way
+    of :class:`_Column`."""
 
     def __init__(self, dataset: h5py.Dataset) -> None:
         self._id = dataset.id
         self._dtype = dataset.dtype
+        self._shape = dataset.shape
         self._mtype = h5t.py_create(dataset.dtype)
-        self._space = h5s.create(h5s.SCALAR)
+        self._space = dataset.id.get_space()
 
     def write(self, value: Any) -> None:
-        self._id.write(self._space, self._space, np.asarray(value, dtype=self._dtype), mtype=self._mtype)
+        data = np.ascontiguousarray(value, dtype=self._dtype).reshape(self._shape)
+        self._id.write(self._space, self._space, data, mtype=self._mtype)
+
+
+class _Checkpoints:
+    """Two slots of fixed arrays, their steps and the index of the committed one (-1: none)."""
+
+    def __init__(self, group: h5py.Group, layouts: dict[str, tuple[tuple[int, ...], np.dtype]]) -> None:
+        self._layouts = layouts
+        self._file = group.file
+        # Written with data so that the storage exists before SWMR mode (no allocation later).
+        self._slots = [{name: _Whole(group.create_dataset(f"slot{k}/{name}", data=np.zeros(shape, dtype)))
+                        for name, (shape, dtype) in layouts.items()} for k in (0, 1)]
+        self._steps = np.array([-1, -1], dtype=np.int64)
+        self._slot_step = _Whole(group.create_dataset("slot_step", data=self._steps))
+        self._current = _Whole(group.create_dataset("current", data=np.int64(-1)))
+        self._in_use = -1
+
+    def write(self, step: int, arrays: dict[str, np.ndarray]) -> None:
+        checked = _checked_record(arrays, self._layouts, "checkpoint array")
+        slot = 1 - self._in_use if self._in_use >= 0 else 0
+        for name, column in self._slots[slot].items():
+            column.write(checked[name])
+        self._steps[slot] = step
+        self._slot_step.write(self._steps)
+        self._file.flush()  # the slot reaches the file before the pointer that makes it current
+        self._current.write(slot)
+        self._file.flush()
+        self._in_use = slot
 
 
 class _Elements:
@@ -207,7 +280,7 @@ class _Elements:
 
     def __init__(self, parent: h5py.Group, layouts: dict[str, tuple[tuple[int, ...], type]],
                  counter: h5py.Dataset, what: str, *, chunk_records: int, compress: dict[str, Any]) -> None:
-        self._layouts, self._counter, self._what = layouts, _Scalar(counter), what
+        self._layouts, self._counter, self._what = layouts, _Whole(counter), what
         self._file = parent.file
         self._values: dict[str, _Column] = {}
         self._clock: list[_Column] = []  # time, step: made in the first element, linked from the others
@@ -231,8 +304,31 @@ class _Elements:
             column.write(self._count, arrays[name])
         for column, item in zip(self._clock, clock):
             column.write(self._count, item)
-        self._file.flush()  # the record reaches the file before the counter that makes it visible
-        self._count += 1
+        self._commit(1)
+
+    def extend(self, history: dict[str, Series], last_step: int, block: int = 64) -> None:
+        """Write and commit the records of ``history`` (one Series per declared name, as read
+        back from a run file) whose step is at most ``last_step``, ``block`` records at a time."""
+        if set(history) != set(self._layouts):
+            raise ValueError(f"history has {self._what}s {', '.join(map(repr, history)) or 'none'}; "
+                             f"this file declares {', '.join(map(repr, self._layouts))}")
+        for name, (shape, _) in self._layouts.items():
+            if history[name].value.shape[1:] != shape:
+                raise ValueError(f"history {self._what} {name!r} has records of shape "
+                                 f"{history[name].value.shape[1:]}, expected {shape}")
+        first = next(iter(history.values()))
+        n = int(np.searchsorted(first.step, last_step, side="right"))
+        for lo in range(0, n, block):
+            hi = min(lo + block, n)
+            for name, column in self._values.items():
+                column.write_block(self._count, history[name].value[lo:hi])
+            for column, item in zip(self._clock, (first.time, first.step)):
+                column.write_block(self._count, item[lo:hi])
+            self._commit(hi - lo)
+
+    def _commit(self, records: int) -> None:
+        self._file.flush()  # the records reach the file before the counter that makes them visible
+        self._count += records
         self._counter.write(self._count)
         self._file.flush()
 
@@ -385,6 +481,8 @@ class Run:
     box: np.ndarray
     observables: dict[str, Series]
     snapshots: dict[str, Series]
+    diagnosis: dict[str, Any]
+    checkpoint_step: int | None  # the step of the committed checkpoint (None: there is none)
 
     def __getitem__(self, name: str) -> np.ndarray:
         """``run["Fx"]`` is ``run.observables["Fx"].value``."""
@@ -408,7 +506,32 @@ def open_run(path: str | os.PathLike) -> Run:
                    complete=status == "complete", parameters=_read_tree(f["parameters"]),
                    metadata=_read_tree(app["metadata"]), box=_read_box(f),
                    observables=_read_elements(f["observables"], int(app["observable_records"][()])),
-                   snapshots=_read_elements(f["particles/slab"], int(app["snapshot_records"][()])))
+                   snapshots=_read_elements(f["particles/slab"], int(app["snapshot_records"][()])),
+                   diagnosis=_read_diagnosis(app), checkpoint_step=_checkpoint_slot(app)[1])
+
+
+def read_checkpoint(path: str | os.PathLike) -> tuple[int, dict[str, np.ndarray]] | None:
+    """The committed checkpoint of a run file as (step, arrays), or None if it has none."""
+    path = os.fspath(path)
+    with _open(path) as f:
+        app = f[CREATOR]
+        slot, step = _checkpoint_slot(app)
+        if step is None:
+            return None
+        group = app[f"{_CHECKPOINT}/slot{slot}"]
+        return step, {name: ds[()] for name, ds in group.items()}
+
+
+def _checkpoint_slot(app: h5py.Group) -> tuple[int, int | None]:
+    """(slot, step) of the committed checkpoint; step None when there is none."""
+    group = app.get(_CHECKPOINT)
+    slot = int(group["current"][()]) if group is not None else -1
+    return (slot, int(group["slot_step"][slot])) if slot >= 0 else (slot, None)
+
+
+def _read_diagnosis(app: h5py.Group) -> dict[str, Any]:
+    text = _text(app["diagnosis"][()]) if "diagnosis" in app else ""
+    return json.loads(text) if text else {}
 
 
 def _open(path: str) -> h5py.File:

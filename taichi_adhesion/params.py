@@ -296,3 +296,11 @@ class ModelParams:
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Nested plain dict (for files and hashing)."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, groups: dict[str, dict[str, Any]]) -> "ModelParams":
+        """The inverse of ``to_dict``: the defaults with ``groups`` applied (missing fields keep
+        their defaults; unknown ones raise ValueError naming them)."""
+        if not isinstance(groups, dict) or not all(isinstance(g, dict) for g in groups.values()):
+            _fail("ModelParams", "groups", groups, "must be a dict of dicts (group -> field -> value)")
+        return cls().replace(**groups)

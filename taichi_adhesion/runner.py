@@ -1,8 +1,11 @@
-"""Drive one scene on one Simulation and record it to an H5MD file; sweeps over loads.
+"""Drive one scene on one Simulation and record it to an H5MD file; resume it; sweep loads.
 
 A run writes its file from the first step on and flushes every record, so a killed run leaves
-a readable file up to its last record; it is marked complete only at the end. A run that blows
-up (NaN, an automaton leaving the grid) stops, keeps what it wrote, and records the diagnosis.
+a readable file up to its last record; it is marked complete only at the end. It stores a
+checkpoint every few hundred steps, from which :func:`resume` continues a killed or
+interrupted run exactly. A run that blows up (non-finite state, energy made by an unstable
+step, an automaton leaving the grid) stops, keeps what it wrote and its last good checkpoint,
+and records the diagnosis (``stability``).
 """
 from __future__ import annotations
 
@@ -22,10 +25,11 @@ import numpy as np
 from . import __version__, runtime
 from .equilibrium import relaxed_slab
 from .lattice import triangular
-from .h5md import RunWriter, open_run, write_xdmf
+from .h5md import RunWriter, open_run, read_checkpoint, write_xdmf
 from .observables import OBSERVABLES, Reference, measure
 from .params import ModelParams
 from .scene import Phase, Scene
+from .stability import Guard, Unstable
 
 
 class RunFailed(RuntimeError):
@@ -53,11 +57,10 @@ def git_commit() -> str:
 class Progress:
     """One status line on stderr: simulated time, phase, steps/s and ETA."""
 
-    def __init__(self, label: str, t_end: float, enabled: bool) -> None:
-        self.label, self.t_end, self.enabled = label, t_end, enabled
+    def __init__(self, label: str, t_end: float, enabled: bool, t_start: float = 0.0) -> None:
+        self.label, self.t_end, self.enabled, self.t_start = label, t_end, enabled, t_start
         self.tty = sys.stderr.isatty()
         self.start = self.last = time.monotonic()
-        self.steps0 = 0
         self.next_fraction = 0.1
 
     def update(self, t: float, steps: int, phase: str, force: bool = False) -> None:
@@ -71,7 +74,9 @@ class Progress:
         while self.next_fraction <= frac:
             self.next_fraction += 0.1
         rate = steps / max(now - self.start, 1e-9)
-        eta = (now - self.start) * (1.0 - frac) / frac if frac > 0 else float("nan")
+        span = self.t_end - self.t_start
+        done = (t - self.t_start) / span if span > 0 else 1.0
+        eta = (now - self.start) * (1.0 - done) / done if done > 0 else float("nan")
         eta_s = f"{int(eta // 60)}m{int(eta % 60):02d}s" if math.isfinite(eta) else "?"
         line = (f"[{self.label}] t = {t:7.2f}/{self.t_end:g} ({phase}) "
                 f"{rate:6.0f} steps/s  ETA {eta_s}")
@@ -98,84 +103,217 @@ def _apply_phase(sim, phase: Phase, scene: Scene) -> None:
         sim.set_terms(base)
 
 
-def _check(values: dict, t: float, step: int) -> None:
-    bad = [k for k, v in values.items() if k != "potential_energy" and not np.all(np.isfinite(v))]
-    if bad:
-        raise RunFailed(f"non-finite {', '.join(bad)} at t = {t:.4g} (step {step}): the run is "
-                        f"unstable; reduce dt (Numerics.dt) or check the parameters")
+DEFAULT_GUARD_EVERY = 10
+"""Steps between stability checks (stability.Guard): the default record trigger, so that a
+check costs nothing beyond the record it shares."""
+DEFAULT_CHECKPOINT_EVERY = 500
+"""Steps between checkpoints (about 7 s of stepping at N = 8000 on 2 CPU threads)."""
 
 
 def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None = None, *,
-        progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3) -> RunResult:
-    """Run ``scene`` with ``params`` and write ``out`` (H5MD). Returns the final status."""
-    from .engine import GridEscape, NeighbourOverflow, Simulation
+        progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
+        guard_every: int = DEFAULT_GUARD_EVERY,
+        checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY) -> RunResult:
+    """Run ``scene`` with ``params`` and write ``out`` (H5MD). Returns the final status.
+
+    Every ``guard_every`` steps the run checks its stability (``stability.Guard``); every
+    ``checkpoint_every`` steps it stores a checkpoint that :func:`resume` continues from.
+    Raises RunFailed (the file keeps the diagnosis and the last good checkpoint) if it blows up.
+    """
     from .scene import paper
 
     params = params if params is not None else ModelParams()
     scene = scene if scene is not None else paper()
+    settings = {"guard_every": _every("guard_every", guard_every),
+                "checkpoint_every": _every("checkpoint_every", checkpoint_every)}
     out = Path(out)
     if out.parent and not out.parent.exists():
         raise FileNotFoundError(f"output directory {out.parent} does not exist")
     rt = runtime.current()
     t_wall = time.monotonic()
     x0 = relaxed_slab(params, ftol=slab_ftol, verbose=progress)
-    # The cell grid is laid around the starting (minimised) slab, not the lattice as built.
-    sim = Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
+    sim = _simulation(params, x0)
     top = sim.lattice.top
     surface_y = float(x0[top, 1].mean())
     ball_x = scene.ball_x if scene.ball_x is not None else \
         float(x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]))
     sim.set_ball((ball_x, surface_y + params.ball.R + scene.ball_gap))
-    ref = Reference(surface_y=surface_y, spacing=params.slab.spacing, R=params.ball.R,
-                    dR_crit=params.adhesion.dR_crit)
-    writer = RunWriter(
-        out, n_particles=sim.n, box=np.stack([sim.grid.lo, sim.grid.hi]),
-        parameters={"model": params.to_dict(), "scene": _plain(scene.to_dict()),
-                    "reference": {"surface_y": surface_y, "top": top.tolist()}},
-        metadata={"creator_version": __version__, "git_commit": git_commit(), "arch": rt.arch,
-                  "backend": rt.backend, "precision": rt.precision,
-                  "threads": rt.threads if rt.threads is not None else "default",
-                  "author": os.environ.get("USER", "unknown")},
-        observables=OBSERVABLES, snapshot_fields=("position", "velocity", "attached"))
-    bar = Progress(label or f"{scene.name} P={scene.load:g}", scene.duration, progress)
+    parameters = {"model": params.to_dict(), "scene": _plain(scene.to_dict()),
+                  "reference": {"surface_y": surface_y, "top": top.tolist()}, "run": settings}
+    metadata = {"creator_version": __version__, "git_commit": git_commit(), "arch": rt.arch,
+                "backend": rt.backend, "precision": rt.precision,
+                "threads": rt.threads if rt.threads is not None else "default",
+                "author": os.environ.get("USER", "unknown")}
+    writer = _writer(out, sim, x0, parameters, metadata)
+    status = _execute(writer, sim, params, scene, parameters, x0,
+                      label or f"{scene.name} P={scene.load:g}", progress)
+    return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
+
+
+def resume(path: str | Path, *, progress: bool = True) -> RunResult:
+    """Continue the run in ``path`` (killed or interrupted) from its last checkpoint: the model,
+    scene and run settings come from the file, the records after the checkpoint are dropped,
+    and the run goes on as the uninterrupted run would have (bitwise on the CPU with the same
+    thread count). A complete run is left as it is; a failed one or a file without a checkpoint
+    is a ValueError saying what to do."""
+    path = Path(path)
+    t_wall = time.monotonic()
+    old = open_run(path)
+    if old.complete:
+        if progress:
+            print(f"{path}: the run is complete; nothing to resume", file=sys.stderr)
+        return RunResult(path, "complete", int(old.observables["Fx"].step[-1]), 0.0)
+    if old.status == "failed":
+        raise ValueError(f"{path} is a failed run ({old.message}); resuming it would fail again: "
+                         f"fix the cause and start the run anew")
+    checkpoint = read_checkpoint(path)
+    if checkpoint is None:
+        raise ValueError(f"{path} holds no checkpoint (it was killed before the first one, or "
+                         f"written without checkpoints): start the run anew")
+    step, arrays = checkpoint
+    precision = runtime.current().precision
+    if old.metadata.get("precision") != precision:
+        raise ValueError(f"{path} was run in {old.metadata.get('precision')}; this process runs "
+                         f"{precision}: resume it with --precision {old.metadata.get('precision')}")
+    params = ModelParams.from_dict(old.parameters["model"])
+    scene = _stored_scene(old.parameters["scene"])
+    x0 = arrays.pop(_LATTICE)
+    sim = _simulation(params, x0)
+    sim.restore(arrays)
+    scratch = path.with_name(path.name + ".resuming")
+    writer = _writer(scratch, sim, x0, old.parameters, {**old.metadata, "resumed_from_step": step})
+    writer.append_history(old, step)
+    writer.write_checkpoint(step, {**arrays, _LATTICE: x0})
+    os.replace(scratch, path)  # the old file stays whole until the new one holds all it had
+    if progress:
+        print(f"{path}: resuming at step {step} (t = {sim.time:.4g})", file=sys.stderr)
+    status = _execute(writer, sim, params, scene, old.parameters, x0,
+                      f"{scene.name} P={scene.load:g} (resumed)", progress, path)
+    return RunResult(path, status, sim.steps, time.monotonic() - t_wall)
+
+
+_LATTICE = "lattice_positions"
+"""The checkpoint array holding the starting slab (the cell grid is laid around it)."""
+
+
+def _every(name: str, value: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{name} = {value!r} is invalid: must be an integer >= 1 (steps)")
+    return value
+
+
+def _simulation(params: ModelParams, x0: np.ndarray):
+    """A Simulation of the slab starting at ``x0``; the cell grid is laid around ``x0``."""
+    from .engine import Simulation
+
+    return Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
+
+
+def _reference(params: ModelParams, stored: dict) -> Reference:
+    return Reference(surface_y=float(stored["surface_y"]), spacing=params.slab.spacing,
+                     R=params.ball.R, dR_crit=params.adhesion.dR_crit)
+
+
+def _checkpoint(sim, x0: np.ndarray) -> dict[str, np.ndarray]:
+    return {**sim.checkpoint(), _LATTICE: x0}
+
+
+def _writer(path: Path, sim, x0: np.ndarray, parameters: dict, metadata: dict) -> RunWriter:
+    return RunWriter(path, n_particles=sim.n, box=np.stack([sim.grid.lo, sim.grid.hi]),
+                     parameters=parameters, metadata=metadata, observables=OBSERVABLES,
+                     snapshot_fields=SNAPSHOT_FIELDS, checkpoint=_checkpoint(sim, x0))
+
+
+SNAPSHOT_FIELDS = ("position", "velocity", "attached")
+
+
+def _execute(writer: RunWriter, sim, params: ModelParams, scene: Scene, parameters: dict,
+             x0: np.ndarray, label: str, progress: bool, path: Path | None = None) -> str:
+    """Step the scene to its end, recording, guarding and checkpointing; end the file with its
+    status. ``path``: where the file is (default: where the writer made it)."""
+    from .engine import GridEscape, NeighbourOverflow
+
+    fresh = path is None
+    path = Path(path or writer.path)
+    guard = Guard(sim.n, params.slab.mass, sim.dt)
+    bar = Progress(label, scene.duration, progress, t_start=sim.time)
 
     def on_term(signum, frame):  # SIGTERM: stop like Ctrl-C
         raise KeyboardInterrupt
 
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
-    status = "failed"
     try:
-        _record(writer, sim, ref, 0, scene, snapshot=True)
-        for k, phase in enumerate(scene.phases):
-            _apply_phase(sim, phase, scene)
-            n = int(round(phase.duration / sim.dt))
-            done = 0
-            while done < n:
-                chunk = min(_to_next(sim.steps, scene.record_every),
-                            _to_next(sim.steps, scene.snapshot_every), n - done)
-                sim.step(chunk)
-                done += chunk
-                record = sim.steps % scene.record_every == 0 or done == n
-                snap = bool(scene.snapshot_every) and sim.steps % scene.snapshot_every == 0
-                if record or snap:
-                    _record(writer, sim, ref, k, scene, observe=record, snapshot=snap)
-                bar.update(sim.time, sim.steps, phase.name)
-        status = "complete"
+        _drive(writer, sim, scene, _reference(params, parameters["reference"]), x0, guard,
+               parameters["run"], bar, fresh)
         writer.set_status("complete")
+        return "complete"
     except KeyboardInterrupt:
-        status = "interrupted"
-        writer.set_status("interrupted", f"interrupted at t = {sim.time:.4g} (step {sim.steps})")
+        writer.set_status("interrupted", f"interrupted at t = {sim.time:.4g} (step {sim.steps}); "
+                                         f"continue it with: taichi-adhesion run --resume {path}")
         raise
-    except (RunFailed, GridEscape, NeighbourOverflow) as e:
-        writer.set_status("failed", str(e))
-        raise RunFailed(str(e)) from None
+    except (Unstable, GridEscape, NeighbourOverflow) as e:
+        diagnosis = e.diagnosis if isinstance(e, Unstable) else guard.failure(
+            "grid" if isinstance(e, GridEscape) else "neighbours", sim.steps + 1,
+            sim.time + sim.dt, str(e))
+        writer.set_status("failed", diagnosis.message, diagnosis.as_dict())
+        raise RunFailed(diagnosis.message) from None
     finally:
         bar.done()
         writer.close()
         if old_term is not None:
             signal.signal(signal.SIGTERM, old_term)
-        _sidecar(out)
-    return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
+        _sidecar(path)
+
+
+def _drive(writer: RunWriter, sim, scene: Scene, ref: Reference, x0: np.ndarray, guard: Guard,
+           settings: dict, bar: Progress, fresh: bool) -> None:
+    """The phases from ``sim.steps`` on (0, or a checkpoint's step) to the end of the scene.
+
+    Records, snapshots, guard checks and checkpoints fall on multiples of their intervals and
+    at the end of each phase (records, checks); a run resumed at step S repeats exactly what
+    the uninterrupted run did after S, phase applications included. ``fresh``: a new run, whose
+    step 0 is recorded, snapshot and checkpointed (a resumed run has its step S already)."""
+    guard_every, checkpoint_every = int(settings["guard_every"]), int(settings["checkpoint_every"])
+    start, begin = sim.steps, 0
+    values = measure(sim, ref, 0)
+    if fresh:
+        writer.write_observables(0, sim.time, values)
+        _snapshot(writer, sim)
+    guard.check(start, sim.time, values, sim.terms, _drive_speed(sim))  # the balance starts here
+    if fresh:
+        writer.write_checkpoint(0, _checkpoint(sim, x0))
+    for k, phase in enumerate(scene.phases):
+        end = begin + int(round(phase.duration / sim.dt))
+        if end < start or (end == start and start > begin):  # done before the checkpoint
+            begin = end
+            continue
+        _apply_phase(sim, phase, scene)
+        while sim.steps < end:
+            s = sim.steps
+            sim.step(min(_to_next(s, scene.record_every), _to_next(s, scene.snapshot_every),
+                         _to_next(s, guard_every), _to_next(s, checkpoint_every), end - s))
+            s, last = sim.steps, sim.steps == end
+            record = s % scene.record_every == 0 or last
+            checkpoint = s % checkpoint_every == 0
+            values = measure(sim, ref, k) if record or checkpoint or last or s % guard_every == 0 \
+                else None
+            if record:
+                writer.write_observables(s, sim.time, values)
+            if scene.snapshot_every and s % scene.snapshot_every == 0:
+                _snapshot(writer, sim)
+            if values is not None:
+                guard.check(s, sim.time, values, sim.terms, _drive_speed(sim))
+            if checkpoint:
+                writer.write_checkpoint(s, _checkpoint(sim, x0))
+            bar.update(sim.time, s - start, phase.name)
+        begin = end
+
+
+def _drive_speed(sim) -> float:
+    """The fastest speed the protocol imposes now: the pull, a lift, or the ball's free speed
+    under the load (γ·|P|)."""
+    free = sim.params.ball.gamma * abs(sim.load) if sim.vertical else 0.0
+    return max(abs(sim.vx), abs(sim.vy), free)
 
 
 def _sidecar(path: Path) -> None:
@@ -196,16 +334,21 @@ def _to_next(step: int, every: int) -> int:
     return every - step % every if every else 1 << 62
 
 
-def _record(writer: RunWriter, sim, ref: Reference, phase: int, scene: Scene,
-            snapshot: bool, observe: bool = True) -> None:
-    """Observables (on the record trigger) and a snapshot (on the snapshot trigger)."""
-    if observe:
-        values = measure(sim, ref, phase)
-        _check(values, sim.time, sim.steps)
-        writer.write_observables(sim.steps, sim.time, values)
-    if snapshot:
-        writer.write_snapshot(sim.steps, sim.time, position=sim.positions,
-                              velocity=sim.velocities, attached=sim.attached.astype(np.int8))
+def _snapshot(writer: RunWriter, sim) -> None:
+    writer.write_snapshot(sim.steps, sim.time, position=sim.positions, velocity=sim.velocities,
+                          attached=sim.attached.astype(np.int8))
+
+
+def _stored_scene(tree: dict) -> Scene:
+    """The inverse of ``_plain`` for a scene read back from a run file."""
+    phases = tree["phases"]
+    phases = [phases[k] for k in sorted(phases)] if isinstance(phases, dict) else list(phases)
+    return Scene.from_dict(_none({**tree, "phases": [_none(p, "load") for p in phases]}, "ball_x"))
+
+
+def _none(d: dict, key: str) -> dict:
+    """``d`` with the 'none' stored for an optional ``key`` back as None."""
+    return {**d, key: None} if d.get(key) == "none" else d
 
 
 def _plain(d):

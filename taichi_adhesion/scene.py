@@ -149,6 +149,21 @@ class Scene:
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "Scene":
+        """The inverse of ``to_dict`` (phases a list of dicts); bad keys raise SceneError."""
+        where = f"scene {d.get('name', '?')!r}"
+        unknown = sorted(set(d) - SCENE_KEYS - {"phases"})
+        if unknown:
+            _fail(where, unknown[0], d[unknown[0]], f"unknown key (allowed: {', '.join(sorted(SCENE_KEYS))})")
+        phases = []
+        for ph in d.get("phases", ()):
+            bad = sorted(set(ph) - PHASE_KEYS)
+            if bad:
+                _fail(where, bad[0], ph[bad[0]], f"unknown phase key (allowed: {', '.join(sorted(PHASE_KEYS))})")
+            phases.append(Phase(**ph))
+        return cls(**{**d, "phases": tuple(phases)})
+
 
 def paper(load: float = 25.0) -> Scene:
     """Figure 2 / Videos S1–S3: relax t ∈ [0, 2] (ball at rest on the surface), load until

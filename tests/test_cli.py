@@ -10,22 +10,13 @@ import h5py
 import numpy as np
 import pytest
 
+from clirun import cli, env  # noqa: F401 (env: a fixture)
 from taichi_adhesion.h5md import open_run
 
 SMALL = ["--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
          "--threads", "1"]
 
 
-@pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    e = dict(os.environ)
-    e["TAICHI_ADHESION_CACHE"] = str(tmp_path_factory.mktemp("cache"))
-    return e
-
-
-def cli(env, *args, timeout=600):
-    return subprocess.run([sys.executable, "-m", "taichi_adhesion.cli", *args], env=env,
-                          capture_output=True, text=True, timeout=timeout)
 
 
 def test_run_records_on_the_trigger(env, tmp_path):

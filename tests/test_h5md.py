@@ -418,3 +418,45 @@ def test_xyz_export_parses_back(tmp_path):
         assert np.allclose(table[:, 3:5], run.snapshots["velocity"].value[k], rtol=1e-9)
     with pytest.raises(ValueError, match="every = 0 is invalid"):
         export_xyz(path, tmp_path / "x.xyz", every=0)
+
+
+def test_checkpoint_round_trip_and_errors(tmp_path):
+    path = tmp_path / "ck.h5"
+    template = {"x": np.zeros((N, 2), np.float32), "count": np.zeros(N, np.int32)}
+    with make_writer(path, checkpoint=template) as w:
+        assert open_run(path).checkpoint_step is None and h5md.read_checkpoint(path) is None
+        for step in (10, 20, 30):  # three writes: the slots alternate
+            w.write_checkpoint(step, {"x": positions(step), "count": np.arange(N) + step})
+        with pytest.raises(ValueError, match="missing checkpoint array.*'count'"):
+            w.write_checkpoint(40, {"x": positions(40)})
+    step, arrays = h5md.read_checkpoint(path)
+    assert step == 30 and open_run(path).checkpoint_step == 30
+    assert arrays["x"].dtype == np.float32 and arrays["count"].dtype == np.int32
+    np.testing.assert_array_equal(arrays["x"], positions(30).astype(np.float32))
+    np.testing.assert_array_equal(arrays["count"], np.arange(N) + 30)
+    with make_writer(tmp_path / "none.h5") as w, pytest.raises(ValueError, match="without a checkpoint"):
+        w.write_checkpoint(0, {})
+
+
+def test_append_history_copies_the_records_up_to_a_step(tmp_path):
+    with make_writer(tmp_path / "a.h5") as w:
+        write_records(w, 9, snapshot_every=2)
+    old = open_run(tmp_path / "a.h5")
+    with make_writer(tmp_path / "b.h5") as w:
+        w.append_history(old, 50)  # steps 0, 10, ..., 50; snapshots at 0, 20, 40
+        w.write_observables(60, 3.0, {"Fx": -1.0, "ball": [0, 0]})
+    new = open_run(tmp_path / "b.h5")
+    assert list(new.observables["Fx"].step) == [0, 10, 20, 30, 40, 50, 60]
+    np.testing.assert_array_equal(new["ball"][:6], old["ball"][:6])
+    assert list(new.snapshots["position"].step) == [0, 20, 40]
+    np.testing.assert_array_equal(new.snapshots["velocity"].value, old.snapshots["velocity"].value[:3])
+    with make_writer(tmp_path / "c.h5", observables={"Fx": ()}) as w, \
+            pytest.raises(ValueError, match="history has observables 'Fx', 'ball'"):
+        w.append_history(old, 50)
+
+
+def test_failure_diagnosis_is_stored_as_json(tmp_path):
+    with make_writer(tmp_path / "d.h5") as w:
+        w.set_status("failed", "it blew up", {"kind": "energy", "step": 120, "dt": 0.07})
+    run = open_run(tmp_path / "d.h5")
+    assert run.status == "failed" and run.diagnosis == {"kind": "energy", "step": 120, "dt": 0.07}

@@ -1,0 +1,121 @@
+"""Runtime guards of a run: the state stays finite, and the slab gains no energy that the ball
+did not put in (the first law). A failed check becomes a diagnosis that names the step, dt and
+the measured stability limit of dt.
+
+The energy check: the slab's energy E = kinetic + potential can grow only by the work the ball
+does on it, W = −∫F·dX (F the slab's force on the ball, X its centre; this covers the load, the
+pull and a lift); dissipation and breaking tethers only take energy away. So the balance
+B = E − W never rises in a stable run, save for the bounded energy error of velocity Verlet. An
+unstable step makes energy: B rises. The guard tracks the rise of B above its lowest value
+since the last change of the active terms (which changes what E counts) and fails when it
+exceeds a tenth of the kinetic energy of the whole slab moving at the drive's speed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+DT_LIMIT = 0.045
+"""Largest stable dt of the default model (paper preset and scene, N = 8000): measured in
+docs/model.md, section "Stability limit of dt" (0.045 stable, 0.0475 and above make energy)."""
+
+ENERGY_TOLERANCE = 0.1
+"""Allowed energy gain beyond the work done, in units of N·m·v_drive²/2."""
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """Why a run stopped: ``kind`` (non-finite, energy, grid, neighbours), where, and dt."""
+
+    kind: str
+    step: int
+    time: float
+    dt: float
+    dt_limit: float
+    last_good_step: int
+    detail: str
+
+    @property
+    def message(self) -> str:
+        where = f"step {self.step} (t = {self.time:.4g}; last good check at step {self.last_good_step})"
+        if self.dt > self.dt_limit:
+            advice = (f"dt = {self.dt:g} is above the measured stability limit dt = {self.dt_limit:g} "
+                      f"of the default model (docs/model.md, 'Stability limit of dt'): rerun with a "
+                      f"smaller dt, e.g. --dt {_suggest(self.dt_limit):g}")
+        else:
+            advice = (f"dt = {self.dt:g} is within the measured stability limit dt = {self.dt_limit:g} "
+                      f"of the default model, so these parameters or this scene are stiffer or "
+                      f"faster than it: try --dt {_suggest(self.dt):g}, or check the inputs")
+        return f"{where}: {self.detail}. {advice}"
+
+    def as_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "message": self.message}
+
+
+class Unstable(RuntimeError):
+    """A guard failed; ``diagnosis`` says where and what to change."""
+
+    def __init__(self, diagnosis: Diagnosis) -> None:
+        super().__init__(diagnosis.message)
+        self.diagnosis = diagnosis
+
+
+def _suggest(dt: float) -> float:
+    """A round dt about half of ``dt``."""
+    half = 0.5 * dt
+    scale = 10.0 ** math.floor(math.log10(half))
+    return math.floor(half / scale) * scale
+
+
+class Guard:
+    """Checks one run: call :meth:`check` every few steps with the observables of that step.
+
+    n, mass: automata and their mass (the energy scale); dt: the time step (for diagnoses).
+    """
+
+    def __init__(self, n: int, mass: float, dt: float, dt_limit: float = DT_LIMIT) -> None:
+        self.n, self.mass, self.dt, self.dt_limit = n, mass, dt, dt_limit
+        self.last_good_step = 0
+        self._terms: tuple[str, ...] | None = None
+        self._prev: tuple[np.ndarray, np.ndarray] | None = None  # ball force and position
+        self._work = 0.0
+        self._lowest = math.inf
+        self._lowest_step = 0
+
+    def check(self, step: int, time: float, values: dict[str, Any], terms: tuple[str, ...],
+              drive_speed: float) -> None:
+        """Raise :class:`Unstable` if ``values`` (one record of ``observables.measure``) is not
+        finite or the energy balance rose beyond tolerance. ``terms``: the active terms;
+        ``drive_speed``: the fastest speed the protocol imposes now (sets the tolerance)."""
+        bad = [k for k, v in values.items() if not np.all(np.isfinite(v))]
+        if bad:
+            self._fail("non-finite", step, time, f"non-finite {', '.join(bad)}")
+        force = np.array([values["Fx"], values["Fz"]], dtype=np.float64)
+        position = np.asarray(values["ball_position"], dtype=np.float64)
+        if terms != self._terms or self._prev is None:
+            self._terms, self._work, self._lowest = terms, 0.0, math.inf
+        else:
+            self._work -= 0.5 * float((self._prev[0] + force) @ (position - self._prev[1]))
+        self._prev = (force, position)
+        balance = float(values["kinetic_energy"]) + float(values["potential_energy"]) - self._work
+        if balance < self._lowest:
+            self._lowest, self._lowest_step = balance, step
+        gain = balance - self._lowest
+        tolerance = ENERGY_TOLERANCE * 0.5 * self.n * self.mass * max(1.0, drive_speed) ** 2
+        if gain > tolerance:
+            self._fail("energy", step, time,
+                       f"energy exploded: the slab gained {gain:.4g} more energy than the ball's "
+                       f"work since step {self._lowest_step} (tolerance {tolerance:.3g}; kinetic "
+                       f"energy now {float(values['kinetic_energy']):.4g})")
+        self.last_good_step = step
+
+    def failure(self, kind: str, step: int, time: float, detail: str) -> Diagnosis:
+        """A diagnosis of a failure found elsewhere (e.g. the engine's grid), in this run."""
+        return Diagnosis(kind=kind, step=step, time=time, dt=self.dt, dt_limit=self.dt_limit,
+                         last_good_step=self.last_good_step, detail=detail)
+
+    def _fail(self, kind: str, step: int, time: float, detail: str) -> None:
+        raise Unstable(self.failure(kind, step, time, detail))

@@ -1,0 +1,129 @@
+"""Checkpoints and resume: a run killed by SIGKILL and resumed gives bitwise the observables of
+an uninterrupted run; two runs of the same inputs are bitwise equal (determinism); resuming a
+complete run does nothing; a file without a checkpoint is a clear error."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from clirun import cli, env  # noqa: F401 (env: a fixture)
+from taichi_adhesion.h5md import RunWriter, open_run, read_checkpoint
+
+SMALL = ["--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
+         "--threads", "1", "--quiet"]
+RUN = ["run", "--load", "25", "--t-end", "14", "--checkpoint-every", "40", *SMALL]  # 700 steps
+
+
+
+
+@pytest.fixture(scope="module")
+def reference(env, tmp_path_factory):
+    """The uninterrupted run (checkpointing at the same steps as the killed one)."""
+    out = tmp_path_factory.mktemp("ref") / "ref.h5"
+    res = cli(env, *RUN, "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    return open_run(out)
+
+
+def assert_same_records(a, b) -> None:
+    for kind in ("observables", "snapshots"):
+        sa, sb = getattr(a, kind), getattr(b, kind)
+        assert sa.keys() == sb.keys()
+        for name in sa:
+            for part in ("step", "time", "value"):
+                np.testing.assert_array_equal(getattr(sa[name], part), getattr(sb[name], part),
+                                              err_msg=f"{kind} {name} {part}")
+
+
+def test_two_runs_of_the_same_inputs_are_bitwise_equal(env, tmp_path, reference):
+    out = tmp_path / "again.h5"
+    res = cli(env, *RUN, "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    again = open_run(out)
+    assert again.complete and reference.complete
+    assert_same_records(again, reference)
+
+
+def test_sigkilled_run_resumes_bitwise(env, tmp_path, reference):
+    out = tmp_path / "killed.h5"
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", *RUN, "--out", str(out)],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 240
+    while time.time() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+        try:
+            if (open_run(out).checkpoint_step or 0) >= 200:
+                break
+        except (OSError, ValueError, KeyError):
+            pass
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    killed = open_run(out)
+    assert not killed.complete, "the run ended before it was killed: lengthen RUN"
+    assert killed.checkpoint_step >= 200
+    assert killed.observables["Fx"].step[-1] >= killed.checkpoint_step  # records past it: dropped
+    res = cli(env, "run", "--resume", str(out))
+    assert res.returncode == 0, res.stderr
+    resumed = open_run(out)
+    assert resumed.complete and resumed.metadata["resumed_from_step"] == killed.checkpoint_step
+    assert_same_records(resumed, reference)
+    assert not list(tmp_path.glob("*.resuming"))
+
+
+def test_resuming_a_complete_run_does_nothing(env, reference, tmp_path):
+    before = os.stat(reference.path).st_mtime_ns
+    res = cli(env, "run", "--resume", reference.path)
+    assert res.returncode == 0 and "complete; nothing to resume" in res.stderr + res.stdout
+    assert os.stat(reference.path).st_mtime_ns == before
+
+
+def test_resume_refuses_to_change_the_run(env, reference):
+    res = cli(env, "run", "--resume", reference.path, "--dt", "0.01", "--set", "ball.R=5")
+    assert res.returncode == 2
+    assert "--dt, --set cannot change a resumed run" in res.stderr
+
+
+def test_a_file_without_checkpoint_is_a_clear_error(env, tmp_path):
+    path = tmp_path / "old.h5"
+    w = RunWriter(path, n_particles=3, box=[[0, 0], [1, 1]], parameters={},
+                  metadata={"creator_version": "0", "precision": "f64"}, observables={"Fx": ()})
+    w.write_observables(0, 0.0, {"Fx": 1.0})
+    w.close()  # status "running": as a killed run leaves it
+    assert read_checkpoint(path) is None and open_run(path).checkpoint_step is None
+    res = cli(env, "run", "--resume", str(path))
+    assert res.returncode == 2 and "holds no checkpoint" in res.stderr and "start the run anew" in res.stderr
+
+
+def test_checkpoint_killed_while_written_keeps_the_previous_one(tmp_path):
+    """SIGKILL inside the second checkpoint's slot write, part of it on disk: the first
+    checkpoint stays the committed one, whole."""
+    script = tmp_path / "w.py"
+    script.write_text(f"""
+import os, signal, numpy as np
+from taichi_adhesion import h5md
+w = h5md.RunWriter({str(tmp_path / 'c.h5')!r}, n_particles=2, box=[[0, 0], [1, 1]],
+                   parameters={{}}, metadata={{"creator_version": "0"}}, observables={{"Fx": ()}},
+                   checkpoint={{"x": np.zeros((2, 2)), "n": np.zeros(3, np.int32)}})
+w.write_checkpoint(10, {{"x": np.ones((2, 2)), "n": np.arange(3)}})
+original = h5md._Whole.write
+def die(self, value):
+    if np.asarray(value).shape == (3,):  # slot 1's x is written (and on disk), its n not yet
+        w._file.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
+    original(self, value)
+h5md._Whole.write = die
+w.write_checkpoint(20, {{"x": np.full((2, 2), 2.0), "n": np.arange(3) + 5}})
+""")
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert res.returncode == -signal.SIGKILL, res.stderr
+    step, arrays = read_checkpoint(tmp_path / "c.h5")
+    assert step == 10
+    np.testing.assert_array_equal(arrays["x"], np.ones((2, 2)))
+    np.testing.assert_array_equal(arrays["n"], np.arange(3))
+    with h5py.File(tmp_path / "c.h5", "r", swmr=True) as f:
+        np.testing.assert_array_equal(f["taichi_adhesion/checkpoint/slot1/x"][()], 2.0)
