@@ -42,7 +42,7 @@ import numpy as np
 
 from .equilibrium import cache_key
 from .h5md import open_run
-from .params import ModelParams
+from .params import ModelParams, _is_number
 from .presets import preset
 from .scene import BUILTIN, Scene, _line_of, resolve, tomllib
 
@@ -89,7 +89,7 @@ def _text(v: Any) -> str:
     """A value as text: numbers short (``+25``, ``-0.1``) but exact, booleans as TOML's."""
     if isinstance(v, bool):
         return str(v).lower()
-    if isinstance(v, (int, float)):
+    if _is_number(v):
         short = f"{v:+g}"
         return short if float(short) == v else f"{v:+}"
     return str(v)
@@ -142,7 +142,7 @@ def load_study(path: str | Path, out: str | Path | None = None,
         if key in ("scene", "preset", "out") and not isinstance(value, str):
             src.fail(key, value, "must be a string")
     window = head.get("window", 10.0)
-    if not (isinstance(window, (int, float)) and not isinstance(window, bool) and window > 0):
+    if not (_is_number(window) and window > 0):
         src.fail("window", window, "must be a number > 0")
     params, scene = _base(src, head)
     fixed = {**_flat(src.table("set")), **{f"{g}.{f}": v for g, f, v in settings}}
@@ -442,9 +442,8 @@ def write_summary(study: Study, rows: list[dict[str, Any]]) -> tuple[Path, Path]
         f.attrs["columns"] = list(columns)
         for c in columns:
             values = [r[c] for r in rows]
-            numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
-            f[c] = np.asarray(values, dtype=float) if numeric else \
-                np.asarray([_text(v) if c in study.keys else str(v) for v in values], dtype=h5py.string_dtype())
+            f[c] = np.asarray(values, dtype=float) if all(map(_is_number, values)) else \
+                np.asarray([_text(v) for v in values], dtype=h5py.string_dtype())
     csv_path.write_text(buf.getvalue())
     return csv_path, h5_path
 
@@ -494,7 +493,7 @@ def plot_study(study: Study, rows: list[dict[str, Any]]) -> list[Path]:
 
 def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
     """Numeric values as they are; others as positions 0, 1, ... with their tick labels."""
-    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+    if all(map(_is_number, values)):
         return np.asarray(values, dtype=float), []
     labels = sorted({_text(v) for v in values})
     return np.array([labels.index(_text(v)) for v in values], dtype=float), labels
@@ -536,9 +535,14 @@ def cmd_study(args: argparse.Namespace) -> int:
     after the summary is written."""
     from .cli import UsageError, _out_dir
     from .runner import RunFailed
+    from .runtime import ARCHS, PRECISIONS
 
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers = {args.workers} is invalid: must be >= 1")
+    for flag, value, allowed in (("--arch", args.arch, ARCHS), ("--precision", args.precision, PRECISIONS)):
+        if value not in allowed:  # checked here, not once per point on the workers
+            raise UsageError(f"{flag} = {value!r} is invalid: allowed values are {', '.join(allowed)}")
+    for flag, count in (("--workers", args.workers), ("--threads", args.threads)):
+        if count is not None and count < 1:
+            raise UsageError(f"{flag} = {count} is invalid: must be >= 1")
     if args.scheduler and args.workers is not None:
         raise UsageError("--workers applies to the LocalCluster only, not with --scheduler")
     try:

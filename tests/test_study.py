@@ -145,7 +145,8 @@ def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
     good, bad = read_csv(tmp_path / "s" / "summary.csv")
     assert good["file"] == "numerics.dt=+0.02.h5" and good["status"] == "complete"
     assert math.isfinite(float(good["Fx"]))
-    assert bad["status"] == "failed" and "non-finite" in bad["error"] and bad["Fx"] == "nan"
+    assert bad["status"] == "failed" and bad["error"].startswith("RunFailed: ") and bad["Fx"] == "nan"
+    assert open_run(tmp_path / "s" / bad["file"]).status == "failed"
 
 
 @pytest.mark.parametrize("body,match", [
@@ -167,12 +168,20 @@ def test_bad_study_files_name_the_key(tmp_path, body, match):
         load_study(study_file(tmp_path, body))
 
 
-def test_bad_study_header_through_the_command_line(tmp_path, capsys):
+@pytest.mark.parametrize("flags,match", [
+    ([], "s.toml:3: preset = 'best' is invalid: allowed values are paper"),
+    (["--arch", "tpu"], "--arch = 'tpu' is invalid: allowed values are cpu, gpu"),
+    (["--workers", "0"], "--workers = 0 is invalid: must be >= 1"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers applies to the LocalCluster only"),
+])
+def test_bad_input_through_the_command_line_is_one_line(tmp_path, capsys, flags, match):
     path = study_file(tmp_path, "[grid]\nscene.load = [1]\n")
-    path.write_text(path.read_text().replace('window = 1.0', 'preset = "best"'))
-    assert main([str(path)]) == 2
+    if not flags:
+        path.write_text(path.read_text().replace('window = 1.0', 'preset = "best"'))
+    assert main([str(path), *flags]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "s.toml:3: preset = 'best' is invalid: allowed values are paper" in err[0]
+    assert len(err) == 1 and match in err[0], err
+    assert not (tmp_path / "s").exists()  # nothing ran
 
 
 def test_changed_fixed_settings_do_not_reuse_old_runs(tmp_path):
