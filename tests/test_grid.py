@@ -102,3 +102,35 @@ def test_neighbour_overflow_names_the_capacity_to_set():
     params = small_params(numerics={"neighbour_capacity": 8})
     with pytest.raises(NeighbourOverflow, match=r"list holds 8; set Numerics.neighbour_capacity >= \d+"):
         Simulation(params)
+
+
+def _near_part_is_exact(sim):
+    """The first nbr_near[i] entries of each list are exactly i's pairs closer than ``near``."""
+    g = sim.grid
+    x = sim.positions
+    counts, near, table = g.nbr_count.to_numpy(), g.nbr_near.to_numpy(), g.nbr.to_numpy()
+    for i in range(sim.n):
+        d = np.linalg.norm(x[table[i, :counts[i]]] - x[i], axis=1)
+        assert np.all(d[:near[i]] < g.near) and np.all(d[near[i]:] >= g.near), i
+    assert near.sum() > 0 and (counts - near).sum() > 0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_near_pairs_come_first(sim, seed):
+    rng = np.random.default_rng(seed)
+    x = triangular(sim.params.slab).positions + rng.uniform(-0.3, 0.3, (sim.n, 2))
+    sim.set_state(x)
+    assert 0 < sim.grid.near < sim.grid.cutoff
+    _near_part_is_exact(sim)
+    _check(sim, x)
+
+
+@pytest.mark.parametrize("spare", [0, 1, 5, 40])
+def test_near_far_split_at_full_capacity(spare):
+    """Lists filled up to (or just below) their capacity: the far part, written from the
+    back, is moved down next to the near part without losing or repeating a pair."""
+    probe = Simulation(small_params())
+    needed = int(probe.grid.nbr_count.to_numpy().max())
+    sim = Simulation(small_params(numerics={"neighbour_capacity": needed + spare}))
+    _near_part_is_exact(sim)
+    _check(sim, sim.positions)

@@ -66,12 +66,19 @@ class Forces:
 
     @ti.func
     def short_range(self, i, mask: ti.i32):
-        """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy)."""
+        """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy).
+        Only the list's near part can hold pairs within the repulsion cutoff."""
         s = self.s
         xi, vi = s.x[i], s.v[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
-        for k in range(self.g.nbr_count[i]):
+        if mask & DISS:
+            for k in range(self.g.nbr_near[i], self.g.nbr_count[i]):
+                j = self.g.nbr[i, k]
+                r2 = (xi - s.x[j]).norm_sqr()
+                if r2 < self.rc_diss2:
+                    fi -= self.eta * pot.dissipation_weight(r2, self.cv) * (vi - s.v[j])
+        for k in range(self.g.nbr_near[i]):
             j = self.g.nbr[i, k]
             dx = xi - s.x[j]
             r2 = dx.norm_sqr()

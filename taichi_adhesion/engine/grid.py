@@ -24,13 +24,18 @@ class CellGrid:
 
     x: the Taichi vector field of positions, shape [n]. ``cutoff`` is the list radius
     (interaction cutoff + skin); ``cell`` must be >= cutoff so that 3x3 cells hold every pair.
+    Each automaton's list holds first the ``nbr_near[i]`` pairs closer than ``near`` at the
+    build, then the others (so a loop over pairs that only a shorter-ranged term needs stops
+    early, with no per-pair branch); near = cutoff puts every pair first.
     """
 
-    def __init__(self, x, lo: np.ndarray, hi: np.ndarray, cutoff: float, capacity: int, real) -> None:
+    def __init__(self, x, lo: np.ndarray, hi: np.ndarray, cutoff: float, capacity: int, real,
+                 near: float | None = None) -> None:
         self.x = x
         self.n = x.shape[0]
         self.cell = float(cutoff)
         self.cutoff = float(cutoff)
+        self.near = float(cutoff if near is None else min(near, cutoff))
         self.lo = np.asarray(lo, float)
         self.nc = np.maximum(1, np.ceil((np.asarray(hi) - self.lo) / self.cell).astype(int))
         self.hi = self.lo + self.nc * self.cell
@@ -46,6 +51,7 @@ class CellGrid:
         self.slot = ti.field(ti.i32, self.n)
         self.sorted = ti.field(ti.i32, self.n)
         self.nbr_count = ti.field(ti.i32, self.n)
+        self.nbr_near = ti.field(ti.i32, self.n)
         self.nbr = ti.field(ti.i32, (self.n, self.capacity))
         self.x_built = ti.Vector.field(2, real, self.n)
         self.status = ti.field(ti.i32, 2)  # [first escaped automaton + 1, largest neighbour count]
@@ -95,7 +101,8 @@ class CellGrid:
         for i in range(self.n):
             p = self.x[i]
             cx, cy = self.cell_coords(p)
-            cnt = 0
+            cap = self.capacity
+            near, far, cnt = 0, 0, 0
             for dy in ti.static(range(-1, 2)):
                 for dx in ti.static(range(-1, 2)):
                     ccx, ccy = cx + dx, cy + dy
@@ -103,11 +110,23 @@ class CellGrid:
                         c = ccy * self.ncx + ccx
                         for k in range(self.cell_start[c], self.cell_start[c] + self.cell_count[c]):
                             j = self.sorted[k]
-                            if j != i and (self.x[j] - p).norm_sqr() < self.cutoff * self.cutoff:
-                                if cnt < self.capacity:
-                                    self.nbr[i, cnt] = j
+                            r2 = (self.x[j] - p).norm_sqr()
+                            if j != i and r2 < self.cutoff * self.cutoff:
+                                if cnt < cap:  # near pairs from the front, far ones from the back
+                                    if r2 < self.near * self.near:
+                                        self.nbr[i, near] = j
+                                        near += 1
+                                    else:
+                                        far += 1
+                                        self.nbr[i, cap - far] = j
                                 cnt += 1
-            self.nbr_count[i] = ti.min(cnt, self.capacity)
+            # Close the gap: the far pairs in [s0, cap) move down to follow the near ones
+            # (source and destination ranges are disjoint).
+            s0 = ti.max(near + far, cap - far)
+            for q in range(cap - s0):
+                self.nbr[i, near + q] = self.nbr[i, s0 + q]
+            self.nbr_near[i] = near
+            self.nbr_count[i] = near + far
             ti.atomic_max(self.status[1], cnt)
 
     def build(self) -> None:

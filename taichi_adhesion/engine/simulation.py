@@ -60,7 +60,9 @@ class Simulation:
         hi = lat.positions.max(axis=0) + p.numerics.margin
         list_cut = p.short_cutoff + p.numerics.skin
         capacity = p.numerics.neighbour_capacity or _estimate_capacity(list_cut, p.slab.spacing)
-        self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real)
+        # Pairs that can come within the repulsion cutoff before the next rebuild come first.
+        self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real,
+                             near=p.pair.repulsion_cutoff + p.numerics.skin)
         self.forces = Forces(p, self.state, self.grid, p.numerics.skin,
                              deterministic=self.runtime.backend in ("x64", "arm64"))
         self.rule = AdhesionRule(p, self.state)
