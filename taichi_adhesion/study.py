@@ -19,8 +19,9 @@ A study file::
 
 Keys are ``GROUP.FIELD`` of ModelParams (as ``--set``) or ``scene.KEY`` with KEY one of
 SCENE_KEYS (``vx``: the speed of every pull phase; ``t_end``: the scene cut there). Each point
-runs into ``<out>/<key=value>_....h5`` (swept keys only); complete runs are reused, so a study
-resumes. A point that fails is recorded with its error and the others go on.
+runs into ``<out>/<key=value>_....h5`` (swept keys only); complete runs are reused and runs
+left by a killed worker or study resume from their last checkpoint, so a study resumes. A
+point that fails is recorded with its error and the others go on.
 """
 from __future__ import annotations
 
@@ -41,7 +42,7 @@ from urllib.parse import quote
 import numpy as np
 
 from .equilibrium import cache_key
-from .h5md import open_run
+from .h5md import Run, open_run
 from .params import ModelParams, _is_number
 from .presets import preset
 from .scene import BUILTIN, Scene, _line_of, resolve, tomllib
@@ -270,17 +271,23 @@ RuntimeArgs = tuple[str, str, int | None]  # arch, precision, threads: runtime.i
 SLAB_FTOL = 1e-3  # the relaxed slab's force tolerance (runner.run's slab_ftol)
 
 
-def _run_point(path: str, params: ModelParams, scene: Scene, rt: RuntimeArgs,
-               slab: None = None) -> str:
+def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> str:
     """Run one point in this process (Taichi initialised here on first use; a process keeps
-    it); '' or the error text. ``slab``: the result of ``_relax``, only so that Dask runs the
-    point after its slab is cached."""
+    it); '' or the error text. A file left by a killed or interrupted run of the same point
+    is resumed from its last checkpoint. ``slab``: the result of ``_relax``, only so that Dask
+    runs the point after its slab is cached."""
     from . import runtime
-    from .runner import run
+    from .runner import resume, run
 
     try:
         runtime.init(*rt)
-        run(path, params, scene, progress=False, slab_ftol=SLAB_FTOL)
+        if _left_unfinished(Path(path), point):
+            try:
+                resume(path, progress=False)
+                return ""
+            except ValueError:  # no checkpoint, another precision: start it anew
+                pass
+        run(path, point.params, point.scene, progress=False, slab_ftol=SLAB_FTOL)
         return ""
     except Exception as e:  # noqa: BLE001 - any failure is the point's, the study goes on
         return f"{type(e).__name__}: {e}"
@@ -296,20 +303,36 @@ def _relax(params: ModelParams, rt: RuntimeArgs) -> None:
     relaxed_slab(params, ftol=SLAB_FTOL)
 
 
+def _read(path: Path) -> Run | None:
+    try:
+        return open_run(path)
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def _of_point(run: Run, point: Point) -> bool:
+    """The run was made with the point's model and scene."""
+    from .runner import _plain
+
+    want = _as_recorded({"model": point.params.to_dict(), "scene": _plain(point.scene.to_dict())})
+    return {k: run.parameters.get(k) for k in want} == want
+
+
+def _left_unfinished(path: Path, point: Point) -> bool:
+    run = _read(path)
+    return run is not None and run.status in ("running", "interrupted") and _of_point(run, point)
+
+
 def _complete(study: Study, point: Point) -> bool:
     """The point's run file is complete. Raises ``ValueError`` if it was run with other
     parameters (the study file or ``--set`` changed since): it would be reused silently."""
-    from .runner import _plain
-
-    try:
-        run = open_run(study.path(point))
-    except (OSError, ValueError, KeyError):
+    run = _read(study.path(point))
+    if run is None or not run.complete:
         return False
-    want = _as_recorded({"model": point.params.to_dict(), "scene": _plain(point.scene.to_dict())})
-    if run.complete and {k: run.parameters.get(k) for k in want} != want:
+    if not _of_point(run, point):
         raise ValueError(f"{study.path(point)} is a complete run of other parameters than this "
                          f"point's (the study changed since): delete it or choose another --out")
-    return run.complete
+    return True
 
 
 def _as_recorded(tree: Any) -> Any:
@@ -323,7 +346,7 @@ def _as_recorded(tree: Any) -> Any:
 
 def _sequential(study: Study, todo: list[Point], rt: RuntimeArgs) -> Iterator[tuple[Point, str]]:
     for p in todo:
-        yield p, _run_point(str(study.path(p)), p.params, p.scene, rt)
+        yield p, _run_point(str(study.path(p)), p, rt)
 
 
 def _on_dask(study: Study, todo: list[Point], rt: RuntimeArgs, scheduler: str | None,
@@ -344,8 +367,8 @@ def _on_dask(study: Study, todo: list[Point], rt: RuntimeArgs, scheduler: str | 
                 key = cache_key(p.params, SLAB_FTOL, rt[1])
                 if key not in slabs:
                     slabs[key] = client.submit(_relax, p.params, rt, pure=False)
-                futures[client.submit(_run_point, str(study.path(p)), p.params, p.scene, rt,
-                                      slabs[key], pure=False)] = p
+                futures[client.submit(_run_point, str(study.path(p)), p, rt, slabs[key],
+                                      pure=False)] = p
             for future in as_completed(futures):
                 try:
                     error = future.result()
@@ -502,21 +525,21 @@ def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
 # ----------------------------------------------------------------------------- command line
 
 def _add_arguments(p: argparse.ArgumentParser) -> None:
-    from .cli import _setting
+    from .cli import _count, _setting
 
     p.add_argument("study", metavar="STUDY.toml", help="the study file")
     p.add_argument("--out", default=None,
                    help="directory of the run files and the summary (default: the study's `out`)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="a running Dask scheduler (default: start a LocalCluster)")
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--workers", type=_count("--workers"), default=None,
                    help="LocalCluster worker processes (default: one per core)")
     p.add_argument("--set", dest="settings", type=_setting, action="append", default=[],
                    metavar="GROUP.FIELD=VALUE", help="a fixed override on top of the file's [set]")
     p.add_argument("--plot", action="store_true", help="draw the phase diagrams (PNG)")
     p.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
     p.add_argument("--precision", default="f64", help="f64 (default) or f32")
-    p.add_argument("--threads", type=int, default=None,
+    p.add_argument("--threads", type=_count("--threads"), default=None,
                    help="Taichi CPU threads per worker (default: cores / workers)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -540,9 +563,6 @@ def cmd_study(args: argparse.Namespace) -> int:
     for flag, value, allowed in (("--arch", args.arch, ARCHS), ("--precision", args.precision, PRECISIONS)):
         if value not in allowed:  # checked here, not once per point on the workers
             raise UsageError(f"{flag} = {value!r} is invalid: allowed values are {', '.join(allowed)}")
-    for flag, count in (("--workers", args.workers), ("--threads", args.threads)):
-        if count is not None and count < 1:
-            raise UsageError(f"{flag} = {count} is invalid: must be >= 1")
     if args.scheduler and args.workers is not None:
         raise UsageError("--workers applies to the LocalCluster only, not with --scheduler")
     try:

@@ -98,38 +98,57 @@ def test_grid_on_a_local_cluster_then_resumes_without_work(tmp_path, capsys):
     assert {p: p.stat().st_mtime_ns for p in out.iterdir()} == before
 
 
+def holder(path, pids):
+    """The process among ``pids`` that has ``path`` open (Linux /proc), or None."""
+    target = os.path.realpath(path)
+    for pid in pids:
+        fd_dir = f"/proc/{pid}/fd"
+        try:
+            if any(os.path.realpath(os.path.join(fd_dir, fd)) == target for fd in os.listdir(fd_dir)):
+                return pid
+        except OSError:
+            continue
+    return None
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="finds the writer through /proc")
 def test_a_worker_killed_mid_run_does_not_lose_the_study(tmp_path):
+    """SIGKILL the worker writing a point's file mid-run: Dask reruns its task on a restarted
+    worker, which resumes the file from its last checkpoint."""
     from distributed import Client, LocalCluster
 
     study = load_study(study_file(tmp_path, '[grid]\nscene.load = [10, 40]\n', pull=8.0))
-    killed, finished = [], threading.Event()
+    killed, finished = {}, threading.Event()
 
-    def kill_a_busy_worker(client):
-        while not finished.wait(0.05):
-            for f in study.out.glob("*.h5"):
+    def kill_a_writer(client):
+        while not finished.wait(0.05) and not killed:
+            for point in study.points:
+                path = study.path(point)
                 try:
-                    run = open_run(f)
+                    run = open_run(path)
                 except (OSError, ValueError):
                     continue
                 if run.status == "running" and len(run.observables["Fx"].step) >= 5:
-                    busy = [w for w, keys in client.processing().items() if keys]
-                    pids = client.run(os.getpid, workers=busy[:1])
-                    os.kill(next(iter(pids.values())), signal.SIGKILL)
-                    killed.append(f.name)
-                    return
+                    pid = holder(path, client.run(os.getpid).values())
+                    if pid is not None:
+                        os.kill(pid, signal.SIGKILL)
+                        killed[path.name] = pid
+                        break
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        watcher = threading.Thread(target=kill_a_busy_worker, args=(client,))
+        watcher = threading.Thread(target=kill_a_writer, args=(client,))
         watcher.start()
         try:
             rows = run_study(study, scheduler=cluster.scheduler_address, threads=1, progress=False)
         finally:
             finished.set()
             watcher.join()
-    assert killed, "no worker was killed while a run was in progress"
+    assert len(killed) == 1, "no worker was killed while it wrote a run"
     assert [r["status"] for r in rows] == ["complete", "complete"], rows
-    assert all(open_run(study.out / r["file"]).complete for r in rows)
+    runs = {r["file"]: open_run(study.out / r["file"]) for r in rows}
+    assert all(run.complete for run in runs.values())
+    assert {name for name, run in runs.items() if "resumed_from_step" in run.metadata} == set(killed)
 
 
 def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
@@ -171,14 +190,18 @@ def test_bad_study_files_name_the_key(tmp_path, body, match):
 @pytest.mark.parametrize("flags,match", [
     ([], "s.toml:3: preset = 'best' is invalid: allowed values are paper"),
     (["--arch", "tpu"], "--arch = 'tpu' is invalid: allowed values are cpu, gpu"),
-    (["--workers", "0"], "--workers = 0 is invalid: must be >= 1"),
+    (["--workers", "0"], "--workers must be a whole number >= 1, got '0'"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--workers applies to the LocalCluster only"),
 ])
 def test_bad_input_through_the_command_line_is_one_line(tmp_path, capsys, flags, match):
     path = study_file(tmp_path, "[grid]\nscene.load = [1]\n")
     if not flags:
         path.write_text(path.read_text().replace('window = 1.0', 'preset = "best"'))
-    assert main([str(path), *flags]) == 2
+    try:
+        status = main([str(path), *flags])
+    except SystemExit as e:  # argparse's errors, as in cli.py
+        status = e.code
+    assert status == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and match in err[0], err
     assert not (tmp_path / "s").exists()  # nothing ran
