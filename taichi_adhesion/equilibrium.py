@@ -62,7 +62,7 @@ def relaxed_slab(params: ModelParams, ftol: float = 1e-3, max_steps: int = 50_00
     positions = sim.positions
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp.npy")
+        tmp = path.with_suffix(f".{os.getpid()}.tmp.npy")  # one per process: no write race
         np.save(tmp, positions)
         tmp.replace(path)
     return positions

@@ -28,7 +28,7 @@ from .lattice import triangular
 from .h5md import RunWriter, open_run, read_checkpoint, write_xdmf
 from .observables import OBSERVABLES, Reference, measure
 from .params import ModelParams
-from .scene import Phase, Scene
+from .scene import Phase, Scene, SceneError
 from .stability import Guard, Unstable
 
 
@@ -113,8 +113,12 @@ DEFAULT_CHECKPOINT_EVERY = 500
 def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None = None, *,
         progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
         guard_every: int = DEFAULT_GUARD_EVERY,
-        checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY) -> RunResult:
+        checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
+        initial: np.ndarray | None = None) -> RunResult:
     """Run ``scene`` with ``params`` and write ``out`` (H5MD). Returns the final status.
+
+    initial: the starting slab, shape [n, 2] (default: ``relaxed_slab(params)``; e.g. to start
+    every setting of a benchmark from the same configuration).
 
     Every ``guard_every`` steps the run checks its stability (``stability.Guard``); every
     ``checkpoint_every`` steps it stores a checkpoint that :func:`resume` continues from.
@@ -131,13 +135,14 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
         raise FileNotFoundError(f"output directory {out.parent} does not exist")
     rt = runtime.current()
     t_wall = time.monotonic()
-    x0 = relaxed_slab(params, ftol=slab_ftol, verbose=progress)
+    x0 = _relaxed(params, slab_ftol, progress) if initial is None else _initial(initial, params)
     sim = _simulation(params, x0)
     top = sim.lattice.top
     surface_y = float(x0[top, 1].mean())
     ball_x = scene.ball_x if scene.ball_x is not None else \
         float(x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]))
     sim.set_ball((ball_x, surface_y + params.ball.R + scene.ball_gap))
+    _check_start(sim, params, scene)
     parameters = {"model": params.to_dict(), "scene": _plain(scene.to_dict()),
                   "reference": {"surface_y": surface_y, "top": top.tolist()}, "run": settings}
     metadata = {"creator_version": __version__, "git_commit": git_commit(), "arch": rt.arch,
@@ -190,6 +195,41 @@ def resume(path: str | Path, *, progress: bool = True) -> RunResult:
     status = _execute(writer, sim, params, scene, old.parameters, x0,
                       f"{scene.name} P={scene.load:g} (resumed)", progress, path)
     return RunResult(path, status, sim.steps, time.monotonic() - t_wall)
+
+
+def _check_start(sim, params: ModelParams, scene: Scene) -> None:
+    """Refuse a ball that starts so deep in the slab that Eq. 6 moves an automaton by more than
+    its range Ball.Rrep in the first step (F·dt²/m > Rrep, F = U0rep/Rrep·exp(depth/Rrep)):
+    such a start flings automata out and blows the run up at once (at dt = 0.02 deeper than
+    5.5; the default start has its deepest automaton 2.1 inside). Shallower starts relax."""
+    b, m, dt = params.ball, params.slab.mass, params.numerics.dt
+    s = np.linalg.norm(sim.positions - sim.ball.position, axis=1) - b.R
+    i = int(np.argmin(s))
+    allowed = b.Rrep * math.log(max(b.Rrep * b.Rrep * m / (max(b.U0rep, 1e-300) * dt * dt), 1.0))
+    if -s[i] > allowed:
+        force = b.U0rep / b.Rrep * math.exp(min(-s[i] / b.Rrep, 700.0))
+        raise SceneError(
+            f"scene {scene.name!r}: ball_gap = {scene.ball_gap!r} is invalid: it starts the ball "
+            f"{-s[i]:.3g} deep inside the slab (automaton {i}; {int((s < 0).sum())} inside it), where "
+            f"Eq. 6 pushes with {force:.3g} and moves it by {force * dt * dt / m:.3g} in the first "
+            f"step, more than Ball.Rrep = {b.Rrep:g}: raise ball_gap by at least {-s[i] - allowed:.3g}")
+
+
+def _relaxed(params: ModelParams, ftol: float, progress: bool) -> np.ndarray:
+    """The minimised starting slab; a minimisation that fails is a RunFailed (no file yet)."""
+    try:
+        return relaxed_slab(params, ftol=ftol, verbose=progress)
+    except RuntimeError as e:  # the engine's GridEscape, NeighbourOverflow; no convergence
+        raise RunFailed(f"relaxing the starting slab failed (no run file written): {e}") from None
+
+
+def _initial(x: np.ndarray, params: ModelParams) -> np.ndarray:
+    n = params.slab.columns * params.slab.rows
+    x = np.asarray(x, dtype=np.float64)
+    if x.shape != (n, 2) or not np.all(np.isfinite(x)):
+        raise ValueError(f"initial has shape {x.shape} (finite: {bool(np.all(np.isfinite(x)))}); "
+                         f"expected finite positions of shape ({n}, 2) for this slab")
+    return x
 
 
 _LATTICE = "lattice_positions"

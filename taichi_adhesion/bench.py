@@ -1,0 +1,309 @@
+"""Speed against error: the paper's P = 25 protocol under each knob setting, timed and compared
+with a reference run (issue 5; results in docs/performance.md).
+
+Every setting runs in a fresh process (precision and threads are per-process) from the same
+starting slab (the default model's minimised slab), so differences are those of the knob:
+- time: wall seconds per step inside ``Simulation.step`` after the first recorded chunk (which
+  holds the kernels' compilation), median over chunks;
+- observable error: RMS of (y − y_ref) over the load and pull phases relative to the RMS of
+  y_ref, for Fx, D_ind and A, both series interpolated to a common time grid;
+- force error: the setting's slab forces (ball terms left out) on the reference run's
+  snapshots, max over automata of |F − F_ref| relative to the RMS of F_ref.
+The reference: f64, dt = 0.005, attraction by particle–mesh at h = 1 (its force error against
+the uncut direct sum is 9e-7, ``scripts/bench_forces.py``; an uncut direct sum costs 0.4 s per
+evaluation, 80 minutes for this protocol).
+Results are kept in ``OUT/results.json``: a setting already measured is not run again.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+OBSERVED = ("Fx", "indentation", "contact_length")
+SLAB_TERMS = ("repulsion", "attraction", "dissipation", "bonds", "plate")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One point of the benchmark: ModelParams overrides, precision, threads and arch, and its
+    stated errors: bounds on the largest observable error and on the force error against the
+    reference (checked by tests/test_bench.py on a small slab; measured values at N = 8000 in
+    docs/performance.md)."""
+
+    label: str
+    groups: dict = field(default_factory=dict)
+    precision: str = "f64"
+    threads: int = 2
+    arch: str = "cpu"
+    tolerance: float = 0.05
+    force_tolerance: float = 1e-4
+
+
+REFERENCE = Setting("reference", {"numerics": {"dt": 0.005}, "pair": {"pm_spacing": 1.0}})
+SETTINGS = (
+    Setting("default (f64, dt 0.02, PM h 2, diss. cut 6, skin 0.5)"),
+    Setting("f32", precision="f32", tolerance=0.1, force_tolerance=1e-3),
+    Setting("dt 0.01", {"numerics": {"dt": 0.01}}),
+    Setting("dt 0.03", {"numerics": {"dt": 0.03}}, tolerance=0.1),
+    Setting("PM h 1", {"pair": {"pm_spacing": 1.0}}),
+    Setting("PM h 4", {"pair": {"pm_spacing": 4.0}}, force_tolerance=1e-3),
+    Setting("direct attraction rc 25", {"pair": {"attraction": "direct", "attraction_cutoff": 25.0}},
+            tolerance=0.1, force_tolerance=0.1),
+    Setting("attraction off", {"pair": {"attraction": "off"}}, tolerance=float("inf"),
+            force_tolerance=float("inf")),
+    Setting("dissipation cut 4", {"dissipation": {"cutoff": 4.0}}, tolerance=0.1,
+            force_tolerance=0.05),
+    Setting("dissipation cut 5", {"dissipation": {"cutoff": 5.0}}, force_tolerance=0.01),
+    Setting("skin 0.3", {"numerics": {"skin": 0.3}}),
+    Setting("skin 1.0", {"numerics": {"skin": 1.0}}),
+    Setting("1 thread", threads=1),
+    Setting("f32, dissipation cut 5", {"dissipation": {"cutoff": 5.0}}, precision="f32",
+            tolerance=0.1, force_tolerance=0.01),
+)
+
+
+def _params(setting: Setting, base_groups: dict):
+    from .params import ModelParams
+    groups = {k: dict(v) for k, v in base_groups.items()}
+    for k, v in setting.groups.items():
+        groups.setdefault(k, {}).update(v)
+    return ModelParams().replace(**groups)
+
+
+def _scene(t_end: float):
+    from .scene import paper
+    scene = paper(25.0)
+    return scene if t_end >= scene.duration else scene.truncated(t_end)
+
+
+def worker(spec: dict) -> dict:
+    """In a fresh process: run one setting, return its timing (and save forces on snapshots)."""
+    import taichi as ti
+    from . import runtime
+    from .engine.simulation import Simulation
+    from .equilibrium import cache_dir, cache_key, relaxed_slab
+    from .params import ModelParams
+    from .runner import run
+
+    setting = Setting(**spec["setting"])
+    runtime.init(arch=setting.arch, precision=setting.precision,
+                 threads=setting.threads if setting.arch == "cpu" else None)
+    base = ModelParams().replace(**spec["base"])
+    # The common start: the f64 minimum (an f32 process reads the cache the f64 reference wrote).
+    cached = cache_dir() / f"slab-{cache_key(base, 1e-3, 'f64')}.npy"
+    x0 = np.load(cached) if cached.exists() else relaxed_slab(base, verbose=False)
+    params = _params(setting, spec["base"])
+    chunks: list[tuple[int, float]] = []
+    step = Simulation.step
+
+    def timed_step(self, n: int = 1) -> None:
+        t0 = time.perf_counter()
+        step(self, n)
+        ti.sync()
+        chunks.append((n, time.perf_counter() - t0))
+
+    Simulation.step = timed_step
+    try:
+        result = run(spec["out"], params, _scene(spec["t_end"]), progress=False, initial=x0)
+    finally:
+        Simulation.step = step
+    per_step = [dt / n for n, dt in chunks[1:] if n > 0]
+    forces = _snapshot_forces(params, x0, spec["snapshots"])
+    np.save(spec["forces"], forces)
+    return {"status": result.status, "steps": result.steps,
+            "ms_per_step": 1e3 * float(np.median(per_step)),
+            "ms_per_step_mean": 1e3 * sum(dt for _, dt in chunks[1:]) / sum(n for n, _ in chunks[1:])}
+
+
+def _snapshot_forces(params, x0: np.ndarray, snapshots: str) -> np.ndarray:
+    """Slab forces (no ball) of this setting on the reference's snapshot states, [k, n, 2]."""
+    import dataclasses
+    from .engine.simulation import Simulation
+    from .h5md import open_run
+    from .lattice import triangular
+    snap = open_run(snapshots).snapshots
+    sim = Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
+    terms = [t for t in SLAB_TERMS if t in sim.available_terms]
+    out = []
+    for x, v in zip(snap["position"].value, snap["velocity"].value):
+        sim.set_state(x, v)
+        out.append(sim.compute_forces(terms))
+    return np.array(out)
+
+
+def observable_errors(path: Path, ref_path: Path) -> dict[str, float]:
+    """RMS relative error of each OBSERVED series of run ``path`` against run ``ref_path``."""
+    from .h5md import open_run
+    run, ref = open_run(path), open_run(ref_path)
+    t_ref = ref.observables["Fx"].time
+    grid = np.arange(2.0, t_ref[-1] + 1e-9, 0.2)  # load and pull phases
+    out = {}
+    for name in OBSERVED:
+        a, b = run.observables[name], ref.observables[name]
+        if len(a) < 2 or a.time[-1] < grid[-1] - 1e-9:
+            out[name] = float("nan")
+            continue
+        ya, yb = np.interp(grid, a.time, a.value), np.interp(grid, b.time, b.value)
+        out[name] = float(np.sqrt(np.mean((ya - yb) ** 2)) / np.sqrt(np.mean(yb ** 2)))
+    return out
+
+
+def force_error(forces: np.ndarray, ref: np.ndarray) -> float:
+    rms = np.sqrt(np.mean(np.sum(ref ** 2, axis=2)))
+    return float(np.linalg.norm(forces - ref, axis=2).max() / rms)
+
+
+def launch(setting: Setting, out_dir: Path, base: dict, t_end: float,
+           snapshots: Path | None) -> dict:
+    """Run ``worker`` in a fresh process; snapshots: the reference run (None: its own)."""
+    key = "".join(c if c.isalnum() else "_" for c in setting.label)[:60]
+    out = out_dir / f"{key}.h5"
+    spec = {"setting": asdict(setting), "base": base, "t_end": t_end, "out": str(out),
+            "forces": str(out_dir / f"{key}_forces.npy"), "snapshots": str(snapshots or out)}
+    env = dict(os.environ, TAICHI_ADHESION_LOG="error")
+    proc = subprocess.run([sys.executable, "-m", "taichi_adhesion.bench", "--worker", json.dumps(spec)],
+                          capture_output=True, text=True, env=env)
+    if proc.returncode != 0:
+        tail = (proc.stderr.strip().splitlines() or ["?"])[-1]
+        return {"status": "failed", "error": tail, "out": spec["out"], "forces": spec["forces"]}
+    return {**json.loads(proc.stdout.strip().splitlines()[-1]), "out": spec["out"],
+            "forces": spec["forces"]}
+
+
+def measure(out_dir: Path, settings=SETTINGS, base: dict | None = None, t_end: float = 60.0,
+            progress: bool = True) -> dict:
+    """Run the reference and each setting (skipping those in results.json); return all results."""
+    base = base or {}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    store = out_dir / "results.json"
+    results = json.loads(store.read_text()) if store.exists() else {}
+    if results.get("_config") != {"base": base, "t_end": t_end}:
+        results = {"_config": {"base": base, "t_end": t_end}}
+    for setting in (REFERENCE, *settings):
+        if setting.label in results and results[setting.label]["status"] != "failed":
+            continue
+        t0 = time.monotonic()
+        r = launch(setting, out_dir, base, t_end, Path(results[REFERENCE.label]["out"])
+                    if setting is not REFERENCE else None)
+        if setting is REFERENCE and r["status"] != "complete":
+            raise RuntimeError(f"the reference run failed: {r.get('error')}")
+        if r["status"] != "failed" and setting is not REFERENCE:
+            ref = results[REFERENCE.label]
+            r["errors"] = observable_errors(Path(r["out"]), Path(ref["out"]))
+            r["force_error"] = force_error(np.load(r["forces"]), np.load(ref["forces"]))
+        r["setting"] = asdict(setting)
+        results[setting.label] = r
+        store.write_text(json.dumps(results, indent=1))
+        if progress:
+            print(f"[bench] {setting.label}: {r['status']}, {r.get('ms_per_step', float('nan')):.2f} "
+                  f"ms/step ({time.monotonic() - t0:.0f} s)", file=sys.stderr, flush=True)
+    return results
+
+
+def _error(r: dict) -> float:
+    """The setting's headline error: the largest of its observable errors."""
+    return max(r["errors"].values()) if "errors" in r else float("nan")
+
+
+def table(results: dict) -> str:
+    rows = ["| setting | precision | threads | ms/step | × default speed | RMS error Fx | "
+            "D_ind | A | max force error |", "|---|---|---|---|---|---|---|---|---|"]
+    default = results.get(SETTINGS[0].label, {}).get("ms_per_step")
+    for label, r in results.items():
+        if label.startswith("_"):
+            continue
+        st = r["setting"]
+        if r["status"] == "failed":
+            rows.append(f"| {label} | {st['precision']} | {st['threads']} | failed: "
+                        f"{r.get('error', '')} | | | | | |")
+            continue
+        e = r.get("errors", {})
+        speed = f"{default / r['ms_per_step']:.2f}" if default else ""
+        cells = [f"{e[k]:.2g}" if k in e else "(reference)" for k in OBSERVED]
+        fe = f"{r['force_error']:.2g}" if "force_error" in r else "(reference)"
+        rows.append(f"| {label} | {st['precision']} | {st['threads']} | {r['ms_per_step']:.2f} | "
+                    f"{speed} | {' | '.join(cells)} | {fe} |")
+    return "\n".join(rows)
+
+
+def pareto(results: dict) -> list[str]:
+    """Labels on the speed–error Pareto front (no other setting both faster and more accurate)."""
+    pts = {k: (r["ms_per_step"], _error(r)) for k, r in results.items()
+           if not k.startswith("_") and r["status"] != "failed" and "errors" in r
+           and np.isfinite(_error(r))}
+    return [k for k, (t, e) in pts.items()
+            if not any(t2 <= t and e2 <= e and (t2, e2) != (t, e) for t2, e2 in pts.values())]
+
+
+def plot(results: dict, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    front = pareto(results)
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for label, r in results.items():
+        if label.startswith("_") or "errors" not in r or not np.isfinite(_error(r)):
+            continue
+        on = label in front
+        ax.scatter(r["ms_per_step"], _error(r), c="C3" if on else "C0", zorder=3)
+        ax.annotate(label, (r["ms_per_step"], _error(r)), fontsize=7, xytext=(4, 3),
+                    textcoords="offset points")
+    pts = sorted((results[k]["ms_per_step"], _error(results[k])) for k in front)
+    if pts:
+        ax.step(*zip(*pts), where="post", c="C3", lw=1, label="Pareto front")
+        ax.legend(loc="upper right")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time per step [ms]")
+    ax.set_ylabel("largest RMS relative error of Fx, D_ind, A vs reference")
+    ax.set_title("Speed against error, paper protocol P = 25, N = 8000", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .cli import _setting
+    ap = argparse.ArgumentParser(prog="taichi-adhesion bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("runs/bench"), help="run files and results.json")
+    ap.add_argument("--report", type=Path, help="write the table (markdown) here")
+    ap.add_argument("--plot", type=Path, help="write the Pareto plot (PNG) here")
+    ap.add_argument("--t-end", type=float, default=60.0, help="shorten the protocol (default: whole, t = 60)")
+    ap.add_argument("--only", nargs="+", metavar="LABEL", help="run only these settings (by label prefix)")
+    ap.add_argument("--set", dest="overrides", type=_setting, action="append", default=[],
+                    metavar="GROUP.FIELD=VALUE",
+                    help="change the base model for every setting (e.g. slab.columns=60)")
+    ap.add_argument("--worker", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.worker:
+        print(json.dumps(worker(json.loads(args.worker))))
+        return 0
+    base: dict = {}
+    for group, name, value in args.overrides:
+        base.setdefault(group, {})[name] = value
+    settings = [s for s in SETTINGS if not args.only or any(s.label.startswith(p) for p in args.only)]
+    results = measure(args.out, settings, base, args.t_end)
+    text = (f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores; "
+            f"command: taichi-adhesion bench {' '.join(argv if argv is not None else sys.argv[1:])}\n\n"
+            f"{table(results)}\n\nPareto front: {', '.join(pareto(results))}\n")
+    print(text)
+    if args.report:
+        args.report.write_text(text)
+    if args.plot:
+        plot(results, args.plot)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
