@@ -205,7 +205,10 @@ def cmd_run(args) -> int:
     params, scene = _model(args)
     every = {k: v for k, v in (("guard_every", args.guard_every),
                                ("checkpoint_every", args.checkpoint_every)) if v is not None}
-    result = run(out, params, scene, progress=not args.quiet, **every)
+    try:
+        result = run(out, params, scene, progress=not args.quiet, **every)
+    except ValueError as e:  # inputs only the run can check (e.g. a ball started inside the slab)
+        raise UsageError(str(e)) from None
     if not args.quiet:
         print(f"{result.path}: {result.status}, {result.steps} steps in {result.wall_s:.1f} s")
     return 0

@@ -4,7 +4,8 @@ Defaults are the published values of the paper (Section 3, last paragraph) excep
 ``docs/model.md`` documents a reading: harmonic bonds by default (Eq. 5 taken literally has no
 force), U0adh negative (the text says U0adh < 0, the list prints 0.1), finite cutoffs.
 Every dataclass validates itself on construction and raises ``ValueError`` naming the field,
-the bad value and what is allowed.
+the bad value and what is allowed; ``ModelParams`` also refuses combinations whose grids or
+lists would not fit in memory (``MAX_*`` below), naming every field they depend on.
 """
 from __future__ import annotations
 
@@ -18,6 +19,15 @@ ANCHORS = ("glued", "free")
 ATTRACTION_METHODS = ("direct", "pm", "off")
 ADHESION_RULES = ("tether", "glue", "off")
 DETACH_CRITERIA = ("stretch", "force", "displacement")
+
+MAX_AUTOMATA = 10_000_000
+MAX_CELLS = 100_000_000         # cells of the neighbour grid
+MAX_LIST_SLOTS = 250_000_000    # automata × neighbour-list capacity (1 GB of int32)
+MAX_PM_NODES = 20_000_000       # nodes of the particle-mesh grid (6 fields of them)
+MAX_PM_TAPS = 2_000             # half-width of the particle-mesh kernel, in nodes (8 d / h)
+SWELL = 2.0
+"""Bound on how much the minimised slab outgrows the lattice as built in each direction (the
+K0 = 1 slab grows by 1.6, docs/model.md), for the size estimates."""
 
 
 def _fail(cls: str, name: str, value: Any, allowed: str) -> None:
@@ -69,16 +79,18 @@ class Slab:
     rows: int = 40
     spacing: float = 1.0
     mass: float = 0.1
-    bottom_y: float = 1.0
+    bottom_y: float = 1.0  # > 0: above the plate
     anchor: str = "glued"
 
     def __post_init__(self) -> None:
         for n in ("columns", "rows"):
             v = getattr(self, n)
-            if not (isinstance(v, int) and not isinstance(v, bool) and v >= 2):
-                _fail("Slab", n, v, "must be an integer >= 2")
-        _positive(self, "spacing", "mass")
-        _finite(self, "bottom_y")
+            if not (isinstance(v, int) and not isinstance(v, bool) and 2 <= v <= MAX_AUTOMATA // 2):
+                _fail("Slab", n, v, f"must be an integer in [2, {MAX_AUTOMATA // 2}]")
+        if self.columns * self.rows > MAX_AUTOMATA:
+            _fail("Slab", "columns", self.columns, f"with Slab.rows = {self.rows} that is "
+                  f"{self.columns * self.rows} automata, more than {MAX_AUTOMATA}")
+        _positive(self, "spacing", "mass", "bottom_y")
         _choice(self, "anchor", ANCHORS)
 
     @property
@@ -109,11 +121,17 @@ class Pair:
 
     def __post_init__(self) -> None:
         _positive(self, "c", "d", "repulsion_cutoff", "attraction_cutoff", "pm_spacing")
-        if self.attraction == "pm" and self.pm_spacing > 0.5 * self.d:
-            _fail("Pair", "pm_spacing", self.pm_spacing,
-                  f"must be <= d/2 = {0.5 * self.d:g} (the grid must resolve the attraction)")
         _non_negative(self, "C", "D")
         _choice(self, "attraction", ATTRACTION_METHODS)
+        if self.attraction == "pm" and self.pm_spacing > 0.5 * self.d:
+            _fail("Pair", "pm_spacing", self.pm_spacing,
+                  f"must be <= d/2 = {0.5 * self.d:g} with Pair.d = {self.d!r} (the grid must "
+                  f"resolve the attraction): lower pm_spacing or raise d")
+        if self.attraction == "pm" and 8.0 * self.d / self.pm_spacing > MAX_PM_TAPS:
+            _fail("Pair", "pm_spacing", self.pm_spacing,
+                  f"with Pair.d = {self.d!r} the kernel spans 8·d/pm_spacing = "
+                  f"{8.0 * self.d / self.pm_spacing:.3g} nodes, more than {MAX_PM_TAPS}: raise "
+                  f"pm_spacing, lower d, or use attraction = 'direct'")
 
 
 @dataclass(frozen=True)
@@ -228,7 +246,8 @@ class Adhesion:
             _fail("Adhesion", "dv_crit", self.dv_crit, "must be > 0 (math.inf disables it)")
         if self.rule == "glue" and self.detach == "stretch":
             _fail("Adhesion", "detach", self.detach,
-                  "'stretch' needs rule='tether'; use 'force' or 'displacement' with 'glue'")
+                  "'stretch' needs rule='tether', not Adhesion.rule = 'glue'; use 'force' or "
+                  "'displacement' with 'glue'")
 
 
 @dataclass(frozen=True)
@@ -253,6 +272,17 @@ class Numerics:
             _fail("Numerics", "neighbour_capacity", v, "must be an integer >= 0 (0 = automatic)")
 
 
+def _too_big(what: str, fields: str, instead: str) -> None:
+    raise ValueError(f"these parameters need {what}: {fields}; use {instead}")
+
+
+def neighbour_capacity(cutoff: float, spacing: float) -> int:
+    """Neighbour-list slots per automaton for a list radius ``cutoff`` on a triangular lattice
+    of ``spacing``: twice the mean count (the engine's default, Numerics.neighbour_capacity = 0)."""
+    ratio = min(cutoff / spacing, 1e9)  # spacing may be tiny: no overflow, no division by zero
+    return int(2.0 * math.pi * ratio * ratio * 2.0 / math.sqrt(3.0)) + 16
+
+
 @dataclass(frozen=True)
 class ModelParams:
     """Every setting of the model and its numerics; defaults are the paper's values."""
@@ -272,6 +302,35 @@ class ModelParams:
             expected = f.default_factory  # type: ignore[misc]
             if not isinstance(v, expected):  # type: ignore[arg-type]
                 _fail("ModelParams", f.name, v, f"must be a {expected.__name__} instance")
+        self._check_sizes()
+
+    def _check_sizes(self) -> None:
+        """Refuse grids and lists that would not fit in memory, naming the fields they need."""
+        s, nu, pair = self.slab, self.numerics, self.pair
+        extent = [SWELL * s.columns * s.spacing + 2 * nu.margin, SWELL * s.rows * s.spacing + 2 * nu.margin]
+        slab = (f"Slab.columns = {s.columns}, Slab.rows = {s.rows}, Slab.spacing = {s.spacing!r}, "
+                f"Numerics.margin = {nu.margin!r}")
+        lists = (f"Pair.repulsion_cutoff = {pair.repulsion_cutoff!r}, Dissipation.cutoff = "
+                 f"{self.dissipation.cutoff!r}, Numerics.skin = {nu.skin!r}")
+        list_cut = self.short_cutoff + nu.skin
+        cells = math.prod(max(1.0, e / list_cut) for e in extent)
+        if cells > MAX_CELLS:
+            _too_big(f"a neighbour grid of {cells:.3g} cells (at most {MAX_CELLS:g})", f"{slab}, {lists}",
+                     "a smaller slab or margin, or longer cutoffs")
+        slots = s.n * (nu.neighbour_capacity or neighbour_capacity(list_cut, s.spacing))
+        if slots > MAX_LIST_SLOTS:
+            _too_big(f"a neighbour list of {slots:.3g} slots (at most {MAX_LIST_SLOTS:g})",
+                     f"{slab}, {lists}, Numerics.neighbour_capacity = {nu.neighbour_capacity!r}",
+                     "fewer automata, shorter cutoffs or a smaller capacity")
+        size = math.hypot(*extent)
+        if pair.attraction == "direct" and pair.attraction_cutoff > size:
+            _too_big(f"Pair.attraction_cutoff = {pair.attraction_cutoff!r}, longer than the whole "
+                     f"neighbour grid ({size:.3g})", slab, f"at most {size:.3g}")
+        nodes = math.prod(e / pair.pm_spacing + 7 for e in extent)
+        if pair.attraction == "pm" and nodes > MAX_PM_NODES:
+            _too_big(f"a particle-mesh grid of {nodes:.3g} nodes (at most {MAX_PM_NODES:g})",
+                     f"{slab}, Pair.pm_spacing = {pair.pm_spacing!r}",
+                     "a coarser pm_spacing, a smaller slab, or attraction = 'direct'")
 
     @property
     def short_cutoff(self) -> float:

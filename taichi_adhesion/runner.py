@@ -198,10 +198,17 @@ def resume(path: str | Path, *, progress: bool = True) -> RunResult:
 
 
 def _check_start(sim, params: ModelParams, scene: Scene) -> None:
-    """Refuse a ball that starts so deep in the slab that Eq. 6 moves an automaton by more than
-    its range Ball.Rrep in the first step (F·dt²/m > Rrep, F = U0rep/Rrep·exp(depth/Rrep)):
-    such a start flings automata out and blows the run up at once (at dt = 0.02 deeper than
-    5.5; the default start has its deepest automaton 2.1 inside). Shallower starts relax."""
+    """Refuse a start whose forces are not finite (the engine cannot step it), and a ball that
+    starts so deep in the slab that Eq. 6 moves an automaton by more than its range Ball.Rrep
+    in the first step (F·dt²/m > Rrep, F = U0rep/Rrep·exp(depth/Rrep)): such a start flings
+    automata out and blows the run up at once (at dt = 0.02: deeper than 5.5; the default
+    start has its deepest automaton 2.1 inside). Shallower overlaps relax in the first phase."""
+    bad = np.flatnonzero(~np.isfinite(sim.compute_forces()).all(axis=1))
+    if bad.size:
+        x = sim.positions[bad[0]]
+        raise ValueError(f"the starting slab has non-finite forces on {bad.size} automata (first "
+                         f"{bad[0]}, at ({x[0]:.6g}, {x[1]:.6g})): two automata on top of each "
+                         f"other, where Eq. 2 and the bonds have no direction? Separate them")
     b, m, dt = params.ball, params.slab.mass, params.numerics.dt
     s = np.linalg.norm(sim.positions - sim.ball.position, axis=1) - b.R
     i = int(np.argmin(s))

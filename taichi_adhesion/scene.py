@@ -82,7 +82,8 @@ class Scene:
     """A protocol: phases in order, the default load, the ball's start, the recording triggers.
 
     ball_x: initial x of the ball centre (None: a quarter of the slab width from its left edge).
-    ball_gap: initial gap between the ball's bottom and the slab top (negative: overlap).
+    ball_gap: initial gap between the ball's bottom and the slab top (negative: overlap, at most
+    Ball.Rrep deep: the runner refuses deeper starts, which Eq. 6 would blow up).
     record_every: steps between observable records; snapshot_every: steps between snapshots
     of positions and velocities (0: none).
     """

@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
-DT_LIMIT = 0.045
+DT_LIMIT = 0.0425
 """Largest stable dt of the default model (paper preset and scene, N = 8000): measured in
-docs/model.md, section "Stability limit of dt" (0.045 stable, 0.0475 and above make energy)."""
+docs/model.md, section "Stability limit of dt" (0.0425 stable; 0.045 heats slowly; 0.0475 and above
+make energy within 10 time units)."""
 
 ENERGY_TOLERANCE = 0.1
 """Allowed energy gain beyond the work done, in units of N·m·v_drive²/2."""

@@ -1,0 +1,216 @@
+"""Hard cases: heavy loads, a ball flying away, dt around the measured stability limit, f32
+against f64 over a long run, fast pulling, automata leaving the grid or on top of each other,
+a ball started inside the slab. Each ends cleanly, or with a clear error — never a crash.
+The stability guard itself (stability.Guard) is tested on synthetic records first."""
+import dataclasses
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from taichi_adhesion.h5md import open_run
+from taichi_adhesion.params import ModelParams
+from taichi_adhesion.runner import RunFailed, run
+from taichi_adhesion.scene import Phase, SceneError, indent, lift, paper
+from taichi_adhesion.stability import DT_LIMIT, Guard, Unstable
+from taichi_adhesion.summary import summarise
+
+SLAB = ModelParams().replace(slab={"columns": 40, "rows": 12}, ball={"R": 10.0})
+THICK = ModelParams().replace(slab={"columns": 40, "rows": 40}, ball={"R": 15.0})
+"""A slab as thick as the paper's: its compressed bulk is what goes unstable first (docs/model.md,
+"Stability limit of dt"); thin test slabs are stable well above the limit."""
+
+
+def record(ke=1.0, pe=0.0, fx=0.0, fz=0.0, y=10.0, **extra):
+    return {"kinetic_energy": ke, "potential_energy": pe, "Fx": fx, "Fz": fz,
+            "ball_position": np.array([0.0, y]), **extra}
+
+
+# --- the guard on synthetic records ------------------------------------------------------
+
+def test_guard_counts_the_work_of_the_ball():
+    """Energy that the ball put in (F·ΔX) is no gain; the same rise without work is."""
+    g = Guard(n=100, mass=0.1, dt=0.02)  # tolerance 0.1 · 100 · 0.1 / 2 = 0.5 at speed 1
+    g.check(0, 0.0, record(pe=0.0, fz=10.0, y=10.0), ("bonds",), 1.0)
+    g.check(10, 0.2, record(pe=10.0, fz=10.0, y=9.0), ("bonds",), 1.0)  # W = −F·ΔX = +10
+    g.check(20, 0.4, record(pe=9.0, fz=10.0, y=9.0), ("bonds",), 1.0)  # dissipation: falls
+    with pytest.raises(Unstable) as e:
+        g.check(30, 0.6, record(pe=9.6, fz=10.0, y=9.0), ("bonds",), 1.0)  # +0.6, no work
+    d = e.value.diagnosis
+    assert (d.kind, d.step, d.last_good_step) == ("energy", 30, 20)
+    assert "energy exploded" in d.message and "since step 20" in d.message
+    assert f"dt = 0.02 is within the measured stability limit dt = {DT_LIMIT:g}" in d.message
+
+
+def test_guard_starts_anew_when_the_terms_change_and_scales_with_the_drive():
+    g = Guard(n=100, mass=0.1, dt=0.1)
+    g.check(0, 0.0, record(pe=0.0), ("bonds",), 1.0)
+    g.check(10, 1.0, record(pe=50.0), ("bonds", "plate"), 1.0)  # other terms: a new balance
+    g.check(20, 2.0, record(pe=54.0), ("bonds", "plate"), 10.0)  # tolerance 50 at speed 10
+    with pytest.raises(Unstable, match=r"dt = 0.1 is above the measured stability limit.*--dt 0.02"):
+        g.check(30, 3.0, record(pe=110.0), ("bonds", "plate"), 10.0)
+
+
+def test_guard_rejects_non_finite_records():
+    g = Guard(n=10, mass=0.1, dt=0.02)
+    with pytest.raises(Unstable, match=r"step 5 .*non-finite kinetic_energy, Fx") as e:
+        g.check(5, 0.1, record(ke=np.nan, fx=np.inf), ("bonds",), 1.0)
+    assert e.value.diagnosis.kind == "non-finite"
+
+
+# --- hard cases on small slabs -----------------------------------------------------------
+
+def run_file(tmp_path, name, params, scene, **kw):
+    out = tmp_path / f"{name}.h5"
+    run(out, params, scene, progress=False, **kw)
+    return open_run(out)
+
+
+@pytest.mark.parametrize("load", [100.0, 150.0])
+def test_heavy_indentation_settles_at_the_load(tmp_path, load):
+    r = run_file(tmp_path, f"indent{load:g}", SLAB, indent(load))
+    assert r.complete and all(np.isfinite(s.value).all() for s in r.observables.values())
+    assert r["Fz"][-1] == pytest.approx(load, rel=0.02)  # Eq. 13 has settled: Fz = P
+    ball_bottom = r["ball_position"][-1, 1] - SLAB.ball.R
+    assert r["indentation"][-1] > 0 and ball_bottom > SLAB.slab.bottom_y  # above the fixed row
+    x = r.snapshots["position"].value[-1]
+    assert x[:, 1].min() > 0  # nothing pushed through the plate
+
+
+def test_ball_flying_away_ends_cleanly(tmp_path):
+    """P = −50: the ball rises at γ·|P| = 5 and leaves the slab where it was."""
+    r = run_file(tmp_path, "lift", SLAB, lift(-50.0))
+    s = summarise(r, window=5.0)
+    assert r.complete and s.detached and s.D_rate_slide == pytest.approx(-5.0, rel=1e-6)
+    assert r["n_attached"][-1] == 0 and np.isfinite(r["kinetic_energy"]).all()
+    first, last = r.snapshots["position"].value[[0, -1]]
+    assert last[:, 1].max() < first[:, 1].max() + 1.0  # no automaton carried off by the ball
+
+
+@pytest.mark.parametrize("preset", ["paper", "calibrated"])
+def test_pulling_at_vx_10(tmp_path, preset):
+    from taichi_adhesion.presets import preset as named
+
+    params = named(preset).replace(slab={"columns": 40, "rows": 12}, ball={"R": 10.0})
+    scene = dataclasses.replace(paper(25.0), phases=(
+        Phase("relax", 2.0), Phase("load", 4.0, "load"), Phase("pull", 2.0, "pull", vx=10.0)))
+    r = run_file(tmp_path, f"vx10_{preset}", params, scene)
+    pull = r["phase"] == 2
+    assert r.complete and np.isfinite(r["Fx"]).all()
+    assert np.allclose(np.diff(r["ball_position"][pull, 0]), 10.0 * 10 * 0.02)  # the ball keeps Vx
+    assert r["Fx"][pull].mean() < 0  # friction against the pull
+
+
+def test_dt_below_and_at_the_limit_is_stable(tmp_path):
+    for factor in (0.5, 1.0):
+        p = THICK.replace(numerics={"dt": factor * DT_LIMIT})
+        r = run_file(tmp_path, f"dt{factor}", p, paper().truncated(12.0))
+        assert r.complete and np.isfinite(r["kinetic_energy"]).all()
+
+
+def test_dt_above_the_limit_fails_naming_dt_and_the_limit(tmp_path):
+    dt = 1.5 * DT_LIMIT
+    out = tmp_path / "dt1.5.h5"
+    with pytest.raises(RunFailed) as e:
+        run(out, THICK.replace(numerics={"dt": dt}), paper().truncated(12.0), progress=False)
+    message = str(e.value)
+    assert f"dt = {dt:g} is above the measured stability limit dt = {DT_LIMIT:g}" in message
+    assert "energy exploded" in message and "step " in message
+    r = open_run(out)
+    assert r.status == "failed" and r.message == message
+    assert r.diagnosis["kind"] == "energy" and r.diagnosis["dt"] == dt
+    assert r.checkpoint_step is not None and r.checkpoint_step <= r.diagnosis["last_good_step"]
+
+
+F32_RUN = """
+import json, sys
+import numpy as np
+from taichi_adhesion import runtime
+runtime.init("cpu", sys.argv[1], threads=1)
+import dataclasses
+from taichi_adhesion.params import ModelParams
+from taichi_adhesion.runner import run
+from taichi_adhesion.h5md import open_run
+from taichi_adhesion.scene import indent
+p = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
+scene = dataclasses.replace(indent(25.0).truncated(200.0), record_every=100, snapshot_every=0,
+                            ball_gap=float(sys.argv[2]))
+start = open_run(sys.argv[4]).snapshots["position"].value[0] if len(sys.argv) > 4 else None
+run(sys.argv[3], p, scene, progress=False, initial=start)
+r = open_run(sys.argv[3]); late = r.observables["Fz"].time > 150
+print(json.dumps({k: float(r[k][late].mean()) for k in ("Fz", "indentation", "n_contact")}
+                 | {"status": r.status}))
+"""
+
+
+def test_f32_against_f64_over_t_200(tmp_path, env_cache):
+    """Indentation at P = 25 to t = 200 (10^4 steps), the f32 run started from the f64 run's
+    slab (a slab minimised in f32 stops elsewhere within FIRE's force tolerance, 2 % off in
+    D_ind). Measured: the settled observables (means over t ∈ [150, 200]) agree to ~1e-6
+    (D_ind 2.714743 against 2.714740, Fz 25.00000 against 24.99996): f32 keeps ~7 digits and
+    the dissipative slab does not amplify its rounding. Tolerance 1e-4 relative, a margin of
+    100 over that for other machines and thread counts; a start moved by 1e-6 moves them by
+    ~1e-7 in f64, so the test would see a chaotic amplification if there were one."""
+    def once(precision, gap, name, start=None):
+        args = [precision, str(gap), str(tmp_path / name)] + ([str(tmp_path / start)] if start else [])
+        res = subprocess.run([sys.executable, "-c", F32_RUN, *args], capture_output=True,
+                             text=True, timeout=600, env=env_cache)
+        assert res.returncode == 0, res.stderr[-2000:]
+        return json.loads(res.stdout.strip().splitlines()[-1])
+
+    a, b = once("f64", 0.0, "a.h5"), once("f64", 1e-6, "b.h5")
+    c = once("f32", 0.0, "c.h5", start="a.h5")
+    assert a["status"] == b["status"] == c["status"] == "complete"
+    assert a["Fz"] == pytest.approx(25.0, rel=0.01)
+    for key in ("Fz", "indentation", "n_contact"):
+        assert b[key] == pytest.approx(a[key], rel=1e-5), (key, a, b)
+        assert c[key] == pytest.approx(a[key], rel=1e-4), (key, a, c)
+
+
+def test_automaton_carried_out_of_the_grid_is_a_clear_failure(tmp_path):
+    """Glue that never lets go, and a ball lifted kinematically: the glued automata leave the
+    cell grid; the run stops with the engine's message (what left, where, what to change)."""
+    params = SLAB.replace(adhesion={"rule": "glue", "detach": "displacement", "f_crit": 1e6},
+                          numerics={"margin": 10.0})
+    scene = dataclasses.replace(paper(25.0), phases=(
+        Phase("relax", 1.0), Phase("lift", 20.0, "lift", vy=5.0)))
+    out = tmp_path / "escape.h5"
+    with pytest.raises(RunFailed, match=r"left the grid .*increase Numerics.margin"):
+        run(out, params, scene, progress=False)
+    r = open_run(out)
+    assert r.status == "failed" and r.diagnosis["kind"] == "grid" and r.checkpoint_step is not None
+
+
+def test_margin_too_small_to_relax_the_slab_is_a_clear_failure(tmp_path):
+    with pytest.raises(RunFailed, match=r"relaxing the starting slab failed .*left the grid"):
+        run(tmp_path / "m.h5", SLAB.replace(numerics={"margin": 0.3}), paper(), progress=False)
+    assert not (tmp_path / "m.h5").exists()
+
+
+def test_two_automata_on_top_of_each_other_are_refused(tmp_path):
+    from taichi_adhesion.equilibrium import relaxed_slab
+
+    x = relaxed_slab(SLAB).copy()
+    x[100] = x[101]
+    with pytest.raises(ValueError, match=r"non-finite forces on 2 automata .*on top of each other"):
+        run(tmp_path / "c.h5", SLAB, paper(), progress=False, initial=x)
+
+
+def test_ball_started_inside_the_slab(tmp_path):
+    """Deep inside: refused, naming ball_gap and by how much to raise it; a shallower overlap
+    is pushed out during the relaxation (the documented recovery)."""
+    with pytest.raises(SceneError, match=r"ball_gap = -10.0 is invalid: .* deep inside the slab.*"
+                                         r"raise ball_gap by at least"):
+        run(tmp_path / "deep.h5", SLAB, dataclasses.replace(paper(), ball_gap=-10.0), progress=False)
+    r = run_file(tmp_path, "shallow", SLAB, dataclasses.replace(paper().truncated(3.0), ball_gap=-4.0))
+    assert r.complete
+    s = np.linalg.norm(r.snapshots["position"].value[0] - r["ball_position"][0], axis=1) - SLAB.ball.R
+    assert s.min() < -3.0  # it did start deep
+
+
+@pytest.fixture(scope="module")
+def env_cache(tmp_path_factory):
+    import os
+    return {**os.environ, "TAICHI_ADHESION_CACHE": str(tmp_path_factory.mktemp("cache"))}
