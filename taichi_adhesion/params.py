@@ -20,6 +20,7 @@ ATTRACTION_METHODS = ("direct", "pm", "off")
 ADHESION_RULES = ("tether", "glue", "off")
 DETACH_CRITERIA = ("stretch", "force", "displacement")
 
+MIN_LENGTH, MAX_LENGTH = 1e-12, 1e12  # the model's lengths are O(1e-5 … 1e3)
 MAX_AUTOMATA = 10_000_000
 MAX_CELLS = 100_000_000         # cells of the neighbour grid
 MAX_LIST_SLOTS = 250_000_000    # automata × neighbour-list capacity (1 GB of int32)
@@ -43,6 +44,15 @@ def _positive(obj: Any, *names: str) -> None:
         v = getattr(obj, n)
         if not (_is_number(v) and math.isfinite(v) and v > 0):
             _fail(type(obj).__name__, n, v, "must be a finite number > 0")
+
+
+def _length(obj: Any, *names: str) -> None:
+    """Lengths in [MIN_LENGTH, MAX_LENGTH]: their ratios and squares stay far from overflow in
+    the engine's constants (e.g. exp(−(rc/c)²))."""
+    for n in names:
+        v = getattr(obj, n)
+        if not (_is_number(v) and MIN_LENGTH <= v <= MAX_LENGTH):
+            _fail(type(obj).__name__, n, v, f"must be a length in [{MIN_LENGTH:g}, {MAX_LENGTH:g}]")
 
 
 def _non_negative(obj: Any, *names: str) -> None:
@@ -90,7 +100,8 @@ class Slab:
         if self.columns * self.rows > MAX_AUTOMATA:
             _fail("Slab", "columns", self.columns, f"with Slab.rows = {self.rows} that is "
                   f"{self.columns * self.rows} automata, more than {MAX_AUTOMATA}")
-        _positive(self, "spacing", "mass", "bottom_y")
+        _positive(self, "mass")
+        _length(self, "spacing", "bottom_y")
         _choice(self, "anchor", ANCHORS)
 
     @property
@@ -120,7 +131,7 @@ class Pair:
     pm_spacing: float = 2.0
 
     def __post_init__(self) -> None:
-        _positive(self, "c", "d", "repulsion_cutoff", "attraction_cutoff", "pm_spacing")
+        _length(self, "c", "d", "repulsion_cutoff", "attraction_cutoff", "pm_spacing")
         _non_negative(self, "C", "D")
         _choice(self, "attraction", ATTRACTION_METHODS)
         if self.attraction == "pm" and self.pm_spacing > 0.5 * self.d:
@@ -143,7 +154,7 @@ class Plate:
 
     def __post_init__(self) -> None:
         _non_negative(self, "C")
-        _positive(self, "c")
+        _length(self, "c")
 
 
 @dataclass(frozen=True)
@@ -162,7 +173,7 @@ class Bonds:
     def __post_init__(self) -> None:
         _choice(self, "model", BOND_MODELS)
         _non_negative(self, "K0")
-        _positive(self, "a", "R0")
+        _length(self, "a", "R0")
 
 
 @dataclass(frozen=True)
@@ -183,7 +194,8 @@ class Ball:
     cutoff: float = 15.0
 
     def __post_init__(self) -> None:
-        _positive(self, "R", "Rrep", "Radh", "gamma", "cutoff")
+        _length(self, "R", "Rrep", "Radh", "cutoff")
+        _positive(self, "gamma")
         _non_negative(self, "U0rep")
         _finite(self, "U0adh")
         if self.U0adh > 0:
@@ -200,7 +212,7 @@ class Dissipation:
 
     def __post_init__(self) -> None:
         _non_negative(self, "eta")
-        _positive(self, "cv", "cutoff")
+        _length(self, "cv", "cutoff")
 
 
 @dataclass(frozen=True)
@@ -237,13 +249,15 @@ class Adhesion:
     def __post_init__(self) -> None:
         _choice(self, "rule", ADHESION_RULES)
         _choice(self, "detach", DETACH_CRITERIA)
-        _positive(self, "dR_crit", "k", "f_crit")
+        _length(self, "dR_crit")
+        _positive(self, "k", "f_crit")
         if not (_is_number(self.spread) and 0 <= self.spread < 1):
             _fail("Adhesion", "spread", self.spread, "must be a number in [0, 1)")
         if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**31):
             _fail("Adhesion", "seed", self.seed, "must be an integer in [0, 2^31)")
-        if not (_is_number(self.dv_crit) and self.dv_crit > 0):
-            _fail("Adhesion", "dv_crit", self.dv_crit, "must be > 0 (math.inf disables it)")
+        if not (_is_number(self.dv_crit) and (0 < self.dv_crit <= MAX_LENGTH or self.dv_crit == math.inf)):
+            _fail("Adhesion", "dv_crit", self.dv_crit,
+                  f"must be a speed in (0, {MAX_LENGTH:g}] or math.inf (which disables it)")
         if self.rule == "glue" and self.detach == "stretch":
             _fail("Adhesion", "detach", self.detach,
                   "'stretch' needs rule='tether', not Adhesion.rule = 'glue'; use 'force' or "
@@ -266,7 +280,8 @@ class Numerics:
     neighbour_capacity: int = 0
 
     def __post_init__(self) -> None:
-        _positive(self, "dt", "skin", "margin")
+        _positive(self, "dt")
+        _length(self, "skin", "margin")
         v = self.neighbour_capacity
         if not (isinstance(v, int) and not isinstance(v, bool) and v >= 0):
             _fail("Numerics", "neighbour_capacity", v, "must be an integer >= 0 (0 = automatic)")

@@ -18,7 +18,7 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
+from typing import Any, Callable, Iterable
 
 import numpy as np
 
@@ -114,14 +114,17 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
         progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
         guard_every: int = DEFAULT_GUARD_EVERY,
         checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
-        initial: np.ndarray | None = None) -> RunResult:
+        initial: np.ndarray | None = None,
+        observer: Callable[[Any], None] | None = None) -> RunResult:
     """Run ``scene`` with ``params`` and write ``out`` (H5MD). Returns the final status.
 
     initial: the starting slab, shape [n, 2] (default: ``relaxed_slab(params)``; e.g. to start
     every setting of a benchmark from the same configuration).
 
-    Every ``guard_every`` steps the run checks its stability (``stability.Guard``); every
-    ``checkpoint_every`` steps it stores a checkpoint that :func:`resume` continues from.
+    Every ``guard_every`` steps the run checks its stability (``stability.Guard``) and then
+    calls ``observer(sim)`` if given (to measure more than the records, e.g. scripts/soak.py;
+    it must not change the simulation); every ``checkpoint_every`` steps it stores a checkpoint
+    that :func:`resume` continues from.
     Raises RunFailed (the file keeps the diagnosis and the last good checkpoint) if it blows up.
     """
     from .scene import paper
@@ -151,7 +154,7 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
                 "author": os.environ.get("USER", "unknown")}
     writer = _writer(out, sim, x0, parameters, metadata)
     status = _execute(writer, sim, params, scene, parameters, x0,
-                      label or f"{scene.name} P={scene.load:g}", progress)
+                      label or f"{scene.name} P={scene.load:g}", progress, observer=observer)
     return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
 
 
@@ -275,7 +278,8 @@ SNAPSHOT_FIELDS = ("position", "velocity", "attached")
 
 
 def _execute(writer: RunWriter, sim, params: ModelParams, scene: Scene, parameters: dict,
-             x0: np.ndarray, label: str, progress: bool, path: Path | None = None) -> str:
+             x0: np.ndarray, label: str, progress: bool, path: Path | None = None,
+             observer: Callable[[Any], None] | None = None) -> str:
     """Step the scene to its end, recording, guarding and checkpointing; end the file with its
     status. ``path``: where the file is (default: where the writer made it)."""
     from .engine import GridEscape, NeighbourOverflow
@@ -291,7 +295,7 @@ def _execute(writer: RunWriter, sim, params: ModelParams, scene: Scene, paramete
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
     try:
         _drive(writer, sim, scene, _reference(params, parameters["reference"]), x0, guard,
-               parameters["run"], bar, fresh)
+               parameters["run"], bar, fresh, observer or (lambda sim: None))
         writer.set_status("complete")
         return "complete"
     except KeyboardInterrupt:
@@ -313,7 +317,7 @@ def _execute(writer: RunWriter, sim, params: ModelParams, scene: Scene, paramete
 
 
 def _drive(writer: RunWriter, sim, scene: Scene, ref: Reference, x0: np.ndarray, guard: Guard,
-           settings: dict, bar: Progress, fresh: bool) -> None:
+           settings: dict, bar: Progress, fresh: bool, observer: Callable[[Any], None]) -> None:
     """The phases from ``sim.steps`` on (0, or a checkpoint's step) to the end of the scene.
 
     Records, snapshots, guard checks and checkpoints fall on multiples of their intervals and
@@ -327,6 +331,7 @@ def _drive(writer: RunWriter, sim, scene: Scene, ref: Reference, x0: np.ndarray,
         writer.write_observables(0, sim.time, values)
         _snapshot(writer, sim)
     guard.check(start, sim.time, values, sim.terms, _drive_speed(sim))  # the balance starts here
+    observer(sim)
     if fresh:
         writer.write_checkpoint(0, _checkpoint(sim, x0))
     for k, phase in enumerate(scene.phases):
@@ -350,6 +355,7 @@ def _drive(writer: RunWriter, sim, scene: Scene, ref: Reference, x0: np.ndarray,
                 _snapshot(writer, sim)
             if values is not None:
                 guard.check(s, sim.time, values, sim.terms, _drive_speed(sim))
+                observer(sim)
             if checkpoint:
                 writer.write_checkpoint(s, _checkpoint(sim, x0))
             bar.update(sim.time, s - start, phase.name)

@@ -105,7 +105,8 @@ class Guard:
         if balance < self._lowest:
             self._lowest, self._lowest_step = balance, step
         gain = balance - self._lowest
-        tolerance = ENERGY_TOLERANCE * 0.5 * self.n * self.mass * max(1.0, drive_speed) ** 2
+        speed = max(1.0, drive_speed)  # a product, not ** 2: inf, not OverflowError, for 1e300
+        tolerance = ENERGY_TOLERANCE * 0.5 * self.n * self.mass * speed * speed
         if gain > tolerance:
             self._fail("energy", step, time,
                        f"energy exploded: the slab gained {gain:.4g} more energy than the ball's "

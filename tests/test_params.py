@@ -25,6 +25,8 @@ BAD = [
     (Numerics, "dt", 0.0), (Numerics, "dt", -0.01), (Numerics, "skin", 0.0),
     (Numerics, "margin", -1.0), (Numerics, "neighbour_capacity", -5),
     (Numerics, "neighbour_capacity", 2.5),
+    (Slab, "bottom_y", 0.0), (Slab, "columns", 10**7), (Pair, "c", 1e-300), (Ball, "R", 1e200),
+    (Numerics, "margin", 1e13), (Adhesion, "dv_crit", 1e200),
 ]
 
 
@@ -66,3 +68,17 @@ def test_defaults_are_the_paper_values():
         (30.0, 1.0, 1.0, 0.1, -0.1, 0.1)
     assert (p.dissipation.cv, p.dissipation.eta) == (2.0, 0.25)
     assert (p.adhesion.dR_crit, p.adhesion.f_crit, p.adhesion.k, p.adhesion.dv_crit) == (1.0, 3.0, 3.0, 1.0)
+
+
+@pytest.mark.parametrize("groups,match", [
+    ({"numerics": {"margin": 1e6}}, r"a neighbour grid of .* cells .*Numerics.margin = 1000000.0"),
+    ({"slab": {"columns": 4000, "rows": 2000}}, r"a neighbour list of .* slots .*Slab.columns = 4000"),
+    ({"pair": {"attraction": "direct", "attraction_cutoff": 1e5}},
+     r"Pair.attraction_cutoff = 100000.0, longer than the whole neighbour grid"),
+    ({"pair": {"pm_spacing": 0.01}}, r"Pair.pm_spacing = 0.01 is invalid: with Pair.d = 10.0 the kernel"),
+    ({"pair": {"d": 1.0}}, r"Pair.pm_spacing = 2.0 is invalid: must be <= d/2 = 0.5 with Pair.d = 1.0"),
+    ({"adhesion": {"rule": "glue"}}, r"Adhesion.detach = 'stretch' .*not Adhesion.rule = 'glue'"),
+])
+def test_combinations_that_cannot_run_name_every_field_involved(groups, match):
+    with pytest.raises(ValueError, match=match):
+        ModelParams().replace(**groups)

@@ -1,0 +1,209 @@
+"""Input fuzzing (hypothesis): every parameter set and scene file is either accepted or refused
+with a ValueError naming the field; accepted ones run a few steps on a tiny slab and end
+complete with finite observables, or stop with a diagnosed RunFailed (the guard's job: a huge
+but finite input may blow up) — never another exception, NaN in a complete file, or a crash.
+
+The pure-Python parts try many inputs; the Taichi part varies what the compiled kernels take at
+run time (the scene, the load, the drive, dt), so that every example reuses one compiled setup.
+A slow test also runs changed model parameters (each one compiles anew)."""
+import dataclasses
+import json
+import math
+import tempfile
+import uuid
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
+
+from taichi_adhesion.h5md import open_run
+from taichi_adhesion.params import ModelParams
+from taichi_adhesion.runner import RunFailed, run
+from taichi_adhesion.scene import BALL_MODES, PHASE_KEYS, SCENE_KEYS, Phase, Scene, SceneError, load_toml
+from taichi_adhesion.terms import TERMS
+
+TINY = ModelParams().replace(slab={"columns": 12, "rows": 6}, ball={"R": 5.0})
+
+
+def fuzz(examples: int) -> settings:
+    """Few examples, no deadline (Taichi compiles), no example database in the work tree."""
+    return settings(max_examples=examples, deadline=None, database=None,
+                    suppress_health_check=list(HealthCheck))
+
+
+WORDS = ["glue", "tether", "off", "pm", "direct", "harmonic", "eq5", "free", "glued", "force",
+         "displacement", "stretch", "rest", "load", "pull", "lift", "x"]
+ANYTHING = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**20, 10**20), st.booleans(),
+    st.sampled_from(WORDS), st.text(max_size=4), st.lists(st.sampled_from(WORDS), max_size=2))
+"""Any TOML-able value: special floats, huge and negative numbers, wrong types."""
+
+FIELDS = [(g.name, f.name) for g in dataclasses.fields(ModelParams)
+          for f in dataclasses.fields(g.default_factory())]
+
+
+def plausible(group: str, field: str):
+    """Values a user might mean for a parameter, of its own type."""
+    default = getattr(getattr(ModelParams(), group), field)
+    if isinstance(default, str):
+        return st.sampled_from(WORDS)
+    if isinstance(default, int):
+        return st.integers(-3, 300)
+    return st.floats(-1e3, 1e3) | st.floats(1e-14, 1e14)
+
+
+def change():
+    """(group, field, value): mostly plausible, sometimes anything."""
+    return st.sampled_from(FIELDS).flatmap(
+        lambda gf: st.tuples(st.just(gf[0]), st.just(gf[1]), plausible(*gf) | ANYTHING))
+
+
+def changes(max_size: int = 3):
+    return st.lists(change(), min_size=1, max_size=max_size).map(
+        lambda cs: {g: {f: v for g2, f, v in cs if g2 == g} for g, _, _ in cs})
+
+
+def names(changed: dict) -> list[str]:
+    """How a message names each changed field, e.g. 'Ball.R = '."""
+    return [f"{type(getattr(ModelParams(), g)).__name__}.{f} = " for g, fs in changed.items() for f in fs]
+
+
+@fuzz(50)
+@given(changes())
+def test_parameters_are_accepted_or_refused_naming_a_changed_field(changed):
+    try:
+        ModelParams().replace(**changed)
+    except ValueError as e:
+        assert any(n in str(e) for n in names(changed)), (changed, str(e))
+
+
+# --- scene files ---------------------------------------------------------------------------
+
+SCENE_VALUES = {"name": st.text(min_size=1, max_size=4), "description": st.text(max_size=8),
+                "load": st.floats(-200, 200), "ball_x": st.floats(-50, 80),
+                "ball_gap": st.floats(-3, 5), "record_every": st.integers(0, 20),
+                "snapshot_every": st.integers(-1, 20)}
+PHASE_VALUES = {"name": st.sampled_from(["relax", "load", "pull", "x"]),
+                "duration": st.floats(-1, 5), "ball": st.sampled_from(BALL_MODES),
+                "load": st.floats(-200, 200), "vx": st.floats(-20, 20), "vy": st.floats(-20, 20),
+                "drop": st.lists(st.sampled_from(TERMS), max_size=2)}
+UNKNOWN = ["lod", "speed", "phases"]
+
+
+def table(values: dict, max_size: int):
+    keys = st.sampled_from(sorted(values) + UNKNOWN)
+    pair = keys.flatmap(lambda k: st.tuples(st.just(k), values.get(k, ANYTHING) | ANYTHING))
+    return st.lists(pair, max_size=max_size, unique_by=lambda kv: kv[0]).map(dict)
+
+
+def scene_doc():
+    params = st.lists(change(), max_size=2).map(
+        lambda cs: {g: {f: v for g2, f, v in cs if g2 == g} for g, _, _ in cs})
+    return st.fixed_dictionaries({"scene": table(SCENE_VALUES, 5),
+                                  "phase": st.lists(table(PHASE_VALUES, 6), max_size=3),
+                                  "params": params})
+
+
+def toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float) and not math.isfinite(v):
+        return "nan" if v != v else ("inf" if v > 0 else "-inf")
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)  # its escapes are TOML basic-string escapes
+    return "[" + ", ".join(toml_value(x) for x in v) + "]"
+
+
+def toml_text(doc: dict) -> str:
+    lines = ["[scene]", *(f"{k} = {toml_value(v)}" for k, v in doc["scene"].items())]
+    for ph in doc["phase"]:
+        lines += ["[[phase]]", *(f"{k} = {toml_value(v)}" for k, v in ph.items())]
+    for group, fields in doc["params"].items():
+        lines += [f"[params.{group}]", *(f"{k} = {toml_value(v)}" for k, v in fields.items())]
+    return "\n".join(lines) + "\n"
+
+
+@fuzz(50)
+@given(scene_doc())
+def test_scene_files_are_accepted_or_refused_naming_the_key(doc):
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "s.toml"
+        path.write_text(toml_text(doc))
+        try:
+            scene, overrides = load_toml(path)
+        except SceneError as e:
+            message = str(e)
+            keys = {*doc["scene"], *(k for ph in doc["phase"] for k in ph), "phase", "duration", "name"}
+            assert message.startswith(str(path)), message
+            assert any(k in message for k in keys), (doc, message)
+            return
+    assert set(overrides) == set(doc["params"])
+    try:
+        ModelParams().replace(**overrides)
+    except ValueError as e:
+        assert any(n in str(e) for n in names(overrides)), (overrides, str(e))
+
+
+# --- running what was accepted -------------------------------------------------------------
+
+def runs_cleanly(params: ModelParams, scene: Scene) -> str:
+    """Run; 'complete' with finite records, 'failed' with a diagnosis, or 'refused' by the
+    start checks naming the cause. Anything else fails the test."""
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / f"{uuid.uuid4().hex}.h5"
+        try:
+            run(out, params, scene, progress=False)
+        except RunFailed as e:
+            if out.exists():  # (a slab that cannot relax fails before the file)
+                r = open_run(out)
+                assert r.status == "failed" and r.diagnosis["message"] == str(e)
+            return "failed"
+        except ValueError as e:
+            assert "ball_gap" in str(e) or "non-finite forces" in str(e), str(e)
+            return "refused"
+        r = open_run(out)
+        assert r.complete
+        for name, series in r.observables.items():
+            assert np.isfinite(series.value).all(), name
+        return "complete"
+
+
+def phases():
+    def phase(i, ball, duration, load, vx, vy, drop):
+        vx = vx if ball != "pull" or vx else 1.0  # a pull needs vx != 0, a lift vy != 0
+        vy = vy if ball != "lift" or vy else 1.0
+        return Phase(f"p{i}", duration, ball, load, vx, vy, tuple(drop))
+    one = st.tuples(st.sampled_from(BALL_MODES), st.floats(0.001, 0.1),
+                    st.none() | st.floats(-1e6, 1e6), st.floats(-50, 50), st.floats(-50, 50),
+                    st.lists(st.sampled_from(TERMS), max_size=2))
+    return st.lists(one, min_size=1, max_size=3).map(
+        lambda ps: tuple(phase(i, *p) for i, p in enumerate(ps)))
+
+
+@fuzz(6)
+@given(phases(), st.floats(-1e3, 1e3), st.none() | st.floats(-100, 200), st.floats(-8, 30),
+       st.integers(1, 7), st.integers(0, 7), st.floats(1e-3, 0.06))
+def test_accepted_scenes_run_cleanly(phases, load, ball_x, ball_gap, record_every,
+                                     snapshot_every, dt):
+    scene = Scene("fuzz", phases, load=load, ball_x=ball_x, ball_gap=ball_gap,
+                  record_every=record_every, snapshot_every=snapshot_every)
+    assume(sum(round(p.duration / dt) for p in phases) <= 60)  # a few steps
+    runs_cleanly(TINY.replace(numerics={"dt": dt}), scene)
+
+
+@pytest.mark.slow
+@fuzz(12)
+@given(st.lists(st.sampled_from([gf for gf in FIELDS if gf[0] != "slab" or gf[1] in
+                                 ("mass", "spacing", "bottom_y", "anchor")]).flatmap(
+    lambda gf: st.tuples(st.just(gf[0]), st.just(gf[1]), plausible(*gf))), min_size=1, max_size=2))
+def test_accepted_model_parameters_run_cleanly(cs):
+    changed = {g: {f: v for g2, f, v in cs if g2 == g} for g, _, _ in cs}
+    try:
+        params = TINY.replace(**changed)
+    except ValueError:
+        assume(False)
+    runs_cleanly(params, Scene("fuzz", (Phase("rest", 0.1), Phase("load", 0.2, "load"),
+                                        Phase("pull", 0.2, "pull", vx=1.0))))
