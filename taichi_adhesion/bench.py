@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 OBSERVED = ("Fx", "indentation", "contact_length")
+PULL_START = 12.0  # the paper scene pulls from t = 12 on
 SLAB_TERMS = ("repulsion", "attraction", "dissipation", "bonds", "plate")
 
 
@@ -142,19 +143,25 @@ def _snapshot_forces(params, x0: np.ndarray, snapshots: str) -> np.ndarray:
 
 
 def observable_errors(path: Path, ref_path: Path) -> dict[str, float]:
-    """RMS relative error of each OBSERVED series of run ``path`` against run ``ref_path``."""
+    """Errors of run ``path`` against run ``ref_path``, per OBSERVED name: ``name`` the RMS
+    relative error of the series over the load and pull phases (a trajectory error), and
+    ``mean name`` the relative error of its mean over the pull phase (e.g. the friction)."""
     from .h5md import open_run
     run, ref = open_run(path), open_run(ref_path)
     t_ref = ref.observables["Fx"].time
-    grid = np.arange(2.0, t_ref[-1] + 1e-9, 0.2)  # load and pull phases
+    grid = np.arange(2.0, t_ref[-1] + 1e-9, 0.2)
+    pull = grid >= PULL_START
     out = {}
     for name in OBSERVED:
         a, b = run.observables[name], ref.observables[name]
         if len(a) < 2 or a.time[-1] < grid[-1] - 1e-9:
-            out[name] = float("nan")
+            out[name] = out[f"mean {name}"] = float("nan")
             continue
         ya, yb = np.interp(grid, a.time, a.value), np.interp(grid, b.time, b.value)
         out[name] = float(np.sqrt(np.mean((ya - yb) ** 2)) / np.sqrt(np.mean(yb ** 2)))
+        if pull.any():
+            mb = yb[pull].mean()
+            out[f"mean {name}"] = float(abs(ya[pull].mean() - mb) / abs(mb))
     return out
 
 
@@ -174,7 +181,7 @@ def launch(setting: Setting, out_dir: Path, base: dict, t_end: float,
     proc = subprocess.run([sys.executable, "-m", "taichi_adhesion.bench", "--worker", json.dumps(spec)],
                           capture_output=True, text=True, env=env)
     if proc.returncode != 0:
-        tail = (proc.stderr.strip().splitlines() or ["?"])[-1]
+        tail = " / ".join(proc.stderr.strip().splitlines()[-3:]) or f"exit {proc.returncode}"
         return {"status": "failed", "error": tail, "out": spec["out"], "forces": spec["forces"]}
     return {**json.loads(proc.stdout.strip().splitlines()[-1]), "out": spec["out"],
             "forces": spec["forces"]}
@@ -190,34 +197,51 @@ def measure(out_dir: Path, settings=SETTINGS, base: dict | None = None, t_end: f
     if results.get("_config") != {"base": base, "t_end": t_end}:
         results = {"_config": {"base": base, "t_end": t_end}}
     for setting in (REFERENCE, *settings):
-        if setting.label in results and results[setting.label]["status"] != "failed":
-            continue
-        t0 = time.monotonic()
-        r = launch(setting, out_dir, base, t_end, Path(results[REFERENCE.label]["out"])
-                    if setting is not REFERENCE else None)
+        r = results.get(setting.label)
+        if r is None or r["status"] == "failed":
+            t0 = time.monotonic()
+            r = launch(setting, out_dir, base, t_end, Path(results[REFERENCE.label]["out"])
+                       if setting is not REFERENCE else None)
+            r["setting"] = asdict(setting)
+            if progress:
+                print(f"[bench] {setting.label}: {r['status']}, "
+                      f"{r.get('ms_per_step', float('nan')):.2f} ms/step "
+                      f"({time.monotonic() - t0:.0f} s)", file=sys.stderr, flush=True)
         if setting is REFERENCE and r["status"] != "complete":
             raise RuntimeError(f"the reference run failed: {r.get('error')}")
-        if r["status"] != "failed" and setting is not REFERENCE:
+        if setting is not REFERENCE and r["status"] != "failed" and \
+                "mean Fx" not in r.get("errors", {}):
             ref = results[REFERENCE.label]
             r["errors"] = observable_errors(Path(r["out"]), Path(ref["out"]))
             r["force_error"] = force_error(np.load(r["forces"]), np.load(ref["forces"]))
-        r["setting"] = asdict(setting)
         results[setting.label] = r
         store.write_text(json.dumps(results, indent=1))
-        if progress:
-            print(f"[bench] {setting.label}: {r['status']}, {r.get('ms_per_step', float('nan')):.2f} "
-                  f"ms/step ({time.monotonic() - t0:.0f} s)", file=sys.stderr, flush=True)
     return results
 
 
-def _error(r: dict) -> float:
-    """The setting's headline error: the largest of its observable errors."""
-    return max(r["errors"].values()) if "errors" in r else float("nan")
+def _error(r: dict, kind: str = "") -> float:
+    """The setting's headline error: the largest RMS (kind "") or pull-mean (kind "mean ")
+    relative error of its observables."""
+    if "errors" not in r:
+        return float("nan")
+    return max(r["errors"].get(f"{kind}{k}", float("nan")) for k in OBSERVED)
+
+
+def _cells(r: dict, kind: str) -> list[str]:
+    e = r.get("errors")
+    return [f"{e.get(kind + k, float('nan')):.2g}" if e else "(reference)" for k in OBSERVED]
+
+
+def _failure(text: str) -> str:
+    """A failure message for a table cell: without the exception's module path, shortened."""
+    text = text.split(": ", 1)[1] if text.startswith("taichi_adhesion.") else text
+    return (text[:150] + " …") if len(text) > 150 else text
 
 
 def table(results: dict) -> str:
-    rows = ["| setting | precision | threads | ms/step | × default speed | RMS error Fx | "
-            "D_ind | A | max force error |", "|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| setting | precision | threads | ms/step | speed vs default | RMS error Fx | D_ind | A "
+            "| pull-mean error Fx | D_ind | A | max force error |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     default = results.get(SETTINGS[0].label, {}).get("ms_per_step")
     for label, r in results.items():
         if label.startswith("_"):
@@ -225,49 +249,51 @@ def table(results: dict) -> str:
         st = r["setting"]
         if r["status"] == "failed":
             rows.append(f"| {label} | {st['precision']} | {st['threads']} | failed: "
-                        f"{r.get('error', '')} | | | | | |")
+                        f"{_failure(r.get('error', ''))} |" + " |" * 8)
             continue
-        e = r.get("errors", {})
         speed = f"{default / r['ms_per_step']:.2f}" if default else ""
-        cells = [f"{e[k]:.2g}" if k in e else "(reference)" for k in OBSERVED]
         fe = f"{r['force_error']:.2g}" if "force_error" in r else "(reference)"
         rows.append(f"| {label} | {st['precision']} | {st['threads']} | {r['ms_per_step']:.2f} | "
-                    f"{speed} | {' | '.join(cells)} | {fe} |")
+                    f"{speed} | {' | '.join(_cells(r, ''))} | {' | '.join(_cells(r, 'mean '))} | "
+                    f"{fe} |")
     return "\n".join(rows)
 
 
-def pareto(results: dict) -> list[str]:
+def pareto(results: dict, kind: str = "") -> list[str]:
     """Labels on the speed–error Pareto front (no other setting both faster and more accurate)."""
-    pts = {k: (r["ms_per_step"], _error(r)) for k, r in results.items()
+    pts = {k: (r["ms_per_step"], _error(r, kind)) for k, r in results.items()
            if not k.startswith("_") and r["status"] != "failed" and "errors" in r
-           and np.isfinite(_error(r))}
+           and np.isfinite(_error(r, kind))}
     return [k for k, (t, e) in pts.items()
             if not any(t2 <= t and e2 <= e and (t2, e2) != (t, e) for t2, e2 in pts.values())]
 
 
 def plot(results: dict, path: Path) -> None:
+    """Two panels: time per step against the RMS (trajectory) and the pull-mean error."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    front = pareto(results)
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    for label, r in results.items():
-        if label.startswith("_") or "errors" not in r or not np.isfinite(_error(r)):
-            continue
-        on = label in front
-        ax.scatter(r["ms_per_step"], _error(r), c="C3" if on else "C0", zorder=3)
-        ax.annotate(label, (r["ms_per_step"], _error(r)), fontsize=7, xytext=(4, 3),
-                    textcoords="offset points")
-    pts = sorted((results[k]["ms_per_step"], _error(results[k])) for k in front)
-    if pts:
-        ax.step(*zip(*pts), where="post", c="C3", lw=1, label="Pareto front")
-        ax.legend(loc="upper right")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall time per step [ms]")
-    ax.set_ylabel("largest RMS relative error of Fx, D_ind, A vs reference")
-    ax.set_title("Speed against error, paper protocol P = 25, N = 8000", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    for ax, kind, what in zip(axes, ("", "mean "), ("RMS error of the series", "error of the pull-phase mean")):
+        front = pareto(results, kind)
+        for label, r in results.items():
+            e = _error(r, kind) if not label.startswith("_") else float("nan")
+            if not np.isfinite(e):
+                continue
+            ax.scatter(r["ms_per_step"], e, c="C3" if label in front else "C0", zorder=3)
+            ax.annotate(label.split(" (")[0], (r["ms_per_step"], e), fontsize=7, xytext=(4, 3),
+                        textcoords="offset points")
+        pts = sorted((results[k]["ms_per_step"], _error(results[k], kind)) for k in front)
+        if pts:
+            ax.step(*zip(*pts), where="post", c="C3", lw=1, label="Pareto front")
+            ax.legend(loc="upper right")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time per step [ms]")
+        ax.set_ylabel(f"largest {what} (Fx, D_ind, A)")
+        ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle("Speed against error: paper protocol, P = 25, N = 8000, against an f64 "
+                 "dt = 0.005 PM h = 1 reference", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -296,7 +322,8 @@ def main(argv: list[str] | None = None) -> int:
     results = measure(args.out, settings, base, args.t_end)
     text = (f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores; "
             f"command: taichi-adhesion bench {' '.join(argv if argv is not None else sys.argv[1:])}\n\n"
-            f"{table(results)}\n\nPareto front: {', '.join(pareto(results))}\n")
+            f"{table(results)}\n\nPareto front (RMS error): {', '.join(pareto(results))}; "
+            f"(pull-mean error): {', '.join(pareto(results, 'mean '))}\n")
     print(text)
     if args.report:
         args.report.write_text(text)

@@ -127,6 +127,10 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--format", choices=("xyz", "xdmf"), required=True)
     e.add_argument("--out", default=None, help="output path (default: beside the run file)")
     e.add_argument("--every", type=int, default=1, help="xyz: every k-th snapshot")
+    from .study import register as register_study
+    register_study(sub)
+    sub.add_parser("bench", add_help=False,
+                   help="speed against error over the paper protocol (taichi-adhesion bench --help)")
     return ap
 
 
@@ -309,12 +313,17 @@ def cmd_export(args) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["bench"]:  # its own parser (taichi_adhesion/bench.py)
+        from .bench import main as bench_main
+        return bench_main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     from .runner import RunFailed
+    from .study import cmd_study
 
     command = {"run": cmd_run, "sweep": cmd_sweep, "pcrit": cmd_pcrit, "info": cmd_info,
-               "export": cmd_export}[args.command]
+               "export": cmd_export, "study": cmd_study}[args.command]
     try:
         return command(args)
     except UsageError as e:

@@ -584,25 +584,9 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m taichi_adhesion.study``; exits as ``taichi-adhesion``: 2 bad input, 3 failed
-    points, 130 interrupted."""
-    from .cli import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_USAGE, UsageError, _Parser
-    from .runner import RunFailed
-
-    parser = _Parser(prog="taichi-adhesion study", description=__doc__.splitlines()[0])
-    _add_arguments(parser)
-    args = parser.parse_args(argv)
-    try:
-        return cmd_study(args)
-    except (UsageError, OSError) as e:
-        print(f"taichi-adhesion: error: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    except RunFailed as e:
-        print(f"taichi-adhesion: study: {e}", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        print("\ntaichi-adhesion: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    """``python -m taichi_adhesion.study``: the same as ``taichi-adhesion study``."""
+    from . import cli
+    return cli.main(["study", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

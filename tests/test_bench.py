@@ -32,7 +32,9 @@ def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     settings = [s for s in bench.SETTINGS if s.label.split(" (")[0] in KNOBS]
     assert len(settings) == len(KNOBS)
-    return out, bench.measure(out, settings, SMALL, t_end=13.0, progress=False)
+    with pytest.MonkeyPatch.context() as mp:  # the workers' own equilibrium cache
+        mp.setenv("TAICHI_ADHESION_CACHE", str(tmp_path_factory.mktemp("cache")))
+        return out, bench.measure(out, settings, SMALL, t_end=13.0, progress=False)
 
 
 @pytest.mark.slow
@@ -73,3 +75,10 @@ def test_results_are_kept_and_reported(results, capsys):
     assert front and all(f in res for f in front)
     bench.plot(res, out / "p.png")
     assert (out / "p.png").stat().st_size > 10_000
+
+
+def test_the_cli_hands_bench_its_arguments(capsys):
+    from taichi_adhesion.cli import main
+    with pytest.raises(SystemExit) as e:
+        main(["bench", "--help"])
+    assert e.value.code == 0 and "--t-end" in capsys.readouterr().out
