@@ -126,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("file")
     e.add_argument("--format", choices=("xyz", "xdmf"), required=True)
     e.add_argument("--out", default=None, help="output path (default: beside the run file)")
-    e.add_argument("--every", type=int, default=1, help="xyz: every k-th snapshot")
+    e.add_argument("--every", type=_count("--every"), default=1, help="xyz: every k-th snapshot")
     from .study import register as register_study
     register_study(sub)
     sub.add_parser("bench", add_help=False,
@@ -190,7 +190,7 @@ def _out_dir(text: str) -> Path:
     """An output directory for run files: created if needed, and writable."""
     out_dir = Path(text)
     if out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"--out-dir {out_dir} is not a directory")
+        raise UsageError(f"--out-dir {out_dir} is not a directory: choose a directory or a new path")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as e:
@@ -252,7 +252,10 @@ def cmd_sweep(args) -> int:
 
     out_dir = _out_dir(args.out_dir)
     params, scene = _model(args)
-    paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet)
+    try:
+        paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet)
+    except ValueError as e:  # inputs only a run can check (e.g. a ball started inside the slab)
+        raise UsageError(str(e)) from None
     if not args.quiet:
         for p in paths:
             print(p)
@@ -301,14 +304,12 @@ def cmd_export(args) -> int:
     path = Path(args.file)
     if not path.exists():
         raise UsageError(f"no such run file: {path}")
-    if args.format == "xyz":
-        out = Path(args.out) if args.out else path.with_suffix(".xyz")
-        _writable(out)
-        print(export_xyz(path, out, every=args.every))
-    else:
-        out = Path(args.out) if args.out else path.with_suffix(".xdmf")
-        _writable(out)
-        print(write_xdmf(path, out))
+    out = Path(args.out) if args.out else path.with_suffix(f".{args.format}")
+    _writable(out)
+    try:
+        print(export_xyz(path, out, every=args.every) if args.format == "xyz" else write_xdmf(path, out))
+    except ValueError as e:  # not a run file, no snapshots, a bad --every
+        raise UsageError(f"cannot export {path}: {e}") from None
     return 0
 
 
@@ -336,7 +337,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"taichi-adhesion: run failed: {e}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
-        print("\ntaichi-adhesion: interrupted", file=sys.stderr)
+        print("\ntaichi-adhesion: interrupted (a run file is marked so and goes on with "
+              "`taichi-adhesion run --resume FILE`; a sweep resumes when run again)", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

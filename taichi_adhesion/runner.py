@@ -422,13 +422,34 @@ def is_complete(path: str | Path) -> bool:
         return False
 
 
+def run_or_resume(path: str | Path, params: ModelParams, scene: Scene, progress: bool = True) -> str:
+    """Run ``scene`` into ``path``; if ``path`` holds an unfinished run of the same model, scene
+    and precision with a checkpoint, resume it instead of starting again. Returns the status."""
+    path = Path(path)
+    if _resumable(path, params, scene):
+        return resume(path, progress=progress).status
+    return run(path, params, scene, progress=progress).status
+
+
+def _resumable(path: Path, params: ModelParams, scene: Scene) -> bool:
+    try:
+        old = open_run(path)
+        return (old.status in ("running", "interrupted") and old.checkpoint_step is not None
+                and old.metadata.get("precision") == runtime.current().precision
+                and ModelParams.from_dict(old.parameters["model"]) == params
+                and _stored_scene(old.parameters["scene"]) == scene)
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+
+
 def run_path(out_dir: Path, scene: Scene, load: float) -> Path:
     return out_dir / f"{scene.name}_P{load:+g}.h5"
 
 
 def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | None = None,
           scene: Scene | None = None, jobs: int = 1, progress: bool = True) -> list[Path]:
-    """Run ``scene`` at each load into ``out_dir``; complete runs are skipped (resume).
+    """Run ``scene`` at each load into ``out_dir``; complete runs are skipped, unfinished ones
+    of the same inputs resumed from their checkpoints (``run_or_resume``).
     jobs > 1 runs that many in parallel processes. A run that fails does not stop the others;
     ``RunFailed`` listing the failures is raised at the end."""
     from .scene import paper
@@ -458,7 +479,7 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
     if jobs <= 1:
         for path, load in todo:
             try:
-                run(path, params, scene.with_load(load), progress=progress)
+                run_or_resume(path, params, scene.with_load(load), progress)
             except RunFailed as e:
                 failed(path, e)
     else:
@@ -484,4 +505,4 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
 
 def _sweep_worker(rt: tuple, path: str, params: ModelParams, scene: Scene, progress: bool) -> str:
     runtime.init(*rt)
-    return run(path, params, scene, progress=progress).status
+    return run_or_resume(path, params, scene, progress)

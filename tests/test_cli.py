@@ -102,6 +102,12 @@ def test_sweep_skips_complete_runs(env, tmp_path):
     (["sweep", "--loads", "1,a", "--out-dir", "{tmp}"], "--loads must be comma-separated numbers"),
     (["info", "{tmp}/none.h5"], "none.h5"),
     (["run", "--preset", "best", "--out", "{tmp}/x.h5"], "preset = 'best' is invalid"),
+    (["run", "--checkpoint-every", "0", "--out", "{tmp}/x.h5"], "--checkpoint-every must be a whole number >= 1"),
+    (["run", "--out", "{tmp}/x.h5", "--resume", "{tmp}/y.h5"], "not allowed with argument"),
+    (["run", "--resume", "{tmp}/none.h5"], "cannot resume .*none.h5"),
+    (["export", "{tmp}/bad.toml", "--format", "xyz"], "cannot export .*bad.toml: .*not a taichi_adhesion run file"),
+    (["export", "{tmp}/bad.toml", "--format", "xyz", "--every", "0"], "--every must be a whole number >= 1"),
+    (["sweep", "--out-dir", "{tmp}/bad.toml"], "--out-dir .*bad.toml is not a directory: choose"),
 ])
 def test_bad_input_is_one_clear_line(env, tmp_path, args, match):
     (tmp_path / "bad.toml").write_text('[scene]\nname = "b"\nlod = 3\n[[phase]]\nname = "a"\nduration = 1\n')
@@ -112,6 +118,15 @@ def test_bad_input_is_one_clear_line(env, tmp_path, args, match):
     assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
     import re
     assert re.search(match, lines[0]), lines[0]
+
+
+def test_a_ball_started_deep_in_the_slab_is_a_clear_usage_error(env, tmp_path):
+    toml = tmp_path / "deep.toml"
+    toml.write_text('[scene]\nname = "deep"\nball_gap = -10.0\n[[phase]]\nname = "relax"\nduration = 1.0\n')
+    res = cli(env, "run", "--scene", str(toml), "--out", str(tmp_path / "d.h5"), *SMALL)
+    lines = [l for l in res.stderr.splitlines() if l.strip() and not l.startswith("[Taichi]")]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert "ball_gap = -10.0 is invalid" in lines[0] and "raise ball_gap by at least" in lines[0]
 
 
 def test_unwritable_output(env, tmp_path):

@@ -127,3 +127,27 @@ w.write_checkpoint(20, {{"x": np.full((2, 2), 2.0), "n": np.arange(3) + 5}})
     np.testing.assert_array_equal(arrays["n"], np.arange(3))
     with h5py.File(tmp_path / "c.h5", "r", swmr=True) as f:
         np.testing.assert_array_equal(f["taichi_adhesion/checkpoint/slot1/x"][()], 2.0)
+
+
+def test_sweep_resumes_an_interrupted_run_of_the_same_inputs(tmp_path, capsys):
+    """A run stopped by Ctrl-C after its checkpoint at step 500 is resumed by the sweep (not
+    started again) and ends as the uninterrupted run."""
+    from taichi_adhesion.params import ModelParams
+    from taichi_adhesion.runner import run, run_path, sweep
+    from taichi_adhesion.scene import paper
+
+    params = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
+    scene = paper().truncated(14.0)  # 700 steps; checkpoints at 0 and 500
+
+    def stop(sim):
+        if sim.steps >= 560:
+            raise KeyboardInterrupt
+
+    path = run_path(tmp_path, scene, scene.load)
+    with pytest.raises(KeyboardInterrupt):
+        run(path, params, scene, progress=False, observer=stop)
+    assert open_run(path).status == "interrupted" and open_run(path).checkpoint_step == 500
+    sweep([scene.load], tmp_path, params, scene, progress=True)
+    assert "resuming at step 500" in capsys.readouterr().err
+    run(tmp_path / "whole.h5", params, scene, progress=False)
+    assert_same_records(open_run(path), open_run(tmp_path / "whole.h5"))
