@@ -11,8 +11,9 @@ Energy balance of the slab (E = kinetic + potential, from the records every 10 s
   ΔE     = E(end) − E(start)
   D      = ∫ η Σ_pairs w(r)|v_i − v_j|² dt  (Eqs. 9–10), sampled every --sample-every steps
            from positions and velocities (the engine does not accumulate it)
-  residual = W_slab − ΔE − D: the energy lost when tethers break (not exposed by the engine),
-           plus the sampling error of D and the integration error.
+  L      ≈ (tethers seen to break) × f_crit²/(2k): the spring energy released at a break
+           (tether rule; breaks counted from the attachment state every 10 steps)
+  residual = W_slab − ΔE − D − L: the sampling errors of D and L and the integration error.
 The load's own work −∫P dY splits into W_slab's vertical part and the ball's mobility loss
 (Eq. 13), reported beside it.
 
@@ -56,6 +57,8 @@ class Monitor:
 
     def __init__(self, window: int, sample_every: int) -> None:
         self.window, self.sample_every = window, sample_every
+        self.breaks = 0
+        self._attached: np.ndarray | None = None
         self.windows: list[tuple[int, float, float]] = []  # (step, wall s, max RSS MiB)
         self.power: list[tuple[float, float]] = []  # (t, dissipated power)
         self.dissipated_power = DissipatedPower()
@@ -66,6 +69,10 @@ class Monitor:
             self.windows.append((sim.steps, time.monotonic() - self.t0, max_rss_mib()))
         if sim.steps % self.sample_every == 0:
             self.power.append((sim.time, self.dissipated_power(sim)))
+        attached = sim.attached
+        if self._attached is not None:
+            self.breaks += int((self._attached & ~attached).sum())
+        self._attached = attached
 
 
 class DissipatedPower:
@@ -113,10 +120,13 @@ def balance(run, power: list[tuple[float, float]]) -> dict[str, float]:
             "E_start": float(E[0]), "t_end": float(t[-1])}
 
 
-def report(args, steps_done: int, wall: float, monitor: Monitor, terms: dict, status: str) -> str:
+def report(args, steps_done: int, wall: float, monitor: Monitor, terms: dict, status: str,
+           params) -> str:
+    a = params.adhesion
+    released = monitor.breaks * a.f_crit ** 2 / (2 * a.k) if a.rule == "tether" else 0.0
     w_slab = terms["W_pull"] + terms["W_vertical"]
     stored = terms["dE_kinetic"] + terms["dE_potential"]
-    residual = w_slab - stored - terms["dissipated"]
+    residual = w_slab - stored - terms["dissipated"] - released
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip() or "unknown"
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
@@ -154,17 +164,18 @@ def report(args, steps_done: int, wall: float, monitor: Monitor, terms: dict, st
         f"| ΔKE | {terms['dE_kinetic']:.4g} |",
         f"| ΔPE | {terms['dE_potential']:.4g} |",
         f"| dissipated by Eqs. 9–10 (sampled every {args.sample_every} steps) | {terms['dissipated']:.4g} |",
-        f"| **residual** W_slab − ΔE − D | **{residual:.4g}** ({100 * residual / max(abs(w_slab), 1e-300):.1f} % of W_slab) |",
+        f"| released at {monitor.breaks} tether breaks, ≈ breaks × f_crit²/(2k) | {released:.4g} |",
+        f"| **residual** W_slab − ΔE − D − L | **{residual:.4g}** ({100 * residual / max(abs(w_slab), 1e-300):.1f} % of W_slab) |",
         f"| work of the load on the ball, −∫P dY | {terms['W_load']:.4g} |",
         "",
         "Of the load's work, −∫Fy dY reaches the slab; the rest, −∫(P − Fy) dY, is the ball's "
         "mobility loss (Eq. 13's overdamping).", "",
-        "The residual is the energy lost when tethers break (the spring's k·d²/2 at a stretch d "
-        "> f_crit/k, ≥ 1.5 per break with the paper's k = f_crit = 3), which the engine does not "
-        "count, plus the error of sampling D and of the integration. An exact balance needs "
-        "engine support: accumulators of the dissipated energy (at the half-step velocities the "
-        "integrator uses), of the energy released at detachments, and of the ball's work per "
-        "step."]
+        "L takes each break at the threshold stretch f_crit/k (1.5 with the paper's k = f_crit "
+        "= 3; the stretch overshoots it by up to a step's motion) and misses tethers that attach "
+        "and break between two checks. D is sampled at the full-step velocities, the integrator "
+        "uses the half-step ones. An exact balance needs engine support: accumulators of the "
+        "dissipated energy, of the energy released at detachments and of the ball's work, "
+        "updated every step."]
     return "\n".join(lines) + "\n"
 
 
@@ -202,7 +213,7 @@ def main(argv=None) -> int:
     wall = time.monotonic() - t0
     r = open_run(path)
     terms = balance(r, monitor.power)
-    text = report(args, int(r.observables["Fx"].step[-1]), wall, monitor, terms, status)
+    text = report(args, int(r.observables["Fx"].step[-1]), wall, monitor, terms, status, params)
     Path(args.out).write_text(text)
     print(text)
     return 0 if status == "complete" else 3

@@ -295,6 +295,10 @@ def cmd_info(args) -> int:
         print(f"  observable {name:18s} {len(t):6d} records, {span}, last = {last}")
     for name, series in run.snapshots.items():
         print(f"  snapshot   {name:18s} {len(series.time):6d} frames, shape {series.value.shape[1:]}")
+    if run.checkpoint_step is not None:
+        resumable = run.status in ("running", "interrupted")
+        print(f"  checkpoint at step {run.checkpoint_step}"
+              + (f" (continue with: taichi-adhesion run --resume {args.file})" if resumable else ""))
     return 0
 
 

@@ -163,7 +163,8 @@ def resume(path: str | Path, *, progress: bool = True) -> RunResult:
     scene and run settings come from the file, the records after the checkpoint are dropped,
     and the run goes on as the uninterrupted run would have (bitwise on the CPU with the same
     thread count). A complete run is left as it is; a failed one or a file without a checkpoint
-    is a ValueError saying what to do."""
+    is a ValueError saying what to do. The run must not be still running elsewhere: its
+    writer would go on writing the file that this replaces."""
     path = Path(path)
     t_wall = time.monotonic()
     old = open_run(path)

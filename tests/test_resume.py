@@ -67,6 +67,8 @@ def test_sigkilled_run_resumes_bitwise(env, tmp_path, reference):
     assert not killed.complete, "the run ended before it was killed: lengthen RUN"
     assert killed.checkpoint_step >= 200
     assert killed.observables["Fx"].step[-1] >= killed.checkpoint_step  # records past it: dropped
+    info = cli(env, "info", str(out))
+    assert f"checkpoint at step {killed.checkpoint_step} (continue with: taichi-adhesion run --resume" in info.stdout
     res = cli(env, "run", "--resume", str(out))
     assert res.returncode == 0, res.stderr
     resumed = open_run(out)
