@@ -150,11 +150,14 @@ def report(args, steps_done: int, wall: float, monitor: Monitor, terms: dict, st
         lines.append(f"| {s0}–{s1} | {(s1 - s0) / max(w1 - w0, 1e-9):.1f} | {rss:.0f} |")
     rates = [(s1 - s0) / max(w1 - w0, 1e-9) for (s0, w0, _), (s1, w1, _) in
              zip(monitor.windows, monitor.windows[1:])]
-    if len(rates) >= 2:
-        lines += ["", f"Throughput drift, last window against the first: "
-                      f"{100 * (rates[-1] / rates[0] - 1):+.1f} %; spread (max/min) "
-                      f"{max(rates) / min(rates):.2f}. The machine is shared with other jobs, so "
-                      f"part of the spread is theirs."]
+    if len(rates) >= 4:
+        half = len(rates) // 2
+        slope = np.polyfit(np.arange(len(rates)), rates, 1)[0]
+        lines += ["", f"Throughput drift: the second half of the windows runs "
+                      f"{100 * (np.mean(rates[half:]) / np.mean(rates[:half]) - 1):+.1f} % against "
+                      f"the first; least-squares trend {100 * slope / np.mean(rates):+.2f} % per "
+                      f"window; spread (max/min) {max(rates) / min(rates):.2f}. The machine is "
+                      f"shared with other jobs, so part of the spread is theirs."]
     lines += [
         "", "## Energy balance of the slab", "",
         "| term | value |", "|---|---|",
