@@ -181,7 +181,8 @@ def launch(setting: Setting, out_dir: Path, base: dict, t_end: float,
     proc = subprocess.run([sys.executable, "-m", "taichi_adhesion.bench", "--worker", json.dumps(spec)],
                           capture_output=True, text=True, env=env)
     if proc.returncode != 0:
-        tail = " / ".join(proc.stderr.strip().splitlines()[-3:]) or f"exit {proc.returncode}"
+        lines = proc.stderr.strip().splitlines()
+        tail = lines[-1] if lines else f"exit {proc.returncode}"  # the exception's own line
         return {"status": "failed", "error": tail, "out": spec["out"], "forces": spec["forces"]}
     return {**json.loads(proc.stdout.strip().splitlines()[-1]), "out": spec["out"],
             "forces": spec["forces"]}
