@@ -25,6 +25,7 @@ MAX_AUTOMATA = 10_000_000
 MAX_CELLS = 100_000_000         # cells of the neighbour grid
 MAX_LIST_SLOTS = 250_000_000    # automata × neighbour-list capacity (1 GB of int32)
 MAX_PM_NODES = 20_000_000       # nodes of the particle-mesh grid (6 fields of them)
+MAX_REACH = 1_000_000           # cells a direct attraction looks across (its loops are int32)
 MAX_PM_TAPS = 2_000             # half-width of the particle-mesh kernel, in nodes (8 d / h)
 SWELL = 2.0
 """Bound on how much the minimised slab outgrows the lattice as built in each direction (the
@@ -337,10 +338,11 @@ class ModelParams:
             _too_big(f"a neighbour list of {slots:.3g} slots (at most {MAX_LIST_SLOTS:g})",
                      f"{slab}, {lists}, Numerics.neighbour_capacity = {nu.neighbour_capacity!r}",
                      "fewer automata, shorter cutoffs or a smaller capacity")
-        size = math.hypot(*extent)
-        if pair.attraction == "direct" and pair.attraction_cutoff > size:
-            _too_big(f"Pair.attraction_cutoff = {pair.attraction_cutoff!r}, longer than the whole "
-                     f"neighbour grid ({size:.3g})", slab, f"at most {size:.3g}")
+        reach = (pair.attraction_cutoff + nu.skin) / list_cut
+        if pair.attraction == "direct" and reach > MAX_REACH:
+            _too_big(f"a direct attraction reaching {reach:.3g} neighbour cells (at most {MAX_REACH:g}): "
+                     f"Pair.attraction_cutoff = {pair.attraction_cutoff!r}", lists,
+                     "a shorter attraction_cutoff (longer than the slab sums every pair already) or 'pm'")
         nodes = math.prod(e / pair.pm_spacing + 7 for e in extent)
         if pair.attraction == "pm" and nodes > MAX_PM_NODES:
             _too_big(f"a particle-mesh grid of {nodes:.3g} nodes (at most {MAX_PM_NODES:g})",

@@ -29,7 +29,7 @@ from .h5md import RunWriter, open_run, read_checkpoint, write_xdmf
 from .observables import OBSERVABLES, Reference, measure
 from .params import ModelParams
 from .scene import Phase, Scene, SceneError
-from .stability import Guard, Unstable
+from .stability import DT_LIMIT, Guard, Unstable
 
 
 class RunFailed(RuntimeError):
@@ -206,14 +206,15 @@ def _check_start(sim, params: ModelParams, scene: Scene) -> None:
     starts so deep in the slab that Eq. 6 moves an automaton by more than its range Ball.Rrep
     in the first step (F·dt²/m > Rrep, F = U0rep/Rrep·exp(depth/Rrep)): such a start flings
     automata out and blows the run up at once (at dt = 0.02: deeper than 5.5; the default
-    start has its deepest automaton 2.1 inside). Shallower overlaps relax in the first phase."""
+    start has its deepest automaton 2.1 inside). Shallower overlaps relax in the first phase.
+    dt counts up to the stability limit only: a larger dt is the guard's to diagnose."""
     bad = np.flatnonzero(~np.isfinite(sim.compute_forces()).all(axis=1))
     if bad.size:
         x = sim.positions[bad[0]]
         raise ValueError(f"the starting slab has non-finite forces on {bad.size} automata (first "
                          f"{bad[0]}, at ({x[0]:.6g}, {x[1]:.6g})): two automata on top of each "
                          f"other, where Eq. 2 and the bonds have no direction? Separate them")
-    b, m, dt = params.ball, params.slab.mass, params.numerics.dt
+    b, m, dt = params.ball, params.slab.mass, min(params.numerics.dt, DT_LIMIT)
     s = np.linalg.norm(sim.positions - sim.ball.position, axis=1) - b.R
     i = int(np.argmin(s))
     allowed = b.Rrep * math.log(max(b.Rrep * b.Rrep * m / (max(b.U0rep, 1e-300) * dt * dt), 1.0))

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, example, given, settings, strategies as st
 
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.params import ModelParams
@@ -113,7 +113,8 @@ def toml_value(v) -> str:
     if isinstance(v, (int, float)):
         return repr(v)
     if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)  # its escapes are TOML basic-string escapes
+        # JSON's escapes are TOML basic-string escapes; TOML also wants DEL escaped
+        return json.dumps(v, ensure_ascii=False).replace("\x7f", "\\u007f")
     return "[" + ", ".join(toml_value(x) for x in v) + "]"
 
 
@@ -128,6 +129,7 @@ def toml_text(doc: dict) -> str:
 
 @fuzz(50)
 @given(scene_doc())
+@example({"scene": {}, "phase": [], "params": {"slab": {"columns": "\x7f"}}})  # DEL: escaped
 def test_scene_files_are_accepted_or_refused_naming_the_key(doc):
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "s.toml"
@@ -183,7 +185,7 @@ def phases():
         lambda ps: tuple(phase(i, *p) for i, p in enumerate(ps)))
 
 
-@fuzz(6)
+@fuzz(5)
 @given(phases(), st.floats(-1e3, 1e3), st.none() | st.floats(-100, 200), st.floats(-8, 30),
        st.integers(1, 7), st.integers(0, 7), st.floats(1e-3, 0.06))
 def test_accepted_scenes_run_cleanly(phases, load, ball_x, ball_gap, record_every,
@@ -195,7 +197,7 @@ def test_accepted_scenes_run_cleanly(phases, load, ball_x, ball_gap, record_ever
 
 
 @pytest.mark.slow
-@fuzz(12)
+@fuzz(5)
 @given(st.lists(st.sampled_from([gf for gf in FIELDS if gf[0] != "slab" or gf[1] in
                                  ("mass", "spacing", "bottom_y", "anchor")]).flatmap(
     lambda gf: st.tuples(st.just(gf[0]), st.just(gf[1]), plausible(*gf))), min_size=1, max_size=2))

@@ -73,8 +73,8 @@ def test_defaults_are_the_paper_values():
 @pytest.mark.parametrize("groups,match", [
     ({"numerics": {"margin": 1e6}}, r"a neighbour grid of .* cells .*Numerics.margin = 1000000.0"),
     ({"slab": {"columns": 4000, "rows": 2000}}, r"a neighbour list of .* slots .*Slab.columns = 4000"),
-    ({"pair": {"attraction": "direct", "attraction_cutoff": 1e5}},
-     r"Pair.attraction_cutoff = 100000.0, longer than the whole neighbour grid"),
+    ({"pair": {"attraction": "direct", "attraction_cutoff": 1e10}},
+     r"a direct attraction reaching .* cells .*Pair.attraction_cutoff = 10000000000.0"),
     ({"pair": {"pm_spacing": 0.01}}, r"Pair.pm_spacing = 0.01 is invalid: with Pair.d = 10.0 the kernel"),
     ({"pair": {"d": 1.0}}, r"Pair.pm_spacing = 2.0 is invalid: must be <= d/2 = 0.5 with Pair.d = 1.0"),
     ({"adhesion": {"rule": "glue"}}, r"Adhesion.detach = 'stretch' .*not Adhesion.rule = 'glue'"),

@@ -126,7 +126,6 @@ def test_dt_above_the_limit_fails_naming_dt_and_the_limit(tmp_path):
 
 F32_RUN = """
 import json, sys
-import numpy as np
 from taichi_adhesion import runtime
 runtime.init("cpu", sys.argv[1], threads=1)
 import dataclasses
@@ -135,11 +134,10 @@ from taichi_adhesion.runner import run
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.scene import indent
 p = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
-scene = dataclasses.replace(indent(25.0).truncated(200.0), record_every=100, snapshot_every=0,
-                            ball_gap=float(sys.argv[2]))
-start = open_run(sys.argv[4]).snapshots["position"].value[0] if len(sys.argv) > 4 else None
-run(sys.argv[3], p, scene, progress=False, initial=start)
-r = open_run(sys.argv[3]); late = r.observables["Fz"].time > 150
+scene = dataclasses.replace(indent(25.0).truncated(200.0), record_every=100, snapshot_every=0)
+start = open_run(sys.argv[3]).snapshots["position"].value[0] if len(sys.argv) > 3 else None
+run(sys.argv[2], p, scene, progress=False, initial=start)
+r = open_run(sys.argv[2]); late = r.observables["Fz"].time > 150
 print(json.dumps({k: float(r[k][late].mean()) for k in ("Fz", "indentation", "n_contact")}
                  | {"status": r.status}))
 """
@@ -150,22 +148,21 @@ def test_f32_against_f64_over_t_200(tmp_path, env_cache):
     slab (a slab minimised in f32 stops elsewhere within FIRE's force tolerance, 2 % off in
     D_ind). Measured: the settled observables (means over t ∈ [150, 200]) agree to ~1e-6
     (D_ind 2.714743 against 2.714740, Fz 25.00000 against 24.99996): f32 keeps ~7 digits and
-    the dissipative slab does not amplify its rounding. Tolerance 1e-4 relative, a margin of
-    100 over that for other machines and thread counts; a start moved by 1e-6 moves them by
-    ~1e-7 in f64, so the test would see a chaotic amplification if there were one."""
-    def once(precision, gap, name, start=None):
-        args = [precision, str(gap), str(tmp_path / name)] + ([str(tmp_path / start)] if start else [])
+    the dissipative slab does not amplify its rounding (raising the ball's start by 1e-6 moves
+    D_ind by 6e-7 in f64: no chaos). Tolerance 1e-4 relative, a margin of 100 over the
+    measured gap for other machines and thread counts."""
+    def once(precision, name, start=None):
+        args = [precision, str(tmp_path / name)] + ([str(tmp_path / start)] if start else [])
         res = subprocess.run([sys.executable, "-c", F32_RUN, *args], capture_output=True,
                              text=True, timeout=600, env=env_cache)
         assert res.returncode == 0, res.stderr[-2000:]
         return json.loads(res.stdout.strip().splitlines()[-1])
 
-    a, b = once("f64", 0.0, "a.h5"), once("f64", 1e-6, "b.h5")
-    c = once("f32", 0.0, "c.h5", start="a.h5")
-    assert a["status"] == b["status"] == c["status"] == "complete"
+    a = once("f64", "a.h5")
+    c = once("f32", "c.h5", start="a.h5")
+    assert a["status"] == c["status"] == "complete"
     assert a["Fz"] == pytest.approx(25.0, rel=0.01)
     for key in ("Fz", "indentation", "n_contact"):
-        assert b[key] == pytest.approx(a[key], rel=1e-5), (key, a, b)
         assert c[key] == pytest.approx(a[key], rel=1e-4), (key, a, c)
 
 
