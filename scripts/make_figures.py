@@ -244,7 +244,9 @@ def make_parser(what: str = "figures", doc: str | None = None) -> argparse.Argum
     ap.add_argument("--quick", action="store_true",
                     help="small slab (80 x 16), R = 15, short phases: about 1.5 min on 2 cores")
     ap.add_argument("--cmap", default="jet", help="colour map (default jet, as in the paper)")
-    ap.add_argument("--jobs", type=int, default=1, help="runs simulated in parallel (default 1)")
+    ap.add_argument("--jobs", type=int, default=None,
+                    help="runs simulated in parallel, one thread each (default: the number of "
+                         "CPU cores on the CPU, 1 on a GPU)")
     ap.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
     ap.add_argument("--precision", default="f64", help="f64 (default) or f32")
     ap.add_argument("--threads", type=int, default=None,
@@ -260,6 +262,8 @@ def check_common(ap: argparse.ArgumentParser, args: argparse.Namespace) -> None:
         matplotlib.colormaps[args.cmap]
     except KeyError:
         ap.error(f"--cmap {args.cmap!r} is not a matplotlib colour map")
+    if args.jobs is None:  # processes of one thread keep both cores busy through serial parts
+        args.jobs = (os.cpu_count() or 1) if args.arch == "cpu" else 1
     if args.jobs < 1:
         ap.error(f"--jobs = {args.jobs} is invalid: must be >= 1")
 
