@@ -134,3 +134,14 @@ def test_near_far_split_at_full_capacity(spare):
     sim = Simulation(small_params(numerics={"neighbour_capacity": needed + spare}))
     _near_part_is_exact(sim)
     _check(sim, sim.positions)
+
+
+def test_a_nan_position_during_stepping_is_an_escape_not_a_crash():
+    """Two automata on one spot give NaN forces (bonds and repulsion divide by r); the next
+    step's displacement check must see the NaN (fast math hides it from comparisons)."""
+    sim = Simulation(small_params(pair={"attraction": "off"}))
+    x = sim.positions
+    x[20] = x[21]
+    sim.set_state(x)
+    with pytest.raises(GridEscape, match=r"automaton \d+ at \(nan, nan\)"):
+        sim.step(50)

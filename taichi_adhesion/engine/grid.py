@@ -44,6 +44,7 @@ class CellGrid:
         self.x1, self.y1 = float(self.hi[0]), float(self.hi[1])
         self.ncx, self.ncy = int(self.nc[0]), int(self.nc[1])
         self.capacity = int(capacity)
+        self.real = real
         ncell = int(self.nc[0] * self.nc[1])
         self.cell_count = ti.field(ti.i32, ncell)
         self.cell_start = ti.field(ti.i32, ncell)
@@ -72,7 +73,8 @@ class CellGrid:
         ti.loop_config(serialize=True)
         for i in range(self.n):
             p = self.x[i]
-            inside = (p[0] >= self.x0) and (p[0] < self.x1) and (p[1] >= self.y0) and (p[1] < self.y1)
+            inside = self.finite(p) and (p[0] >= self.x0) and (p[0] < self.x1) and \
+                (p[1] >= self.y0) and (p[1] < self.y1)
             if not inside:
                 if self.status[0] == 0:
                     self.status[0] = i + 1
@@ -150,9 +152,25 @@ class CellGrid:
         self.builds += 1
 
     @ti.func
+    def finite(self, p):
+        """True if both coordinates of p are finite, by their exponent bits (Taichi compiles
+        with fast math, under which a float comparison may not see a NaN)."""
+        ok = True
+        for k in ti.static(range(2)):
+            if ti.static(self.real == ti.f64):
+                ok = ok and (ti.bit_cast(p[k], ti.i64) >> 52) & 0x7FF != 0x7FF
+            else:
+                ok = ok and (ti.bit_cast(p[k], ti.i32) >> 23) & 0xFF != 0xFF
+        return ok
+
+    @ti.func
     def displacement2(self, i):
-        """Squared displacement of automaton i since the list was built."""
-        return (self.x[i] - self.x_built[i]).norm_sqr()
+        """Squared displacement of automaton i since the list was built; 1e30 (forcing a
+        rebuild, which reports it) if its position is not finite."""
+        d2 = (self.x[i] - self.x_built[i]).norm_sqr()
+        if not self.finite(self.x[i]):
+            d2 = 1e30
+        return d2
 
     @ti.kernel
     def _displacement(self) -> float:
