@@ -5,8 +5,9 @@
 Each size runs in a fresh process: the default model (all terms, PM attraction, f64) on the
 triangular slab as built, 200 × 40 automata scaled by the same factor in both directions,
 the ball resting on the surface. Time: median over chunks of 5 steps after a warm-up of 10 steps
-(compilation and the first list build excluded). Memory: the process's peak RSS after the run
-minus that of an N = 1000 process (Python, Taichi and the compiled kernels), per automaton.
+(compilation and the first list build excluded). Memory per automaton: the growth of the
+process's peak RSS from the previous size to this one, divided by the growth of N (the fixed
+part, Python, Taichi and the compiler's peak, cancels).
 """
 from __future__ import annotations
 
@@ -60,23 +61,24 @@ def main() -> None:
     if args.worker:
         print(json.dumps(worker(*json.loads(args.worker))))
         return
-    base = launch(50, 20, 5, args.threads)
     print(f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores, arch x64, f64, "
           f"{args.threads} threads, default model (PM h = 2, dissipation cut 6), dt = 0.02; "
           f"command: python scripts/bench_scaling.py {' '.join(sys.argv[1:])}\n")
     print("| N | columns × rows | neighbours per automaton | ms/step | ns per automaton-step | "
           "relative to the smallest | memory per automaton [kB] |")
     print("|---|---|---|---|---|---|---|")
-    first = None
+    first, previous = None, None
     for n in args.sizes:
         k = (n / 8000) ** 0.5
         columns, rows = int(round(200 * k)), int(round(40 * k))
         r = launch(columns, rows, args.steps, args.threads)
         per = 1e6 * r["ms_per_step"] / r["n"]
         first = first or per
-        mem = (r["rss"] - base["rss"]) / (r["n"] - base["n"]) / 1024
+        mem = f"{(r['rss'] - previous['rss']) / (r['n'] - previous['n']) / 1024:.2f}" \
+            if previous else "—"
+        previous = r
         print(f"| {r['n']} | {columns} × {rows} | {r['neighbours']:.0f} | {r['ms_per_step']:.1f} | "
-              f"{per:.0f} | {per / first:.2f} | {mem:.2f} |", flush=True)
+              f"{per:.0f} | {per / first:.2f} | {mem} |", flush=True)
 
 
 if __name__ == "__main__":
