@@ -121,7 +121,7 @@ def worker(spec: dict) -> dict:
     per_step = [dt / n for n, dt in chunks[1:] if n > 0]
     forces = _snapshot_forces(params, x0, spec["snapshots"])
     np.save(spec["forces"], forces)
-    return {"status": result.status, "steps": result.steps,
+    return {"status": result.status, "steps": result.steps, "dt": params.numerics.dt,
             "ms_per_step": 1e3 * float(np.median(per_step)),
             "ms_per_step_mean": 1e3 * sum(dt for _, dt in chunks[1:]) / sum(n for n, _ in chunks[1:])}
 
@@ -228,6 +228,11 @@ def _error(r: dict, kind: str = "") -> float:
     return max(r["errors"].get(f"{kind}{k}", float("nan")) for k in OBSERVED)
 
 
+def cost(r: dict) -> float:
+    """Wall seconds per unit of simulated time (what a run costs; ms/step hides dt)."""
+    return 1e-3 * r["ms_per_step"] / r["dt"]
+
+
 def _cells(r: dict, kind: str) -> list[str]:
     e = r.get("errors")
     return [f"{e.get(kind + k, float('nan')):.2g}" if e else "(reference)" for k in OBSERVED]
@@ -240,29 +245,30 @@ def _failure(text: str) -> str:
 
 
 def table(results: dict) -> str:
-    rows = ["| setting | precision | threads | ms/step | speed vs default | RMS error Fx | D_ind | A "
-            "| pull-mean error Fx | D_ind | A | max force error |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    default = results.get(SETTINGS[0].label, {}).get("ms_per_step")
+    rows = ["| setting | precision | threads | ms/step | s per unit time | speed vs default | "
+            "RMS error Fx | D_ind | A | pull-mean error Fx | D_ind | A | max force error |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    default = results.get(SETTINGS[0].label)
+    default = cost(default) if default and default["status"] != "failed" else None
     for label, r in results.items():
         if label.startswith("_"):
             continue
         st = r["setting"]
         if r["status"] == "failed":
             rows.append(f"| {label} | {st['precision']} | {st['threads']} | failed: "
-                        f"{_failure(r.get('error', ''))} |" + " |" * 8)
+                        f"{_failure(r.get('error', ''))} |" + " |" * 9)
             continue
-        speed = f"{default / r['ms_per_step']:.2f}" if default else ""
+        speed = f"{default / cost(r):.2f}" if default else ""
         fe = f"{r['force_error']:.2g}" if "force_error" in r else "(reference)"
         rows.append(f"| {label} | {st['precision']} | {st['threads']} | {r['ms_per_step']:.2f} | "
-                    f"{speed} | {' | '.join(_cells(r, ''))} | {' | '.join(_cells(r, 'mean '))} | "
+                    f"{cost(r):.3f} | {speed} | {' | '.join(_cells(r, ''))} | {' | '.join(_cells(r, 'mean '))} | "
                     f"{fe} |")
     return "\n".join(rows)
 
 
 def pareto(results: dict, kind: str = "") -> list[str]:
     """Labels on the speed–error Pareto front (no other setting both faster and more accurate)."""
-    pts = {k: (r["ms_per_step"], _error(r, kind)) for k, r in results.items()
+    pts = {k: (cost(r), _error(r, kind)) for k, r in results.items()
            if not k.startswith("_") and r["status"] != "failed" and "errors" in r
            and np.isfinite(_error(r, kind))}
     return [k for k, (t, e) in pts.items()
@@ -281,16 +287,17 @@ def plot(results: dict, path: Path) -> None:
             e = _error(r, kind) if not label.startswith("_") else float("nan")
             if not np.isfinite(e):
                 continue
-            ax.scatter(r["ms_per_step"], e, c="C3" if label in front else "C0", zorder=3)
-            ax.annotate(label.split(" (")[0], (r["ms_per_step"], e), fontsize=7, xytext=(4, 3),
+            ax.scatter(cost(r), e, c="C3" if label in front else "C0", zorder=3)
+            ax.annotate(label.split(" (")[0], (cost(r), e), fontsize=7, xytext=(4, 3),
                         textcoords="offset points")
-        pts = sorted((results[k]["ms_per_step"], _error(results[k], kind)) for k in front)
+        pts = sorted((cost(results[k]), _error(results[k], kind)) for k in front)
         if pts:
             ax.step(*zip(*pts), where="post", c="C3", lw=1, label="Pareto front")
-            ax.legend(loc="upper right")
+            ax.legend(loc="lower right")
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("wall time per step [ms]")
+        ax.margins(x=0.25, y=0.1)  # room for the labels
+        ax.set_xlabel("wall seconds per unit of simulated time")
         ax.set_ylabel(f"largest {what} (Fx, D_ind, A)")
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle("Speed against error: paper protocol, P = 25, N = 8000, against an f64 "
