@@ -52,6 +52,15 @@ def pcrit_bracket(directory: Path) -> str:
     return f"{0.5 * (lo + hi):g} ± {0.5 * (hi - lo):g} (detaches at {lo:g}, keeps contact at {hi:g})"
 
 
+def soak_section(path: Path) -> list[str]:
+    """The long soak's report (scripts/soak.py writes docs/soak.md), one heading level down."""
+    if not path.exists():
+        return ["## Long soak", "", f"No {path}: run `python scripts/soak.py`.", ""]
+    text = path.read_text().splitlines()
+    return ["## Long soak (copied from docs/soak.md, written by scripts/soak.py)", "",
+            *[("#" + line) if line.startswith("#") else line for line in text[1:]], ""]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default="runs")
@@ -87,6 +96,7 @@ def main() -> int:
               + (f"; failing: {', '.join(dict.fromkeys(failed))}" if failed else ""))
         if k == 0 and failed:
             status = 1
+    lines += soak_section(Path(args.out).parent / "soak.md")
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"[validate] wrote {args.out}")
     return status
