@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from taichi_adhesion import Simulation
-from tests.cases import perturbed_case, small_params
+from cases import perturbed_case, small_params
 
 
 def _driven(params):
