@@ -65,6 +65,13 @@ class Forces:
         return res
 
     @ti.func
+    def drag(self, vi, j, r2):
+        """Eq. 9 force on an automaton moving at vi from automaton j at r² < rc², and the
+        weight w = exp(−r²/cv²) it used."""
+        w = pot.dissipation_weight(r2, self.cv)
+        return -self.eta * w * (vi - self.s.v[j]), w
+
+    @ti.func
     def short_range(self, i, mask: ti.i32):
         """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy).
         Only the list's near part can hold pairs within the repulsion cutoff."""
@@ -77,15 +84,16 @@ class Forces:
                 j = self.g.nbr[i, k]
                 r2 = (xi - s.x[j]).norm_sqr()
                 if r2 < self.rc_diss2:
-                    fi -= self.eta * pot.dissipation_weight(r2, self.cv) * (vi - s.v[j])
+                    df, _ = self.drag(vi, j, r2)
+                    fi += df
         for k in range(self.g.nbr_near[i]):
             j = self.g.nbr[i, k]
             dx = xi - s.x[j]
             r2 = dx.norm_sqr()
             w = 0.0
             if (mask & DISS) and r2 < self.rc_diss2:
-                w = pot.dissipation_weight(r2, self.cv)
-                fi -= self.eta * w * (vi - s.v[j])
+                df, w = self.drag(vi, j, r2)
+                fi += df
             if (mask & REP) and r2 < self.rc_rep2:
                 g = 0.0
                 if ti.static(self.rep_power > 0):
