@@ -27,6 +27,8 @@ MAX_LIST_SLOTS = 250_000_000    # automata × neighbour-list capacity (1 GB of i
 MAX_PM_NODES = 20_000_000       # nodes of the particle-mesh grid (6 fields of them)
 MAX_REACH = 1_000_000           # cells a direct attraction looks across (its loops are int32)
 MAX_PM_TAPS = 2_000             # half-width of the particle-mesh kernel, in nodes (8 d / h)
+MAX_GAUSSIAN_TABLE = 1 << 22   # intervals of the pair Gaussian's table (32 MiB of float64)
+STENCIL = 2                    # neighbour cells per list radius (cells of side radius/STENCIL)
 SWELL = 2.0
 """Bound on how much the minimised slab outgrows the lattice as built in each direction (the
 K0 = 1 slab grows by 1.6, docs/model.md), for the size estimates."""
@@ -273,12 +275,18 @@ class Numerics:
     has moved more than skin/2. ``margin``: empty space around the slab covered by the cell grid;
     an automaton leaving the grid is an error. ``neighbour_capacity``: slots per automaton in the
     neighbour list (0 = estimated from the lattice density with a factor 2 headroom).
+    ``gaussian_table``: intervals of the linearly interpolated table of the pair Gaussian
+    w = exp(−r²/s²) (s = cv, the Eq. 9 weight, when η > 0; else s = c, the Eq. 2 repulsion)
+    over r² below the larger cutoff rc of the terms that use it: one multiply and two loads
+    per pair instead of an exponential. Relative error of w ≤ (rc²/(s²·gaussian_table))²/8,
+    3.8e-8 at the defaults; the repulsion, w⁴ when c = cv/2, has 4×. 0 = the exponential.
     """
 
     dt: float = 0.02
     skin: float = 0.5
     margin: float = 40.0
     neighbour_capacity: int = 0
+    gaussian_table: int = 16384
 
     def __post_init__(self) -> None:
         _positive(self, "dt")
@@ -286,6 +294,10 @@ class Numerics:
         v = self.neighbour_capacity
         if not (isinstance(v, int) and not isinstance(v, bool) and v >= 0):
             _fail("Numerics", "neighbour_capacity", v, "must be an integer >= 0 (0 = automatic)")
+        v = self.gaussian_table
+        if not (isinstance(v, int) and not isinstance(v, bool) and (v == 0 or 16 <= v <= MAX_GAUSSIAN_TABLE)):
+            _fail("Numerics", "gaussian_table", v,
+                  f"must be 0 (the exponential) or an integer in [16, {MAX_GAUSSIAN_TABLE}]")
 
 
 def _too_big(what: str, fields: str, instead: str) -> None:
@@ -329,7 +341,7 @@ class ModelParams:
         lists = (f"Pair.repulsion_cutoff = {pair.repulsion_cutoff!r}, Dissipation.cutoff = "
                  f"{self.dissipation.cutoff!r}, Numerics.skin = {nu.skin!r}")
         list_cut = self.short_cutoff + nu.skin
-        cells = math.prod(max(1.0, e / list_cut) for e in extent)
+        cells = math.prod(max(1.0, STENCIL * e / list_cut) for e in extent)
         if cells > MAX_CELLS:
             _too_big(f"a neighbour grid of {cells:.3g} cells (at most {MAX_CELLS:g})", f"{slab}, {lists}",
                      "a smaller slab or margin, or longer cutoffs")
@@ -351,7 +363,10 @@ class ModelParams:
 
     @property
     def short_cutoff(self) -> float:
-        """The largest short-range cutoff (Eq. 2 repulsion, Eq. 9 dissipation)."""
+        """The largest short-range cutoff: Eq. 2 repulsion, and Eq. 9 dissipation unless η = 0
+        (then the dissipation is off and its cutoff does not widen the neighbour list)."""
+        if self.dissipation.eta == 0:
+            return self.pair.repulsion_cutoff
         return max(self.pair.repulsion_cutoff, self.dissipation.cutoff)
 
     def replace(self, **groups: dict[str, Any]) -> "ModelParams":

@@ -255,10 +255,14 @@ def _every(name: str, value: int) -> int:
 
 
 def _simulation(params: ModelParams, x0: np.ndarray):
-    """A Simulation of the slab starting at ``x0``; the cell grid is laid around ``x0``."""
-    from .engine import Simulation
+    """A Simulation of the slab starting at ``x0``; the cell grid is laid around ``x0``. A start
+    the engine cannot take (a neighbour list too small for it) is a RunFailed (no file yet)."""
+    from .engine import GridEscape, NeighbourOverflow, Simulation
 
-    return Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
+    try:
+        return Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
+    except (GridEscape, NeighbourOverflow) as e:
+        raise RunFailed(f"the starting slab cannot be set up (no run file written): {e}") from None
 
 
 def _reference(params: ModelParams, stored: dict) -> Reference:

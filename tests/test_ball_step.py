@@ -12,7 +12,10 @@ NO_ATT = ("repulsion", "plate", "bonds", "ball_repulsion", "ball_adhesion", "tet
 def case_sim(rule: str):
     extra = {"adhesion": {"rule": rule, "detach": "force" if rule == "glue" else "stretch",
                           "dv_crit": np.inf}}
-    params = small_params(**extra, ball={"R": 12.0, "Radh": 0.8, "U0adh": -0.5})
+    # The exponential, not the table: finite differences of a linearly interpolated force are
+    # chord slopes, off the analytic Hessian by O(table step).
+    params = small_params(**extra, ball={"R": 12.0, "Radh": 0.8, "U0adh": -0.5},
+                          numerics={"gaussian_table": 0})
     lat, x, v, ball, attached, anchor = perturbed_case(params, seed=11)
     sim = Simulation(params, lattice=lat, ball_position=ball)
     sim.set_terms(t for t in NO_ATT if t != "tether" or rule == "tether")

@@ -12,7 +12,9 @@ GRADIENT_TERMS = ["repulsion", "attraction", "plate", "bonds", "ball_repulsion",
 def sims():
     out = {}
     for model, extra in (("harmonic", {}), ("eq5", {"R0": 1.5})):
-        params = small_params(bonds={"model": model, **extra})
+        # The exponential, not the table: a linearly interpolated energy has chord slopes, off
+        # the analytic force by O(table step); the table's error is tested in test_engine_oracle.
+        params = small_params(bonds={"model": model, **extra}, numerics={"gaussian_table": 0})
         case = perturbed_case(params, seed=3)
         out[model] = (engine_for(params, case), case)
     return out

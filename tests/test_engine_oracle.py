@@ -20,16 +20,38 @@ CONFIGS = {
 }
 
 
+def _exact(groups: dict) -> dict:
+    """groups with the pair Gaussian evaluated by its exponential, not the table."""
+    return {**groups, "numerics": {**groups.get("numerics", {}), "gaussian_table": 0}}
+
+
 @pytest.mark.parametrize("name", sorted(CONFIGS))
 def test_kernels_match_oracle_f64(name):
-    errors = oracle_errors(small_params(**CONFIGS[name]), seed=1)
+    errors = oracle_errors(small_params(**_exact(CONFIGS[name])), seed=1)
     bad = {k: v for k, v in errors.items() if not v < 1e-10}
     assert not bad, bad
 
 
+@pytest.mark.parametrize("name", ["harmonic-tether", "harmonic-glue", "no-attraction"])
+@pytest.mark.parametrize("intervals", [256, 16384])
+def test_tabulated_gaussian_is_within_its_stated_error(name, intervals):
+    """With the table (Numerics.gaussian_table), every term stays within the stated relative
+    error of w, ε = (rc²/(s²·M))²/8, times 4 for the repulsion's w⁴ (+1 for rounding), and a
+    coarse table is measurably worse, so the table is really used."""
+    groups = {**CONFIGS[name], "numerics": {"gaussian_table": intervals}}
+    params = small_params(**groups)
+    rc2 = max(params.dissipation.cutoff, params.pair.repulsion_cutoff) ** 2
+    eps = (rc2 / (params.dissipation.cv ** 2 * intervals)) ** 2 / 8
+    errors = oracle_errors(params, seed=1)
+    bad = {k: v for k, v in errors.items() if not v < 5 * eps + 1e-10}
+    assert not bad, (eps, bad)
+    if intervals == 256:
+        assert errors["force:dissipation"] > 1e-3 * eps
+
+
 def test_kernels_match_oracle_without_ball():
     """Ball far away: no ball force at all, slab terms still match."""
-    params = small_params()
+    params = small_params(**_exact({}))
     lat, x, v, _, attached, anchor = perturbed_case(params, seed=2)
     sim = engine_for(params, (lat, x, v, np.array([0.0, 500.0]), np.zeros(lat.n, bool), anchor))
     assert sim.ball_force() == (0.0, 0.0)

@@ -145,3 +145,17 @@ def test_a_nan_position_during_stepping_is_an_escape_not_a_crash():
     sim.set_state(x)
     with pytest.raises(GridEscape, match=r"automaton \d+ at \(nan, nan\)"):
         sim.step(50)
+
+
+def test_cells_are_half_the_list_radius_and_the_stencil_still_finds_every_pair(sim):
+    """Cells of side cutoff/2 searched two cells each way: pairs just inside the cutoff across
+    two cell borders (the stencil's reach) are found."""
+    g = sim.grid
+    assert g.cell == pytest.approx(g.cutoff / 2)
+    x = triangular(sim.params.slab).positions.copy()
+    x[1] = x[0] + [g.cutoff * (1 - 1e-9), 0.0]
+    x[2] = x[0] + [0.0, g.cutoff * (1 - 1e-9)]
+    x[3] = x[0] + np.array([1.0, 1.0]) * g.cutoff * (1 - 1e-9) / np.sqrt(2)
+    _check(sim, x)
+    pairs = set(map(tuple, sim.grid.pairs().tolist()))
+    assert {(0, 1), (0, 2), (0, 3)} <= pairs

@@ -82,3 +82,10 @@ def test_defaults_are_the_paper_values():
 def test_combinations_that_cannot_run_name_every_field_involved(groups, match):
     with pytest.raises(ValueError, match=match):
         ModelParams().replace(**groups)
+
+
+def test_short_cutoff_ignores_the_dissipation_when_it_is_off():
+    """η = 0 switches Eq. 9 off, so its (longer) cutoff must not widen the neighbour list."""
+    p = ModelParams().replace(pair={"repulsion_cutoff": 3.0}, dissipation={"cutoff": 6.0})
+    assert p.short_cutoff == 6.0
+    assert p.replace(dissipation={"eta": 0.0}).short_cutoff == 3.0

@@ -186,6 +186,18 @@ def test_margin_too_small_to_relax_the_slab_is_a_clear_failure(tmp_path):
     assert not (tmp_path / "m.h5").exists()
 
 
+def test_neighbour_list_too_small_for_the_start_is_a_clear_failure(tmp_path):
+    """A start the list cannot hold fails naming the field and the capacity it needs, whether
+    the slab is relaxed for the run or given (a cached relaxed slab skips the relaxation)."""
+    from taichi_adhesion.equilibrium import relaxed_slab
+
+    small = SLAB.replace(numerics={"neighbour_capacity": 11})
+    for initial in (None, relaxed_slab(SLAB)):
+        with pytest.raises(RunFailed, match=r"neighbour_capacity >= \d+"):
+            run(tmp_path / "n.h5", small, paper(), progress=False, initial=initial)
+        assert not (tmp_path / "n.h5").exists()
+
+
 def test_two_automata_on_top_of_each_other_are_refused(tmp_path):
     from taichi_adhesion.equilibrium import relaxed_slab
 

@@ -5,6 +5,7 @@ so the hot path needs no float atomics. Terms are selected by a run-time bit mas
 
 import math
 
+import numpy as np
 import taichi as ti
 
 from ..params import ModelParams
@@ -51,10 +52,23 @@ class Forces:
         self.k = p.adhesion.k
         self.eta, self.cv = p.dissipation.eta, p.dissipation.cv
         self.rc_diss2 = p.dissipation.cutoff ** 2
-        # exp(−r²/c²) = w^k with w = exp(−r²/cv²) when k = (cv/c)² is a small integer and the
-        # repulsion lies inside the dissipation cutoff: one exponential per pair, not two.
-        self.rep_power = pot.exp_power(p.dissipation.cv, p.pair.c) \
-            if p.pair.repulsion_cutoff <= p.dissipation.cutoff else 0
+        # One Gaussian w = exp(−r²/s²) per pair: s = cv (the Eq. 9 weight) when the dissipation
+        # is on, else s = c. The repulsion exp(−r²/c²) is w^k when k = (s/c)² is a small integer
+        # and the repulsion lies inside the dissipation cutoff: one exponential per pair, not two.
+        dissipative = p.dissipation.eta > 0
+        self.width = p.dissipation.cv if dissipative else p.pair.c
+        inside = not dissipative or p.pair.repulsion_cutoff <= p.dissipation.cutoff
+        self.rep_power = pot.exp_power(self.width, p.pair.c) if inside else 0
+        reach2 = max(self.rc_diss2 if dissipative else 0.0,
+                     self.rc_rep2 if self.rep_power else 0.0)
+        # w from a linearly interpolated table over r² < reach² (Numerics.gaussian_table).
+        self.tabulated = bool(p.numerics.gaussian_table) and reach2 > 0
+        if self.tabulated:
+            m = p.numerics.gaussian_table
+            self.table_scale, self.table_last = m / reach2, m  # intervals per unit of r²
+            self.table = ti.field(state.real, m + 2)
+            r2 = np.arange(m + 2) / self.table_scale
+            self.table.from_numpy(np.exp(-r2 / self.width ** 2).astype(state.np_dtype))
 
     @ti.func
     def glued(self, i):
@@ -65,10 +79,24 @@ class Forces:
         return res
 
     @ti.func
+    def weight(self, r2):
+        """exp(−r²/s²) (s: ``width``) at r² inside the repulsion or dissipation cutoff; from the
+        table when there is one."""
+        w = 0.0
+        if ti.static(self.tabulated):
+            t = r2 * self.table_scale
+            k = ti.min(ti.cast(t, ti.i32), self.table_last)
+            a = self.table[k]
+            w = a + (t - k) * (self.table[k + 1] - a)
+        else:
+            w = ti.exp(-r2 / (self.width * self.width))
+        return w
+
+    @ti.func
     def drag(self, vi, j, r2):
         """Eq. 9 force on an automaton moving at vi from automaton j at r² < rc², and the
         weight w = exp(−r²/cv²) it used."""
-        w = pot.dissipation_weight(r2, self.cv)
+        w = self.weight(r2)
         return -self.eta * w * (vi - self.s.v[j]), w
 
     @ti.func
@@ -97,10 +125,9 @@ class Forces:
             if (mask & REP) and r2 < self.rc_rep2:
                 g = 0.0
                 if ti.static(self.rep_power > 0):
-                    if mask & DISS:
-                        g = self.C * pot.int_power(w, self.rep_power)
-                    else:
-                        g = self.C * ti.exp(-r2 / (self.c * self.c))
+                    if not (mask & DISS):  # else the drag has computed w
+                        w = self.weight(r2)
+                    g = self.C * pot.int_power(w, self.rep_power)
                 else:
                     g = self.C * ti.exp(-r2 / (self.c * self.c))
                 e, gfac = pot.gaussian_from(g, r2, self.c, self.rc_rep, self.rep_uc, self.rep_fc)
@@ -118,20 +145,18 @@ class Forces:
         cx, cy = g.cell_coords(xi)
         for oy in range(-self.att_reach, self.att_reach + 1):
             ccy = cy + oy
-            if 0 <= ccy < g.ncy:
-                for ox in range(-self.att_reach, self.att_reach + 1):
-                    ccx = cx + ox
-                    if 0 <= ccx < g.ncx:
-                        c = ccy * g.ncx + ccx
-                        for q in range(g.cell_start[c], g.cell_start[c] + g.cell_count[c]):
-                            j = g.sorted[q]
-                            dx = xi - s.x[j]
-                            r2 = dx.norm_sqr()
-                            if j != i and r2 < self.rc_att2:
-                                e, gfac = pot.gaussian(r2, -self.D, self.d, self.rc_att,
-                                                       self.att_uc, self.att_fc)
-                                fi += gfac * dx
-                                ei += 0.5 * e
+            if 0 <= ccy < g.ncy:  # a row of cells is contiguous in the sorted order
+                c0 = ccy * g.ncx + ti.max(cx - self.att_reach, 0)
+                c1 = ccy * g.ncx + ti.min(cx + self.att_reach, g.ncx - 1)
+                for q in range(g.cell_start[c0], g.cell_start[c1] + g.cell_count[c1]):
+                    j = g.sorted[q]
+                    dx = xi - s.x[j]
+                    r2 = dx.norm_sqr()
+                    if j != i and r2 < self.rc_att2:
+                        e, gfac = pot.gaussian(r2, -self.D, self.d, self.rc_att,
+                                               self.att_uc, self.att_fc)
+                        fi += gfac * dx
+                        ei += 0.5 * e
         return fi, ei
 
     @ti.func
@@ -254,7 +279,7 @@ class Forces:
                                     dx, -2.0 * r / (self.c * self.c) * g + self.rep_fc,
                                     (4.0 * r2 / self.c ** 4 - 2.0 / (self.c * self.c)) * g)
                             if (mask & DISS) and r2 < self.rc_diss2:
-                                W += self.eta * pot.dissipation_weight(r2, self.cv)
+                                W += self.eta * self.weight(r2)
                 if ti.static(self.harmonic):
                     if mask & BONDS:
                         for b in ti.static(range(6)):

@@ -9,6 +9,8 @@ import math
 import numpy as np
 import taichi as ti
 
+from ..params import STENCIL
+
 
 class GridEscape(RuntimeError):
     """An automaton left the cell grid or has a non-finite position."""
@@ -23,7 +25,10 @@ class CellGrid:
     """Cells of side ``cell`` covering [lo, hi] (a rectangle fixed at construction).
 
     x: the Taichi vector field of positions, shape [n]. ``cutoff`` is the list radius
-    (interaction cutoff + skin); ``cell`` must be >= cutoff so that 3x3 cells hold every pair.
+    (interaction cutoff + skin). Cells have side cutoff/2, so the 5x5 cells around an
+    automaton's cell hold every pair: 6.25 cutoff² of candidates per automaton, not the 9 of
+    cells of side cutoff (``_fill``'s cost is its candidates). Binning also copies the
+    positions in cell order, so that the candidates' positions are read contiguously.
     Each automaton's list holds first the ``nbr_near[i]`` pairs closer than ``near`` at the
     build, then the others (so a loop over pairs that only a shorter-ranged term needs stops
     early, with no per-pair branch); near = cutoff puts every pair first.
@@ -33,8 +38,8 @@ class CellGrid:
                  near: float | None = None) -> None:
         self.x = x
         self.n = x.shape[0]
-        self.cell = float(cutoff)
         self.cutoff = float(cutoff)
+        self.cell = self.cutoff / STENCIL
         self.near = float(cutoff if near is None else min(near, cutoff))
         self.lo = np.asarray(lo, float)
         self.nc = np.maximum(1, np.ceil((np.asarray(hi) - self.lo) / self.cell).astype(int))
@@ -51,6 +56,7 @@ class CellGrid:
         self.cell_of = ti.field(ti.i32, self.n)
         self.slot = ti.field(ti.i32, self.n)
         self.sorted = ti.field(ti.i32, self.n)
+        self.x_sorted = ti.Vector.field(2, real, self.n)
         self.nbr_count = ti.field(ti.i32, self.n)
         self.nbr_near = ti.field(ti.i32, self.n)
         self.nbr = ti.field(ti.i32, (self.n, self.capacity))
@@ -94,7 +100,9 @@ class CellGrid:
         for i in range(self.n):
             c = self.cell_of[i]
             if c >= 0:
-                self.sorted[self.cell_start[c] + self.slot[i]] = i
+                k = self.cell_start[c] + self.slot[i]
+                self.sorted[k] = i
+                self.x_sorted[k] = self.x[i]
             self.x_built[i] = self.x[i]
 
     @ti.kernel
@@ -105,23 +113,24 @@ class CellGrid:
             cx, cy = self.cell_coords(p)
             cap = self.capacity
             near, far, cnt = 0, 0, 0
-            for dy in ti.static(range(-1, 2)):
-                for dx in ti.static(range(-1, 2)):
-                    ccx, ccy = cx + dx, cy + dy
-                    if 0 <= ccx < self.ncx and 0 <= ccy < self.ncy:
-                        c = ccy * self.ncx + ccx
-                        for k in range(self.cell_start[c], self.cell_start[c] + self.cell_count[c]):
-                            j = self.sorted[k]
-                            r2 = (self.x[j] - p).norm_sqr()
-                            if j != i and r2 < self.cutoff * self.cutoff:
-                                if cnt < cap:  # near pairs from the front, far ones from the back
-                                    if r2 < self.near * self.near:
-                                        self.nbr[i, near] = j
-                                        near += 1
-                                    else:
-                                        far += 1
-                                        self.nbr[i, cap - far] = j
-                                cnt += 1
+            for dy in ti.static(range(-STENCIL, STENCIL + 1)):
+                ccy = cy + dy
+                if 0 <= ccy < self.ncy:
+                    # The cells of one row of the stencil are contiguous in the sorted order.
+                    c0 = ccy * self.ncx + ti.max(cx - STENCIL, 0)
+                    c1 = ccy * self.ncx + ti.min(cx + STENCIL, self.ncx - 1)
+                    for k in range(self.cell_start[c0], self.cell_start[c1] + self.cell_count[c1]):
+                        j = self.sorted[k]
+                        r2 = (self.x_sorted[k] - p).norm_sqr()
+                        if j != i and r2 < self.cutoff * self.cutoff:
+                            if cnt < cap:  # near pairs from the front, far ones from the back
+                                if r2 < self.near * self.near:
+                                    self.nbr[i, near] = j
+                                    near += 1
+                                else:
+                                    far += 1
+                                    self.nbr[i, cap - far] = j
+                            cnt += 1
             # Close the gap: the far pairs in [s0, cap) move down to follow the near ones
             # (source and destination ranges are disjoint).
             s0 = ti.max(near + far, cap - far)

@@ -99,8 +99,3 @@ def ball_adhesion(s, U0, Radh, cut, u_c, f_c):
     e = U0 * ti.exp(-(s * s) / (Radh * Radh))
     return e - u_c + (s - cut) * f_c, 2.0 * s * e / (Radh * Radh) - f_c
 
-
-@ti.func
-def dissipation_weight(r2, cv):
-    """Eq. 9 weight exp(−(r/cv)²)."""
-    return ti.exp(-r2 / (cv * cv))
