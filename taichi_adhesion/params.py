@@ -238,6 +238,10 @@ class Adhesion:
     ``spread``: each attachment draws its own threshold f_crit·(1 + spread·u), u uniform in
     [−1, 1] from a hash of (``seed``, automaton, attachment count) — deterministic, so that the
     bonds of one contact do not all break in the same step. 0 (default): one threshold.
+
+    ``refractory``: time after a detachment during which the automaton cannot attach again
+    (0, the default: only not in the step it detached). Without it a glued automaton, released
+    at the ball's own velocity and still within δR_crit, passes the attach test at once.
     """
 
     rule: str = "tether"
@@ -248,11 +252,13 @@ class Adhesion:
     f_crit: float = 3.0
     spread: float = 0.0
     seed: int = 0
+    refractory: float = 0.0
 
     def __post_init__(self) -> None:
         _choice(self, "rule", ADHESION_RULES)
         _choice(self, "detach", DETACH_CRITERIA)
         _length(self, "dR_crit")
+        _non_negative(self, "refractory")
         _positive(self, "k", "f_crit")
         if not (_is_number(self.spread) and 0 <= self.spread < 1):
             _fail("Adhesion", "spread", self.spread, "must be a number in [0, 1)")

@@ -98,6 +98,30 @@ def test_glue_displacement_criterion_releases_after_f_crit_over_k():
     assert np.all((moved[:, 0] > 1.0) & (moved[:, 0] < 1.1)), moved
 
 
+def test_refractory_time_keeps_a_released_automaton_free():
+    """Adhesion.refractory = 0.255 at dt = 0.01: a released automaton stays free for 26 steps
+    (where with 0 it is re-glued in the next step, as above), then may attach again."""
+    params = small_params(adhesion={"rule": "glue", "detach": "displacement", "dv_crit": np.inf,
+                                    "refractory": 0.255}, numerics={"dt": 0.01})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    glued = np.flatnonzero(sim.attached)
+    sim.drive(vx=1.0)
+    sim.step(95)
+    assert sim.attached[glued].all()
+    history = []
+    for _ in range(100):
+        sim.step()
+        history.append(sim.attached[glued])
+    history = np.array(history)  # [step, automaton]
+    released = np.argmin(history, axis=0)  # first step each is free
+    assert (history[released, np.arange(len(glued))] == 0).all()
+    for k, r in enumerate(released):
+        assert not history[r:r + 26, k].any(), (k, history[r:r + 30, k])
+    again = [history[r + 26:, k].any() for k, r in enumerate(released) if r + 26 < len(history)]
+    assert any(again)
+
+
 def _glued_and_slab_force(f_crit: float):
     params = small_params(adhesion={"rule": "glue", "detach": "force", "dv_crit": np.inf,
                                     "f_crit": f_crit}, numerics={"dt": TINY})

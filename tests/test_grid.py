@@ -136,6 +136,14 @@ def test_near_far_split_at_full_capacity(spare):
     _check(sim, sim.positions)
 
 
+def test_one_slot_less_than_needed_overflows():
+    from taichi_adhesion import NeighbourOverflow
+
+    needed = int(Simulation(small_params()).grid.nbr_count.to_numpy().max())
+    with pytest.raises(NeighbourOverflow, match=f"has {needed} neighbours"):
+        Simulation(small_params(numerics={"neighbour_capacity": needed - 1}))
+
+
 def test_a_nan_position_during_stepping_is_an_escape_not_a_crash():
     """Two automata on one spot give NaN forces (bonds and repulsion divide by r); the next
     step's displacement check must see the NaN (fast math hides it from comparisons)."""
@@ -159,3 +167,4 @@ def test_cells_are_half_the_list_radius_and_the_stencil_still_finds_every_pair(s
     _check(sim, x)
     pairs = set(map(tuple, sim.grid.pairs().tolist()))
     assert {(0, 1), (0, 2), (0, 3)} <= pairs
+

@@ -2,7 +2,8 @@
 
 Each automaton decides for itself (no cross-automaton writes): an attached one checks its
 detachment criterion; a free one attaches when |r − R| ≤ δR_crit and |v − V_ball| ≤ δv_crit.
-An automaton that detaches in a step cannot re-attach in the same step. With
+An automaton that detaches in a step cannot re-attach in the same step, nor for
+``Adhesion.refractory`` time units after it (a per-automaton countdown). With
 ``Adhesion.spread`` > 0 each attachment draws its own threshold factor from a counter-based hash
 (reproducible, independent of thread scheduling).
 """
@@ -33,6 +34,8 @@ class AdhesionRule:
         self.factor = ti.field(state.real, state.n)  # this attachment's threshold factor
         self.count = ti.field(ti.i32, state.n)       # attachments so far (hash counter)
         self.factor.fill(1.0)
+        self.refractory = a.refractory
+        self.wait = ti.field(state.real, state.n)    # time left before it may attach again
 
     @ti.func
     def uniform(self, i, k):
@@ -60,12 +63,17 @@ class AdhesionRule:
         return res
 
     @ti.func
-    def update(self, i):
-        """Attach or detach automaton i (not fixed) for the current positions and ball."""
+    def update(self, i, dt):
+        """Attach or detach automaton i (not fixed) for the current positions and ball, at the
+        end of a step of length dt."""
         s = self.s
         if s.attached[i] == 1:
             if self.should_detach(i):
                 s.attached[i] = 0
+                if ti.static(self.refractory > 0):
+                    self.wait[i] = self.refractory
+        elif ti.static(self.refractory > 0) and self.wait[i] > 0:
+            self.wait[i] -= dt
         else:
             dx = s.x[i] - s.ball_x[None]
             close = ti.abs(dx.norm() - self.R) <= self.dR

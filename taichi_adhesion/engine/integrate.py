@@ -83,7 +83,7 @@ class Integrator:
                     s.v[i] = s.ball_v[None]
             if ti.static(self.use_rule):
                 if s.fixed[i] == 0:
-                    self.rule.update(i)
+                    self.rule.update(i, dt)
             self.n_attached[None] += s.attached[i]
             ti.atomic_max(self.disp2[None], self.grid.displacement2(i))
         return self.disp2[None]

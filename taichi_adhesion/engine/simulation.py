@@ -160,6 +160,7 @@ class Simulation:
         out = {name: getattr(s, name).to_numpy() for name in _STATE_FIELDS}
         out["rule_factor"] = self.rule.factor.to_numpy()
         out["rule_count"] = self.rule.count.to_numpy()
+        out["rule_wait"] = self.rule.wait.to_numpy()
         out["clock"] = np.array([self.time, self.dt], dtype=np.float64)
         out["counters"] = np.array([self.steps, self.n_attached, self._mask], dtype=np.int64)
         out["drive"] = np.array([self.load, self.vx, self.vy, float(self.vertical)])
@@ -181,6 +182,9 @@ class Simulation:
             field.from_numpy(value.astype(like.dtype))
         self.rule.factor.from_numpy(np.asarray(checkpoint["rule_factor"]).astype(s.np_dtype))
         self.rule.count.from_numpy(np.asarray(checkpoint["rule_count"]).astype(np.int32))
+        # Checkpoints written before Adhesion.refractory existed have no countdown: none runs.
+        wait = checkpoint.get("rule_wait", np.zeros(self.n))
+        self.rule.wait.from_numpy(np.asarray(wait).astype(s.np_dtype))
         self.time, self.dt = (float(v) for v in checkpoint["clock"])
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
         self.steps, self._mask = steps, mask
