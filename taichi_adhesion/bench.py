@@ -50,9 +50,11 @@ class Setting:
     force_tolerance: float = 1e-4
 
 
-REFERENCE = Setting("reference", {"numerics": {"dt": 0.005}, "pair": {"pm_spacing": 1.0}})
+REFERENCE = Setting("reference", {"numerics": {"dt": 0.005, "gaussian_table": 0},
+                                  "pair": {"pm_spacing": 1.0}})
 SETTINGS = (
-    Setting("default (f64, dt 0.02, PM h 2, diss. cut 6, skin 0.5)"),
+    Setting("default (f64, dt 0.02, PM h 2, diss. cut 6, skin 0.5, Gaussian table)"),
+    Setting("exponential, no table", {"numerics": {"gaussian_table": 0}}),
     Setting("f32", precision="f32", tolerance=0.1, force_tolerance=1e-3),
     Setting("dt 0.01", {"numerics": {"dt": 0.01}}),
     Setting("dt 0.03", {"numerics": {"dt": 0.03}}, tolerance=0.1),
