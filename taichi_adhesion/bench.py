@@ -11,7 +11,7 @@ starting slab (the default model's minimised slab), so differences are those of 
   snapshots, max over automata of |F − F_ref| relative to the RMS of F_ref.
 The reference: f64, dt = 0.005, attraction by particle–mesh at h = 1 (its force error against
 the uncut direct sum is 9e-7, ``scripts/bench_forces.py``; an uncut direct sum costs 0.4 s per
-evaluation, 80 minutes for this protocol).
+evaluation, 80 minutes for this protocol), pair Gaussians by the exponential, not the table.
 Results are kept in ``OUT/results.json``: a setting already measured is not run again.
 """
 from __future__ import annotations
@@ -303,7 +303,7 @@ def plot(results: dict, path: Path) -> None:
         ax.set_ylabel(f"largest {what} (Fx, D_ind, A)")
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle("Speed against error: paper protocol, P = 25, N = 8000, against an f64 "
-                 "dt = 0.005 PM h = 1 reference", fontsize=10)
+                 "dt = 0.005 PM h = 1 reference (Gaussians by the exponential)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
