@@ -278,33 +278,46 @@ def pareto(results: dict, kind: str = "") -> list[str]:
 
 
 def plot(results: dict, path: Path) -> None:
-    """Two panels: time per step against the RMS (trajectory) and the pull-mean error."""
+    """Two panels: time per step against the RMS (trajectory) and the pull-mean error; one
+    colour per setting (legend on the right), the Pareto front as stars joined by a step line."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    labels = [k for k in results if not k.startswith("_")]
+    colours = dict(zip(labels, plt.cm.tab20(np.linspace(0.0, 1.0, max(len(labels), 2)))))
+    fig, axes = plt.subplots(1, 2, figsize=(14, 5.2))
     for ax, kind, what in zip(axes, ("", "mean "), ("RMS error of the series", "error of the pull-phase mean")):
         front = pareto(results, kind)
-        for label, r in results.items():
-            e = _error(r, kind) if not label.startswith("_") else float("nan")
+        for label in labels:
+            r = results[label]
+            e = _error(r, kind)
             if not np.isfinite(e):
                 continue
-            ax.scatter(cost(r), e, c="C3" if label in front else "C0", zorder=3)
-            ax.annotate(label.split(" (")[0], (cost(r), e), fontsize=7, xytext=(4, 3),
-                        textcoords="offset points")
+            star = label in front
+            ax.scatter(cost(r), e, color=colours[label], marker="*" if star else "o",
+                       s=140 if star else 45, edgecolors="k", linewidths=0.4, zorder=3,
+                       label=label.split(" (")[0])
         pts = sorted((cost(results[k]), _error(results[k], kind)) for k in front)
         if pts:
-            ax.step(*zip(*pts), where="post", c="C3", lw=1, label="Pareto front")
-            ax.legend(loc="lower right")
+            ax.step(*zip(*pts), where="post", c="C3", lw=1, zorder=2)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.margins(x=0.25, y=0.1)  # room for the labels
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+            axis.set_minor_formatter(NullFormatter())
+        ax.margins(x=0.15, y=0.1)
         ax.set_xlabel("wall seconds per unit of simulated time")
         ax.set_ylabel(f"largest {what} (Fx, D_ind, A)")
+        ax.set_title(f"Pareto front (stars, red line): {', '.join(l.split(' (')[0] for l in front)}",
+                     fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="center right", fontsize=8, title="setting")
     fig.suptitle("Speed against error: paper protocol, P = 25, N = 8000, against an f64 "
                  "dt = 0.005 PM h = 1 reference (Gaussians by the exponential)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 0.8, 1.0))
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
