@@ -30,13 +30,10 @@ This module uses only NumPy, h5py and the standard library (no Taichi), for plot
 """
 from __future__ import annotations
 
-import contextlib
 import errno
 import json
 import operator
 import os
-import signal
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -133,33 +130,6 @@ class RunWriter:
             self._file.close()
             os.remove(self.path)
             raise
-        # Ctrl-C during a write is held until the write is done (raised inside HDF5 calls, a
-        # KeyboardInterrupt can land in a clean-up callback and be swallowed); only where Python's
-        # own SIGINT handler is in place, so a caller's handler is never replaced.
-        self._writing = self._held = False
-        self._previous_sigint = None
-        if threading.current_thread() is threading.main_thread() and \
-                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-            self._previous_sigint = signal.signal(signal.SIGINT, self._on_sigint)
-
-    def _on_sigint(self, signum: int, frame: object) -> None:
-        if self._writing:
-            self._held = True
-        else:
-            raise KeyboardInterrupt
-
-    @contextlib.contextmanager
-    def _writing_now(self):
-        """Mark a write in progress; raise a Ctrl-C that arrived meanwhile once it is done."""
-        self._require_open()
-        self._writing = True
-        try:
-            yield
-        finally:
-            self._writing = False
-            if self._held:
-                self._held = False
-                raise KeyboardInterrupt
 
     @property
     def status(self) -> str:
@@ -167,51 +137,47 @@ class RunWriter:
 
     def write_observables(self, step: int, time: float, values: dict[str, Any]) -> None:
         """Append one record holding every declared observable."""
-        with self._writing_now():
-            self._observables.append(step, time, values)
+        self._require_open()
+        self._observables.append(step, time, values)
 
     def write_snapshot(self, step: int, time: float, /, **fields: np.ndarray) -> None:
         """Append one snapshot holding every declared field, e.g. ``position=(N, 2) array``."""
-        with self._writing_now():
-            self._snapshots.append(step, time, fields)
+        self._require_open()
+        self._snapshots.append(step, time, fields)
 
     def write_checkpoint(self, step: int, arrays: dict[str, np.ndarray]) -> None:
         """Replace the checkpoint by ``arrays`` (every declared name, of its shape), taken at
         ``step``; a writer killed meanwhile leaves the previous checkpoint readable."""
-        with self._writing_now():
-            if self._checkpoints is None:
-                raise ValueError(f"run file {self.path} was created without a checkpoint template")
-            self._checkpoints.write(operator.index(step), arrays)
+        self._require_open()
+        if self._checkpoints is None:
+            raise ValueError(f"run file {self.path} was created without a checkpoint template")
+        self._checkpoints.write(operator.index(step), arrays)
 
     def append_history(self, run: Run, last_step: int) -> None:
         """Append the records of ``run`` (read by :func:`open_run`) up to ``last_step``: its
         observables and snapshots, which must be the ones this writer declares."""
-        with self._writing_now():
-            self._observables.extend(run.observables, last_step)
-            self._snapshots.extend(run.snapshots, last_step)
+        self._require_open()
+        self._observables.extend(run.observables, last_step)
+        self._snapshots.extend(run.snapshots, last_step)
 
     def set_status(self, status: str, message: str = "", diagnosis: dict[str, Any] | None = None) -> None:
         """Record the run's status (one of STATUSES), a message and a diagnosis (a dict of
         plain values, stored as JSON), each UTF-8 cut at 4096 bytes."""
         if status not in STATUSES:
             raise ValueError(f"status = {status!r} is invalid: allowed are {', '.join(STATUSES)}")
-        with self._writing_now():
-            self._message_ds[()] = np.bytes_(_utf8_prefix(str(message), _MESSAGE_BYTES))
-            self._diagnosis_ds[()] = np.bytes_(_utf8_prefix(
-                json.dumps(diagnosis) if diagnosis else "", _MESSAGE_BYTES))
-            self._status_ds[()] = np.bytes_(status)
-            self._status = status
-            self._file.flush()
+        self._require_open()
+        self._message_ds[()] = np.bytes_(_utf8_prefix(str(message), _MESSAGE_BYTES))
+        self._diagnosis_ds[()] = np.bytes_(_utf8_prefix(json.dumps(diagnosis) if diagnosis else "",
+                                                        _MESSAGE_BYTES))
+        self._status_ds[()] = np.bytes_(status)
+        self._status = status
+        self._file.flush()
 
     def close(self) -> None:
         """Flush and close the file (idempotent); the status is left as it is."""
         if self._file is not None:
             self._file.close()
             self._file = None
-        if self._previous_sigint is not None and threading.current_thread() is threading.main_thread():
-            if signal.getsignal(signal.SIGINT) == self._on_sigint:
-                signal.signal(signal.SIGINT, self._previous_sigint)
-            self._previous_sigint = None
 
     def __enter__(self) -> RunWriter:
         return self

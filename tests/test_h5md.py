@@ -324,37 +324,6 @@ def test_sigkill_leaves_a_readable_run(tmp_path, delay):
 
 
 @posix_only
-def test_ctrl_c_inside_a_write_is_held_until_the_record_is_whole(tmp_path, monkeypatch):
-    """A SIGINT that arrives inside the HDF5 calls of a record is raised once the record is
-    written and committed (raised inside them it could be swallowed by a clean-up callback);
-    outside a write it is raised at once; closing gives Python's handler back."""
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    w = make_writer(tmp_path / "c.h5")
-    assert signal.getsignal(signal.SIGINT) == w._on_sigint
-    w.write_observables(0, 0.0, {"Fx": 1.0, "ball": [0.0, 0.0]})
-    original = h5md._Column.write
-
-    def interrupted(self, *args):
-        os.kill(os.getpid(), signal.SIGINT)  # the handler runs here, inside the record
-        return original(self, *args)
-
-    monkeypatch.setattr(h5md._Column, "write", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        w.write_observables(10, 0.5, {"Fx": 2.0, "ball": [1.0, -1.0]})
-    monkeypatch.setattr(h5md._Column, "write", original)
-    w.close()
-    run = open_run(tmp_path / "c.h5")
-    assert run.observables["Fx"].value.tolist() == [1.0, 2.0]  # the interrupted record is whole
-    assert run.observables["Fx"].step.tolist() == [0, 10]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    w2 = make_writer(tmp_path / "d.h5")
-    with pytest.raises(KeyboardInterrupt):
-        os.kill(os.getpid(), signal.SIGINT)
-        time.sleep(1)  # not writing: raised at once
-    w2.close()
-
-
-@posix_only
 def test_sigint_marks_the_run_interrupted(tmp_path):
     proc, path = start_writer(tmp_path, "loop")
     wait_ready(proc)
