@@ -1,6 +1,8 @@
 """Shared test configurations: small perturbed slabs with the ball close to the surface."""
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 
 from taichi_adhesion import ModelParams, Simulation, reference
@@ -72,3 +74,10 @@ def oracle_errors(params: ModelParams, seed: int = 0, floor: float = 0.0) -> dic
     err["force:total"] = relative_error(sim.compute_forces(), reference.forces(*args, active))
     err["ball_force"] = relative_error(np.array(sim.ball_force()), reference.ball_force(*args))
     return err
+
+
+def sigint_default() -> None:
+    """``preexec_fn`` for a child that a test interrupts with SIGINT: a test suite started in
+    the background without job control inherits SIGINT ignored, and a Python started with it
+    ignored never raises KeyboardInterrupt."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

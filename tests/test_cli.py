@@ -10,6 +10,7 @@ import h5py
 import numpy as np
 import pytest
 
+from cases import sigint_default
 from clirun import cli, env  # noqa: F401 (env: a fixture)
 from taichi_adhesion.h5md import open_run
 
@@ -54,7 +55,8 @@ def test_killed_run_leaves_a_readable_file(env, tmp_path, sig):
     # Make sure the equilibrium is cached so that the run is stepping when we kill it.
     assert cli(env, "run", "--t-end", "0.1", "--out", str(tmp_path / "warm.h5"), *SMALL).returncode == 0
     proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", "run", "--t-end", "200",
-                             "--out", str(out), *SMALL], env=env, stderr=subprocess.PIPE, text=True)
+                             "--out", str(out), *SMALL], env=env, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=sigint_default)
     deadline = time.time() + 300
     while time.time() < deadline:
         time.sleep(0.5)

@@ -14,6 +14,7 @@ import h5py
 import numpy as np
 import pytest
 
+from cases import sigint_default
 from taichi_adhesion import h5md
 from taichi_adhesion.h5md import RunWriter, export_xyz, open_run, write_xdmf
 
@@ -282,7 +283,8 @@ def start_writer(tmp_path, mode: str) -> tuple[subprocess.Popen, str]:
     script.write_text(WRITER)
     path = str(tmp_path / "run.h5")
     proc = subprocess.Popen([sys.executable, str(script), MODULE, path, mode],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=sigint_default)
     return proc, path
 
 
