@@ -22,11 +22,12 @@ import numpy as np
 
 
 def workload(name: str) -> tuple[dict, tuple[str, ...] | None]:
+    """(ModelParams groups, terms) of a workload, as lammps_compare.py defines it."""
+    from lammps_compare import engine_variants  # this script's directory is on sys.path
+
     if name == "short":
-        return ({"bonds": {"model": "harmonic", "K0": 1.0}, "numerics": {"dt": 0.005, "skin": 0.5},
-                 "dissipation": {"eta": 0.0}, "pair": {"repulsion_cutoff": 3.0, "attraction": "off"}},
-                ("repulsion", "bonds", "plate"))
-    return {"bonds": {"model": "harmonic", "K0": 1.0}, "numerics": {"dt": 0.005}}, None
+        return next(iter(engine_variants("short").values()))
+    return engine_variants("long")["full default model (all terms, PM)"]
 
 
 def main() -> None:

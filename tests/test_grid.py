@@ -167,4 +167,3 @@ def test_cells_are_half_the_list_radius_and_the_stencil_still_finds_every_pair(s
     _check(sim, x)
     pairs = set(map(tuple, sim.grid.pairs().tolist()))
     assert {(0, 1), (0, 2), (0, 3)} <= pairs
-
