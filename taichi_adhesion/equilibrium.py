@@ -50,16 +50,16 @@ def relaxed_slab(params: ModelParams, ftol: float = 1e-3, max_steps: int = 50_00
     path = cache_dir() / f"slab-{cache_key(params, ftol, precision)}.npy"
     if use_cache and path.exists():
         return np.load(path)
-    sim = Simulation(params)
-    sim.set_terms(t for t in SLAB_TERMS if t != "attraction" or params.pair.attraction != "off")
     report = (lambda step, f: print(f"  relaxing slab: step {step}, max force {f:.3g}", flush=True)) \
         if verbose else None
-    result = sim.minimise(ftol=ftol, max_steps=max_steps, progress=report)
+    with Simulation(params) as sim:
+        sim.set_terms(t for t in SLAB_TERMS if t != "attraction" or params.pair.attraction != "off")
+        result = sim.minimise(ftol=ftol, max_steps=max_steps, progress=report)
+        positions = sim.positions
     if not result.converged:
         raise RuntimeError(
             f"slab minimisation did not converge: max force {result.max_force:.3g} > ftol = {ftol:g} "
             f"after {result.steps} FIRE steps; raise max_steps or ftol")
-    positions = sim.positions
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp.npy")  # one per process: no write race

@@ -281,11 +281,13 @@ class Numerics:
     has moved more than skin/2. ``margin``: empty space around the slab covered by the cell grid;
     an automaton leaving the grid is an error. ``neighbour_capacity``: slots per automaton in the
     neighbour list (0 = estimated from the lattice density with a factor 2 headroom).
-    ``gaussian_table``: intervals of the linearly interpolated table of the pair Gaussian
-    w = exp(−r²/s²) (s = cv, the Eq. 9 weight, when η > 0; else s = c, the Eq. 2 repulsion)
-    over r² below the larger cutoff rc of the terms that use it: one multiply and two loads
-    per pair instead of an exponential. Relative error of w ≤ (rc²/(s²·gaussian_table))²/8,
-    3.8e-8 at the defaults; the repulsion, w⁴ when c = cv/2, has 4×. 0 = the exponential.
+    ``gaussian_table``: intervals M of the linearly interpolated tables in r² of the pair terms
+    (engine/tables.py): the Eq. 9 weight w = exp(−r²/cv²) over r² below the dissipation cutoff,
+    and the Eq. 2 repulsion's shifted-force factor over r² below its cutoff; each table is 0
+    beyond its cutoff. One multiply and one load per pair instead of an exponential (and, for
+    the repulsion, a square root, a division and the cutoff branch). Relative error at most
+    (rc²/(s²·M))²/8 (s = cv for the weight, c for the repulsion): 3.8e-8 for both at the
+    defaults. 0 = the exponential.
     """
 
     dt: float = 0.02

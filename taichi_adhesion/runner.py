@@ -139,23 +139,23 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
     rt = runtime.current()
     t_wall = time.monotonic()
     x0 = _relaxed(params, slab_ftol, progress) if initial is None else _initial(initial, params)
-    sim = _simulation(params, x0)
-    top = sim.lattice.top
-    surface_y = float(x0[top, 1].mean())
-    ball_x = scene.ball_x if scene.ball_x is not None else \
-        float(x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]))
-    sim.set_ball((ball_x, surface_y + params.ball.R + scene.ball_gap))
-    _check_start(sim, params, scene)
-    parameters = {"model": params.to_dict(), "scene": _plain(scene.to_dict()),
-                  "reference": {"surface_y": surface_y, "top": top.tolist()}, "run": settings}
-    metadata = {"creator_version": __version__, "git_commit": git_commit(), "arch": rt.arch,
-                "backend": rt.backend, "precision": rt.precision,
-                "threads": rt.threads if rt.threads is not None else "default",
-                "author": os.environ.get("USER", "unknown")}
-    writer = _writer(out, sim, x0, parameters, metadata)
-    status = _execute(writer, sim, params, scene, parameters, x0,
-                      label or f"{scene.name} P={scene.load:g}", progress, observer=observer)
-    return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
+    with _simulation(params, x0) as sim:  # closed after the run: arena.py
+        top = sim.lattice.top
+        surface_y = float(x0[top, 1].mean())
+        ball_x = scene.ball_x if scene.ball_x is not None else \
+            float(x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]))
+        sim.set_ball((ball_x, surface_y + params.ball.R + scene.ball_gap))
+        _check_start(sim, params, scene)
+        parameters = {"model": params.to_dict(), "scene": _plain(scene.to_dict()),
+                      "reference": {"surface_y": surface_y, "top": top.tolist()}, "run": settings}
+        metadata = {"creator_version": __version__, "git_commit": git_commit(), "arch": rt.arch,
+                    "backend": rt.backend, "precision": rt.precision,
+                    "threads": rt.threads if rt.threads is not None else "default",
+                    "author": os.environ.get("USER", "unknown")}
+        writer = _writer(out, sim, x0, parameters, metadata)
+        status = _execute(writer, sim, params, scene, parameters, x0,
+                          label or f"{scene.name} P={scene.load:g}", progress, observer=observer)
+        return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
 
 
 def resume(path: str | Path, *, progress: bool = True) -> RunResult:
@@ -187,18 +187,18 @@ def resume(path: str | Path, *, progress: bool = True) -> RunResult:
     params = ModelParams.from_dict(old.parameters["model"])
     scene = _stored_scene(old.parameters["scene"])
     x0 = arrays.pop(_LATTICE)
-    sim = _simulation(params, x0)
-    sim.restore(arrays)
-    scratch = path.with_name(path.name + ".resuming")
-    writer = _writer(scratch, sim, x0, old.parameters, {**old.metadata, "resumed_from_step": step})
-    writer.append_history(old, step)
-    writer.write_checkpoint(step, {**arrays, _LATTICE: x0})
-    os.replace(scratch, path)  # the old file stays whole until the new one holds all it had
-    if progress:
-        print(f"{path}: resuming at step {step} (t = {sim.time:.4g})", file=sys.stderr)
-    status = _execute(writer, sim, params, scene, old.parameters, x0,
-                      f"{scene.name} P={scene.load:g} (resumed)", progress, path)
-    return RunResult(path, status, sim.steps, time.monotonic() - t_wall)
+    with _simulation(params, x0) as sim:  # closed after the run: arena.py
+        sim.restore(arrays)
+        scratch = path.with_name(path.name + ".resuming")
+        writer = _writer(scratch, sim, x0, old.parameters, {**old.metadata, "resumed_from_step": step})
+        writer.append_history(old, step)
+        writer.write_checkpoint(step, {**arrays, _LATTICE: x0})
+        os.replace(scratch, path)  # the old file stays whole until the new one holds all it had
+        if progress:
+            print(f"{path}: resuming at step {step} (t = {sim.time:.4g})", file=sys.stderr)
+        status = _execute(writer, sim, params, scene, old.parameters, x0,
+                          f"{scene.name} P={scene.load:g} (resumed)", progress, path)
+        return RunResult(path, status, sim.steps, time.monotonic() - t_wall)
 
 
 def _check_start(sim, params: ModelParams, scene: Scene) -> None:

@@ -133,7 +133,11 @@ def _glued_and_slab_force(f_crit: float):
 
 def test_glue_force_criterion_uses_the_slab_force():
     _, glued, f_slab = _glued_and_slab_force(f_crit=1e6)
-    threshold = float(np.median(f_slab[glued]))  # releases about half of them
+    # Releases about half of them: a threshold midway between two of the forces, not on one
+    # (the median of an odd count is one of them, a tie that rounding then decides).
+    ordered = np.sort(f_slab[glued])
+    k = len(ordered) // 2
+    threshold = float(0.5 * (ordered[k - 1] + ordered[k]))
     sim, glued2, f_slab2 = _glued_and_slab_force(f_crit=threshold)
     assert np.array_equal(glued, glued2) and np.allclose(f_slab, f_slab2)
     sim.step()

@@ -35,18 +35,21 @@ def test_kernels_match_oracle_f64(name):
 @pytest.mark.parametrize("name", ["harmonic-tether", "harmonic-glue", "no-attraction"])
 @pytest.mark.parametrize("intervals", [256, 16384])
 def test_tabulated_gaussian_is_within_its_stated_error(name, intervals):
-    """With the table (Numerics.gaussian_table), every term stays within the stated relative
-    error of w, ε = (rc²/(s²·M))²/8, times 4 for the repulsion's w⁴ (+1 for rounding), and a
-    coarse table is measurably worse, so the table is really used."""
+    """With the tables (Numerics.gaussian_table = M), every term stays within the stated
+    relative error ε = (rc²/(s²·M))²/8 of its table (the weight: rc of the dissipation, s = cv;
+    the repulsion: its own rc, s = c), times 5 for sums of pairs and rounding, and a coarse
+    table is measurably worse, so both tables are really used."""
     groups = {**CONFIGS[name], "numerics": {"gaussian_table": intervals}}
     params = small_params(**groups)
-    rc2 = max(params.dissipation.cutoff, params.pair.repulsion_cutoff) ** 2
-    eps = (rc2 / (params.dissipation.cv ** 2 * intervals)) ** 2 / 8
+    span = max((params.dissipation.cutoff / params.dissipation.cv) ** 2,
+               (params.pair.repulsion_cutoff / params.pair.c) ** 2)
+    eps = (span / intervals) ** 2 / 8
     errors = oracle_errors(params, seed=1)
     bad = {k: v for k, v in errors.items() if not v < 5 * eps + 1e-10}
     assert not bad, (eps, bad)
     if intervals == 256:
         assert errors["force:dissipation"] > 1e-3 * eps
+        assert errors["force:repulsion"] > 1e-3 * eps
 
 
 def test_kernels_match_oracle_without_ball():

@@ -13,12 +13,13 @@ import math
 import taichi as ti
 
 from ..params import ModelParams
+from .arena import Arena
 from .state import State
 
 
 @ti.data_oriented
 class AdhesionRule:
-    def __init__(self, params: ModelParams, state: State) -> None:
+    def __init__(self, params: ModelParams, state: State, arena: Arena) -> None:
         a = params.adhesion
         self.s = state
         self.enabled = a.rule != "off"
@@ -31,11 +32,11 @@ class AdhesionRule:
         self.f_crit = a.f_crit
         self.spread = a.spread
         self.salt = (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32
-        self.factor = ti.field(state.real, state.n)  # this attachment's threshold factor
-        self.count = ti.field(ti.i32, state.n)       # attachments so far (hash counter)
-        self.factor.fill(1.0)
+        # This attachment's threshold factor, and the attachments so far (the hash counter).
+        self.factor = arena.field(state.real, state.n, init=1.0)
+        self.count = arena.field(ti.i32, state.n)
         self.refractory = a.refractory
-        self.wait = ti.field(state.real, state.n)    # time left before it may attach again
+        self.wait = arena.field(state.real, state.n)    # time left before it may attach again
 
     @ti.func
     def uniform(self, i, k):

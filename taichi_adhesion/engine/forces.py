@@ -10,9 +10,11 @@ import taichi as ti
 
 from ..params import ModelParams
 from . import potentials as pot
+from .arena import Arena
 from .grid import CellGrid
 from .pm import ParticleMesh
 from .state import State
+from .tables import RadialTable
 from ..terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
 
 
@@ -21,7 +23,7 @@ class Forces:
     """Evaluates Eqs. 2, 4, 5 (or Hooke), 6, 7, 9 and the tether spring on a ``State``."""
 
     def __init__(self, params: ModelParams, state: State, grid: CellGrid, skin: float,
-                 deterministic: bool = True) -> None:
+                 arena: Arena, deterministic: bool = True) -> None:
         p = params
         self.s, self.g = state, grid
         self.C, self.c = p.pair.C, p.pair.c
@@ -33,7 +35,7 @@ class Forces:
         self.pm_attraction = p.pair.attraction == "pm"
         if self.pm_attraction:
             self.pm = ParticleMesh(state, grid.lo, grid.hi, p.pair.d, p.pair.pm_spacing,
-                                   state.real, deterministic)
+                                   state.real, deterministic, arena)
         # Cells to search for the direct attraction: automata move < skin/2 since binning.
         self.att_reach = int(math.ceil((p.pair.attraction_cutoff + skin) / grid.cell))
         self.rc_rep, self.rc_att = p.pair.repulsion_cutoff, p.pair.attraction_cutoff
@@ -52,23 +54,28 @@ class Forces:
         self.k = p.adhesion.k
         self.eta, self.cv = p.dissipation.eta, p.dissipation.cv
         self.rc_diss2 = p.dissipation.cutoff ** 2
-        # One Gaussian w = exp(−r²/s²) per pair: s = cv (the Eq. 9 weight) when the dissipation
-        # is on, else s = c. The repulsion exp(−r²/c²) is w^k when k = (s/c)² is a small integer
-        # and the repulsion lies inside the dissipation cutoff: one exponential per pair, not two.
         dissipative = p.dissipation.eta > 0
-        self.width = p.dissipation.cv if dissipative else p.pair.c
-        inside = not dissipative or p.pair.repulsion_cutoff <= p.dissipation.cutoff
-        self.rep_power = pot.exp_power(self.width, p.pair.c) if inside else 0
-        reach2 = max(self.rc_diss2 if dissipative else 0.0,
-                     self.rc_rep2 if self.rep_power else 0.0)
-        # w from a linearly interpolated table over r² < reach² (Numerics.gaussian_table).
-        self.tabulated = bool(p.numerics.gaussian_table) and reach2 > 0
-        if self.tabulated:
-            m = p.numerics.gaussian_table
-            self.table_scale, self.table_last = m / reach2, m  # intervals per unit of r²
-            self.table = ti.field(state.real, m + 2)
-            r2 = np.arange(m + 2) / self.table_scale
-            self.table.from_numpy(np.exp(-r2 / self.width ** 2).astype(state.np_dtype))
+        # Numerics.gaussian_table > 0: the Eq. 9 weight w = exp(−r²/cv²) and the Eq. 2
+        # repulsion's shifted-force factor (the force is factor·(x_i − x_j)) from tables in r²,
+        # each 0 from its cutoff on (tables.py). The factor's shift term −U′(rc)/r is read at
+        # r ≥ rc/√M (0.023 at the defaults; closer pairs do not occur in a lattice of spacing 1).
+        m = p.numerics.gaussian_table
+        self.weight_table = self.rep_table = None
+        if m and dissipative:
+            cv2 = p.dissipation.cv ** 2
+            self.weight_table = RadialTable(lambda u: np.exp(-u / cv2), self.rc_diss2, m,
+                                            state.real, state.np_dtype, arena)
+        if m and self.rc_rep2 > 0:
+            C, c2, fc, u1 = p.pair.C, p.pair.c ** 2, self.rep_fc, self.rc_rep2 / m
+            self.rep_table = RadialTable(
+                lambda u: 2.0 * C / c2 * np.exp(-u / c2) - fc / np.sqrt(np.maximum(u, u1)),
+                self.rc_rep2, m, state.real, state.np_dtype, arena)
+        self.weight_tabulated = self.weight_table is not None
+        self.rep_tabulated = self.rep_table is not None
+        # Without the tables: the repulsion exp(−r²/c²) is w^k when k = (cv/c)² is a small
+        # integer and the repulsion lies inside the dissipation cutoff (one exponential per pair).
+        inside = dissipative and p.pair.repulsion_cutoff <= p.dissipation.cutoff
+        self.rep_power = pot.exp_power(p.dissipation.cv, p.pair.c) if inside else 0
 
     @ti.func
     def glued(self, i):
@@ -80,17 +87,23 @@ class Forces:
 
     @ti.func
     def weight(self, r2):
-        """exp(−r²/s²) (s: ``width``) at r² inside the repulsion or dissipation cutoff; from the
-        table when there is one."""
+        """The Eq. 9 weight exp(−r²/cv²) at r² inside the dissipation cutoff; from the table when
+        there is one (then 0 at r² ≥ rc²)."""
         w = 0.0
-        if ti.static(self.tabulated):
-            t = r2 * self.table_scale
-            k = ti.min(ti.cast(t, ti.i32), self.table_last)
-            a = self.table[k]
-            w = a + (t - k) * (self.table[k + 1] - a)
+        if ti.static(self.weight_tabulated):
+            w = self.weight_table.at(r2)
         else:
-            w = ti.exp(-r2 / (self.width * self.width))
+            w = ti.exp(-r2 / (self.cv * self.cv))
         return w
+
+    @ti.func
+    def drag_reaches(self, r2):
+        """True if the pair at r² may feel the dissipation (always with the table: its weight
+        is 0 beyond the cutoff, so no branch is needed)."""
+        res = True
+        if ti.static(not self.weight_tabulated):
+            res = r2 < self.rc_diss2
+        return res
 
     @ti.func
     def drag(self, vi, j, r2):
@@ -100,8 +113,9 @@ class Forces:
         return -self.eta * w * (vi - self.s.v[j]), w
 
     @ti.func
-    def short_range(self, i, mask: ti.i32):
-        """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy).
+    def short_range(self, i, mask: ti.i32, energy: ti.template()):
+        """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy; 0
+        unless ``energy``, a compile-time flag: the force kernels skip it).
         Only the list's near part can hold pairs within the repulsion cutoff."""
         s = self.s
         xi, vi = s.x[i], s.v[i]
@@ -111,7 +125,7 @@ class Forces:
             for k in range(self.g.nbr_near[i], self.g.nbr_count[i]):
                 j = self.g.nbr[i, k]
                 r2 = (xi - s.x[j]).norm_sqr()
-                if r2 < self.rc_diss2:
+                if self.drag_reaches(r2):
                     df, _ = self.drag(vi, j, r2)
                     fi += df
         for k in range(self.g.nbr_near[i]):
@@ -119,20 +133,29 @@ class Forces:
             dx = xi - s.x[j]
             r2 = dx.norm_sqr()
             w = 0.0
-            if (mask & DISS) and r2 < self.rc_diss2:
+            if (mask & DISS) and self.drag_reaches(r2):
                 df, w = self.drag(vi, j, r2)
                 fi += df
-            if (mask & REP) and r2 < self.rc_rep2:
-                g = 0.0
-                if ti.static(self.rep_power > 0):
-                    if not (mask & DISS):  # else the drag has computed w
-                        w = self.weight(r2)
-                    g = self.C * pot.int_power(w, self.rep_power)
-                else:
-                    g = self.C * ti.exp(-r2 / (self.c * self.c))
-                e, gfac = pot.gaussian_from(g, r2, self.c, self.rc_rep, self.rep_uc, self.rep_fc)
-                fi += gfac * dx
-                ei += 0.5 * e
+            if mask & REP:
+                if ti.static(self.rep_tabulated):
+                    fi += self.rep_table.at(r2) * dx  # 0 beyond the cutoff: no branch
+                    if ti.static(energy):
+                        if r2 < self.rc_rep2:
+                            e, _ = pot.gaussian(r2, self.C, self.c, self.rc_rep, self.rep_uc,
+                                                self.rep_fc)
+                            ei += 0.5 * e
+                elif r2 < self.rc_rep2:
+                    g = 0.0
+                    if ti.static(self.rep_power > 0):
+                        if not (mask & DISS):  # else the drag has computed w
+                            w = self.weight(r2)
+                        g = self.C * pot.int_power(w, self.rep_power)
+                    else:
+                        g = self.C * ti.exp(-r2 / (self.c * self.c))
+                    e, gfac = pot.gaussian_from(g, r2, self.c, self.rc_rep, self.rep_uc,
+                                                self.rep_fc)
+                    fi += gfac * dx
+                    ei += 0.5 * e
         return fi, ei
 
     @ti.func
@@ -210,14 +233,15 @@ class Forces:
         return fi, ei
 
     @ti.func
-    def automaton(self, i, mask: ti.i32):
-        """Total (slab force, ball force, energy) on automaton i for the terms in mask."""
+    def automaton(self, i, mask: ti.i32, energy: ti.template()):
+        """Total (slab force, ball force, energy) on automaton i for the terms in mask; the
+        short-range energy only if ``energy`` (compile time)."""
         s = self.s
         f_slab = ti.Vector([0.0, 0.0])
         f_ball = ti.Vector([0.0, 0.0])
         e = 0.0
         if mask & (REP | DISS):
-            df, de = self.short_range(i, mask)
+            df, de = self.short_range(i, mask, energy)
             f_slab += df
             e += de
         if ti.static(self.direct_attraction):
@@ -228,7 +252,8 @@ class Forces:
         if ti.static(self.pm_attraction):
             if mask & ATT:
                 f_slab += self.D * self.pm.gradient(s.x[i])
-                e -= 0.5 * self.D * (self.pm.potential(s.x[i]) - 1.0)
+                if ti.static(energy):
+                    e -= 0.5 * self.D * (self.pm.potential(s.x[i]) - 1.0)
         if mask & PLATE:
             ep, fy = pot.plate(s.x[i][1], self.plate_C, self.plate_c)
             f_slab[1] += fy
@@ -331,7 +356,7 @@ class Forces:
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
         s = self.s
         for i in range(s.n):
-            f_slab, f_ball, _ = self.automaton(i, mask)
+            f_slab, f_ball, _ = self.automaton(i, mask, False)
             s.f[i] = f_slab + f_ball
             s.f_ball[i] = f_ball
         # Serial reduction: the same summation order on every run.
@@ -351,7 +376,7 @@ class Forces:
     def _potential_energy(self, mask: ti.i32) -> float:
         s = self.s
         for i in range(s.n):
-            _, _, e = self.automaton(i, mask)
+            _, _, e = self.automaton(i, mask, True)
             s.energy[i] = e
         total = 0.0
         ti.loop_config(serialize=True)

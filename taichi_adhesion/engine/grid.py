@@ -10,6 +10,7 @@ import numpy as np
 import taichi as ti
 
 from ..params import STENCIL
+from .arena import Arena
 
 
 class GridEscape(RuntimeError):
@@ -35,7 +36,7 @@ class CellGrid:
     """
 
     def __init__(self, x, lo: np.ndarray, hi: np.ndarray, cutoff: float, capacity: int, real,
-                 near: float | None = None) -> None:
+                 arena: Arena, near: float | None = None) -> None:
         self.x = x
         self.n = x.shape[0]
         self.cutoff = float(cutoff)
@@ -51,18 +52,19 @@ class CellGrid:
         self.capacity = int(capacity)
         self.real = real
         ncell = int(self.nc[0] * self.nc[1])
-        self.cell_count = ti.field(ti.i32, ncell)
-        self.cell_start = ti.field(ti.i32, ncell)
-        self.cell_of = ti.field(ti.i32, self.n)
-        self.slot = ti.field(ti.i32, self.n)
-        self.sorted = ti.field(ti.i32, self.n)
-        self.x_sorted = ti.Vector.field(2, real, self.n)
-        self.nbr_count = ti.field(ti.i32, self.n)
-        self.nbr_near = ti.field(ti.i32, self.n)
-        self.nbr = ti.field(ti.i32, (self.n, self.capacity))
-        self.x_built = ti.Vector.field(2, real, self.n)
-        self.status = ti.field(ti.i32, 2)  # [first escaped automaton + 1, largest neighbour count]
-        self.max_disp2 = ti.field(real, ())
+        a = arena
+        self.cell_count = a.field(ti.i32, ncell)
+        self.cell_start = a.field(ti.i32, ncell)
+        self.cell_of = a.field(ti.i32, self.n)
+        self.slot = a.field(ti.i32, self.n)
+        self.sorted = a.field(ti.i32, self.n)
+        self.x_sorted = a.vector(2, real, self.n)
+        self.nbr_count = a.field(ti.i32, self.n)
+        self.nbr_near = a.field(ti.i32, self.n)
+        self.nbr = a.field(ti.i32, (self.n, self.capacity))
+        self.x_built = a.vector(2, real, self.n)
+        self.status = a.field(ti.i32, 2)  # [first escaped automaton + 1, largest neighbour count]
+        self.max_disp2 = a.field(real)
         self.builds = 0
 
     @ti.func

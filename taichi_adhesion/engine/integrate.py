@@ -19,6 +19,7 @@ import taichi as ti
 
 from ..params import ModelParams
 from .adhesion import AdhesionRule
+from .arena import Arena
 from .grid import CellGrid
 from .state import State
 
@@ -29,7 +30,7 @@ class Integrator:
     small slabs on the CPU, and bitwise reproducible)."""
 
     def __init__(self, params: ModelParams, state: State, rule: AdhesionRule, grid: CellGrid,
-                 serial: bool) -> None:
+                 serial: bool, arena: Arena) -> None:
         self.s = state
         self.rule, self.grid = rule, grid
         self.use_rule = rule.enabled
@@ -38,8 +39,8 @@ class Integrator:
         self.m = params.slab.mass
         self.gamma = params.ball.gamma
         self.glue = params.adhesion.rule == "glue"
-        self.n_attached = ti.field(ti.i32, ())
-        self.disp2 = ti.field(state.real, ())
+        self.n_attached = arena.field(ti.i32)
+        self.disp2 = arena.field(state.real)
 
     @ti.func
     def moves_freely(self, i):

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import taichi as ti
 
+from .arena import Arena
 from .state import State
 
 
@@ -23,10 +24,10 @@ class MinimiseResult:
 class Fire:
     N_MIN, F_INC, F_DEC, ALPHA0, F_ALPHA = 5, 1.1, 0.5, 0.1, 0.99
 
-    def __init__(self, state: State, mass: float) -> None:
+    def __init__(self, state: State, mass: float, arena: Arena) -> None:
         self.s = state
         self.m = mass
-        self.sums = ti.field(ti.f64, 4)  # [F·v, |v|², |F|², max |F|²]
+        self.sums = arena.field(ti.f64, 4)  # [F·v, |v|², |F|², max |F|²]
 
     @ti.kernel
     def measure(self):

@@ -17,6 +17,7 @@ import math
 import numpy as np
 import taichi as ti
 
+from .arena import Arena
 from .state import State
 
 ORDER = 4  # cubic B-spline
@@ -59,7 +60,7 @@ class ParticleMesh:
     grid (automata outside it are already an error there)."""
 
     def __init__(self, state: State, lo: np.ndarray, hi: np.ndarray, d: float, h: float,
-                 real, deterministic: bool) -> None:
+                 real, deterministic: bool, arena: Arena) -> None:
         self.s = state
         self.h = float(h)
         pad = 3
@@ -69,21 +70,19 @@ class ParticleMesh:
         self.gy = int(math.ceil((hi[1] - lo[1]) / h)) + 2 * pad + 1
         _, k, kp = corrected_kernels(d, h)
         self.m = (len(k) - 1) // 2
-        self.k = ti.field(real, len(k))
-        self.kp = ti.field(real, len(k))
-        self.k.from_numpy(k.astype(state.np_dtype))
-        self.kp.from_numpy(kp.astype(state.np_dtype))
+        self.k = arena.field(real, len(k), init=k.astype(state.np_dtype))
+        self.kp = arena.field(real, len(k), init=kp.astype(state.np_dtype))
         shape = (self.gx, self.gy)
-        self.rho = ti.field(real, shape)
-        self.cx_k = ti.field(real, shape)   # rho convolved along x with k
-        self.cx_kp = ti.field(real, shape)  # rho convolved along x with k'
-        self.phi_x = ti.field(real, shape)  # (k' ⊗ k) * rho
-        self.phi_y = ti.field(real, shape)  # (k ⊗ k') * rho
-        self.phi = ti.field(real, shape)    # (k ⊗ k) * rho, for the energy
+        self.rho = arena.field(real, shape)
+        self.cx_k = arena.field(real, shape)   # rho convolved along x with k
+        self.cx_kp = arena.field(real, shape)  # rho convolved along x with k'
+        self.phi_x = arena.field(real, shape)  # (k' ⊗ k) * rho
+        self.phi_y = arena.field(real, shape)  # (k ⊗ k') * rho
+        self.phi = arena.field(real, shape)    # (k ⊗ k) * rho, for the energy
         self.deterministic = deterministic
         # [x0, x1, y0, y1]: the nodes the last deposit touched (inclusive); all of them at first.
-        self.box = ti.field(ti.i32, 4)
-        self.box.from_numpy(np.array([0, self.gx - 1, 0, self.gy - 1], dtype=np.int32))
+        self.box = arena.field(ti.i32, 4,
+                               init=np.array([0, self.gx - 1, 0, self.gy - 1], dtype=np.int32))
 
     @ti.func
     def stencil(self, p):

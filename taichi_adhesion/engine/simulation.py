@@ -12,6 +12,7 @@ from ..lattice import Lattice, triangular
 from ..params import ModelParams
 from .. import terms as T
 from .adhesion import AdhesionRule
+from .arena import Arena
 from .forces import Forces
 from .grid import CellGrid
 from .integrate import Integrator
@@ -55,20 +56,24 @@ class Simulation:
         self.lattice = lattice if lattice is not None else triangular(self.params.slab)
         p, lat = self.params, self.lattice
         self.n = lat.n
-        self.state = State(lat, self.runtime.real)
+        # Every field of this Simulation in one SNode tree, given back by close() (arena.py).
+        self.arena = Arena()
+        self.state = State(lat, self.runtime.real, self.arena)
         lo = lat.positions.min(axis=0) - p.numerics.margin
         hi = lat.positions.max(axis=0) + p.numerics.margin
         list_cut = p.short_cutoff + p.numerics.skin
         capacity = p.numerics.neighbour_capacity or _estimate_capacity(list_cut, p.slab.spacing)
         # Pairs that can come within the repulsion cutoff before the next rebuild come first.
         self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real,
-                             near=p.pair.repulsion_cutoff + p.numerics.skin)
-        self.forces = Forces(p, self.state, self.grid, p.numerics.skin,
-                             deterministic=self.runtime.backend in ("x64", "arm64"))
-        self.rule = AdhesionRule(p, self.state)
+                             self.arena, near=p.pair.repulsion_cutoff + p.numerics.skin)
         cpu = self.runtime.backend in ("x64", "arm64")
+        self.forces = Forces(p, self.state, self.grid, p.numerics.skin, self.arena,
+                             deterministic=cpu)
+        self.rule = AdhesionRule(p, self.state, self.arena)
         self.integrator = Integrator(p, self.state, self.rule, self.grid,
-                                     serial=cpu and self.n <= SERIAL_LIMIT)
+                                     serial=cpu and self.n <= SERIAL_LIMIT, arena=self.arena)
+        self._fire = Fire(self.state, p.slab.mass, self.arena)
+        self.arena.finalize()
         self._mask = T.mask(default_terms(p))
         self.dt = p.numerics.dt
         self.time = 0.0
@@ -85,6 +90,18 @@ class Simulation:
         self.grid.build()
         self._ready = True
         self._refresh()
+
+    def close(self) -> None:
+        """Give this Simulation's Taichi memory back (a process holds at most 512 SNode trees,
+        one per Simulation; arena.py). The Simulation cannot be used afterwards. Freeing makes
+        Taichi recompile the kernels of Simulations still alive at their next call."""
+        self.arena.free()
+
+    def __enter__(self) -> "Simulation":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     # --- state -----------------------------------------------------------------------------
     @property
@@ -298,7 +315,7 @@ class Simulation:
             self.grid.update(skin)
             self.forces.evaluate(mask)
 
-        fire = Fire(self.state, self.params.slab.mass)
+        fire = self._fire
         result = fire.run(evaluate, lambda: float(self.forces.potential_energy(mask)),
                           self.dt, ftol, max_steps, progress)
         fire.stop()

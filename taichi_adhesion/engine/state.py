@@ -4,6 +4,7 @@ import numpy as np
 import taichi as ti
 
 from ..lattice import MAX_BONDS, Lattice
+from .arena import Arena
 
 
 @ti.data_oriented
@@ -21,28 +22,26 @@ class State:
     ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y.
     """
 
-    def __init__(self, lattice: Lattice, real) -> None:
+    def __init__(self, lattice: Lattice, real, arena: Arena) -> None:
         n = lattice.n
         self.n = n
         self.real = real
-        self.x = ti.Vector.field(2, real, n)
-        self.v = ti.Vector.field(2, real, n)
-        self.f = ti.Vector.field(2, real, n)
-        self.f_ball = ti.Vector.field(2, real, n)
-        self.energy = ti.field(real, n)
-        self.fixed = ti.field(ti.i32, n)
-        self.attached = ti.field(ti.i32, n)
-        self.anchor = ti.Vector.field(2, real, n)
-        self.x_attach = ti.Vector.field(2, real, n)
-        self.bonds = ti.field(ti.i32, (n, MAX_BONDS))
-        self.ball_x = ti.Vector.field(2, real, ())
-        self.ball_v = ti.Vector.field(2, real, ())
-        self.ball_f = ti.Vector.field(2, real, ())
-        self.ball_k = ti.field(real, ())  # −∂F_y/∂Y, for the implicit ball step
-        self.ball_w = ti.field(real, ())  # −∂F_y/∂V_y through glued automata
-        self.x.from_numpy(lattice.positions.astype(self.np_dtype))
-        self.bonds.from_numpy(lattice.bonds.astype(np.int32))
-        self.fixed.from_numpy(lattice.fixed.astype(np.int32))
+        a = arena
+        self.x = a.vector(2, real, n, init=lattice.positions.astype(self.np_dtype))
+        self.v = a.vector(2, real, n)
+        self.f = a.vector(2, real, n)
+        self.f_ball = a.vector(2, real, n)
+        self.energy = a.field(real, n)
+        self.fixed = a.field(ti.i32, n, init=lattice.fixed.astype(np.int32))
+        self.attached = a.field(ti.i32, n)
+        self.anchor = a.vector(2, real, n)
+        self.x_attach = a.vector(2, real, n)
+        self.bonds = a.field(ti.i32, (n, MAX_BONDS), init=lattice.bonds.astype(np.int32))
+        self.ball_x = a.vector(2, real)
+        self.ball_v = a.vector(2, real)
+        self.ball_f = a.vector(2, real)
+        self.ball_k = a.field(real)  # −∂F_y/∂Y, for the implicit ball step
+        self.ball_w = a.field(real)  # −∂F_y/∂V_y through glued automata
 
     @property
     def np_dtype(self):

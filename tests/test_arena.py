@@ -1,0 +1,59 @@
+"""Each Simulation holds its Taichi fields in one SNode tree and gives it back on close (a
+process holds at most 512 trees; before, ~100 Simulations of 4–5 implicit trees each crashed
+the process with a segmentation fault)."""
+import numpy as np
+import pytest
+import taichi as ti
+from taichi.lang import impl
+
+from cases import small_params
+from taichi_adhesion import Simulation
+from taichi_adhesion.engine.arena import Arena
+
+
+def trees() -> int:
+    return impl.get_runtime().prog.get_snode_tree_size()
+
+
+def test_a_simulation_takes_one_tree_and_close_gives_it_back():
+    params = small_params()
+    with Simulation(params) as sim:  # compile once, so later counts see no kernel's tree
+        sim.step(1)
+    before = trees()
+    sim = Simulation(params)
+    sim.step(2)
+    sim.minimise(ftol=1e2)
+    assert trees() <= before + 1  # one tree, reused when a freed slot is there
+    sim.close()
+    for _ in range(3):
+        with Simulation(params) as other:
+            other.step(1)
+    assert trees() <= before + 1  # closed Simulations leave no tree behind
+
+
+def test_a_closed_simulation_frees_only_its_own_fields():
+    params = small_params()
+    keep = Simulation(params)
+    keep.step(3)
+    x = keep.positions
+    with Simulation(params) as other:
+        other.step(1)
+    keep.step(1)  # still usable (its kernels are recompiled after the other tree went)
+    assert np.isfinite(keep.positions).all() and keep.positions.shape == x.shape
+    keep.close()
+
+
+def test_arena_writes_initial_values_and_refuses_late_fields():
+    arena = Arena()
+    a = arena.field(ti.i32, 4, init=7)
+    b = arena.vector(2, ti.f64, 3, init=np.arange(6.0).reshape(3, 2))
+    c = arena.field(ti.f64)
+    arena.finalize()
+    assert (a.to_numpy() == 7).all()
+    assert np.array_equal(b.to_numpy(), np.arange(6.0).reshape(3, 2))
+    c[None] = 2.5
+    assert c[None] == 2.5
+    with pytest.raises(RuntimeError, match="finalized"):
+        arena.field(ti.f64, 2)
+    arena.free()
+    arena.free()  # idempotent
