@@ -1,7 +1,7 @@
 """Side-by-side timing against LAMMPS on the identical conservative workload.
 
     python benchmarks/lammps_compare.py --install        # once: LAMMPS into its own venv
-    python benchmarks/lammps_compare.py [--threads 1 2] [--steps 2000] [--out docs/perf_lammps.md]
+    python benchmarks/lammps_compare.py [--threads 1 2] [--steps 2000] [--repeats 5] [--out F.md]
 
 Workloads (the default 200 x 40 = 8000-automaton triangular slab as built, spacing 1, mass 0.1,
 bottom row held, harmonic bonds K = 1, plate 10·exp(−y), velocity Verlet dt = 0.005, skin 0.5,
@@ -185,6 +185,9 @@ def main() -> None:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--workloads", nargs="+", default=["short", "long"], choices=["short", "long"])
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="time every run this many times, LAMMPS and engine alternated; report "
+                         "medians (this machine's run-to-run noise is ±20 %%)")
     ap.add_argument("--out", type=Path, help="also write the table to this markdown file")
     ap.add_argument("--engine-worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -196,7 +199,8 @@ def main() -> None:
     if not (args.venv / "bin" / "python").exists():
         sys.exit(f"no LAMMPS venv at {args.venv}: run with --install first (or pass --venv)")
     lines = [f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores, "
-             f"N = {slab().n}, dt = {DT}, {args.steps} steps, f64; command: python "
+             f"N = {slab().n}, dt = {DT}, {args.steps} steps, f64, medians of {args.repeats} "
+             f"alternated repeats; command: python "
              f"benchmarks/lammps_compare.py {' '.join(sys.argv[1:])}", "",
              "| workload | engine | threads | ms/step | LAMMPS / engine | force difference |",
              "|---|---|---|---|---|---|"]
@@ -205,21 +209,30 @@ def main() -> None:
         write_data(work / "slab.data")
         for workload in args.workloads:
             for threads in args.threads:
-                lmp = run_lammps(args.venv, workload, args.steps, threads, work)
+                variants = engine_variants(workload)
+                lmp_ms = []
+                eng_ms: dict[str, list[float]] = {label: [] for label in variants}
+                forces = {}
+                for _ in range(args.repeats):  # alternated, so that drift hits all alike
+                    lmp_ms.append(run_lammps(args.venv, workload, args.steps, threads,
+                                             work)["ms_per_step"])
+                    for label, (groups, terms) in variants.items():
+                        eng = run_engine(groups, terms, args.steps, threads, work / "x.npy")
+                        eng_ms[label].append(eng["ms_per_step"])
+                        forces[label] = eng["forces"]
                 # The same workload: LAMMPS's initial forces plus the cutoff shift are ours.
                 f_lmp = run_lammps(args.venv, workload, 0, threads, work)["values"] \
                     + shift_forces(slab().positions, workload)
                 mobile = ~slab().fixed
-                lines.append(f"| {workload} | LAMMPS 22 Jul 2025 | {threads} | "
-                             f"{lmp['ms_per_step']:.2f} | 1 | — |")
+                lmp = float(np.median(lmp_ms))
+                lines.append(f"| {workload} | LAMMPS 22 Jul 2025 | {threads} | {lmp:.2f} | 1 | — |")
                 print(lines[-1], flush=True)
-                for label, (groups, terms) in engine_variants(workload).items():
-                    eng = run_engine(groups, terms, args.steps, threads, work / "x.npy")
-                    dx = np.abs(eng["forces"] - f_lmp)[mobile].max() / np.abs(f_lmp).max() \
+                for label, times in eng_ms.items():
+                    ms = float(np.median(times))
+                    dx = np.abs(forces[label] - f_lmp)[mobile].max() / np.abs(f_lmp).max() \
                         if label.startswith("identical") else float("nan")
                     lines.append(f"| {workload} | taichi_adhesion: {label} | {threads} | "
-                                 f"{eng['ms_per_step']:.2f} | "
-                                 f"{lmp['ms_per_step'] / eng['ms_per_step']:.1f}x | "
+                                 f"{ms:.2f} | {lmp / ms:.2f}x | "
                                  f"{'—' if np.isnan(dx) else f'{dx:.2g}'} |")
                     print(lines[-1], flush=True)
     if args.out:

@@ -63,7 +63,11 @@ class CellGrid:
         self.nbr_near = a.field(ti.i32, self.n)
         self.nbr = a.field(ti.i32, (self.n, self.capacity))
         self.x_built = a.vector(2, real, self.n)
-        self.status = a.field(ti.i32, 2)  # [first escaped automaton + 1, largest neighbour count]
+        self.escaped = a.field(ti.i32)  # first automaton that left the grid, + 1 (0: none)
+        # The largest neighbour count: a 0-D field, so that Taichi reduces the parallel fill's
+        # atomic max per thread (on an element of a 1-D field it contended on every automaton:
+        # 1.32x slower fills on 2 threads).
+        self.most = a.field(ti.i32)
         self.max_disp2 = a.field(real)
         self.builds = 0
 
@@ -77,15 +81,15 @@ class CellGrid:
     def _bin(self):
         for c in self.cell_count:
             self.cell_count[c] = 0
-        self.status[0] = 0
+        self.escaped[None] = 0
         ti.loop_config(serialize=True)
         for i in range(self.n):
             p = self.x[i]
             inside = self.finite(p) and (p[0] >= self.x0) and (p[0] < self.x1) and \
                 (p[1] >= self.y0) and (p[1] < self.y1)
             if not inside:
-                if self.status[0] == 0:
-                    self.status[0] = i + 1
+                if self.escaped[None] == 0:
+                    self.escaped[None] = i + 1
                 self.cell_of[i] = -1
             else:
                 cx, cy = self.cell_coords(p)
@@ -109,7 +113,7 @@ class CellGrid:
 
     @ti.kernel
     def _fill(self):
-        self.status[1] = 0
+        self.most[None] = 0
         for i in range(self.n):
             p = self.x[i]
             cx, cy = self.cell_coords(p)
@@ -140,12 +144,12 @@ class CellGrid:
                 self.nbr[i, near + q] = self.nbr[i, s0 + q]
             self.nbr_near[i] = near
             self.nbr_count[i] = near + far
-            ti.atomic_max(self.status[1], cnt)
+            ti.atomic_max(self.most[None], cnt)
 
     def build(self) -> None:
         """Bin every automaton and rebuild the neighbour list; raise on escape or overflow."""
         self._bin()
-        escaped = int(self.status[0])
+        escaped = int(self.escaped[None])
         if escaped:
             i = escaped - 1
             p = self.x[i]
@@ -155,7 +159,7 @@ class CellGrid:
                 f"or has a non-finite position (increase Numerics.margin if the slab legitimately "
                 f"moves that far; otherwise the run has become unstable: reduce dt)")
         self._fill()
-        needed = int(self.status[1])
+        needed = int(self.most[None])
         if needed > self.capacity:
             raise NeighbourOverflow(
                 f"an automaton has {needed} neighbours within {self.cutoff:.6g} but the list holds "
