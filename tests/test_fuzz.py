@@ -9,6 +9,7 @@ A slow test also runs changed model parameters (each one compiles anew)."""
 import dataclasses
 import json
 import math
+import os
 import tempfile
 import uuid
 from pathlib import Path
@@ -27,9 +28,12 @@ TINY = ModelParams().replace(slab={"columns": 12, "rows": 6}, ball={"R": 5.0})
 
 
 def fuzz(examples: int) -> settings:
-    """Few examples, no deadline (Taichi compiles), no example database in the work tree."""
+    """Few examples, no deadline (Taichi compiles), no example database in the work tree.
+    Under CI (the CI variable set, as .ci/run's runner does) the examples are derandomised: the
+    same on every run, so that CI cannot fail by chance; elsewhere each run draws new ones."""
     return settings(max_examples=examples, deadline=None, database=None,
-                    suppress_health_check=list(HealthCheck))
+                    suppress_health_check=list(HealthCheck),
+                    derandomize=bool(os.environ.get("CI")))
 
 
 WORDS = ["glue", "tether", "off", "pm", "direct", "harmonic", "eq5", "free", "glued", "force",
