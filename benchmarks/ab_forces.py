@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import importlib.util
+import inspect
 import platform
 import subprocess
 import sys
@@ -51,6 +52,7 @@ def main() -> None:
     import taichi_adhesion as ta
     from step_profile import workload  # this script's directory is on sys.path
     from lammps_compare import slab
+    from taichi_adhesion.engine.arena import Arena
 
     ta.runtime.init(threads=args.threads)
     groups, terms = workload(args.workload)
@@ -60,9 +62,14 @@ def main() -> None:
         sim.set_terms(terms)
     rng = np.random.default_rng(0)
     sim.set_state(sim.lattice.positions, 0.05 * rng.standard_normal((sim.n, 2)))
-    variants = {args.commit: forces_at(args.commit)(params, sim.state, sim.grid,
-                                                    params.numerics.skin),
+    old_forces = forces_at(args.commit)
+    arena = Arena() if "arena" in inspect.signature(old_forces).parameters else None
+    extra = {"arena": arena} if arena is not None else {}
+    variants = {args.commit: old_forces(params, sim.state, sim.grid, params.numerics.skin,
+                                        **extra),
                 "working tree": sim.forces}
+    if arena is not None:
+        arena.finalize()
     mask = sim._mask
     times: dict[str, list[float]] = {k: [] for k in variants}
     forces: dict[str, np.ndarray] = {}
