@@ -12,11 +12,32 @@ import argparse
 import ast
 from pathlib import Path
 
+import numpy as np
+
 import taichi_adhesion as ta
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.runner import sweep
 from taichi_adhesion.scene import paper
 from taichi_adhesion.summary import HEADER, summarise, table_row
+
+FRICTION_HEADER = ("| P | Fx/A slide | Fx slope from t0 | Fx slope last window | attached slide |\n"
+                   "|---|---|---|---|---|")
+
+
+def friction_row(run, window: float, t0: float) -> str:
+    """Is the friction steady? Least-squares slopes dFx/dt of the recorded Fx over [t0, end] and
+    over the last ``window``, Fx/A (A = contact length) and the attached count, both means over
+    the last window (nan where the contact is lost)."""
+    obs = run.observables
+    t, fx = obs["Fx"].time, obs["Fx"].value
+    a, na = obs["contact_length"].value, obs["n_attached"].value
+    last = t >= t[-1] - window
+
+    def slope(m) -> float:
+        return float(np.polyfit(t[m], fx[m], 1)[0]) if m.sum() >= 2 else float("nan")
+    ratio = float(fx[last].mean() / a[last].mean()) if a[last].mean() > 0 else float("nan")
+    return (f"| {float(run.parameters['scene']['load']):g} | {ratio:.2f} | {slope(t >= t0):.3f} | "
+            f"{slope(last):.3f} | {na[last].mean():.1f} |")
 
 
 def main() -> None:
@@ -27,6 +48,8 @@ def main() -> None:
     ap.add_argument("--set", dest="settings", action="append", default=[])
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--window", type=float, default=10.0)
+    ap.add_argument("--slope-from", type=float, default=17.0,
+                    help="start of the fit of the friction slope dFx/dt (default 17)")
     args = ap.parse_args()
     ta.runtime.init(threads=args.threads)
     groups: dict = {}
@@ -44,7 +67,11 @@ def main() -> None:
     loads = [float(v) for v in args.loads.split(",")]
     paths = sweep(loads, out, params, scene, progress=False)
     lines = [f"## {args.name}: {' '.join(args.settings) or 'defaults'}", HEADER]
-    lines += [table_row(summarise(open_run(p), args.window)) for p in paths]
+    runs = [open_run(p) for p in paths]
+    lines += [table_row(summarise(r, args.window)) for r in runs]
+    lines += ["", f"Friction (slope from t0 = {args.slope_from:g}; last window {args.window:g}):",
+              FRICTION_HEADER]
+    lines += [friction_row(r, args.window, args.slope_from) for r in runs]
     text = "\n".join(lines)
     print(text, flush=True)
     with open(out / "summary.md", "a") as f:

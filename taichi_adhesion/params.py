@@ -18,7 +18,7 @@ BOND_MODELS = ("harmonic", "eq5")
 ANCHORS = ("glued", "free")
 ATTRACTION_METHODS = ("direct", "pm", "off")
 ADHESION_RULES = ("tether", "glue", "off")
-DETACH_CRITERIA = ("stretch", "force", "displacement")
+DETACH_CRITERIA = ("stretch", "force", "displacement", "shear")
 
 MIN_LENGTH, MAX_LENGTH = 1e-12, 1e12  # the model's lengths are O(1e-5 … 1e3)
 MAX_AUTOMATA = 10_000_000
@@ -233,11 +233,16 @@ class Adhesion:
 
     Detachment (``detach``): ``"stretch"``: k·|r − anchor| > f_crit (tether only);
     ``"force"``: |slab force on the automaton| > f_crit; ``"displacement"``:
-    k·|r − r_attach| > f_crit, r_attach the lab-frame position at attachment.
+    k·|r − r_attach| > f_crit, r_attach the lab-frame position at attachment; ``"shear"``
+    (glue only): with f the slab force on the automaton and n = (r − X_ball)/|r − X_ball| the
+    outward normal, the tangential part |f − (f·n)·n| > ``f_shear`` or the outward (tensile)
+    normal part f·n > f_crit — glue that holds in tension up to f_crit but slips in shear at
+    f_shear; a compressive normal force (f·n < 0) never releases it.
 
-    ``spread``: each attachment draws its own threshold f_crit·(1 + spread·u), u uniform in
-    [−1, 1] from a hash of (``seed``, automaton, attachment count) — deterministic, so that the
-    bonds of one contact do not all break in the same step. 0 (default): one threshold.
+    ``spread``: each attachment draws its own threshold factor q = 1 + spread·u, u uniform in
+    [−1, 1] from a hash of (``seed``, automaton, attachment count), and uses q·f_crit (and
+    q·f_shear) — deterministic, so that the bonds of one contact do not all break in the same
+    step. 0 (default): one threshold.
 
     ``refractory``: time after a detachment during which the automaton cannot attach again
     (0, the default: only not in the step it detached). Without it a glued automaton, released
@@ -250,6 +255,7 @@ class Adhesion:
     dv_crit: float = 1.0
     k: float = 3.0
     f_crit: float = 3.0
+    f_shear: float = 1.0
     spread: float = 0.0
     seed: int = 0
     refractory: float = 0.0
@@ -259,7 +265,7 @@ class Adhesion:
         _choice(self, "detach", DETACH_CRITERIA)
         _length(self, "dR_crit")
         _non_negative(self, "refractory")
-        _positive(self, "k", "f_crit")
+        _positive(self, "k", "f_crit", "f_shear")
         if not (_is_number(self.spread) and 0 <= self.spread < 1):
             _fail("Adhesion", "spread", self.spread, "must be a number in [0, 1)")
         if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**31):
@@ -271,6 +277,10 @@ class Adhesion:
             _fail("Adhesion", "detach", self.detach,
                   "'stretch' needs rule='tether', not Adhesion.rule = 'glue'; use 'force' or "
                   "'displacement' with 'glue'")
+        if self.rule == "tether" and self.detach == "shear":
+            _fail("Adhesion", "detach", self.detach,
+                  "'shear' needs rule='glue', not Adhesion.rule = 'tether' (a tether's force is "
+                  "its spring); use 'stretch' with 'tether'")
 
 
 @dataclass(frozen=True)

@@ -146,6 +146,89 @@ def test_glue_force_criterion_uses_the_slab_force():
     assert np.array_equal(sim.attached[glued], ~expect_release[glued])
 
 
+SLAB_TERMS = ("repulsion", "attraction", "plate", "bonds", "dissipation")
+
+
+def _glued_shear(f_shear: float, f_crit: float, spread: float = 0.0):
+    """Glued automata (ball at rest 0.3 above the slab) under the shear criterion, their
+    outward normals n = (r − X)/|r − X| and tangents t (n turned by +90°)."""
+    params = small_params(adhesion={"rule": "glue", "detach": "shear", "dv_crit": np.inf,
+                                    "f_shear": f_shear, "f_crit": f_crit, "spread": spread},
+                          numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.step()
+    glued = sim.attached.copy()
+    d = sim.positions - sim.ball.position
+    n = d / np.linalg.norm(d, axis=1)[:, None]
+    t = np.stack([-n[:, 1], n[:, 0]], axis=1)
+    return sim, glued, n, t
+
+
+def test_glue_shear_criterion_splits_the_slab_force_along_the_ball_normal():
+    """The slab's own forces on the glued top row press them into the ball (f·n < 0) with
+    tangential parts that differ between automata: a shear threshold midway between two of
+    them releases exactly those above it, and a tiny f_crit releases none for the pressure."""
+    sim, glued, n, t = _glued_shear(f_shear=1e6, f_crit=1e6)
+    f = sim.compute_forces(SLAB_TERMS)
+    normal = np.sum(f * n, axis=1)
+    tangential = np.abs(np.sum(f * t, axis=1))
+    assert glued.sum() >= 5 and np.all(normal[glued] < -1.0)  # compression, well above 1e-3
+    ordered = np.sort(tangential[glued])
+    k = len(ordered) // 2
+    threshold = float(0.5 * (ordered[k - 1] + ordered[k]))
+    sim2, glued2, _, _ = _glued_shear(f_shear=threshold, f_crit=1e-3)
+    assert np.array_equal(glued, glued2) and np.allclose(sim2.compute_forces(SLAB_TERMS), f)
+    sim2.step()
+    expect_release = glued & (tangential > threshold)
+    assert expect_release.any() and (glued & ~expect_release).any()
+    assert np.array_equal(sim2.attached[glued], ~expect_release[glued])
+
+
+@pytest.mark.parametrize("f_shear,f_crit,released", [
+    (1.0, 1e6, "tangential"),   # |f| ≈ 2 for all: only the tangential ones slip
+    (0.5, 1e6, "tangential"),   # the normal ones' tangential part 0.3 < 0.5 holds
+    (1e6, 1.5, "normal"),       # tension 2 > 1.5 pulls the normal ones off; shear holds
+    (1.0, 1.5, "both"),
+    (3.0, 3.0, "none"),
+])
+def test_glue_shear_criterion_holds_in_tension_and_slips_in_shear(f_shear, f_crit, released):
+    """Forces set on the glued automata before a step: alternately mostly tangential (±2 along
+    t, 0.3 outward) and mostly normal (0.3 along t, 2 outward), plus one pressed into the ball
+    (−5 along n, 0.05 along t), which no threshold releases."""
+    sim, glued, n, t = _glued_shear(f_shear, f_crit)
+    idx = np.flatnonzero(glued)
+    assert len(idx) >= 5
+    kind = np.array(["tangential", "normal", "pressed"])[np.arange(len(idx)) % 3]
+    sign = np.where(np.arange(len(idx)) % 2 == 0, 1.0, -1.0)  # both senses of shear
+    ft = np.select([kind == "tangential", kind == "normal"], [2.0 * sign, 0.3], 0.05)
+    fn = np.select([kind == "tangential", kind == "normal"], [0.3, 2.0], -5.0)
+    f = sim.state.f.to_numpy()
+    assert np.all(sim.state.f_ball.to_numpy()[idx] == 0.0)  # glued: no Eqs. 6–7
+    f[idx] = ft[:, None] * t[idx] + fn[:, None] * n[idx]
+    sim.state.f.from_numpy(f)
+    sim.step()
+    expected = {"tangential": kind == "tangential", "normal": kind == "normal",
+                "both": kind != "pressed", "none": np.zeros(len(idx), bool)}[released]
+    assert np.array_equal(~sim.attached[idx], expected)
+
+
+def test_glue_shear_thresholds_take_the_attachment_spread_factor():
+    """Alternately a purely tangential force 1 and a purely tensile one 2 on the glued
+    automata: with f_shear = 1, f_crit = 2 and spread 0.5 exactly those whose drawn factor q
+    is below 1 let go, for either threshold."""
+    sim, glued, n, t = _glued_shear(f_shear=1.0, f_crit=2.0, spread=0.5)
+    idx = np.flatnonzero(glued)
+    q = sim.rule.factor.to_numpy()[idx]
+    assert (q < 1).any() and (q > 1).any()
+    f = sim.state.f.to_numpy()
+    shear = np.arange(len(idx)) % 2 == 0
+    f[idx] = np.where(shear[:, None], t[idx], 2.0 * n[idx])
+    assert (q[shear] < 1).any() and (q[~shear] < 1).any()
+    sim.state.f.from_numpy(f)
+    sim.step()
+    assert np.array_equal(~sim.attached[idx], q < 1)
+
+
 def test_spread_draws_reproducible_thresholds_within_bounds():
     def thresholds(seed):
         params = small_params(adhesion={"dv_crit": np.inf, "spread": 0.5, "seed": seed},

@@ -21,7 +21,8 @@ BAD = [
     (Adhesion, "rule", "velcro"), (Adhesion, "detach", "never"), (Adhesion, "dR_crit", 0.0),
     (Adhesion, "dv_crit", 0.0), (Adhesion, "k", -3.0), (Adhesion, "f_crit", 0.0),
     (Adhesion, "spread", 1.0), (Adhesion, "spread", -0.1), (Adhesion, "seed", -1),
-    (Adhesion, "seed", 1.5),
+    (Adhesion, "seed", 1.5), (Adhesion, "f_shear", 0.0), (Adhesion, "f_shear", -1.0),
+    (Adhesion, "f_shear", math.inf), (Adhesion, "f_shear", "1"),
     (Numerics, "dt", 0.0), (Numerics, "dt", -0.01), (Numerics, "skin", 0.0),
     (Numerics, "margin", -1.0), (Numerics, "neighbour_capacity", -5),
     (Numerics, "neighbour_capacity", 2.5),
@@ -45,6 +46,15 @@ def test_pm_spacing_must_resolve_the_attraction():
 def test_glue_rule_rejects_the_stretch_criterion():
     with pytest.raises(ValueError, match="Adhesion.detach = 'stretch'.*rule='tether'"):
         Adhesion(rule="glue", detach="stretch")
+
+
+def test_shear_criterion_needs_the_glue_rule():
+    with pytest.raises(ValueError, match="Adhesion.detach = 'shear'.*rule='glue'"):
+        Adhesion(rule="tether", detach="shear")
+    a = Adhesion(rule="glue", detach="shear", f_shear=0.5)
+    assert (a.f_shear, a.f_crit) == (0.5, 3.0)
+    assert ModelParams().replace(adhesion={"rule": "glue", "detach": "shear",
+                                           "f_shear": 2.0}).adhesion.f_shear == 2.0
 
 
 def test_model_params_rejects_a_wrong_group_type():

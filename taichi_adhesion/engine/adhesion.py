@@ -6,6 +6,13 @@ An automaton that detaches in a step cannot re-attach in the same step, nor for
 ``Adhesion.refractory`` time units after it (a per-automaton countdown). With
 ``Adhesion.spread`` > 0 each attachment draws its own threshold factor from a counter-based hash
 (reproducible, independent of thread scheduling).
+
+Detachment criteria (``Adhesion.detach``; Eq. 11's second factor θ(f_crit − …) read in four
+ways): ``stretch`` (tether: k·|r − anchor|), ``displacement`` (glue: k·|r − r_attach|),
+``force`` (glue: |f|, f the slab's force on the automaton, the ball's Eqs. 6–7 excluded) and
+``shear`` (glue: f split along the outward normal n = (r − X)/|r − X| of the ball: released when
+the tangential part exceeds f_shear or the tensile normal part f·n exceeds f_crit; compression
+holds it).
 """
 
 import math
@@ -30,6 +37,7 @@ class AdhesionRule:
         self.dv2 = a.dv_crit ** 2 if math.isfinite(a.dv_crit) else -1.0
         self.limit = a.f_crit / a.k  # stretch or displacement at which k·|Δr| = f_crit
         self.f_crit = a.f_crit
+        self.f_shear = a.f_shear
         self.spread = a.spread
         self.salt = (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32
         # This attachment's threshold factor, and the attachments so far (the hash counter).
@@ -59,6 +67,15 @@ class AdhesionRule:
             res = (s.x[i] - s.ball_x[None] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "displacement"):
             res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * self.limit) ** 2
+        elif ti.static(self.criterion == "shear"):
+            # f = slab force, d = r − X = |d|·n: tangential |f − (f·n)n| = |f × d|/|d| and
+            # normal f·n = f·d/|d|, compared as |f × d| > q·f_shear·|d| and f·d > q·f_crit·|d|
+            # (no division; an automaton at the centre, d = 0, is never released).
+            f = s.f[i] - s.f_ball[i]
+            d = s.x[i] - s.ball_x[None]
+            r = d.norm()
+            tangential = ti.abs(f[0] * d[1] - f[1] * d[0])
+            res = tangential > q * self.f_shear * r or f.dot(d) > q * self.f_crit * r
         else:  # "force": the slab's force on the automaton (ball terms excluded)
             res = (s.f[i] - s.f_ball[i]).norm_sqr() > (q * self.f_crit) ** 2
         return res
