@@ -23,7 +23,7 @@ class RunSummary:
     Fz_slide: float
     D_slide: float
     D_rate_slide: float  # dD_ind/dt over that window (detaching: ≈ −γ·|P|)
-    contact_lost_at: float  # first time after loading with no automaton in contact (nan: never)
+    contact_lost_at: float  # first time without contact after the first contact (nan: kept)
 
     @property
     def detached(self) -> bool:
@@ -58,7 +58,10 @@ def summarise(run: Run, window: float = 10.0, load_phase: str = "load") -> RunSu
     k = int(np.argmin(np.abs(t - t_load)))
     settle = (t >= t_load - 2.0) & (t <= t_load)
     slide = t >= t[-1] - window
-    lost = np.flatnonzero((t > t_load) & (A == 0))
+    # Lost: the first record without contact after the first one with it (during the load
+    # too: a contact lost while loading is not "lost when the load ended").
+    touched = np.flatnonzero(A > 0)
+    lost = np.flatnonzero((A == 0) & (np.arange(len(A)) > touched[0])) if len(touched) else []
     return RunSummary(
         load=float(run.parameters["scene"]["load"]), status=run.status, t_end=float(t[-1]),
         D_load=float(D[k]), A_load=float(A[k]), Fz_load=float(Fz[k]),

@@ -36,3 +36,16 @@ def test_detachment_is_detected_with_its_rate(tmp_path):
     s = summarise(synthetic(tmp_path / "b.h5", -50.0, D, A))
     assert s.detached and 14.0 <= s.contact_lost_at <= 14.2
     assert abs(s.D_rate_slide + 5.0) < 1e-9
+
+
+def test_contact_lost_during_the_load_is_dated_when_it_happens(tmp_path):
+    """Contact made at t = 3 and lost at 5.5, inside the load phase (2 … 12): lost at 5.5, not
+    at the end of the load; a contact never made is not 'lost'; one kept is nan."""
+    A = lambda t: 20.0 if 3.0 <= t < 5.5 else 0.0
+    s = summarise(synthetic(tmp_path / "c.h5", -50.0, lambda t: 0.0, A))
+    assert 5.5 <= s.contact_lost_at <= 5.6
+    never = summarise(synthetic(tmp_path / "d.h5", -50.0, lambda t: 0.0, lambda t: 0.0))
+    assert np.isnan(never.contact_lost_at)
+    kept = summarise(synthetic(tmp_path / "e.h5", 25.0, lambda t: 1.0,
+                               lambda t: 0.0 if t < 3.0 else 20.0))
+    assert np.isnan(kept.contact_lost_at)
