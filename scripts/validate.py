@@ -2,16 +2,19 @@
 docs/validation.md. Exits non-zero when a claim of the checked preset fails.
 
     python scripts/validate.py [--runs runs] [--presets calibrated,paper] [--out docs/validation.md]
+        [--bench runs/bench/results.json]
 
 It reads what `python scripts/make_figures.py --preset NAME` produced in runs/NAME/ (it simulates
 nothing): the paper-scene runs (regimes 1–5), the run files of Figures 3–5 (regime 6, the field
 claims; a missing one is reported as not checked) and the P_crit probes of `taichi-adhesion pcrit`
-if present.
+if present; the convergence when dt is halved and f32 replaces f64 comes from the results.json
+of `taichi-adhesion bench` (--bench).
 """
 from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import platform
 import sys
 from pathlib import Path
@@ -61,12 +64,45 @@ def soak_section(path: Path) -> list[str]:
             *[("#" + line) if line.startswith("#") else line for line in text[1:]], ""]
 
 
+CONVERGENCE_ROWS = (("default (f64, dt 0.02", "dt = 0.02, f64 (the figures' setting)"),
+                    ("dt 0.01", "dt = 0.01 (halved), f64"), ("f32", "dt = 0.02, f32"))
+
+
+def convergence_section(results: Path) -> list[str]:
+    """dt halved and f32 for f64, from the speed-against-error bench (``taichi-adhesion bench``
+    writes results.json): the errors of the key observables against its reference run."""
+    head = ["## Convergence: dt halved, f32 for f64", ""]
+    if not results.exists():
+        return head + [f"No {results}: run `taichi-adhesion bench --out {results.parent}`.", ""]
+    data = json.loads(results.read_text())
+    out = head + [
+        f"From `taichi-adhesion bench --out {results.parent}` ({results}; the paper protocol at "
+        "P = 25, N = 8000, t = 60): relative errors against the bench's reference run (f64, "
+        "dt = 0.005, PM h = 1, the pair Gaussians by the exponential). \"series\": RMS over "
+        "t ∈ [2, 60]; \"pull mean\": of the mean over the pull. The series of one run decorrelate "
+        "from another's after the first attach/detach events (docs/performance.md), so the pull "
+        "means are the converging quantities.", "",
+        "| setting | series Fx | D_ind | A | pull mean Fx | D_ind | A |", "|---|---|---|---|---|---|---|"]
+    for prefix, label in CONVERGENCE_ROWS:
+        match = [v for k, v in data.items() if k.startswith(prefix) and "errors" in v]
+        if not match:
+            out.append(f"| {label} | not in {results} | | | | | |")
+            continue
+        e = match[0]["errors"]
+        cols = [e.get(k, float("nan")) for k in ("Fx", "indentation", "contact_length", "mean Fx",
+                                                  "mean indentation", "mean contact_length")]
+        out.append(f"| {label} | " + " | ".join(f"{c:.2g}" for c in cols) + " |")
+    return out + [""]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default="runs")
     ap.add_argument("--presets", default="calibrated,paper",
                     help="presets to report; the first one decides the exit status")
     ap.add_argument("--out", default="docs/validation.md")
+    ap.add_argument("--bench", default="runs/bench/results.json",
+                    help="the bench's results.json, for the dt and precision convergence")
     args = ap.parse_args()
     presets = [p.strip() for p in args.presets.split(",") if p.strip()]
     lines = ["# Validation: the paper's claims, regime by regime", "",
@@ -96,6 +132,7 @@ def main() -> int:
               + (f"; failing: {', '.join(dict.fromkeys(failed))}" if failed else ""))
         if k == 0 and failed:
             status = 1
+    lines += convergence_section(Path(args.bench))
     lines += soak_section(Path(args.out).parent / "soak.md")
     Path(args.out).write_text("\n".join(lines) + "\n")
     print(f"[validate] wrote {args.out}")

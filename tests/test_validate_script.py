@@ -1,0 +1,34 @@
+"""scripts/validate.py's convergence section, from a bench results.json (no simulation)."""
+import importlib.util
+import json
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "validate.py"
+
+
+def load():
+    spec = importlib.util.spec_from_file_location("validate_script", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_convergence_section_tabulates_dt_halved_and_f32(tmp_path):
+    errors = lambda x: {"Fx": x, "indentation": x / 2, "contact_length": x / 4, "mean Fx": x / 8,
+                        "mean indentation": x / 16, "mean contact_length": x / 32}
+    results = tmp_path / "results.json"
+    results.write_text(json.dumps({
+        "_config": {}, "reference": {"status": "complete"},
+        "default (f64, dt 0.02, PM h 2)": {"errors": errors(0.4)},
+        "dt 0.01": {"errors": errors(0.2)}}))
+    lines = load().convergence_section(results)
+    rows = {line.split(" | ")[0]: line for line in lines if line.startswith("| dt")}
+    default = rows["| dt = 0.02, f64 (the figures' setting)"]
+    assert default.endswith("| 0.4 | 0.2 | 0.1 | 0.05 | 0.025 | 0.013 |")  # 2 digits
+    assert "| 0.2 | 0.1 | 0.05 |" in rows["| dt = 0.01 (halved), f64"]
+    assert "not in" in rows["| dt = 0.02, f32"]  # a setting the bench did not run says so
+
+
+def test_convergence_section_without_a_bench_says_how_to_make_one(tmp_path):
+    lines = load().convergence_section(tmp_path / "nothing" / "results.json")
+    assert any("taichi-adhesion bench --out" in line for line in lines)
