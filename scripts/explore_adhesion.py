@@ -12,13 +12,11 @@ import argparse
 import ast
 from pathlib import Path
 
-import numpy as np
-
 import taichi_adhesion as ta
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.runner import sweep
 from taichi_adhesion.scene import paper
-from taichi_adhesion.summary import HEADER, summarise, table_row
+from taichi_adhesion.summary import HEADER, slope, summarise, table_row
 
 FRICTION_HEADER = ("| P | Fx/A slide | Fx slope from t0 | Fx slope last window | attached slide |\n"
                    "|---|---|---|---|---|")
@@ -32,12 +30,11 @@ def friction_row(run, window: float, t0: float) -> str:
     t, fx = obs["Fx"].time, obs["Fx"].value
     a, na = obs["contact_length"].value, obs["n_attached"].value
     last = t >= t[-1] - window
-
-    def slope(m) -> float:
-        return float(np.polyfit(t[m], fx[m], 1)[0]) if m.sum() >= 2 else float("nan")
+    since = t >= t0
     ratio = float(fx[last].mean() / a[last].mean()) if a[last].mean() > 0 else float("nan")
-    return (f"| {float(run.parameters['scene']['load']):g} | {ratio:.2f} | {slope(t >= t0):.3f} | "
-            f"{slope(last):.3f} | {na[last].mean():.1f} |")
+    return (f"| {float(run.parameters['scene']['load']):g} | {ratio:.2f} | "
+            f"{slope(t[since], fx[since]):.3f} | {slope(t[last], fx[last]):.3f} | "
+            f"{na[last].mean():.1f} |")
 
 
 def main() -> None:

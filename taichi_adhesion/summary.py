@@ -45,7 +45,8 @@ def _phase_end(run: Run, name: str) -> float:
     raise KeyError(f"run has no phase {name!r}")
 
 
-def _slope(t: np.ndarray, y: np.ndarray) -> float:
+def slope(t: np.ndarray, y: np.ndarray) -> float:
+    """Least-squares dy/dt (nan for fewer than two samples)."""
     return float(np.polyfit(t, y, 1)[0]) if len(t) >= 2 else float("nan")
 
 
@@ -65,10 +66,10 @@ def summarise(run: Run, window: float = 10.0, load_phase: str = "load") -> RunSu
     return RunSummary(
         load=float(run.parameters["scene"]["load"]), status=run.status, t_end=float(t[-1]),
         D_load=float(D[k]), A_load=float(A[k]), Fz_load=float(Fz[k]),
-        D_rate_load=_slope(t[settle], D[settle]),
+        D_rate_load=slope(t[settle], D[settle]),
         A_slide=float(A[slide].mean()), Fx_slide=float(Fx[slide].mean()),
         Fz_slide=float(Fz[slide].mean()), D_slide=float(D[slide].mean()),
-        D_rate_slide=_slope(t[slide], D[slide]),
+        D_rate_slide=slope(t[slide], D[slide]),
         contact_lost_at=float(t[lost[0]]) if len(lost) else float("nan"))
 
 

@@ -59,6 +59,11 @@ class AdhesionRule:
         return ti.cast(h >> 8, ti.f64) / 16777216.0
 
     @ti.func
+    def slab_force(self, i):
+        """The slab's force on automaton i: its total less the ball's Eqs. 6–7 (0 if glued)."""
+        return self.s.f[i] - self.s.f_ball[i]
+
+    @ti.func
     def should_detach(self, i):
         s = self.s
         res = False
@@ -71,13 +76,13 @@ class AdhesionRule:
             # f = slab force, d = r − X = |d|·n: tangential |f − (f·n)n| = |f × d|/|d| and
             # normal f·n = f·d/|d|, compared as |f × d| > q·f_shear·|d| and f·d > q·f_crit·|d|
             # (no division; an automaton at the centre, d = 0, is never released).
-            f = s.f[i] - s.f_ball[i]
+            f = self.slab_force(i)
             d = s.x[i] - s.ball_x[None]
             r = d.norm()
             tangential = ti.abs(f[0] * d[1] - f[1] * d[0])
             res = tangential > q * self.f_shear * r or f.dot(d) > q * self.f_crit * r
         else:  # "force": the slab's force on the automaton (ball terms excluded)
-            res = (s.f[i] - s.f_ball[i]).norm_sqr() > (q * self.f_crit) ** 2
+            res = self.slab_force(i).norm_sqr() > (q * self.f_crit) ** 2
         return res
 
     @ti.func
