@@ -7,7 +7,9 @@ pulling) from the same minimised slab on the CPU (f64, the reference here) and o
 and f32, each in a fresh process (``taichi_adhesion.bench.launch``), then prints one table:
 ms/step, speed-up over the CPU, and the RMS relative differences of Fx, D_ind and A against the
 CPU run, plus the largest force difference on the CPU run's snapshots. It also times the
-bare force evaluation at N = 8k, 128k and 512k on CUDA (``scripts/bench_scaling.py``'s worker).
+bare force evaluation at N = 8k, 128k and 512k on CUDA (``scripts/bench_scaling.py``'s worker),
+and the nine loads as nine sequential runs against one batched ensemble on CUDA
+(``benchmarks/ensemble.py --arch cuda``, to the same --t-end).
 Exits 1 if CUDA f64 differs from the CPU by more than --tolerance in any observable.
 About 3–5 minutes on an H100 including compilation; record the output with the card's name
 (``nvidia-smi -L``) in docs/performance.md.
@@ -34,6 +36,7 @@ def main() -> int:
     ap.add_argument("--tolerance", type=float, default=1e-3,
                     help="largest allowed RMS relative difference, CUDA f64 vs CPU f64")
     ap.add_argument("--sizes", type=int, nargs="*", default=[8000, 128000, 512000])
+    ap.add_argument("--no-ensemble", action="store_true", help="leave out the ensemble timing")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     card = subprocess.run(["nvidia-smi", "-L"], capture_output=True, text=True).stdout.strip()
@@ -76,6 +79,13 @@ def main() -> int:
                 continue
             r = json.loads(out.stdout.strip().splitlines()[-1])
             print(f"| {r['n']} | {r['ms_per_step']:.2f} | {1e6 * r['ms_per_step'] / r['n']:.1f} |")
+    if not args.no_ensemble:
+        out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "ensemble.py"), "--arch",
+                              "cuda", "--t-end", str(args.t_end), "--variants", "sequential",
+                              "ensemble", "--out", str(args.out / "ensemble")],
+                             capture_output=True, text=True)
+        print("\n" + (out.stdout if out.returncode == 0 else
+                      f"ensemble benchmark failed: {(out.stderr.strip().splitlines() or ['?'])[-1]}"))
     ok = worst <= args.tolerance
     print(f"\nCUDA f64 vs CPU f64: largest RMS relative difference {worst:.2g} "
           f"({'within' if ok else 'OVER'} the tolerance {args.tolerance:g})")

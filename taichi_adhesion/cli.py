@@ -113,6 +113,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated loads (default: the paper's nine)")
     s.add_argument("--out-dir", required=True, help="directory for the run files")
     s.add_argument("--jobs", type=_count("--jobs"), default=1, help="runs in parallel processes (default 1)")
+    s.add_argument("--ensemble", action="store_true",
+                   help="step the loads as one batched ensemble (one process, one set of kernel "
+                        "launches; each load still gets its own file)")
     _add_model_args(s)
     c = sub.add_parser("pcrit", help="find the critical negative load P_crit by bisection")
     c.add_argument("--lo", type=_float("--lo"), default=-50.0, help="a load that detaches (default -50)")
@@ -253,7 +256,11 @@ def cmd_sweep(args) -> int:
     out_dir = _out_dir(args.out_dir)
     params, scene = _model(args)
     try:
-        paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet)
+        if args.ensemble and args.jobs > 1:
+            raise UsageError(f"--jobs {args.jobs} with --ensemble: an ensemble is one process "
+                             f"(set its threads with --threads); choose one of the two")
+        paths = sweep(args.loads, out_dir, params, scene, jobs=args.jobs, progress=not args.quiet,
+                      ensemble=args.ensemble)
     except ValueError as e:  # inputs only a run can check (e.g. a ball started inside the slab)
         raise UsageError(str(e)) from None
     if not args.quiet:

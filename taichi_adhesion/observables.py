@@ -52,22 +52,39 @@ def indentation(ball_y: float, ref: Reference) -> float:
 
 
 def measure(sim, ref: Reference, phase: int, with_energy: bool = True) -> dict[str, float | np.ndarray]:
-    """One record of every observable in OBSERVABLES from a Simulation."""
-    x = sim.positions
+    """One record of every observable in OBSERVABLES from a one-member Simulation."""
+    if sim.members != 1:
+        raise ValueError(f"measure needs a one-member Simulation; this one has {sim.members} "
+                         f"members: use measure_members")
+    return measure_members(sim, ref, phase, with_energy)[0]
+
+
+def measure_members(sim, ref: Reference, phase: int,
+                    with_energy: bool = True) -> list[dict[str, float | np.ndarray]]:
+    """One record of every observable in OBSERVABLES per member of a Simulation (one read of
+    the state and one energy evaluation for all members)."""
+    x, attached, per = sim.positions, sim.attached, sim.per
     ball = sim.ball
-    attached = sim.attached
-    contact = in_contact(x, attached, ball.position, ref.R, ref.dR_crit)
-    fx, fy = sim.ball_force()
-    return {
-        "contact_length": float(contact.sum() * ref.spacing),
-        "n_contact": float(contact.sum()),
-        "n_attached": float(attached.sum()),
-        "Fx": fx,
-        "Fz": fy,
-        "indentation": indentation(float(ball.position[1]), ref),
-        "ball_position": ball.position,
-        "ball_velocity": ball.velocity,
-        "kinetic_energy": sim.kinetic_energy(),
-        "potential_energy": sim.potential_energy() if with_energy else float("nan"),
-        "phase": float(phase),
-    }
+    position = np.reshape(ball.position, (-1, 2))
+    velocity = np.reshape(ball.velocity, (-1, 2))
+    forces = sim.ball_forces()
+    kinetic = sim.kinetic_energies()
+    potential = sim.potential_energies() if with_energy else np.full(sim.members, np.nan)
+    out = []
+    for m in range(sim.members):
+        rows = slice(m * per, (m + 1) * per)
+        contact = in_contact(x[rows], attached[rows], position[m], ref.R, ref.dR_crit)
+        out.append({
+            "contact_length": float(contact.sum() * ref.spacing),
+            "n_contact": float(contact.sum()),
+            "n_attached": float(attached[rows].sum()),
+            "Fx": float(forces[m, 0]),
+            "Fz": float(forces[m, 1]),
+            "indentation": indentation(float(position[m, 1]), ref),
+            "ball_position": position[m],
+            "ball_velocity": velocity[m],
+            "kinetic_energy": float(kinetic[m]),
+            "potential_energy": float(potential[m]),
+            "phase": float(phase),
+        })
+    return out

@@ -1,4 +1,6 @@
-"""Drive one scene on one Simulation and record it to an H5MD file; resume it; sweep loads.
+"""Drive one scene on one Simulation and record it to an H5MD file; resume it; sweep loads,
+one run after another, in parallel processes, or as one batched ensemble (``run_ensemble``:
+the loads as members of one Simulation, each recorded to its own file).
 
 A run writes its file from the first step on and flushes every record, so a killed run leaves
 a readable file up to its last record; it is marked complete only at the end. It stores a
@@ -26,7 +28,7 @@ from . import __version__, runtime
 from .equilibrium import relaxed_slab
 from .lattice import triangular
 from .h5md import RunWriter, open_run, read_checkpoint, write_xdmf
-from .observables import OBSERVABLES, Reference, measure
+from .observables import OBSERVABLES, Reference, measure_members
 from .params import ModelParams
 from .scene import Phase, Scene, SceneError
 from .stability import DT_LIMIT, Guard, Unstable
@@ -88,8 +90,10 @@ class Progress:
             print(file=sys.stderr, flush=True)
 
 
-def _apply_phase(sim, phase: Phase, scene: Scene) -> None:
-    load = scene.load if phase.load is None else phase.load
+def _apply_phase(sim, phase: Phase, scenes: list[Scene]) -> None:
+    """Drive ``sim`` (one member per scene) as ``phase`` says; each member takes its scene's
+    load unless the phase sets one."""
+    load = [scene.load if phase.load is None else phase.load for scene in scenes]
     if phase.ball == "rest":
         sim.drive(load=load, vx=0.0, vy=0.0, vertical=False)
     elif phase.ball == "load":
@@ -133,29 +137,76 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
     scene = scene if scene is not None else paper()
     settings = {"guard_every": _every("guard_every", guard_every),
                 "checkpoint_every": _every("checkpoint_every", checkpoint_every)}
-    out = Path(out)
-    if out.parent and not out.parent.exists():
-        raise FileNotFoundError(f"output directory {out.parent} does not exist")
+    return _start([Path(out)], params, [scene], settings, progress=progress, label=label,
+                  slab_ftol=slab_ftol, initial=initial, observer=observer)[0]
+
+
+def run_ensemble(outs: Iterable[str | Path], params: ModelParams | None = None,
+                 scene: Scene | None = None, loads: Iterable[float] = (), *,
+                 progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
+                 guard_every: int = DEFAULT_GUARD_EVERY,
+                 checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
+                 initial: np.ndarray | None = None) -> list[RunResult]:
+    """``run`` of ``scene`` at each of ``loads`` into the matching file of ``outs``, as one
+    batched ensemble (``Simulation(members=len(loads))``): the members step together in one set
+    of kernel launches, each written to its own file exactly as its run alone would be (on the
+    CPU the same trajectory, bitwise). A member that blows up stops the ensemble: its file holds
+    the diagnosis (status 'failed'); the others are 'interrupted' at their last checkpoint, and
+    ``resume`` (or ``sweep``) continues each alone. Raises RunFailed naming the failed member.
+    """
+    from .scene import paper
+
+    outs, loads = [Path(o) for o in outs], [float(v) for v in loads]
+    if not loads or len(outs) != len(loads):
+        raise ValueError(f"run_ensemble needs one output per load: {len(outs)} outputs, "
+                         f"{len(loads)} loads")
+    if len(set(outs)) != len(outs):
+        raise ValueError("run_ensemble: two members write the same file")
+    scene = scene if scene is not None else paper()
+    settings = {"guard_every": _every("guard_every", guard_every),
+                "checkpoint_every": _every("checkpoint_every", checkpoint_every)}
+    return _start(outs, params if params is not None else ModelParams(),
+                  [scene.with_load(v) for v in loads], settings, progress=progress, label=label,
+                  slab_ftol=slab_ftol, initial=initial)
+
+
+def _start(outs: list[Path], params: ModelParams, scenes: list[Scene], settings: dict, *,
+           progress: bool, label: str | None, slab_ftol: float, initial: np.ndarray | None,
+           observer: Callable[[Any], None] | None = None) -> list[RunResult]:
+    """A fresh run of each scene (scenes differing only in their load) into its file, all
+    members of one Simulation."""
+    for out in outs:
+        if out.parent and not out.parent.exists():
+            raise FileNotFoundError(f"output directory {out.parent} does not exist")
     rt = runtime.current()
     t_wall = time.monotonic()
     x0 = _relaxed(params, slab_ftol, progress) if initial is None else _initial(initial, params)
-    with _simulation(params, x0) as sim:  # closed after the run: arena.py
+    scene = scenes[0]
+    with _simulation(params, x0, len(scenes)) as sim:  # closed after the run: arena.py
         top = sim.lattice.top
         surface_y = float(x0[top, 1].mean())
         ball_x = scene.ball_x if scene.ball_x is not None else \
             float(x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]))
         sim.set_ball((ball_x, surface_y + params.ball.R + scene.ball_gap))
         _check_start(sim, params, scene)
-        parameters = {"model": params.to_dict(), "scene": _plain(scene.to_dict()),
-                      "reference": {"surface_y": surface_y, "top": top.tolist()}, "run": settings}
         metadata = {"creator_version": __version__, "git_commit": git_commit(), "arch": rt.arch,
                     "backend": rt.backend, "precision": rt.precision,
                     "threads": rt.threads if rt.threads is not None else "default",
                     "author": os.environ.get("USER", "unknown")}
-        writer = _writer(out, sim, x0, parameters, metadata)
-        status = _execute(writer, sim, params, scene, parameters, x0,
-                          label or f"{scene.name} P={scene.load:g}", progress, observer=observer)
-        return RunResult(out, status, sim.steps, time.monotonic() - t_wall)
+        if len(scenes) > 1:
+            metadata["ensemble"] = f"{len(scenes)} members, loads " + \
+                ", ".join(f"{sc.load:g}" for sc in scenes)
+        parameters = [{"model": params.to_dict(), "scene": _plain(sc.to_dict()),
+                       "reference": {"surface_y": surface_y, "top": top.tolist()},
+                       "run": settings} for sc in scenes]
+        checkpoints = _checkpoints(sim, x0)
+        writers = [_writer(out, sim, p, metadata, cp)
+                   for out, p, cp in zip(outs, parameters, checkpoints)]
+        default = f"{scene.name} P=" + ",".join(f"{sc.load:g}" for sc in scenes)
+        statuses = _execute(writers, sim, params, scenes, parameters[0], x0, label or default,
+                            progress, observer=observer)
+        wall = time.monotonic() - t_wall
+        return [RunResult(out, st, sim.steps, wall) for out, st in zip(outs, statuses)]
 
 
 def resume(path: str | Path, *, progress: bool = True) -> RunResult:
@@ -190,14 +241,16 @@ def resume(path: str | Path, *, progress: bool = True) -> RunResult:
     with _simulation(params, x0) as sim:  # closed after the run: arena.py
         sim.restore(arrays)
         scratch = path.with_name(path.name + ".resuming")
-        writer = _writer(scratch, sim, x0, old.parameters, {**old.metadata, "resumed_from_step": step})
+        checkpoint = {**arrays, _LATTICE: x0}
+        writer = _writer(scratch, sim, old.parameters, {**old.metadata, "resumed_from_step": step},
+                         checkpoint)
         writer.append_history(old, step)
-        writer.write_checkpoint(step, {**arrays, _LATTICE: x0})
+        writer.write_checkpoint(step, checkpoint)
         os.replace(scratch, path)  # the old file stays whole until the new one holds all it had
         if progress:
             print(f"{path}: resuming at step {step} (t = {sim.time:.4g})", file=sys.stderr)
-        status = _execute(writer, sim, params, scene, old.parameters, x0,
-                          f"{scene.name} P={scene.load:g} (resumed)", progress, path)
+        status, = _execute([writer], sim, params, [scene], old.parameters, x0,
+                           f"{scene.name} P={scene.load:g} (resumed)", progress, [path])
         return RunResult(path, status, sim.steps, time.monotonic() - t_wall)
 
 
@@ -208,14 +261,16 @@ def _check_start(sim, params: ModelParams, scene: Scene) -> None:
     automata out and blows the run up at once (at dt = 0.02: deeper than 5.5; the default
     start has its deepest automaton 2.1 inside). Shallower overlaps relax in the first phase.
     dt counts up to the stability limit only: a larger dt is the guard's to diagnose."""
-    bad = np.flatnonzero(~np.isfinite(sim.compute_forces()).all(axis=1))
+    bad = np.flatnonzero(~np.isfinite(sim.compute_forces()[:sim.per]).all(axis=1))
     if bad.size:
         x = sim.positions[bad[0]]
         raise ValueError(f"the starting slab has non-finite forces on {bad.size} automata (first "
                          f"{bad[0]}, at ({x[0]:.6g}, {x[1]:.6g})): two automata on top of each "
                          f"other, where Eq. 2 and the bonds have no direction? Separate them")
     b, m, dt = params.ball, params.slab.mass, min(params.numerics.dt, DT_LIMIT)
-    s = np.linalg.norm(sim.positions - sim.ball.position, axis=1) - b.R
+    # Every member starts from the same slab and ball: the first one speaks for all.
+    ball = np.reshape(sim.ball.position, (-1, 2))[0]
+    s = np.linalg.norm(sim.positions[:sim.per] - ball, axis=1) - b.R
     i = int(np.argmin(s))
     allowed = b.Rrep * math.log(max(b.Rrep * b.Rrep * m / (max(b.U0rep, 1e-300) * dt * dt), 1.0))
     if -s[i] > allowed:
@@ -254,13 +309,15 @@ def _every(name: str, value: int) -> int:
     return value
 
 
-def _simulation(params: ModelParams, x0: np.ndarray):
-    """A Simulation of the slab starting at ``x0``; the cell grid is laid around ``x0``. A start
-    the engine cannot take (a neighbour list too small for it) is a RunFailed (no file yet)."""
+def _simulation(params: ModelParams, x0: np.ndarray, members: int = 1):
+    """A Simulation of ``members`` runs of the slab starting at ``x0``; the cell grid is laid
+    around ``x0``. A start the engine cannot take (a neighbour list too small for it) is a
+    RunFailed (no file yet)."""
     from .engine import GridEscape, NeighbourOverflow, Simulation
 
     try:
-        return Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
+        return Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0),
+                          members=members)
     except (GridEscape, NeighbourOverflow) as e:
         raise RunFailed(f"the starting slab cannot be set up (no run file written): {e}") from None
 
@@ -270,108 +327,162 @@ def _reference(params: ModelParams, stored: dict) -> Reference:
                      R=params.ball.R, dR_crit=params.adhesion.dR_crit)
 
 
-def _checkpoint(sim, x0: np.ndarray) -> dict[str, np.ndarray]:
-    return {**sim.checkpoint(), _LATTICE: x0}
+def _checkpoints(sim, x0: np.ndarray) -> list[dict[str, np.ndarray]]:
+    """Each member's checkpoint, with the starting slab."""
+    return [{**cp, _LATTICE: x0} for cp in sim.checkpoints()]
 
 
-def _writer(path: Path, sim, x0: np.ndarray, parameters: dict, metadata: dict) -> RunWriter:
-    return RunWriter(path, n_particles=sim.n, box=np.stack([sim.grid.lo, sim.grid.hi]),
+def _writer(path: Path, sim, parameters: dict, metadata: dict,
+            checkpoint: dict[str, np.ndarray]) -> RunWriter:
+    """The file of one member (``checkpoint``: one of its checkpoints, for the layout)."""
+    return RunWriter(path, n_particles=sim.per, box=np.stack([sim.grid.lo, sim.grid.hi]),
                      parameters=parameters, metadata=metadata, observables=OBSERVABLES,
-                     snapshot_fields=SNAPSHOT_FIELDS, checkpoint=_checkpoint(sim, x0))
+                     snapshot_fields=SNAPSHOT_FIELDS, checkpoint=checkpoint)
 
 
 SNAPSHOT_FIELDS = ("position", "velocity", "attached")
 
 
-def _execute(writer: RunWriter, sim, params: ModelParams, scene: Scene, parameters: dict,
-             x0: np.ndarray, label: str, progress: bool, path: Path | None = None,
-             observer: Callable[[Any], None] | None = None) -> str:
-    """Step the scene to its end, recording, guarding and checkpointing; end the file with its
-    status. ``path``: where the file is (default: where the writer made it)."""
+def _execute(writers: list[RunWriter], sim, params: ModelParams, scenes: list[Scene],
+             parameters: dict, x0: np.ndarray, label: str, progress: bool,
+             paths: list[Path] | None = None,
+             observer: Callable[[Any], None] | None = None) -> list[str]:
+    """Step the scenes (one per member of ``sim``) to their end, recording, guarding and
+    checkpointing; end each file with its status. ``paths``: where the files are (default:
+    where the writers made them)."""
     from .engine import GridEscape, NeighbourOverflow
 
-    fresh = path is None
-    path = Path(path or writer.path)
-    guard = Guard(sim.n, params.slab.mass, sim.dt)
-    bar = Progress(label, scene.duration, progress, t_start=sim.time)
+    fresh = paths is None
+    paths = [Path(p) for p in (paths or [w.path for w in writers])]
+    guards = [Guard(sim.per, params.slab.mass, sim.dt) for _ in writers]
+    bar = Progress(label, scenes[0].duration, progress, t_start=sim.time)
 
     def on_term(signum, frame):  # SIGTERM: stop like Ctrl-C
         raise KeyboardInterrupt
 
+    def resumable(path: Path, why: str) -> str:
+        return f"{why} at t = {sim.time:.4g} (step {sim.steps}); continue it with: " \
+               f"taichi-adhesion run --resume {path}"
+
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
     try:
-        _drive(writer, sim, scene, _reference(params, parameters["reference"]), x0, guard,
+        _drive(writers, sim, scenes, _reference(params, parameters["reference"]), x0, guards,
                parameters["run"], bar, fresh, observer or (lambda sim: None))
-        writer.set_status("complete")
-        return "complete"
+        for w in writers:
+            w.set_status("complete")
+        return ["complete"] * len(writers)
     except KeyboardInterrupt:
-        writer.set_status("interrupted", f"interrupted at t = {sim.time:.4g} (step {sim.steps}); "
-                                         f"continue it with: taichi-adhesion run --resume {path}")
+        for w, path in zip(writers, paths):
+            w.set_status("interrupted", resumable(path, "interrupted"))
         raise
     except (Unstable, GridEscape, NeighbourOverflow) as e:
-        diagnosis = e.diagnosis if isinstance(e, Unstable) else guard.failure(
-            "grid" if isinstance(e, GridEscape) else "neighbours", sim.steps + 1,
-            sim.time + sim.dt, str(e))
-        writer.set_status("failed", diagnosis.message, diagnosis.as_dict())
-        raise RunFailed(diagnosis.message) from None
+        failed = _failed_member(e, sim)
+        statuses = []
+        for m, (w, guard, path) in enumerate(zip(writers, guards, paths)):
+            if failed is None or m == failed:
+                diagnosis = e.diagnosis if isinstance(e, Unstable) else guard.failure(
+                    "grid" if isinstance(e, GridEscape) else "neighbours", sim.steps + 1,
+                    sim.time + sim.dt, str(e))
+                w.set_status("failed", diagnosis.message, diagnosis.as_dict())
+                message = diagnosis.message
+                statuses.append("failed")
+            else:
+                w.set_status("interrupted", resumable(
+                    path, f"stopped with the ensemble (member P = {scenes[failed].load:g} failed)"))
+                statuses.append("interrupted")
+        if len(writers) > 1:
+            who = "every member" if failed is None else f"member P = {scenes[failed].load:g}"
+            message = f"{who} of the ensemble failed: {message}"
+        raise RunFailed(message) from None
     finally:
         bar.done()
-        writer.close()
+        for w in writers:
+            w.close()
         if old_term is not None:
             signal.signal(signal.SIGTERM, old_term)
-        _sidecar(path)
+        for path in paths:
+            _sidecar(path)
 
 
-def _drive(writer: RunWriter, sim, scene: Scene, ref: Reference, x0: np.ndarray, guard: Guard,
-           settings: dict, bar: Progress, fresh: bool, observer: Callable[[Any], None]) -> None:
-    """The phases from ``sim.steps`` on (0, or a checkpoint's step) to the end of the scene.
+def _failed_member(e: Exception, sim) -> int | None:
+    """Which member an engine or guard failure belongs to (None: every member, or unknown)."""
+    if sim.members == 1:
+        return 0
+    if isinstance(e, Unstable):
+        return getattr(e, "member", None)
+    automaton = getattr(e, "automaton", None)
+    return None if automaton is None else automaton // sim.per
+
+
+def _drive(writers: list[RunWriter], sim, scenes: list[Scene], ref: Reference, x0: np.ndarray,
+           guards: list[Guard], settings: dict, bar: Progress, fresh: bool,
+           observer: Callable[[Any], None]) -> None:
+    """The phases from ``sim.steps`` on (0, or a checkpoint's step) to the end of the scenes
+    (one per member, the same but for the load).
 
     Records, snapshots, guard checks and checkpoints fall on multiples of their intervals and
     at the end of each phase (records, checks); a run resumed at step S repeats exactly what
     the uninterrupted run did after S, phase applications included. ``fresh``: a new run, whose
     step 0 is recorded, snapshot and checkpointed (a resumed run has its step S already)."""
     guard_every, checkpoint_every = int(settings["guard_every"]), int(settings["checkpoint_every"])
+    scene = scenes[0]
     start, begin = sim.steps, 0
-    values = measure(sim, ref, 0)
+
+    def check(step: int, values: list[dict]) -> None:
+        for m, (guard, v) in enumerate(zip(guards, values)):
+            try:
+                guard.check(step, sim.time, v, sim.terms, _drive_speed(sim, m))
+            except Unstable as e:
+                e.member = m
+                raise
+        observer(sim)
+
+    def record(step: int, values: list[dict]) -> None:
+        for w, v in zip(writers, values):
+            w.write_observables(step, sim.time, v)
+
+    def checkpoint(step: int) -> None:
+        for w, cp in zip(writers, _checkpoints(sim, x0)):
+            w.write_checkpoint(step, cp)
+
+    values = measure_members(sim, ref, 0)
     if fresh:
-        writer.write_observables(0, sim.time, values)
-        _snapshot(writer, sim)
-    guard.check(start, sim.time, values, sim.terms, _drive_speed(sim))  # the balance starts here
-    observer(sim)
+        record(0, values)
+        _snapshot(writers, sim)
+    check(start, values)  # the balance starts here
     if fresh:
-        writer.write_checkpoint(0, _checkpoint(sim, x0))
+        checkpoint(0)
     for k, phase in enumerate(scene.phases):
         end = begin + int(round(phase.duration / sim.dt))
         if end < start or (end == start and start > begin):  # done before the checkpoint
             begin = end
             continue
-        _apply_phase(sim, phase, scene)
+        _apply_phase(sim, phase, scenes)
         while sim.steps < end:
             s = sim.steps
             sim.step(min(_to_next(s, scene.record_every), _to_next(s, scene.snapshot_every),
                          _to_next(s, guard_every), _to_next(s, checkpoint_every), end - s))
             s, last = sim.steps, sim.steps == end
-            record = s % scene.record_every == 0 or last
-            checkpoint = s % checkpoint_every == 0
-            values = measure(sim, ref, k) if record or checkpoint or last or s % guard_every == 0 \
-                else None
-            if record:
-                writer.write_observables(s, sim.time, values)
+            recorded = s % scene.record_every == 0 or last
+            checkpointed = s % checkpoint_every == 0
+            values = measure_members(sim, ref, k) if recorded or checkpointed or last or \
+                s % guard_every == 0 else None
+            if recorded:
+                record(s, values)
             if scene.snapshot_every and s % scene.snapshot_every == 0:
-                _snapshot(writer, sim)
+                _snapshot(writers, sim)
             if values is not None:
-                guard.check(s, sim.time, values, sim.terms, _drive_speed(sim))
-                observer(sim)
-            if checkpoint:
-                writer.write_checkpoint(s, _checkpoint(sim, x0))
+                check(s, values)
+            if checkpointed:
+                checkpoint(s)
             bar.update(sim.time, s - start, phase.name)
         begin = end
 
 
-def _drive_speed(sim) -> float:
-    """The fastest speed the protocol imposes now: the pull, a lift, or the ball's free speed
-    under the load (γ·|P|)."""
-    free = sim.params.ball.gamma * abs(sim.load) if sim.vertical else 0.0
+def _drive_speed(sim, member: int = 0) -> float:
+    """The fastest speed the protocol imposes now on a member: the pull, a lift, or the ball's
+    free speed under the load (γ·|P|)."""
+    free = sim.params.ball.gamma * abs(sim.loads[member]) if sim.vertical else 0.0
     return max(abs(sim.vx), abs(sim.vy), free)
 
 
@@ -393,9 +504,12 @@ def _to_next(step: int, every: int) -> int:
     return every - step % every if every else 1 << 62
 
 
-def _snapshot(writer: RunWriter, sim) -> None:
-    writer.write_snapshot(sim.steps, sim.time, position=sim.positions, velocity=sim.velocities,
-                          attached=sim.attached.astype(np.int8))
+def _snapshot(writers: list[RunWriter], sim) -> None:
+    x, v, attached, per = sim.positions, sim.velocities, sim.attached.astype(np.int8), sim.per
+    for m, w in enumerate(writers):
+        rows = slice(m * per, (m + 1) * per)
+        w.write_snapshot(sim.steps, sim.time, position=x[rows], velocity=v[rows],
+                         attached=attached[rows])
 
 
 def _stored_scene(tree: dict) -> Scene:
@@ -453,13 +567,19 @@ def run_path(out_dir: Path, scene: Scene, load: float) -> Path:
 
 
 def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | None = None,
-          scene: Scene | None = None, jobs: int = 1, progress: bool = True) -> list[Path]:
+          scene: Scene | None = None, jobs: int = 1, progress: bool = True,
+          ensemble: bool = False) -> list[Path]:
     """Run ``scene`` at each load into ``out_dir``; complete runs are skipped, unfinished ones
     of the same inputs resumed from their checkpoints (``run_or_resume``).
-    jobs > 1 runs that many in parallel processes. A run that fails does not stop the others;
-    ``RunFailed`` listing the failures is raised at the end."""
+    jobs > 1 runs that many in parallel processes; ensemble=True runs the loads to start as
+    one batched ensemble (``run_ensemble``) instead. A run that fails does not stop the others
+    (an ensemble's other members are resumed alone); ``RunFailed`` listing the failures is
+    raised at the end."""
     from .scene import paper
 
+    if ensemble and jobs > 1:
+        raise ValueError(f"jobs = {jobs} with ensemble = True: an ensemble is one process "
+                         f"(its threads set by runtime.init); choose one of the two")
     params = params if params is not None else ModelParams()
     scene = scene if scene is not None else paper()
     out_dir = Path(out_dir)
@@ -482,6 +602,8 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
         if progress:
             print(f"[sweep] {path.name}: failed ({err}); going on with the others", file=sys.stderr)
 
+    if ensemble:
+        todo = _sweep_ensemble(todo, params, scene, progress, failed)
     if jobs <= 1:
         for path, load in todo:
             try:
@@ -507,6 +629,32 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
         raise RunFailed(f"{len(failures)} of {len(todo)} runs failed (their files hold the "
                         f"diagnosis): " + "; ".join(failures))
     return paths
+
+
+def _sweep_ensemble(todo: list[tuple[Path, float]], params: ModelParams, scene: Scene,
+                    progress: bool, failed: Callable[[Path, Exception], None]
+                    ) -> list[tuple[Path, float]]:
+    """The loads of ``todo`` that cannot be resumed, run as one ensemble; returns what is left
+    to run alone (the resumable ones, and members the ensemble left interrupted)."""
+    fresh = [(path, load) for path, load in todo if not _resumable(path, params, scene.with_load(load))]
+    if len(fresh) < 2:
+        return todo
+    try:
+        run_ensemble([path for path, _ in fresh], params, scene, [load for _, load in fresh],
+                     progress=progress)
+    except RunFailed:
+        pass  # the failed member is reported below; the others are resumed alone
+    left = []
+    for path, load in todo:
+        if not path.exists():  # the ensemble could not start (no file written)
+            left.append((path, load))
+            continue
+        run = open_run(path)
+        if run.status == "failed":
+            failed(path, RunFailed(run.message))
+        elif not run.complete:
+            left.append((path, load))
+    return left
 
 
 def _sweep_worker(rt: tuple, path: str, params: ModelParams, scene: Scene, progress: bool) -> str:

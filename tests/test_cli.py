@@ -91,6 +91,12 @@ def test_sweep_skips_complete_runs(env, tmp_path):
     assert open_run(files[1]).complete
     res = cli(env, *args)
     assert res.stderr.count("complete, skipped") == 2
+    for f in files:
+        f.unlink()
+    res = cli(env, *args, "--ensemble")  # both loads as one batched ensemble
+    assert res.returncode == 0, res.stderr
+    assert all(open_run(f).complete and "2 members" in open_run(f).metadata["ensemble"]
+               for f in files)
 
 
 @pytest.mark.parametrize("args,match", [
@@ -110,6 +116,7 @@ def test_sweep_skips_complete_runs(env, tmp_path):
     (["export", "{tmp}/bad.toml", "--format", "xyz"], "cannot export .*bad.toml: .*not a taichi_adhesion run file"),
     (["export", "{tmp}/bad.toml", "--format", "xyz", "--every", "0"], "--every must be a whole number >= 1"),
     (["sweep", "--out-dir", "{tmp}/bad.toml"], "--out-dir .*bad.toml is not a directory: choose"),
+    (["sweep", "--ensemble", "--jobs", "2", "--out-dir", "{tmp}"], "--jobs 2 with --ensemble"),
 ])
 def test_bad_input_is_one_clear_line(env, tmp_path, args, match):
     (tmp_path / "bad.toml").write_text('[scene]\nname = "b"\nlod = 3\n[[phase]]\nname = "a"\nduration = 1\n')

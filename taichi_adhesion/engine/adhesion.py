@@ -64,12 +64,12 @@ class AdhesionRule:
         return self.s.f[i] - self.s.f_ball[i]
 
     @ti.func
-    def should_detach(self, i):
+    def should_detach(self, i, m):
         s = self.s
         res = False
         q = self.factor[i]
         if ti.static(self.criterion == "stretch"):
-            res = (s.x[i] - s.ball_x[None] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
+            res = (s.x[i] - s.ball_x[m] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "displacement"):
             res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "shear"):
@@ -77,7 +77,7 @@ class AdhesionRule:
             # normal f·n = f·d/|d|, compared as |f × d| > q·f_shear·|d| and f·d > q·f_crit·|d|
             # (no division; an automaton at the centre, d = 0, is never released).
             f = self.slab_force(i)
-            d = s.x[i] - s.ball_x[None]
+            d = s.x[i] - s.ball_x[m]
             r = d.norm()
             tangential = ti.abs(f[0] * d[1] - f[1] * d[0])
             res = tangential > q * self.f_shear * r or f.dot(d) > q * self.f_crit * r
@@ -86,23 +86,23 @@ class AdhesionRule:
         return res
 
     @ti.func
-    def update(self, i, dt):
-        """Attach or detach automaton i (not fixed) for the current positions and ball, at the
-        end of a step of length dt."""
+    def update(self, i, m, dt):
+        """Attach or detach automaton i (not fixed) of member m for the current positions and
+        that member's ball, at the end of a step of length dt."""
         s = self.s
         if s.attached[i] == 1:
-            if self.should_detach(i):
+            if self.should_detach(i, m):
                 s.attached[i] = 0
                 if ti.static(self.refractory > 0):
                     self.wait[i] = self.refractory
         elif ti.static(self.refractory > 0) and self.wait[i] > 0:
-            self.wait[i] -= dt
+            self.wait[i] = self.wait[i] - dt  # plain stores (integrate.py)
         else:
-            dx = s.x[i] - s.ball_x[None]
+            dx = s.x[i] - s.ball_x[m]
             close = ti.abs(dx.norm() - self.R) <= self.dR
             slow = True
             if ti.static(self.dv2 >= 0.0):
-                slow = (s.v[i] - s.ball_v[None]).norm_sqr() <= self.dv2
+                slow = (s.v[i] - s.ball_v[m]).norm_sqr() <= self.dv2
             if close and slow:
                 s.attached[i] = 1
                 s.anchor[i] = dx
@@ -110,6 +110,6 @@ class AdhesionRule:
                 if ti.static(self.spread > 0):
                     u = self.uniform(i, self.count[i])
                     self.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
-                self.count[i] += 1
+                self.count[i] = self.count[i] + 1
                 if ti.static(self.glue):
-                    s.v[i] = s.ball_v[None]
+                    s.v[i] = s.ball_v[m]

@@ -31,6 +31,7 @@ class Forces:
         self.rc_rep2 = p.pair.repulsion_cutoff ** 2
         self.rc_att2 = p.pair.attraction_cutoff ** 2
         self.direct_attraction = p.pair.attraction == "direct"
+        self.member_energy = arena.field(ti.f64, state.members)
         self.pm = None
         self.pm_attraction = p.pair.attraction == "pm"
         if self.pm_attraction:
@@ -169,8 +170,8 @@ class Forces:
         for oy in range(-self.att_reach, self.att_reach + 1):
             ccy = cy + oy
             if 0 <= ccy < g.ncy:  # a row of cells is contiguous in the sorted order
-                c0 = ccy * g.ncx + ti.max(cx - self.att_reach, 0)
-                c1 = ccy * g.ncx + ti.min(cx + self.att_reach, g.ncx - 1)
+                c0 = g.base(i) + ccy * g.ncx + ti.max(cx - self.att_reach, 0)
+                c1 = g.base(i) + ccy * g.ncx + ti.min(cx + self.att_reach, g.ncx - 1)
                 for q in range(g.cell_start[c0], g.cell_start[c1] + g.cell_count[c1]):
                     j = g.sorted[q]
                     dx = xi - s.x[j]
@@ -206,8 +207,7 @@ class Forces:
     def ball_terms(self, i, mask: ti.i32):
         """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy)."""
         s = self.s
-        xb = s.ball_x[None]
-        dx = s.x[i] - xb
+        dx = s.x[i] - s.ball_x[s.member(i)]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
         if mask & (BALL_REP | BALL_ADH):
@@ -251,9 +251,9 @@ class Forces:
                 e += de
         if ti.static(self.pm_attraction):
             if mask & ATT:
-                f_slab += self.D * self.pm.gradient(s.x[i])
+                f_slab += self.D * self.pm.gradient(s.x[i], s.member(i))
                 if ti.static(energy):
-                    e -= 0.5 * self.D * (self.pm.potential(s.x[i]) - 1.0)
+                    e -= 0.5 * self.D * (self.pm.potential(s.x[i], s.member(i)) - 1.0)
         if mask & PLATE:
             ep, fy = pot.plate(s.x[i][1], self.plate_C, self.plate_c)
             f_slab[1] += fy
@@ -278,17 +278,16 @@ class Forces:
     def ball_jacobian(self, mask: ti.i32):
         """K = −∂F_y/∂Y (automata held, glued ones carried) and W = −∂F_y/∂V_y (the dissipation
         the glued automata feel) of the slab's force on the ball, for the implicit ball step."""
-        ti.loop_config(serialize=True)
-        for _ in range(1):
-            self.jacobian(mask)
+        for m in range(self.s.members):
+            self.jacobian(mask, m)
 
     @ti.func
-    def jacobian(self, mask: ti.i32):
-        """``ball_jacobian``'s body, serial (a fixed summation order)."""
+    def jacobian(self, mask: ti.i32, m):
+        """``ball_jacobian``'s body for member m, serial (a fixed summation order)."""
         s = self.s
         K = 0.0
         W = 0.0
-        for i in range(s.n):
+        for i in range(m * s.per, (m + 1) * s.per):
             if self.glued(i) == 1:
                 xi = s.x[i]
                 if mask & (REP | DISS):
@@ -316,7 +315,7 @@ class Forces:
                 if mask & PLATE:
                     K += self.plate_C / (self.plate_c * self.plate_c) * ti.exp(-xi[1] / self.plate_c)
             else:
-                dx = s.x[i] - s.ball_x[None]
+                dx = s.x[i] - s.ball_x[m]
                 r = dx.norm()
                 sep = r - self.R
                 if sep < self.ball_cut:
@@ -335,8 +334,8 @@ class Forces:
                 if ti.static(self.tether):
                     if (mask & TETHER) and s.attached[i] == 1:
                         K += self.k
-        s.ball_k[None] = K
-        s.ball_w[None] = W
+        s.ball_k[m] = K
+        s.ball_w[m] = W
 
     def evaluate(self, mask: int, jacobian: bool = True) -> None:
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14);
@@ -345,11 +344,12 @@ class Forces:
             self.pm.prepare(energy=False)
         self._evaluate(mask, int(jacobian))
 
-    def potential_energy(self, mask: int) -> float:
-        """Total potential energy of the terms in mask (each pair counted once)."""
+    def potential_energy(self, mask: int) -> np.ndarray:
+        """Potential energy of the terms in mask (each pair counted once), per member."""
         if self.pm is not None and mask & ATT:
             self.pm.prepare(energy=True)
-        return self._potential_energy(mask)
+        self._potential_energy(mask)
+        return self.member_energy.to_numpy().astype(np.float64)
 
     @ti.kernel
     def _evaluate(self, mask: ti.i32, jacobian: ti.i32):
@@ -359,27 +359,27 @@ class Forces:
             f_slab, f_ball, _ = self.automaton(i, mask, False)
             s.f[i] = f_slab + f_ball
             s.f_ball[i] = f_ball
-        # Serial reduction: the same summation order on every run.
-        ti.loop_config(serialize=True)
-        for _ in range(1):
+        # Serial reduction per member (members in parallel): the same summation order on
+        # every run, and in a member as in its run alone.
+        for m in range(s.members):
             total = ti.Vector([0.0, 0.0])
-            for i in range(s.n):
+            for i in range(m * s.per, (m + 1) * s.per):
                 if self.glued(i) == 1:
                     total += s.f[i]
                 else:
                     total -= s.f_ball[i]
-            s.ball_f[None] = total
+            s.ball_f[m] = total
             if jacobian:
-                self.jacobian(mask)
+                self.jacobian(mask, m)
 
     @ti.kernel
-    def _potential_energy(self, mask: ti.i32) -> float:
+    def _potential_energy(self, mask: ti.i32):
         s = self.s
         for i in range(s.n):
             _, _, e = self.automaton(i, mask, True)
             s.energy[i] = e
-        total = 0.0
-        ti.loop_config(serialize=True)
-        for i in range(s.n):
-            total += s.energy[i]
-        return total
+        for m in range(s.members):  # serial per member
+            total = 0.0
+            for i in range(m * s.per, (m + 1) * s.per):
+                total += s.energy[i]
+            self.member_energy[m] = total

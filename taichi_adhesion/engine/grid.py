@@ -11,10 +11,15 @@ import taichi as ti
 
 from ..params import STENCIL
 from .arena import Arena
+from .state import member_of
 
 
 class GridEscape(RuntimeError):
-    """An automaton left the cell grid or has a non-finite position."""
+    """An automaton left the cell grid or has a non-finite position (``automaton``: which)."""
+
+    def __init__(self, automaton: int, message: str) -> None:
+        super().__init__(message)
+        self.automaton = automaton
 
 
 class NeighbourOverflow(RuntimeError):
@@ -36,9 +41,11 @@ class CellGrid:
     """
 
     def __init__(self, x, lo: np.ndarray, hi: np.ndarray, cutoff: float, capacity: int, real,
-                 arena: Arena, near: float | None = None) -> None:
+                 arena: Arena, near: float | None = None, members: int = 1) -> None:
         self.x = x
         self.n = x.shape[0]
+        self.members = members
+        self.per = self.n // members
         self.cutoff = float(cutoff)
         self.cell = self.cutoff / STENCIL
         self.near = float(cutoff if near is None else min(near, cutoff))
@@ -51,10 +58,10 @@ class CellGrid:
         self.ncx, self.ncy = int(self.nc[0]), int(self.nc[1])
         self.capacity = int(capacity)
         self.real = real
-        ncell = int(self.nc[0] * self.nc[1])
+        self.ncell = int(self.nc[0] * self.nc[1])
         a = arena
-        self.cell_count = a.field(ti.i32, ncell)
-        self.cell_start = a.field(ti.i32, ncell)
+        self.cell_count = a.field(ti.i32, members * self.ncell)
+        self.cell_start = a.field(ti.i32, members * self.ncell)
         self.cell_of = a.field(ti.i32, self.n)
         self.slot = a.field(ti.i32, self.n)
         self.sorted = a.field(ti.i32, self.n)
@@ -68,8 +75,18 @@ class CellGrid:
         # atomic max per thread (on an element of a 1-D field it contended on every automaton:
         # 1.32x slower fills on 2 threads).
         self.most = a.field(ti.i32)
-        self.max_disp2 = a.field(real)
+        self.moved = a.field(real, members)  # per member: the largest squared displacement
+        self.stale = a.field(ti.i32, members)  # per member: rebuild it in this build
         self.builds = 0
+
+    @ti.func
+    def member(self, i):
+        return member_of(i, self.per, self.members)
+
+    @ti.func
+    def base(self, i):
+        """Index of the first cell of automaton i's member."""
+        return self.member(i) * self.ncell
 
     @ti.func
     def cell_coords(self, p):
@@ -79,82 +96,102 @@ class CellGrid:
 
     @ti.kernel
     def _bin(self):
-        for c in self.cell_count:
-            self.cell_count[c] = 0
         self.escaped[None] = 0
-        ti.loop_config(serialize=True)
+        # Counting and the prefix sum run serially per member (a fixed order; members in
+        # parallel); member m's automata take the slots from m·per on.
+        for m in range(self.members):
+            if self.stale[m]:
+                c_lo, c_hi = m * self.ncell, (m + 1) * self.ncell
+                for c in range(c_lo, c_hi):
+                    self.cell_count[c] = 0
+                first = 0
+                for i in range(m * self.per, (m + 1) * self.per):
+                    p = self.x[i]
+                    inside = self.finite(p) and (p[0] >= self.x0) and (p[0] < self.x1) and \
+                        (p[1] >= self.y0) and (p[1] < self.y1)
+                    if not inside:
+                        if first == 0:
+                            first = i + 1
+                        self.cell_of[i] = -1
+                    else:
+                        cx, cy = self.cell_coords(p)
+                        c = c_lo + cy * self.ncx + cx
+                        self.cell_of[i] = c
+                        k = self.cell_count[c]  # plain stores: no atomics (integrate.py)
+                        self.slot[i] = k
+                        self.cell_count[c] = k + 1
+                if first:
+                    ti.atomic_max(self.escaped[None], first)
+                total = m * self.per
+                for c in range(c_lo, c_hi):
+                    self.cell_start[c] = total
+                    total += self.cell_count[c]
         for i in range(self.n):
-            p = self.x[i]
-            inside = self.finite(p) and (p[0] >= self.x0) and (p[0] < self.x1) and \
-                (p[1] >= self.y0) and (p[1] < self.y1)
-            if not inside:
-                if self.escaped[None] == 0:
-                    self.escaped[None] = i + 1
-                self.cell_of[i] = -1
-            else:
-                cx, cy = self.cell_coords(p)
-                c = cy * self.ncx + cx
-                self.cell_of[i] = c
-                self.slot[i] = self.cell_count[c]
-                self.cell_count[c] += 1
-        ti.loop_config(serialize=True)
-        for _ in range(1):
-            total = 0
-            for c in range(self.ncx * self.ncy):
-                self.cell_start[c] = total
-                total += self.cell_count[c]
-        for i in range(self.n):
-            c = self.cell_of[i]
-            if c >= 0:
-                k = self.cell_start[c] + self.slot[i]
-                self.sorted[k] = i
-                self.x_sorted[k] = self.x[i]
-            self.x_built[i] = self.x[i]
+            if self.stale[self.member(i)]:
+                c = self.cell_of[i]
+                if c >= 0:
+                    k = self.cell_start[c] + self.slot[i]
+                    self.sorted[k] = i
+                    self.x_sorted[k] = self.x[i]
+                self.x_built[i] = self.x[i]
 
     @ti.kernel
     def _fill(self):
         self.most[None] = 0
         for i in range(self.n):
-            p = self.x[i]
-            cx, cy = self.cell_coords(p)
-            cap = self.capacity
-            near, far, cnt = 0, 0, 0
-            for dy in ti.static(range(-STENCIL, STENCIL + 1)):
-                ccy = cy + dy
-                if 0 <= ccy < self.ncy:
-                    # The cells of one row of the stencil are contiguous in the sorted order.
-                    c0 = ccy * self.ncx + ti.max(cx - STENCIL, 0)
-                    c1 = ccy * self.ncx + ti.min(cx + STENCIL, self.ncx - 1)
-                    for k in range(self.cell_start[c0], self.cell_start[c1] + self.cell_count[c1]):
-                        j = self.sorted[k]
-                        r2 = (self.x_sorted[k] - p).norm_sqr()
-                        if j != i and r2 < self.cutoff * self.cutoff:
-                            if cnt < cap:  # near pairs from the front, far ones from the back
-                                if r2 < self.near * self.near:
-                                    self.nbr[i, near] = j
-                                    near += 1
-                                else:
-                                    far += 1
-                                    self.nbr[i, cap - far] = j
-                            cnt += 1
-            # Close the gap: the far pairs in [s0, cap) move down to follow the near ones
-            # (source and destination ranges are disjoint).
-            s0 = ti.max(near + far, cap - far)
-            for q in range(cap - s0):
-                self.nbr[i, near + q] = self.nbr[i, s0 + q]
-            self.nbr_near[i] = near
-            self.nbr_count[i] = near + far
-            ti.atomic_max(self.most[None], cnt)
+            if self.stale[self.member(i)]:
+                self.fill(i)
+
+    @ti.func
+    def fill(self, i):
+        """Automaton i's list: the pairs in the 5×5 cells around it (its member's cells)."""
+        p = self.x[i]
+        cx, cy = self.cell_coords(p)
+        cap = self.capacity
+        base = self.base(i)
+        near, far, cnt = 0, 0, 0
+        for dy in ti.static(range(-STENCIL, STENCIL + 1)):
+            ccy = cy + dy
+            if 0 <= ccy < self.ncy:
+                # The cells of one row of the stencil are contiguous in the sorted order.
+                c0 = base + ccy * self.ncx + ti.max(cx - STENCIL, 0)
+                c1 = base + ccy * self.ncx + ti.min(cx + STENCIL, self.ncx - 1)
+                for k in range(self.cell_start[c0], self.cell_start[c1] + self.cell_count[c1]):
+                    j = self.sorted[k]
+                    r2 = (self.x_sorted[k] - p).norm_sqr()
+                    if j != i and r2 < self.cutoff * self.cutoff:
+                        if cnt < cap:  # near pairs from the front, far ones from the back
+                            if r2 < self.near * self.near:
+                                self.nbr[i, near] = j
+                                near += 1
+                            else:
+                                far += 1
+                                self.nbr[i, cap - far] = j
+                        cnt += 1
+        # Close the gap: the far pairs in [s0, cap) move down to follow the near ones
+        # (source and destination ranges are disjoint).
+        s0 = ti.max(near + far, cap - far)
+        for q in range(cap - s0):
+            self.nbr[i, near + q] = self.nbr[i, s0 + q]
+        self.nbr_near[i] = near
+        self.nbr_count[i] = near + far
+        ti.atomic_max(self.most[None], cnt)
 
     def build(self) -> None:
-        """Bin every automaton and rebuild the neighbour list; raise on escape or overflow."""
+        """Bin every automaton and rebuild every neighbour list; raise on escape or overflow."""
+        self.stale.fill(1)
+        self._rebuild()
+
+    def _rebuild(self) -> None:
+        """Rebuild the lists of the members marked in ``stale``."""
         self._bin()
         escaped = int(self.escaped[None])
         if escaped:
             i = escaped - 1
             p = self.x[i]
-            raise GridEscape(
-                f"automaton {i} at ({p[0]:.6g}, {p[1]:.6g}) left the grid "
+            where = f" (ensemble member {i // self.per})" if self.members > 1 else ""
+            raise GridEscape(i,
+                f"automaton {i}{where} at ({p[0]:.6g}, {p[1]:.6g}) left the grid "
                 f"[{self.x0:.6g}, {self.x1:.6g}] x [{self.y0:.6g}, {self.y1:.6g}] "
                 f"or has a non-finite position (increase Numerics.margin if the slab legitimately "
                 f"moves that far; otherwise the run has become unstable: reduce dt)")
@@ -189,18 +226,43 @@ class CellGrid:
 
     @ti.kernel
     def _displacement(self) -> float:
-        self.max_disp2[None] = 0.0
+        for m in range(self.members):
+            self.moved[m] = 0.0
         for i in range(self.n):
-            ti.atomic_max(self.max_disp2[None], self.displacement2(i))
-        return self.max_disp2[None]
+            ti.atomic_max(self.moved[self.member(i)], self.displacement2(i))
+        return self.largest_move()
+
+    @ti.func
+    def largest_move(self):
+        """The largest of the members' ``moved`` (serial: a few members)."""
+        d2 = 0.0
+        ti.loop_config(serialize=True)
+        for m in range(self.members):
+            d2 = ti.max(d2, self.moved[m])
+        return d2
+
+    @ti.kernel
+    def _mark(self, limit2: float) -> ti.i32:
+        """stale[m] = 1 for each member that moved more than sqrt(limit2) (or has a NaN);
+        returns how many."""
+        count = 0
+        for m in range(self.members):
+            self.stale[m] = 0 if self.moved[m] <= limit2 else 1
+            count += self.stale[m]
+        return count
 
     def update(self, skin: float, displacement2: float | None = None) -> bool:
-        """Rebuild if any automaton moved more than skin/2 since the last build (or a NaN
-        appeared); displacement2: the largest squared displacement if already known.
-        Returns True when it rebuilt."""
+        """Rebuild the lists of the members whose automata moved more than skin/2 since their
+        last build (or have a NaN); displacement2: the largest squared displacement over all
+        members, if already known (then ``moved`` holds each member's). Returns True when it
+        rebuilt."""
         d2 = self._displacement() if displacement2 is None else displacement2
         if not (d2 <= 0.25 * skin * skin):
-            self.build()
+            if self.members == 1:
+                self.stale.fill(1)
+            elif self._mark(0.25 * skin * skin) == 0:  # a NaN the comparisons did not see
+                self.stale.fill(1)
+            self._rebuild()
             return True
         return False
 

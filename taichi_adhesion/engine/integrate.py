@@ -10,6 +10,7 @@ Order of one step (forces f(t) known):
    adhesion rule (``adhesion.py``) and the displacement since the neighbour list was built;
 3. forces f(t + dt), with the dissipation evaluated at the half-step velocities;
 4. free automata: v += f/m·dt/2.
+An ensemble's members (state.py) step together, each with its own ball and load.
 Steps 1–2 are one kernel (``advance``); inside a chunk of steps the closing half kick of step
 k is carried out at the start of ``advance`` for step k + 1 (the same arithmetic), so a step
 costs two kernel launches plus the force evaluation.
@@ -26,20 +27,24 @@ from .state import State
 
 @ti.data_oriented
 class Integrator:
-    """serial: run the per-automaton loop on one thread (cheaper than a parallel launch for
-    small slabs on the CPU, and bitwise reproducible)."""
+    """by_member: run the per-automaton loop serially per member, members in parallel (on the
+    CPU: for a small slab cheaper than a parallel launch, bitwise reproducible, and it spreads
+    an ensemble's members over the threads); else one parallel loop over all automata."""
 
     def __init__(self, params: ModelParams, state: State, rule: AdhesionRule, grid: CellGrid,
-                 serial: bool, arena: Arena) -> None:
+                 by_member: bool, arena: Arena) -> None:
         self.s = state
         self.rule, self.grid = rule, grid
         self.use_rule = rule.enabled
-        self.serial = serial
+        self.by_member = by_member
         self.inv_m = 1.0 / params.slab.mass
         self.m = params.slab.mass
         self.gamma = params.ball.gamma
         self.glue = params.adhesion.rule == "glue"
-        self.n_attached = arena.field(ti.i32)
+        self.load = arena.field(state.real, state.members)  # P of each member (Eq. 13)
+        self.n_attached = arena.field(ti.i32, state.members)
+        # One-run parallel loop: 0-D accumulators, which Taichi reduces per thread.
+        self.count = arena.field(ti.i32)
         self.disp2 = arena.field(state.real)
 
     @ti.func
@@ -49,63 +54,101 @@ class Integrator:
             res = res and self.s.attached[i] == 0
         return res
 
+    # Plain stores, no `+=` on fields: in an inner loop of a parallel one (``by_member``) Taichi
+    # would make them atomic adds.
     @ti.func
     def half_kick(self, i, h):
-        self.s.v[i] += h * (self.inv_m * self.s.f[i])
+        self.s.v[i] = self.s.v[i] + h * (self.inv_m * self.s.f[i])
+
+    @ti.func
+    def move(self, i, m, dt, kick0):
+        """Step 2 for automaton i of member m: (attached?, squared displacement since the list
+        was built)."""
+        s = self.s
+        if self.moves_freely(i):
+            if kick0 > 0.0:
+                self.half_kick(i, kick0)
+            self.half_kick(i, 0.5 * dt)
+            s.x[i] = s.x[i] + dt * s.v[i]
+        if ti.static(self.glue):
+            if s.attached[i] == 1:
+                s.x[i] = s.ball_x[m] + s.anchor[i]
+                s.v[i] = s.ball_v[m]
+        if ti.static(self.use_rule):
+            if s.fixed[i] == 0:
+                self.rule.update(i, m, dt)
+        return s.attached[i], self.grid.displacement2(i)
 
     @ti.kernel
-    def advance(self, dt: float, kick0: float, load: float, vx: float, vy_set: float,
+    def advance(self, dt: float, kick0: float, vx: float, vy_set: float,
                 vertical: ti.i32) -> float:
         """Steps 1–2, after the deferred half kick kick0 (dt/2, or 0 at the start of a chunk).
-        Returns the largest squared displacement since the neighbour list was built."""
+        Returns the largest squared displacement since the neighbour list was built (each
+        member's in ``grid.moved``)."""
         s = self.s
         ti.loop_config(serialize=True)
-        for _ in range(1):  # Eq. 13: (1/γ)·dY/dt = −(P − F_y), or Y moves at vy_set
+        for m in range(s.members):  # Eq. 13: (1/γ)·dY/dt = −(P − F_y), or Y moves at vy_set
             vy = vy_set
             if vertical:
-                k = ti.max(s.ball_k[None], 0.0)
-                w = s.ball_w[None]
-                f0 = s.ball_f[None][1] + w * s.ball_v[None][1]
-                vy = self.gamma * (f0 - load) / (1.0 + self.gamma * w + self.gamma * dt * k)
-            s.ball_v[None] = ti.Vector([vx, vy])
-            s.ball_x[None] += dt * s.ball_v[None]
+                k = ti.max(s.ball_k[m], 0.0)
+                w = s.ball_w[m]
+                f0 = s.ball_f[m][1] + w * s.ball_v[m][1]
+                vy = self.gamma * (f0 - self.load[m]) / (1.0 + self.gamma * w + self.gamma * dt * k)
+            s.ball_v[m] = ti.Vector([vx, vy])
+            s.ball_x[m] += dt * s.ball_v[m]
+        if ti.static(self.by_member):
+            for m in range(s.members):
+                count = 0
+                d2 = 0.0
+                for i in range(m * s.per, (m + 1) * s.per):
+                    a, di = self.move(i, m, dt, kick0)
+                    count += a
+                    d2 = ti.max(d2, di)
+                self.n_attached[m] = count
+                self.grid.moved[m] = d2
+        elif ti.static(s.members == 1):
+            self.count[None] = 0
             self.disp2[None] = 0.0
-            self.n_attached[None] = 0
-        ti.loop_config(serialize=ti.static(self.serial))
-        for i in range(s.n):
-            if self.moves_freely(i):
-                if kick0 > 0.0:
-                    self.half_kick(i, kick0)
-                self.half_kick(i, 0.5 * dt)
-                s.x[i] += dt * s.v[i]
-            if ti.static(self.glue):
-                if s.attached[i] == 1:
-                    s.x[i] = s.ball_x[None] + s.anchor[i]
-                    s.v[i] = s.ball_v[None]
-            if ti.static(self.use_rule):
-                if s.fixed[i] == 0:
-                    self.rule.update(i, dt)
-            self.n_attached[None] += s.attached[i]
-            ti.atomic_max(self.disp2[None], self.grid.displacement2(i))
-        return self.disp2[None]
+            for i in range(s.n):
+                a, di = self.move(i, 0, dt, kick0)
+                self.count[None] += a
+                ti.atomic_max(self.disp2[None], di)
+            self.n_attached[0] = self.count[None]
+            self.grid.moved[0] = self.disp2[None]
+        else:
+            for m in range(s.members):
+                self.n_attached[m] = 0
+                self.grid.moved[m] = 0.0
+            for i in range(s.n):
+                m = s.member(i)
+                a, di = self.move(i, m, dt, kick0)
+                self.n_attached[m] += a
+                ti.atomic_max(self.grid.moved[m], di)
+        return self.grid.largest_move()
 
     @ti.kernel
     def kick(self, dt: float):
         """Step 4 for every free automaton."""
         s = self.s
-        ti.loop_config(serialize=ti.static(self.serial))
-        for i in range(s.n):
-            if self.moves_freely(i):
-                self.half_kick(i, 0.5 * dt)
+        if ti.static(self.by_member):
+            for m in range(s.members):
+                for i in range(m * s.per, (m + 1) * s.per):
+                    if self.moves_freely(i):
+                        self.half_kick(i, 0.5 * dt)
+        else:
+            for i in range(s.n):
+                if self.moves_freely(i):
+                    self.half_kick(i, 0.5 * dt)
 
     @ti.kernel
-    def kinetic_energy(self) -> float:
+    def kinetic_energy(self, out: ti.template()):
+        """Each member's kinetic energy into out[m] (serial per member)."""
         s = self.s
-        total = 0.0
-        ti.loop_config(serialize=True)
-        for i in range(s.n):
-            total += 0.5 * self.m * s.v[i].norm_sqr()
-        return total
+        for m in range(s.members):
+            total = 0.0
+            for i in range(m * s.per, (m + 1) * s.per):
+                total += 0.5 * self.m * s.v[i].norm_sqr()
+            out[m] = total
 
     @ti.kernel
     def momentum(self) -> ti.types.vector(2, float):

@@ -10,7 +10,8 @@ kernel is therefore corrected once, in Fourier space, to k̂(κ) = ĝ(κ)/sinc^{
 ĝ the transform of exp(−x²/d²) (band-limited to |κ| ≤ π/h, where ĝ is ~e^{−π²d²/4h²}).
 Forces use the analytic derivative kernel k′(x) = d/dx k(x): the kernel is odd, so the self-force
 of an automaton and the sum of all forces vanish exactly. The grid is zero outside the slab
-(no periodic wrap-around). Tested against the uncut direct sum (tests/test_pm.py).
+(no periodic wrap-around). An ensemble (state.py) has one grid per member, indexed first.
+Tested against the uncut direct sum (tests/test_pm.py).
 """
 import math
 
@@ -72,7 +73,8 @@ class ParticleMesh:
         self.m = (len(k) - 1) // 2
         self.k = arena.field(real, len(k), init=k.astype(state.np_dtype))
         self.kp = arena.field(real, len(k), init=kp.astype(state.np_dtype))
-        shape = (self.gx, self.gy)
+        self.members, self.per = state.members, state.per
+        shape = (state.members, self.gx, self.gy)
         self.rho = arena.field(real, shape)
         self.cx_k = arena.field(real, shape)   # rho convolved along x with k
         self.cx_kp = arena.field(real, shape)  # rho convolved along x with k'
@@ -80,9 +82,12 @@ class ParticleMesh:
         self.phi_y = arena.field(real, shape)  # (k ⊗ k') * rho
         self.phi = arena.field(real, shape)    # (k ⊗ k) * rho, for the energy
         self.deterministic = deterministic
-        # [x0, x1, y0, y1]: the nodes the last deposit touched (inclusive); all of them at first.
-        self.box = arena.field(ti.i32, 4,
-                               init=np.array([0, self.gx - 1, 0, self.gy - 1], dtype=np.int32))
+        # [x0, x1, y0, y1]: the nodes the last deposit touched (inclusive), per member, and
+        # their union; all of them at first. Each member's passes run over its own box, so that
+        # its sums are those of its run alone.
+        whole = np.array([0, self.gx - 1, 0, self.gy - 1], dtype=np.int32)
+        self.box = arena.field(ti.i32, (state.members, 4), init=np.tile(whole, (state.members, 1)))
+        self.union = arena.field(ti.i32, 4, init=whole)
 
     @ti.func
     def stencil(self, p):
@@ -97,58 +102,91 @@ class ParticleMesh:
 
     @ti.kernel
     def deposit(self):
-        """Density of the automata on the nodes; records the box of nodes it touched."""
-        # Clear the box the previous deposit used (nodes outside it are zero already).
+        """Density of the automata on the nodes; records the box of nodes each member touched."""
+        # Clear the boxes the previous deposit used (nodes outside them are zero already).
+        u = ti.static(self.union)
         ti.loop_config(serialize=ti.static(self.deterministic))
-        for ix, iy in ti.ndrange((self.box[0], self.box[1] + 1), (self.box[2], self.box[3] + 1)):
-            self.rho[ix, iy] = 0.0
+        for m, ix, iy in ti.ndrange(self.members, (u[0], u[1] + 1), (u[2], u[3] + 1)):
+            self.rho[m, ix, iy] = 0.0
+        # Serial per member on the CPU (members in parallel, each on its own grid and box): a
+        # fixed summation order (bitwise reproducible) and no atomics (plain read-modify-writes;
+        # an inner loop of a parallel one would otherwise get atomic adds); for a few 10^4
+        # automata it is also cheaper than a parallel launch. Elsewhere: all automata in
+        # parallel, with atomics.
+        if ti.static(self.deterministic):
+            for m in range(self.members):
+                x0, x1, y0, y1 = self.gx, -1, self.gy, -1
+                for i in range(m * self.per, (m + 1) * self.per):
+                    bx, by = self.spread(i, m)
+                    x0, x1 = ti.min(x0, bx), ti.max(x1, bx + 3)
+                    y0, y1 = ti.min(y0, by), ti.max(y1, by + 3)
+                self.box[m, 0], self.box[m, 1], self.box[m, 2], self.box[m, 3] = x0, x1, y0, y1
+        else:
+            ti.loop_config(serialize=True)
+            for m in range(self.members):
+                self.box[m, 0], self.box[m, 1] = self.gx, -1
+                self.box[m, 2], self.box[m, 3] = self.gy, -1
+            for i in range(self.s.n):
+                m = self.s.member(i)
+                bx, by = self.spread(i, m)
+                ti.atomic_min(self.box[m, 0], bx)
+                ti.atomic_max(self.box[m, 1], bx + 3)
+                ti.atomic_min(self.box[m, 2], by)
+                ti.atomic_max(self.box[m, 3], by + 3)
         ti.loop_config(serialize=True)
         for _ in range(1):
-            self.box[0], self.box[1] = self.gx, -1
-            self.box[2], self.box[3] = self.gy, -1
-        s = self.s
-        # Serial on the CPU: a fixed summation order (bitwise reproducible) and no float atomics;
-        # for a few 10^4 automata it is also cheaper than a parallel launch.
-        ti.loop_config(serialize=ti.static(self.deterministic))
-        for i in range(s.n):
-            bx, by, wx, wy = self.stencil(s.x[i])
-            for a in ti.static(range(4)):
-                for b in ti.static(range(4)):
-                    self.rho[bx + a, by + b] += wx[a] * wy[b]
-            ti.atomic_min(self.box[0], bx)
-            ti.atomic_max(self.box[1], bx + 3)
-            ti.atomic_min(self.box[2], by)
-            ti.atomic_max(self.box[3], by + 3)
+            u[0], u[1], u[2], u[3] = self.gx, -1, self.gy, -1
+            for m in range(self.members):
+                u[0] = ti.min(u[0], self.box[m, 0])
+                u[1] = ti.max(u[1], self.box[m, 1])
+                u[2] = ti.min(u[2], self.box[m, 2])
+                u[3] = ti.max(u[3], self.box[m, 3])
+
+    @ti.func
+    def spread(self, i, m):
+        """Add automaton i's B-spline weights to member m's density; returns its base node."""
+        bx, by, wx, wy = self.stencil(self.s.x[i])
+        for a in ti.static(range(4)):
+            for b in ti.static(range(4)):
+                if ti.static(self.deterministic):
+                    self.rho[m, bx + a, by + b] = self.rho[m, bx + a, by + b] + wx[a] * wy[b]
+                else:
+                    self.rho[m, bx + a, by + b] += wx[a] * wy[b]
+        return bx, by
 
     @ti.kernel
     def convolve(self, energy: ti.i32):
-        """The 1-D passes over the box of occupied nodes: the density is zero outside it, and
-        the fields are read back only inside it (at the same positions)."""
+        """The 1-D passes over each member's box of occupied nodes: the density is zero outside
+        it, and the fields are read back only inside it (at the same positions)."""
         m = self.m
-        x0, x1, y0, y1 = self.box[0], self.box[1] + 1, self.box[2], self.box[3] + 1
-        for ix, iy in ti.ndrange((x0, x1), (y0, y1)):
-            sk = 0.0
-            skp = 0.0
-            for jx in range(ti.max(x0, ix - m), ti.min(x1, ix + m + 1)):
-                r = self.rho[jx, iy]
-                sk += self.k[ix - jx + m] * r
-                skp += self.kp[ix - jx + m] * r
-            self.cx_k[ix, iy] = sk
-            self.cx_kp[ix, iy] = skp
-        for ix, iy in ti.ndrange((x0, x1), (y0, y1)):
-            fx = 0.0
-            fy = 0.0
-            e = 0.0
-            for jy in range(ti.max(y0, iy - m), ti.min(y1, iy + m + 1)):
-                q = iy - jy + m
-                fx += self.k[q] * self.cx_kp[ix, jy]
-                fy += self.kp[q] * self.cx_k[ix, jy]
+        u = ti.static(self.union)
+        for g, ix, iy in ti.ndrange(self.members, (u[0], u[1] + 1), (u[2], u[3] + 1)):
+            x0, x1, y0, y1 = self.box[g, 0], self.box[g, 1] + 1, self.box[g, 2], self.box[g, 3] + 1
+            if x0 <= ix < x1 and y0 <= iy < y1:
+                sk = 0.0
+                skp = 0.0
+                for jx in range(ti.max(x0, ix - m), ti.min(x1, ix + m + 1)):
+                    r = self.rho[g, jx, iy]
+                    sk += self.k[ix - jx + m] * r
+                    skp += self.kp[ix - jx + m] * r
+                self.cx_k[g, ix, iy] = sk
+                self.cx_kp[g, ix, iy] = skp
+        for g, ix, iy in ti.ndrange(self.members, (u[0], u[1] + 1), (u[2], u[3] + 1)):
+            x0, x1, y0, y1 = self.box[g, 0], self.box[g, 1] + 1, self.box[g, 2], self.box[g, 3] + 1
+            if x0 <= ix < x1 and y0 <= iy < y1:
+                fx = 0.0
+                fy = 0.0
+                e = 0.0
+                for jy in range(ti.max(y0, iy - m), ti.min(y1, iy + m + 1)):
+                    q = iy - jy + m
+                    fx += self.k[q] * self.cx_kp[g, ix, jy]
+                    fy += self.kp[q] * self.cx_k[g, ix, jy]
+                    if energy:
+                        e += self.k[q] * self.cx_k[g, ix, jy]
+                self.phi_x[g, ix, iy] = fx
+                self.phi_y[g, ix, iy] = fy
                 if energy:
-                    e += self.k[q] * self.cx_k[ix, jy]
-            self.phi_x[ix, iy] = fx
-            self.phi_y[ix, iy] = fy
-            if energy:
-                self.phi[ix, iy] = e
+                    self.phi[g, ix, iy] = e
 
     def prepare(self, energy: bool) -> None:
         """Deposit and convolve for the current positions (energy=True also fills phi)."""
@@ -156,24 +194,26 @@ class ParticleMesh:
         self.convolve(int(energy))
 
     @ti.func
-    def gradient(self, p):
-        """Σ_j ∇G(p − x_j) interpolated at p (includes j = i, whose contribution is exactly 0)."""
+    def gradient(self, p, g):
+        """Σ_j ∇G(p − x_j) over member g's automata, interpolated at p (includes j = i, whose
+        contribution is exactly 0)."""
         bx, by, wx, wy = self.stencil(p)
         gxv = 0.0
         gyv = 0.0
         for a in ti.static(range(4)):
             for b in ti.static(range(4)):
                 w = wx[a] * wy[b]
-                gxv += w * self.phi_x[bx + a, by + b]
-                gyv += w * self.phi_y[bx + a, by + b]
+                gxv += w * self.phi_x[g, bx + a, by + b]
+                gyv += w * self.phi_y[g, bx + a, by + b]
         return ti.Vector([gxv, gyv])
 
     @ti.func
-    def potential(self, p):
-        """Σ_j G(p − x_j) interpolated at p, including the self term G(0) = 1."""
+    def potential(self, p, g):
+        """Σ_j G(p − x_j) over member g's automata, interpolated at p, including the self term
+        G(0) = 1."""
         bx, by, wx, wy = self.stencil(p)
         v = 0.0
         for a in ti.static(range(4)):
             for b in ti.static(range(4)):
-                v += wx[a] * wy[b] * self.phi[bx + a, by + b]
+                v += wx[a] * wy[b] * self.phi[g, bx + a, by + b]
         return v

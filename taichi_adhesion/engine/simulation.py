@@ -6,10 +6,11 @@ from dataclasses import dataclass
 from typing import Callable, Iterable
 
 import numpy as np
+import taichi as ti
 
 from .. import runtime
 from ..lattice import Lattice, triangular
-from ..params import ModelParams
+from ..params import MAX_AUTOMATA, ModelParams
 from .. import terms as T
 from .adhesion import AdhesionRule
 from .arena import Arena
@@ -42,43 +43,58 @@ def default_terms(params: ModelParams) -> tuple[str, ...]:
 
 
 class Simulation:
-    """The movable-automata model on one slab with one ball.
+    """The movable-automata model on one slab with one ball — or a batched ensemble of
+    ``members`` independent runs of it (e.g. the nine loads), stepped by the same kernel
+    launches.
 
     params: ``ModelParams``; lattice: initial slab (default: ``triangular(params.slab)``);
     ball_position: initial centre (default: above the slab's middle, out of reach).
+    members: runs in the ensemble (1: a single run). Every member starts from ``lattice`` with
+    its own ball; automaton i belongs to member i // per (``per`` automata each, ``n`` in all),
+    and arrays over automata (positions, forces, …) hold the members one after the other.
+    Members differ only in what is set per member: the ball (``set_ball``) and the load
+    (``drive``). On the CPU a member's trajectory is bitwise that of its run alone.
     Taichi is initialised with the defaults (cpu, f64) unless ``runtime.init`` was called first.
     """
 
     def __init__(self, params: ModelParams | None = None, lattice: Lattice | None = None,
-                 ball_position: Iterable[float] | None = None) -> None:
+                 ball_position: Iterable[float] | None = None, members: int = 1) -> None:
+        if isinstance(members, bool) or not isinstance(members, int) or members < 1:
+            raise ValueError(f"members = {members!r} is invalid: must be an integer >= 1")
         self.params = params if params is not None else ModelParams()
         self.runtime = runtime.current()
         self.lattice = lattice if lattice is not None else triangular(self.params.slab)
         p, lat = self.params, self.lattice
-        self.n = lat.n
+        self.members, self.per = members, lat.n
+        self.n = members * lat.n
+        if self.n > MAX_AUTOMATA:
+            raise ValueError(f"members = {members} is invalid: {members} × {lat.n} automata "
+                             f"exceed {MAX_AUTOMATA}")
         # Every field of this Simulation in one SNode tree, given back by close() (arena.py).
         self.arena = Arena()
-        self.state = State(lat, self.runtime.real, self.arena)
+        self.state = State(lat, self.runtime.real, self.arena, members)
         lo = lat.positions.min(axis=0) - p.numerics.margin
         hi = lat.positions.max(axis=0) + p.numerics.margin
         list_cut = p.short_cutoff + p.numerics.skin
         capacity = p.numerics.neighbour_capacity or _estimate_capacity(list_cut, p.slab.spacing)
         # Pairs that can come within the repulsion cutoff before the next rebuild come first.
         self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real,
-                             self.arena, near=p.pair.repulsion_cutoff + p.numerics.skin)
+                             self.arena, near=p.pair.repulsion_cutoff + p.numerics.skin,
+                             members=members)
         cpu = self.runtime.backend in ("x64", "arm64")
         self.forces = Forces(p, self.state, self.grid, p.numerics.skin, self.arena,
                              deterministic=cpu)
         self.rule = AdhesionRule(p, self.state, self.arena)
         self.integrator = Integrator(p, self.state, self.rule, self.grid,
-                                     serial=cpu and self.n <= SERIAL_LIMIT, arena=self.arena)
+                                     by_member=cpu and self.per <= SERIAL_LIMIT, arena=self.arena)
+        self._kinetic = self.arena.field(ti.f64, members)
         self._fire = Fire(self.state, p.slab.mass, self.arena)
         self.arena.finalize()
         self._mask = T.mask(default_terms(p))
         self.dt = p.numerics.dt
         self.time = 0.0
         self.steps = 0
-        self.load = 0.0
+        self.loads = np.zeros(members)
         self.vx = 0.0
         self.vy = 0.0
         self.vertical = False
@@ -126,16 +142,29 @@ class Simulation:
 
     @property
     def ball(self) -> BallState:
-        return BallState(self.state.ball_x.to_numpy().astype(np.float64),
-                         self.state.ball_v.to_numpy().astype(np.float64))
+        """The ball's centre and velocity: shape [2], or [members, 2] for an ensemble."""
+        return BallState(self._one(self.state.ball_x.to_numpy().astype(np.float64)),
+                         self._one(self.state.ball_v.to_numpy().astype(np.float64)))
 
     def set_ball(self, position: Iterable[float], velocity: Iterable[float] = (0.0, 0.0)) -> None:
-        pos = _checked_array("ball position", position, (2,))
-        vel = _checked_array("ball velocity", velocity, (2,))
+        """Place the ball: shape [2] (every member's), or [members, 2] (one per member)."""
+        pos = self._per_member("ball position", position)
+        vel = self._per_member("ball velocity", velocity)
         self.state.ball_x.from_numpy(pos.astype(self.state.np_dtype))
         self.state.ball_v.from_numpy(vel.astype(self.state.np_dtype))
         if self._ready:
             self._refresh()
+
+    def _per_member(self, name: str, value) -> np.ndarray:
+        """A 2-vector for every member, ndarray(shape=[members, 2]), from [2] or [members, 2]."""
+        a = np.asarray(value, dtype=np.float64)
+        if a.shape == (2,):
+            a = np.tile(a, (self.members, 1))
+        return _checked_array(name, a, (self.members, 2))
+
+    def _one(self, a: np.ndarray):
+        """A per-member array as a single run's value (its only entry) when there is one member."""
+        return a[0] if self.members == 1 else a
 
     @property
     def attached(self) -> np.ndarray:
@@ -144,8 +173,8 @@ class Simulation:
 
     @property
     def n_attached(self) -> int:
-        """How many automata the adhesion rule holds."""
-        return int(self.integrator.n_attached[None])
+        """How many automata the adhesion rule holds (all members together)."""
+        return int(self.integrator.n_attached.to_numpy().sum())
 
     @property
     def anchors(self) -> np.ndarray:
@@ -158,12 +187,14 @@ class Simulation:
         if att.shape != (self.n,):
             raise ValueError(f"attached has shape {att.shape}; expected ({self.n},)")
         if anchors is None:
-            anchors = self.positions - self.ball.position
+            balls = self.state.ball_x.to_numpy().astype(np.float64)
+            anchors = self.positions - np.repeat(balls, self.per, axis=0)
         anc = _checked_array("anchors", anchors, (self.n, 2))
         self.state.attached.from_numpy(att.astype(np.int32))
         self.state.anchor.from_numpy(anc.astype(self.state.np_dtype))
         self.state.x_attach.from_numpy(self.positions.astype(self.state.np_dtype))
-        self.integrator.n_attached[None] = int(att.sum())
+        self.integrator.n_attached.from_numpy(att.reshape(self.members, self.per).sum(axis=1)
+                                              .astype(np.int32))
         self._refresh()
 
     # --- checkpoints ---------------------------------------------------------------------------
@@ -171,32 +202,54 @@ class Simulation:
         """Everything the dynamics depends on, as numpy arrays (for ``restore``).
 
         The neighbour list is rebuilt first, so a run that checkpoints and a run restored from
-        that checkpoint continue from the same list and give bitwise the same trajectory."""
+        that checkpoint continue from the same list and give bitwise the same trajectory.
+        An ensemble has one per member: ``checkpoints``."""
+        if self.members > 1:
+            raise ValueError(f"this ensemble has {self.members} members: use checkpoints(), "
+                             f"one single-run checkpoint per member")
+        return self.checkpoints()[0]
+
+    def checkpoints(self) -> list[dict[str, np.ndarray]]:
+        """One checkpoint per member, each that of a single run (``restore`` of a one-member
+        Simulation continues that member alone, bitwise on the CPU)."""
         self.grid.build()
         s = self.state
-        out = {name: getattr(s, name).to_numpy() for name in _STATE_FIELDS}
-        out["rule_factor"] = self.rule.factor.to_numpy()
-        out["rule_count"] = self.rule.count.to_numpy()
-        out["rule_wait"] = self.rule.wait.to_numpy()
-        out["clock"] = np.array([self.time, self.dt], dtype=np.float64)
-        out["counters"] = np.array([self.steps, self.n_attached, self._mask], dtype=np.int64)
-        out["drive"] = np.array([self.load, self.vx, self.vy, float(self.vertical)])
+        rows = {name: getattr(s, name).to_numpy() for name in _STATE_FIELDS}
+        rows["rule_factor"] = self.rule.factor.to_numpy()
+        rows["rule_count"] = self.rule.count.to_numpy()
+        rows["rule_wait"] = self.rule.wait.to_numpy()
+        balls = {name: getattr(s, name).to_numpy() for name in _BALL_FIELDS}
+        counts = self.integrator.n_attached.to_numpy()
+        out = []
+        for m in range(self.members):
+            sl = slice(m * self.per, (m + 1) * self.per)
+            cp = {name: value[sl] for name, value in rows.items()}
+            cp.update({name: np.array(value[m]) for name, value in balls.items()})
+            cp["clock"] = np.array([self.time, self.dt], dtype=np.float64)
+            cp["counters"] = np.array([self.steps, counts[m], self._mask], dtype=np.int64)
+            cp["drive"] = np.array([self.loads[m], self.vx, self.vy, float(self.vertical)])
+            out.append(cp)
         return out
 
     def restore(self, checkpoint: dict[str, np.ndarray]) -> None:
-        """Continue exactly from a ``checkpoint()`` of a Simulation with the same parameters."""
-        missing = [k for k in (*_STATE_FIELDS, "rule_factor", "rule_count", "clock", "counters",
-                               "drive") if k not in checkpoint]
+        """Continue exactly from a ``checkpoint()`` of a Simulation with the same parameters
+        (one member: a checkpoint of an ensemble's member continues that member alone)."""
+        if self.members > 1:
+            raise ValueError(f"restore needs a one-member Simulation; this one has "
+                             f"{self.members} members")
+        missing = [k for k in (*_STATE_FIELDS, *_BALL_FIELDS, "rule_factor", "rule_count",
+                               "clock", "counters", "drive") if k not in checkpoint]
         if missing:
             raise ValueError(f"checkpoint lacks {', '.join(missing)}")
         s = self.state
-        for name in _STATE_FIELDS:
-            field = getattr(s, name)
-            value, like = np.asarray(checkpoint[name]), field.to_numpy()
+        for name in (*_STATE_FIELDS, *_BALL_FIELDS):
+            field, ball = getattr(s, name), name in _BALL_FIELDS
+            like = field.to_numpy()[0] if ball else field.to_numpy()
+            value = np.asarray(checkpoint[name])
             if value.shape != like.shape:
                 raise ValueError(f"checkpoint field {name} has shape {value.shape}; this "
                                  f"simulation needs {like.shape}")
-            field.from_numpy(value.astype(like.dtype))
+            field.from_numpy((value[None] if ball else value).astype(like.dtype))
         self.rule.factor.from_numpy(np.asarray(checkpoint["rule_factor"]).astype(s.np_dtype))
         self.rule.count.from_numpy(np.asarray(checkpoint["rule_count"]).astype(np.int32))
         # Checkpoints written before Adhesion.refractory existed have no countdown: none runs.
@@ -205,7 +258,7 @@ class Simulation:
         self.time, self.dt = (float(v) for v in checkpoint["clock"])
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
         self.steps, self._mask = steps, mask
-        self.integrator.n_attached[None] = n_attached
+        self.integrator.n_attached.from_numpy(np.array([n_attached], dtype=np.int32))
         load, vx, vy, vertical = (float(v) for v in checkpoint["drive"])
         self.drive(load=load, vx=vx, vy=vy, vertical=bool(vertical))
         self.grid.build()  # forces stay as saved: they hold the half-step dissipation
@@ -250,11 +303,21 @@ class Simulation:
         return out
 
     def potential_energy(self, terms: Iterable[str] | None = None) -> float:
-        """Potential energy of the given terms (default: the active ones)."""
-        return float(self.forces.potential_energy(self._mask_of(terms)))
+        """Potential energy of the given terms (default: the active ones); an ensemble's total."""
+        return float(self.potential_energies(terms).sum())
+
+    def potential_energies(self, terms: Iterable[str] | None = None) -> np.ndarray:
+        """Each member's potential energy, ndarray(shape=[members])."""
+        return self.forces.potential_energy(self._mask_of(terms))
 
     def kinetic_energy(self) -> float:
-        return float(self.integrator.kinetic_energy())
+        """Kinetic energy of the automata; an ensemble's total."""
+        return float(self.kinetic_energies().sum())
+
+    def kinetic_energies(self) -> np.ndarray:
+        """Each member's kinetic energy, ndarray(shape=[members])."""
+        self.integrator.kinetic_energy(self._kinetic)
+        return self._kinetic.to_numpy()
 
     def momentum(self) -> np.ndarray:
         return np.asarray(self.integrator.momentum(), dtype=np.float64)
@@ -262,22 +325,47 @@ class Simulation:
     def ball_stiffness(self) -> tuple[float, float]:
         """(K, W): −∂F_y/∂Y and −∂F_y/∂V_y of the slab's force on the ball at the current state
         (automata held; glued ones carried with the ball), as used by the implicit ball step."""
+        self._single("ball_stiffness")
         self.forces.ball_jacobian(self._mask)
-        return float(self.state.ball_k[None]), float(self.state.ball_w[None])
+        return float(self.state.ball_k[0]), float(self.state.ball_w[0])
 
     def ball_force(self) -> tuple[float, float]:
         """(Fx, Fy): the force the slab exerts on the ball (Eqs. 13–14), active terms."""
-        f = self.state.ball_f.to_numpy()
-        return float(f[0]), float(f[1])
+        self._single("ball_force", "ball_forces()")
+        fx, fy = self.ball_forces()[0]
+        return float(fx), float(fy)
+
+    def ball_forces(self) -> np.ndarray:
+        """Each member's (Fx, Fy), ndarray(shape=[members, 2])."""
+        return self.state.ball_f.to_numpy().astype(np.float64)
+
+    def _single(self, what: str, instead: str = "") -> None:
+        if self.members > 1:
+            hint = f": use {instead}" if instead else ""
+            raise ValueError(f"{what} needs a one-member Simulation; this one has "
+                             f"{self.members} members{hint}")
 
     # --- dynamics ------------------------------------------------------------------------------
-    def drive(self, load: float | None = None, vx: float | None = None,
+    @property
+    def load(self):
+        """The load P: a number, or ndarray(shape=[members]) for an ensemble."""
+        return float(self.loads[0]) if self.members == 1 else self.loads.copy()
+
+    def drive(self, load: float | Iterable[float] | None = None, vx: float | None = None,
               vertical: bool | None = None, vy: float | None = None) -> None:
-        """Set the ball's protocol: load P (Eq. 13, positive presses down), prescribed horizontal
-        speed vx, whether the vertical overdamped motion (Eq. 13) is on, and otherwise the
-        prescribed vertical speed vy (0: the ball's height is held)."""
+        """Set the ball's protocol: load P (Eq. 13, positive presses down; an ensemble takes
+        one per member, or one for all), prescribed horizontal speed vx, whether the vertical
+        overdamped motion (Eq. 13) is on, and otherwise the prescribed vertical speed vy
+        (0: the ball's height is held)."""
         if load is not None:
-            self.load = _finite("load", load)
+            values = np.ravel(np.asarray(load, dtype=object))
+            if values.size == 1:
+                values = np.repeat(values, self.members)
+            if values.size != self.members:
+                raise ValueError(f"load has {values.size} values; this Simulation has "
+                                 f"{self.members} members (give one, or one per member)")
+            self.loads = np.array([_finite("load", v) for v in values])
+            self.integrator.load.from_numpy(self.loads.astype(self.state.np_dtype))
         if vx is not None:
             self.vx = _finite("vx", vx)
         if vy is not None:
@@ -295,8 +383,8 @@ class Simulation:
             raise ValueError(f"dt = {self.dt!r} is invalid: must be a finite number > 0")
         dt, skin = self.dt, self.params.numerics.skin
         for k in range(n):
-            d2 = self.integrator.advance(dt, 0.5 * dt if k else 0.0, self.load, self.vx,
-                                         self.vy, int(self.vertical))
+            d2 = self.integrator.advance(dt, 0.5 * dt if k else 0.0, self.vx, self.vy,
+                                         int(self.vertical))
             self.grid.update(skin, d2)
             self.forces.evaluate(self._mask, jacobian=self.vertical)
             self.steps += 1
@@ -307,7 +395,10 @@ class Simulation:
     def minimise(self, ftol: float = 1e-6, max_steps: int = 100_000,
                  progress: Callable[[int, float], None] | None = None) -> MinimiseResult:
         """FIRE minimisation of the active conservative terms (dissipation is ignored); the ball
-        stays where it is. Leaves the automata at rest."""
+        stays where it is. Leaves the automata at rest. One member only: FIRE's velocity
+        mixing would couple an ensemble's members (relax the slab first, then build the
+        ensemble from it)."""
+        self._single("minimise")
         mask = self._mask & ~T.DISS
         skin = self.params.numerics.skin
 
@@ -316,19 +407,21 @@ class Simulation:
             self.forces.evaluate(mask)
 
         fire = self._fire
-        result = fire.run(evaluate, lambda: float(self.forces.potential_energy(mask)),
+        result = fire.run(evaluate, lambda: float(self.forces.potential_energy(mask).sum()),
                           self.dt, ftol, max_steps, progress)
         fire.stop()
         self._refresh()
         return result
 
 
-# Slabs up to this many automata run the per-automaton integrator loop on one CPU thread.
+# Slabs (members) up to this many automata run the per-automaton integrator loop serially on
+# the CPU, one thread per member.
 SERIAL_LIMIT = 1 << 16
 
 # State fields a checkpoint holds (forces included: the last evaluation used half-step velocities).
-_STATE_FIELDS = ("x", "v", "f", "f_ball", "attached", "anchor", "x_attach", "ball_x", "ball_v",
-                 "ball_f", "ball_k", "ball_w")
+_STATE_FIELDS = ("x", "v", "f", "f_ball", "attached", "anchor", "x_attach")
+# The ball's fields (one entry per member; a checkpoint holds one member's).
+_BALL_FIELDS = ("ball_x", "ball_v", "ball_f", "ball_k", "ball_w")
 
 
 def _estimate_capacity(cutoff: float, spacing: float) -> int:
