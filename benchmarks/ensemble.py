@@ -5,7 +5,9 @@
 
 Each variant runs in a fresh process (Taichi start and kernel compilation included, as a user
 meets them), on the same starting slab (relaxed once beforehand, from the slab cache), writing
-every run file of ``runner.run`` into its own directory:
+every run file of ``runner.run`` into its own directory. Before the timings each variant runs
+once for two steps (``--no-warm`` to skip), so that Taichi's on-disk kernel cache holds every
+kernel and no variant pays a first-ever compilation that a user pays once:
 - sequential: the nine loads one after the other, ``--threads`` threads (``sweep``);
 - processes: ``sweep --jobs <cores>``, processes of one thread each (make_figures' default;
   CPU only);
@@ -79,6 +81,7 @@ def main() -> None:
     ap.add_argument("--preset", default="calibrated")
     ap.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
     ap.add_argument("--out", type=Path, default=Path("runs/ensemble"))
+    ap.add_argument("--no-warm", action="store_true", help="skip the two-step warm-up runs")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
@@ -93,16 +96,21 @@ def main() -> None:
 
     params, scene = protocol(args.preset, args.t_end)
     relaxed_slab(params)  # into the cache, outside the timings
-    rows = []
-    for variant in args.variants:
-        out = args.out / variant
+    def launch(variant: str, t_end: float, out: Path) -> dict:
         out.mkdir(parents=True, exist_ok=True)
         for f in out.glob("*.h5"):
             f.unlink()
-        job = json.dumps([variant, args.threads, args.preset, args.t_end, str(out), args.arch])
+        job = json.dumps([variant, args.threads, args.preset, t_end, str(out), args.arch])
         res = subprocess.run([sys.executable, __file__, "--worker", job], check=True,
                              capture_output=True, text=True).stdout
-        rows.append(json.loads(res.strip().splitlines()[-1]))
+        return json.loads(res.strip().splitlines()[-1])
+
+    if not args.no_warm:
+        for variant in args.variants:
+            launch(variant, 2 * params.numerics.dt, args.out / "warm" / variant)
+    rows = []
+    for variant in args.variants:
+        rows.append(launch(variant, args.t_end, args.out / variant))
         print(f"[ensemble bench] {variant}: {rows[-1]['wall_s']:.1f} s", file=sys.stderr)
     base = rows[0]["wall_s"]
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")

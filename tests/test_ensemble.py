@@ -22,7 +22,7 @@ def engine_params(rule: str, attraction: str):
     detach = "stretch" if rule == "tether" else "force"
     return small_params(slab={"columns": 24, "rows": 8}, ball={"R": 8.0},
                         pair={"attraction": attraction, "pm_spacing": 2.0, "d": 4.0},
-                        adhesion={"rule": rule, "detach": detach})
+                        adhesion={"rule": rule, "detach": detach, "spread": 0.5})
 
 
 def ball_start(sim_or_params, lattice_positions: np.ndarray, R: float) -> np.ndarray:

@@ -108,7 +108,9 @@ class AdhesionRule:
                 s.anchor[i] = dx
                 s.x_attach[i] = s.x[i]
                 if ti.static(self.spread > 0):
-                    u = self.uniform(i, self.count[i])
+                    # Hashed on the index within the member: an ensemble's member draws as its
+                    # run alone.
+                    u = self.uniform(i - m * s.per, self.count[i])
                     self.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
                 self.count[i] = self.count[i] + 1
                 if ti.static(self.glue):
