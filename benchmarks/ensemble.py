@@ -1,7 +1,8 @@
 """Throughput of the nine Figure 2 loads: nine sequential runs against one batched ensemble.
 
     python benchmarks/ensemble.py [--t-end 60] [--threads 2] [--arch cpu] [--preset calibrated]
-                                  [--variants sequential processes ensemble] [--out runs/ensemble]
+                                  [--variants sequential processes ensemble] [--repeats 1]
+                                  [--out runs/ensemble]
 
 Each variant runs in a fresh process (Taichi start and kernel compilation included, as a user
 meets them), on the same starting slab (relaxed once beforehand, from the slab cache), writing
@@ -12,6 +13,8 @@ kernel and no variant pays a first-ever compilation that a user pays once:
 - processes: ``sweep --jobs <cores>``, processes of one thread each (make_figures' default;
   CPU only);
 - ensemble: one ``Simulation(members=9)`` on ``--threads`` threads (``sweep --ensemble``).
+With --repeats R the variants alternate R times (A B C A B C …, so that the machine's load
+drifts over all alike) and the medians are reported.
 Reported: wall time, throughput relative to sequential, and the largest difference of Fx,
 D_ind and A (every record of every load) from the sequential runs, i.e. the error the speed
 was bought at.
@@ -81,6 +84,7 @@ def main() -> None:
     ap.add_argument("--preset", default="calibrated")
     ap.add_argument("--variants", nargs="+", choices=VARIANTS, default=list(VARIANTS))
     ap.add_argument("--out", type=Path, default=Path("runs/ensemble"))
+    ap.add_argument("--repeats", type=int, default=1, help="alternated repeats (medians)")
     ap.add_argument("--no-warm", action="store_true", help="skip the two-step warm-up runs")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -108,10 +112,17 @@ def main() -> None:
     if not args.no_warm:
         for variant in args.variants:
             launch(variant, 2 * params.numerics.dt, args.out / "warm" / variant)
-    rows = []
+    walls: dict[str, list[float]] = {v: [] for v in args.variants}
+    rows = {}
+    for k in range(max(1, args.repeats)):
+        for variant in args.variants:
+            rows[variant] = launch(variant, args.t_end, args.out / variant)
+            walls[variant].append(rows[variant]["wall_s"])
+            print(f"[ensemble bench] round {k + 1} {variant}: {walls[variant][-1]:.1f} s",
+                  file=sys.stderr)
     for variant in args.variants:
-        rows.append(launch(variant, args.t_end, args.out / variant))
-        print(f"[ensemble bench] {variant}: {rows[-1]['wall_s']:.1f} s", file=sys.stderr)
+        rows[variant]["wall_s"] = float(np.median(walls[variant]))
+    rows = list(rows.values())
     base = rows[0]["wall_s"]
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     print(f"# {now}, {platform.machine()}, {os.cpu_count()} cores, arch {args.arch}, f64, N = 8000 per "
@@ -119,13 +130,15 @@ def main() -> None:
           f"({int(round(scene.duration / params.numerics.dt))} steps of dt = "
           f"{params.numerics.dt:g}), loads {', '.join(f'{v:g}' for v in LOADS)}; command: "
           f"python benchmarks/ensemble.py {' '.join(sys.argv[1:])}\n")
-    print("| variant | layout | wall [s] | throughput vs sequential | max |ΔFx| | max |ΔD_ind| "
-          "| max |ΔA| |")
-    print("|---|---|---|---|---|---|---|")
+    print("| variant | layout | wall [s] (median) | each repeat [s] | throughput vs sequential "
+          "| max |ΔFx| | max |ΔD_ind| | max |ΔA| |")
+    print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         d = differences(args.out, r["variant"], scene.name)
-        print(f"| {r['variant']} | {r['layout']} | {r['wall_s']:.1f} | {base / r['wall_s']:.2f}× "
-              f"| {d['Fx']:.2g} | {d['indentation']:.2g} | {d['contact_length']:.2g} |")
+        each = ", ".join(f"{w:.1f}" for w in walls[r["variant"]])
+        print(f"| {r['variant']} | {r['layout']} | {r['wall_s']:.1f} | {each} "
+              f"| {base / r['wall_s']:.2f}× | {d['Fx']:.2g} | {d['indentation']:.2g} "
+              f"| {d['contact_length']:.2g} |")
 
 
 if __name__ == "__main__":

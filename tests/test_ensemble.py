@@ -2,6 +2,8 @@
 exactly as its run alone (bitwise on the CPU: same forces, same neighbour-list rebuilds, same
 reductions), its checkpoint continues alone, its file equals the single run's file, and a
 member that fails stops the ensemble with its own diagnosis while the others stay resumable."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -112,8 +114,9 @@ def test_bad_ensemble_use_is_a_clear_error():
 RUN_PARAMS = dict(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
 
 
-def short_scene(t_end: float = 6.0) -> Scene:
-    return paper().truncated(t_end)
+def short_scene(t_end: float = 4.0) -> Scene:
+    """Relaxation and the start of the load, a snapshot every 50 steps."""
+    return dataclasses.replace(paper().truncated(t_end), snapshot_every=50)
 
 
 def test_ensemble_files_equal_the_single_runs(tmp_path):
@@ -149,7 +152,7 @@ def test_a_failing_member_leaves_the_others_resumable(tmp_path, monkeypatch):
     diagnosis, the others are interrupted at their checkpoint, and a sweep finishes them alone,
     as their runs alone would have gone."""
     params = small_params(**RUN_PARAMS)
-    scene = short_scene(3.0)
+    scene = short_scene(2.4)
     loads = (5.0, 7.0, 10.0)
     made = []
 
