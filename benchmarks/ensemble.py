@@ -105,9 +105,12 @@ def main() -> None:
         for f in out.glob("*.h5"):
             f.unlink()
         job = json.dumps([variant, args.threads, args.preset, t_end, str(out), args.arch])
-        res = subprocess.run([sys.executable, __file__, "--worker", job], check=True,
-                             capture_output=True, text=True).stdout
-        return json.loads(res.strip().splitlines()[-1])
+        res = subprocess.run([sys.executable, __file__, "--worker", job], capture_output=True,
+                             text=True)
+        if res.returncode:
+            last = (res.stderr.strip().splitlines() or ["?"])[-1]
+            sys.exit(f"the {variant} run failed: {last}")
+        return json.loads(res.stdout.strip().splitlines()[-1])
 
     if not args.no_warm:
         for variant in args.variants:

@@ -39,7 +39,10 @@ def main() -> int:
     ap.add_argument("--no-ensemble", action="store_true", help="leave out the ensemble timing")
     args = ap.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    card = subprocess.run(["nvidia-smi", "-L"], capture_output=True, text=True).stdout.strip()
+    try:
+        card = subprocess.run(["nvidia-smi", "-L"], capture_output=True, text=True).stdout.strip()
+    except OSError:  # no driver tools on this machine
+        card = ""
     print(f"# {card or 'no nvidia-smi'}; command: python benchmarks/gpu_check.py "
           f"{' '.join(sys.argv[1:])}")
     cpu = bench.Setting("cpu f64 (2 threads)")

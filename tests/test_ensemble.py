@@ -194,3 +194,22 @@ def test_sweep_refuses_ensemble_with_jobs(tmp_path):
     with pytest.raises(ValueError, match="jobs = 2 with ensemble = True"):
         runner.sweep((1.0, 2.0), tmp_path, small_params(**RUN_PARAMS), short_scene(), jobs=2,
                      ensemble=True)
+
+
+@pytest.mark.slow
+def test_ensemble_benchmark_reports_equal_results(tmp_path):
+    """benchmarks/ensemble.py on a few steps: both variants run, the table holds both rows, and
+    the ensemble's observables equal the sequential runs' (0 difference)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "ensemble.py"
+    res = subprocess.run([sys.executable, str(script), "--t-end", "0.1", "--no-warm",
+                          "--variants", "sequential", "ensemble", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    rows = {line.split("|")[1].strip(): line for line in res.stdout.splitlines()
+            if line.startswith("| sequential") or line.startswith("| ensemble")}
+    assert set(rows) == {"sequential", "ensemble"}
+    assert rows["ensemble"].rstrip(" |").endswith("| 0 | 0 | 0"), rows["ensemble"]
