@@ -51,14 +51,6 @@ def indentation(ball_y: float, ref: Reference) -> float:
     return ref.surface_y - (ball_y - ref.R)
 
 
-def measure(sim, ref: Reference, phase: int, with_energy: bool = True) -> dict[str, float | np.ndarray]:
-    """One record of every observable in OBSERVABLES from a one-member Simulation."""
-    if sim.members != 1:
-        raise ValueError(f"measure needs a one-member Simulation; this one has {sim.members} "
-                         f"members: use measure_members")
-    return measure_members(sim, ref, phase, with_energy)[0]
-
-
 def measure_members(sim, ref: Reference, phase: int,
                     with_energy: bool = True) -> list[dict[str, float | np.ndarray]]:
     """One record of every observable in OBSERVABLES per member of a Simulation (one read of

@@ -88,9 +88,10 @@ class Guard:
 
     def check(self, step: int, time: float, values: dict[str, Any], terms: tuple[str, ...],
               drive_speed: float) -> None:
-        """Raise :class:`Unstable` if ``values`` (one record of ``observables.measure``) is not
-        finite or the energy balance rose beyond tolerance. ``terms``: the active terms;
-        ``drive_speed``: the fastest speed the protocol imposes now (sets the tolerance)."""
+        """Raise :class:`Unstable` if ``values`` (one member's record of
+        ``observables.measure_members``) is not finite or the energy balance rose beyond
+        tolerance. ``terms``: the active terms; ``drive_speed``: the fastest speed the protocol
+        imposes now (sets the tolerance)."""
         bad = [k for k, v in values.items() if not np.all(np.isfinite(v))]
         if bad:
             self._fail("non-finite", step, time, f"non-finite {', '.join(bad)}")

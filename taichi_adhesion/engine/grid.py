@@ -76,6 +76,9 @@ class CellGrid:
         # 1.32x slower fills on 2 threads).
         self.most = a.field(ti.i32)
         self.moved = a.field(real, members)  # per member: the largest squared displacement
+        # One run's in a 0-D field, which a parallel loop's atomic max reduces per thread (on
+        # moved[0] the threads contend: _displacement 143 -> 331 us at N = 8000, 2 threads).
+        self.farthest = a.field(real)
         self.stale = a.field(ti.i32, members)  # per member: rebuild it in this build
         self.builds = 0
 
@@ -226,10 +229,16 @@ class CellGrid:
 
     @ti.kernel
     def _displacement(self) -> float:
-        for m in range(self.members):
-            self.moved[m] = 0.0
-        for i in range(self.n):
-            ti.atomic_max(self.moved[self.member(i)], self.displacement2(i))
+        if ti.static(self.members == 1):
+            self.farthest[None] = 0.0
+            for i in range(self.n):
+                ti.atomic_max(self.farthest[None], self.displacement2(i))
+            self.moved[0] = self.farthest[None]
+        else:
+            for m in range(self.members):
+                self.moved[m] = 0.0
+            for i in range(self.n):
+                ti.atomic_max(self.moved[self.member(i)], self.displacement2(i))
         return self.largest_move()
 
     @ti.func
@@ -258,9 +267,7 @@ class CellGrid:
         rebuilt."""
         d2 = self._displacement() if displacement2 is None else displacement2
         if not (d2 <= 0.25 * skin * skin):
-            if self.members == 1:
-                self.stale.fill(1)
-            elif self._mark(0.25 * skin * skin) == 0:  # a NaN the comparisons did not see
+            if self._mark(0.25 * skin * skin) == 0:  # a NaN the comparisons did not see
                 self.stale.fill(1)
             self._rebuild()
             return True

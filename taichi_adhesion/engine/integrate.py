@@ -43,9 +43,10 @@ class Integrator:
         self.glue = params.adhesion.rule == "glue"
         self.load = arena.field(state.real, state.members)  # P of each member (Eq. 13)
         self.n_attached = arena.field(ti.i32, state.members)
-        # One-run parallel loop: 0-D accumulators, which Taichi reduces per thread.
+        self.kinetic = arena.field(ti.f64, state.members)  # each member's, by kinetic_energy
+        # One run's parallel loop: a 0-D accumulator, which Taichi reduces per thread (the
+        # displacement's is grid.farthest).
         self.count = arena.field(ti.i32)
-        self.disp2 = arena.field(state.real)
 
     @ti.func
     def moves_freely(self, i):
@@ -108,13 +109,13 @@ class Integrator:
                 self.grid.moved[m] = d2
         elif ti.static(s.members == 1):
             self.count[None] = 0
-            self.disp2[None] = 0.0
+            self.grid.farthest[None] = 0.0
             for i in range(s.n):
                 a, di = self.move(i, 0, dt, kick0)
                 self.count[None] += a
-                ti.atomic_max(self.disp2[None], di)
+                ti.atomic_max(self.grid.farthest[None], di)
             self.n_attached[0] = self.count[None]
-            self.grid.moved[0] = self.disp2[None]
+            self.grid.moved[0] = self.grid.farthest[None]
         else:
             for m in range(s.members):
                 self.n_attached[m] = 0
@@ -141,14 +142,14 @@ class Integrator:
                     self.half_kick(i, 0.5 * dt)
 
     @ti.kernel
-    def kinetic_energy(self, out: ti.template()):
-        """Each member's kinetic energy into out[m] (serial per member)."""
+    def kinetic_energy(self):
+        """Each member's kinetic energy into ``kinetic`` (serial per member)."""
         s = self.s
         for m in range(s.members):
             total = 0.0
             for i in range(m * s.per, (m + 1) * s.per):
                 total += 0.5 * self.m * s.v[i].norm_sqr()
-            out[m] = total
+            self.kinetic[m] = total
 
     @ti.kernel
     def momentum(self) -> ti.types.vector(2, float):

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 from typing import Callable, Iterable
 
 import numpy as np
-import taichi as ti
 
 from .. import runtime
 from ..lattice import Lattice, triangular
@@ -87,7 +86,6 @@ class Simulation:
         self.rule = AdhesionRule(p, self.state, self.arena)
         self.integrator = Integrator(p, self.state, self.rule, self.grid,
                                      by_member=cpu and self.per <= SERIAL_LIMIT, arena=self.arena)
-        self._kinetic = self.arena.field(ti.f64, members)
         self._fire = Fire(self.state, p.slab.mass, self.arena)
         self.arena.finalize()
         self._mask = T.mask(default_terms(p))
@@ -316,8 +314,8 @@ class Simulation:
 
     def kinetic_energies(self) -> np.ndarray:
         """Each member's kinetic energy, ndarray(shape=[members])."""
-        self.integrator.kinetic_energy(self._kinetic)
-        return self._kinetic.to_numpy()
+        self.integrator.kinetic_energy()
+        return self.integrator.kinetic.to_numpy()
 
     def momentum(self) -> np.ndarray:
         return np.asarray(self.integrator.momentum(), dtype=np.float64)
