@@ -13,6 +13,8 @@ from __future__ import annotations
 from .params import ModelParams
 
 PRESETS = ("paper", "calibrated")
+DEFAULT = "calibrated"
+"""The preset of every user-facing entry point (CLI, scripts, studies): the best found so far."""
 
 
 def preset(name: str) -> ModelParams:
