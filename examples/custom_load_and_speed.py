@@ -29,7 +29,7 @@ def main() -> None:
         Phase("load", 10.0 * scale, ball="load"),         # Eq. 13 under the load P
         Phase("pull", 30.0 * scale, ball="pull", vx=SPEED),
     ))
-    result = ta.run("custom_load.h5", params, scene)
+    result = ta.run("custom_load.h5", params, scene, overwrite=True)  # the example's own output
     s = summarise(ta.open_run(result.path), window=10.0 * scale)
     print(f"{result.path}: {result.status}, {result.steps} steps in {result.wall_s:.1f} s")
     print(f"P = {LOAD:g}, Vx = {SPEED:g}: steady Fx = {s.Fx_slide:.3g}, contact length A = "

@@ -25,7 +25,7 @@ def main() -> None:
         scene = dataclasses.replace(scene, phases=tuple(
             dataclasses.replace(p, duration=0.1 * p.duration) for p in scene.phases))
     ta.runtime.init()
-    result = ta.run("custom_scene.h5", params, scene)
+    result = ta.run("custom_scene.h5", params, scene, overwrite=True)  # the example's own output
     run = ta.open_run(result.path)
     t, A = run.observables["contact_length"].time, run["contact_length"]
     lost = t[(t > scene.boundaries[-2]) & (A == 0)]       # during the last phase (pull_off)

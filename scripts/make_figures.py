@@ -155,7 +155,8 @@ def _worker(rt: tuple[str, str, int | None], job: Job) -> tuple[str, str, float]
     runtime.init(*rt)
     t0 = time.monotonic()
     try:
-        status = run(job.path, job.params, job.scene, label=job.label).status
+        status = run(job.path, job.params, job.scene, label=job.label,
+                     overwrite=True).status  # only jobs whose file is not complete
     except RunFailed as e:
         status = f"failed: {e}"
     return str(job.path), status, time.monotonic() - t0

@@ -117,7 +117,8 @@ def worker(spec: dict) -> dict:
 
     Simulation.step = timed_step
     try:
-        result = run(spec["out"], params, _scene(spec["t_end"]), progress=False, initial=x0)
+        result = run(spec["out"], params, _scene(spec["t_end"]), progress=False, initial=x0,
+                     overwrite=True)  # a setting not in results.json is measured anew
     finally:
         Simulation.step = step
     per_step = [dt / n for n, dt in chunks[1:] if n > 0]

@@ -1,13 +1,16 @@
-"""`taichi-adhesion`: run scenes, resume them, sweep loads, inspect and export run files.
+"""`taichi-adhesion`: run scenes, resume them, sweep loads, inspect, export and repair run files.
 
 Bad input exits with status 2 and a one-line message naming the value and what to do; a run
 that blows up exits with 3 (its file keeps what it had, its last good checkpoint and the
 diagnosis); Ctrl-C exits with 130 after marking the file interrupted (`run --resume` goes on).
+The reading commands (`info`, `export`, `repair`) never import Taichi and print only their
+output on stdout.
 """
 from __future__ import annotations
 
 import argparse
 import ast
+import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -72,8 +75,10 @@ def _count(name: str):
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default=None,
                    help="built-in scene (paper, indent, lift) or a scene .toml file (default: paper)")
+    from .presets import DEFAULT, PRESETS
     p.add_argument("--preset", default=None,
-                   help="parameter set: paper (published values, default) or calibrated (docs/model.md)")
+                   help=f"parameter set: {' or '.join(PRESETS)} (default: {DEFAULT}, the best found "
+                        f"so far; paper: the published values; docs/model.md)")
     p.add_argument("--t-end", type=_float("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
     p.add_argument("--dt", type=_float("--dt"), default=None, help="time step (default 0.02)")
@@ -103,6 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     target.add_argument("--resume", metavar="FILE",
                         help="continue a killed or interrupted run from its last checkpoint (the "
                              "model and scene come from FILE)")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --out file (without it, an existing file is refused)")
     r.add_argument("--guard-every", type=_count("--guard-every"), default=None,
                    help="steps between stability checks (default 10)")
     r.add_argument("--checkpoint-every", type=_count("--checkpoint-every"), default=None,
@@ -125,16 +132,32 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_args(c)
     i = sub.add_parser("info", help="print what a run file holds")
     i.add_argument("file")
-    e = sub.add_parser("export", help="export a run for ParaView (xdmf) or OVITO (xyz)")
+    e = sub.add_parser("export", help="export a run's snapshots for OVITO and ASE (xyz), ParaView "
+                                      "(xdmf) or MDAnalysis (h5md)")
     e.add_argument("file")
-    e.add_argument("--format", choices=("xyz", "xdmf"), required=True)
-    e.add_argument("--out", default=None, help="output path (default: beside the run file)")
-    e.add_argument("--every", type=_count("--every"), default=1, help="xyz: every k-th snapshot")
+    e.add_argument("--format", choices=tuple(EXPORTS), required=True,
+                   help="; ".join(f"{k}: {v[1]}" for k, v in EXPORTS.items()))
+    e.add_argument("--out", default=None,
+                   help="output path (default: beside the run file, suffix .xyz, .xdmf or .h5md); "
+                        "never the run file or another run file")
+    e.add_argument("--every", type=_count("--every"), default=1,
+                   help="xyz, h5md: every k-th snapshot (default 1)")
+    p = sub.add_parser("repair", help="make a run whose writer was killed open in any HDF5 reader "
+                                      "(h5py, pyh5md, ParaView), keeping every committed record")
+    p.add_argument("file")
+    p.add_argument("--force", action="store_true",
+                   help="repair even if the process that wrote the file seems alive (a reused id)")
     from .study import register as register_study
     register_study(sub)
     sub.add_parser("bench", add_help=False,
                    help="speed against error over the paper protocol (taichi-adhesion bench --help)")
     return ap
+
+
+EXPORTS = {"xyz": (".xyz", "extended XYZ, full precision, for OVITO and ASE"),
+           "xdmf": (".xdmf", "XDMF 3 over the run file, for ParaView and VTK"),
+           "h5md": (".h5md", "3D H5MD with units and times, for MDAnalysis")}
+"""The export formats: output suffix and what reads them."""
 
 
 def _runtime(args, arch: str = "cpu", precision: str = "f64", threads: int | None = None) -> None:
@@ -149,8 +172,14 @@ def _runtime(args, arch: str = "cpu", precision: str = "f64", threads: int | Non
 
 
 def _model(args) -> tuple:
+    from .params import ModelParams
     from .scene import SceneError, resolve
 
+    known = [f.name for f in dataclasses.fields(ModelParams)]
+    for group, name, value in args.settings:
+        if group not in known:
+            raise UsageError(f"--set {group}.{name}={value!r}: {group!r} is no parameter group; "
+                             f"groups: {', '.join(known)}")
     _runtime(args)
     load = getattr(args, "load", None)
     try:
@@ -162,9 +191,9 @@ def _model(args) -> tuple:
         groups.setdefault(group, {})[name] = value
     if args.dt is not None:
         groups.setdefault("numerics", {})["dt"] = args.dt
-    from .presets import preset
+    from . import presets
     try:
-        params = preset(args.preset or "paper").replace(**groups)
+        params = presets.preset(args.preset or presets.DEFAULT).replace(**groups)
         if args.t_end is not None:
             scene = scene.truncated(args.t_end)
     except (ValueError, TypeError) as e:
@@ -203,17 +232,20 @@ def _out_dir(text: str) -> Path:
 
 
 def cmd_run(args) -> int:
-    from .runner import run
-
     if args.resume is not None:
         return _resume(args)
     out = Path(args.out)
+    if os.path.lexists(out) and not args.overwrite:
+        from .h5md import is_run_file
+        what = f"is a run file (status {_status(out)})" if is_run_file(out) else "exists"
+        raise UsageError(f"--out {out} {what}: choose another path, or add --overwrite to replace it")
     _writable(out)
+    from .runner import run
     params, scene = _model(args)
     every = {k: v for k, v in (("guard_every", args.guard_every),
                                ("checkpoint_every", args.checkpoint_every)) if v is not None}
     try:
-        result = run(out, params, scene, progress=not args.quiet, **every)
+        result = run(out, params, scene, progress=not args.quiet, overwrite=args.overwrite, **every)
     except ValueError as e:  # inputs only the run can check (e.g. a ball started inside the slab)
         raise UsageError(str(e)) from None
     if not args.quiet:
@@ -229,6 +261,7 @@ def _resume(args) -> int:
     given = [flag for name, flag in _MODEL_FLAGS.items() if getattr(args, name) not in (None, [])]
     given += [flag for flag in ("--guard-every", "--checkpoint-every")
               if getattr(args, flag[2:].replace("-", "_")) is not None]
+    given += ["--overwrite"] if args.overwrite else []
     if given:
         raise UsageError(f"{', '.join(given)} cannot change a resumed run (--resume takes the model, "
                          f"scene and settings from {args.resume}): drop them, or start a new run with --out")
@@ -283,8 +316,16 @@ def cmd_pcrit(args) -> int:
     return 0
 
 
-def cmd_info(args) -> int:
+def _status(path: Path) -> str:
     from .h5md import open_run
+    try:
+        return open_run(path).status
+    except (OSError, ValueError, KeyError):
+        return "unreadable"
+
+
+def cmd_info(args) -> int:
+    from .h5md import open_run, plain_readable
 
     try:
         run = open_run(args.file)
@@ -301,26 +342,61 @@ def cmd_info(args) -> int:
         last = series.value[-1] if len(t) else None
         print(f"  observable {name:18s} {len(t):6d} records, {span}, last = {last}")
     for name, series in run.snapshots.items():
-        print(f"  snapshot   {name:18s} {len(series.time):6d} frames, shape {series.value.shape[1:]}")
-    if run.checkpoint_step is not None:
-        resumable = run.status in ("running", "interrupted")
-        print(f"  checkpoint at step {run.checkpoint_step}"
-              + (f" (continue with: taichi-adhesion run --resume {args.file})" if resumable else ""))
+        t = series.time
+        span = f", t = {t[0]:.4g} … {t[-1]:.4g}" if len(t) else ""
+        print(f"  snapshot   {name:18s} {len(t):6d} frames, shape {series.value.shape[1:]}{span}")
+    resumable = run.status in ("running", "interrupted")
+    if run.checkpoint_step is not None and resumable:  # a complete or failed run is not continued
+        print(f"  checkpoint at step {run.checkpoint_step} "
+              f"(continue with: taichi-adhesion run --resume {args.file})")
+    if not plain_readable(args.file):
+        print(f"  open for writing, or its writer was killed: HDF5 readers other than SWMR ones "
+              f"(h5py's default, pyh5md, ParaView) open it after: taichi-adhesion repair {args.file}")
     return 0
 
 
 def cmd_export(args) -> int:
-    from .h5md import export_xyz, write_xdmf
+    from .h5md import check_output
 
     path = Path(args.file)
     if not path.exists():
         raise UsageError(f"no such run file: {path}")
-    out = Path(args.out) if args.out else path.with_suffix(f".{args.format}")
+    out = Path(args.out) if args.out else _beside(path, EXPORTS[args.format][0])
+    try:
+        check_output(out, (path,), "--out")
+    except ValueError as e:
+        raise UsageError(str(e)) from None
     _writable(out)
     try:
-        print(export_xyz(path, out, every=args.every) if args.format == "xyz" else write_xdmf(path, out))
-    except ValueError as e:  # not a run file, no snapshots, a bad --every
+        if args.format == "xyz":
+            from .export_formats import export_xyz
+            written = export_xyz(path, out, every=args.every)
+        elif args.format == "h5md":
+            from .export_formats import export_h5md3d
+            written = export_h5md3d(path, out, every=args.every)
+        else:
+            if args.every != 1:
+                raise UsageError("--every applies to xyz and h5md: the XDMF file describes every snapshot")
+            from .h5md import write_xdmf
+            written = write_xdmf(path, out)
+    except ValueError as e:  # not a run file, no snapshots
         raise UsageError(f"cannot export {path}: {e}") from None
+    print(written)
+    return 0
+
+
+def _beside(path: Path, suffix: str) -> Path:
+    """``path`` with ``suffix``, or with it appended where that would be ``path`` itself."""
+    return path.with_suffix(suffix) if path.suffix != suffix else path.with_name(path.name + suffix)
+
+
+def cmd_repair(args) -> int:
+    from .h5md import repair
+
+    try:
+        print(repair(args.file, force=args.force))
+    except (OSError, ValueError) as e:
+        raise UsageError(f"cannot repair {args.file}: {e}") from None
     return 0
 
 
@@ -331,11 +407,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return bench_main(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
-    from .runner import RunFailed
     from .study import cmd_study
 
-    command = {"run": cmd_run, "sweep": cmd_sweep, "pcrit": cmd_pcrit, "info": cmd_info,
-               "export": cmd_export, "study": cmd_study}[args.command]
+    commands = {"run": cmd_run, "sweep": cmd_sweep, "pcrit": cmd_pcrit, "info": cmd_info,
+                "export": cmd_export, "repair": cmd_repair, "study": cmd_study}
+    command = commands.get(args.command) or getattr(args, "handler")
     try:
         return command(args)
     except UsageError as e:
@@ -344,7 +420,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as e:
         print(f"taichi-adhesion: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    except RunFailed as e:
+    except Exception as e:  # noqa: BLE001 - only RunFailed is handled; runner imports Taichi
+        runner = sys.modules.get(f"{__package__}.runner")
+        if runner is None or not isinstance(e, runner.RunFailed):
+            raise
         print(f"taichi-adhesion: run failed: {e}", file=sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:

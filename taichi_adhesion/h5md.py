@@ -20,7 +20,15 @@ datasets are extended, written and flushed, then the record counter is rewritten
 Readers show only committed records, so a writer killed at any moment (SIGKILL included) leaves
 a file that :func:`open_run` reads, holding every record committed before the kill. Such a file
 is marked as still open for writing: HDF5 opens it only as an SWMR reader (as ``open_run``
-does) until ``h5clear -s FILE`` clears the mark.
+does); :func:`repair` (``taichi-adhesion repair FILE``) rewrites it as a closed file holding
+every committed record, which any HDF5 reader opens (no ``h5clear`` needed).
+
+Times are the writer's to give; :mod:`runner` gives ``step * dt`` in float64. Dimensionful
+datasets carry H5MD ``unit`` attributes: the model's reduced units are pure numbers, ``"1"``
+(``/h5md/modules/units``, system ``reduced``; docs/model.md).
+
+A writer given ``xdmf=`` keeps a ParaView sidecar (XDMF 3) beside the file from the first
+snapshot on, rewritten (atomically) after every snapshot.
 
 A checkpoint (the arrays a run needs to continue) is kept in two fixed slots written in place:
 the new one goes to the slot not in use, is flushed, and only then does ``current`` point at
@@ -34,10 +42,11 @@ import errno
 import json
 import operator
 import os
+import socket
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-from xml.etree import ElementTree as ET
 
 import h5py
 import numpy as np
@@ -55,6 +64,9 @@ _GZIP_LEVEL = 4
 _COMPRESSIONS = (None, "gzip", "lzf")
 _FIELD_LAYOUTS: dict[str, tuple[tuple[int, ...], type]] = {"attached": ((), np.int8)}
 _DEFAULT_LAYOUT: tuple[tuple[int, ...], type] = ((2,), np.float64)  # any other field: (N, 2) floats
+UNIT = "1"
+"""The H5MD ``unit`` of every dimensionful dataset: the model's reduced units (pure numbers)."""
+_UNITLESS_FIELDS = ("attached",)
 
 
 # ----------------------------------------------------------------------------------- writing
@@ -71,6 +83,10 @@ class RunWriter:
     on any other exception, unless :meth:`set_status` already ended it. ``checkpoint``, a
     template (name -> array), declares the arrays of :meth:`write_checkpoint` (their shapes
     and dtypes); without it the file holds no checkpoint.
+
+    An existing ``path`` is a FileExistsError unless ``overwrite``. ``xdmf``: the path of a
+    ParaView sidecar to keep (written after every snapshot, describing the file at
+    ``xdmf_target``, default ``path``: the name the file will have once complete).
     """
 
     def __init__(self, path: str | os.PathLike, *, n_particles: int, box: np.ndarray,
@@ -78,7 +94,10 @@ class RunWriter:
                  observables: dict[str, tuple[int, ...]],
                  snapshot_fields: tuple[str, ...] = ("position", "velocity"),
                  compression: str | None = "gzip",
-                 checkpoint: dict[str, np.ndarray] | None = None) -> None:
+                 checkpoint: dict[str, np.ndarray] | None = None,
+                 overwrite: bool = False,
+                 xdmf: str | os.PathLike | None = None,
+                 xdmf_target: str | os.PathLike | None = None) -> None:
         if isinstance(n_particles, bool) or not isinstance(n_particles, (int, np.integer)) or n_particles < 1:
             raise ValueError(f"n_particles = {n_particles!r} is invalid: must be an integer >= 1")
         box = _checked_box(box)
@@ -102,7 +121,11 @@ class RunWriter:
         self.path = os.fspath(path)
         self.n_particles = int(n_particles)
         self._status = "running"
-        self._file: h5py.File | None = h5py.File(self.path, "w", libver=_LIBVER)
+        if not overwrite and os.path.lexists(self.path):
+            raise FileExistsError(errno.EEXIST, "run file exists (a run is never overwritten "
+                                  "silently): choose another path, or pass overwrite=True", self.path)
+        self._sidecar = _Sidecar(xdmf, xdmf_target or self.path, self.path) if xdmf is not None else None
+        self._file: h5py.File | None = h5py.File(self.path, "w" if overwrite else "x", libver=_LIBVER)
         try:
             f = self._file
             _write_h5md_header(f, str(metadata["creator_version"]), str(metadata.get("author", "unknown")))
@@ -111,6 +134,8 @@ class RunWriter:
             _write_tree(f.create_group("parameters", track_order=True), params_tree)
             app = f.create_group(CREATOR)
             app.attrs["format"] = FORMAT
+            app.attrs["writer_host"] = np.bytes_(socket.gethostname().encode())
+            app.attrs["writer_pid"] = np.int64(os.getpid())
             _write_tree(app.create_group("metadata", track_order=True), metadata_tree)
             self._status_ds = app.create_dataset("status", data=np.bytes_(self._status), dtype="S16")
             self._message_ds = app.create_dataset("message", data=np.bytes_(b""), dtype=f"S{_MESSAGE_BYTES}")
@@ -125,7 +150,10 @@ class RunWriter:
                                           observable_layouts, app.create_dataset(
                                               "observable_records", data=0, dtype=np.int64),
                                           "observable", chunk_records=_CHUNK_RECORDS, compress={})
+            _write_units(f)
             f.swmr_mode = True
+            if self._sidecar is not None:
+                self._sidecar.declare(slab, fields)
         except BaseException:
             self._file.close()
             os.remove(self.path)
@@ -144,6 +172,7 @@ class RunWriter:
         """Append one snapshot holding every declared field, e.g. ``position=(N, 2) array``."""
         self._require_open()
         self._snapshots.append(step, time, fields)
+        self._sidecar_add([(operator.index(step), float(time))])
 
     def write_checkpoint(self, step: int, arrays: dict[str, np.ndarray]) -> None:
         """Replace the checkpoint by ``arrays`` (every declared name, of its shape), taken at
@@ -158,7 +187,22 @@ class RunWriter:
         observables and snapshots, which must be the ones this writer declares."""
         self._require_open()
         self._observables.extend(run.observables, last_step)
-        self._snapshots.extend(run.snapshots, last_step)
+        n = self._snapshots.extend(run.snapshots, last_step)
+        if n:
+            first = next(iter(run.snapshots.values()))
+            self._sidecar_add(list(zip(first.step[:n].tolist(), first.time[:n].tolist())))
+
+    def _sidecar_add(self, records: list[tuple[int, float]]) -> None:
+        """Describe the committed snapshots ``records`` in the sidecar; a sidecar that cannot
+        be written is a warning, never the run's failure."""
+        if self._sidecar is None:
+            return
+        try:
+            self._sidecar.add(records)
+        except OSError as e:
+            print(f"warning: XDMF sidecar {self._sidecar.path} not written ({e}); "
+                  f"`taichi-adhesion export {self.path} --format xdmf` writes it later", file=sys.stderr)
+            self._sidecar = None
 
     def set_status(self, status: str, message: str = "", diagnosis: dict[str, Any] | None = None) -> None:
         """Record the run's status (one of STATUSES), a message and a diagnosis (a dict of
@@ -289,11 +333,15 @@ class _Elements:
             group = parent.create_group(name)
             if first is None:
                 first = group
-                self._clock = [_Column(_extensible(group, "time", (), np.float64, _CHUNK_RECORDS)),
-                               _Column(_extensible(group, "step", (), np.int64, _CHUNK_RECORDS))]
+                time = _extensible(group, "time", (), np.float64, _CHUNK_RECORDS)
+                time.attrs["unit"] = np.bytes_(UNIT)
+                self._clock = [_Column(time), _Column(_extensible(group, "step", (), np.int64, _CHUNK_RECORDS))]
             else:
                 group["time"], group["step"] = first["time"], first["step"]
-            self._values[name] = _Column(_extensible(group, "value", shape, dtype, chunk_records, **compress))
+            value = _extensible(group, "value", shape, dtype, chunk_records, **compress)
+            if name not in _UNITLESS_FIELDS and np.dtype(dtype).kind == "f":
+                value.attrs["unit"] = np.bytes_(UNIT)
+            self._values[name] = _Column(value)
         self._count = 0
 
     def append(self, step: int, time: float, values: dict[str, Any]) -> None:
@@ -306,9 +354,10 @@ class _Elements:
             column.write(self._count, item)
         self._commit(1)
 
-    def extend(self, history: dict[str, Series], last_step: int, block: int = 64) -> None:
+    def extend(self, history: dict[str, Series], last_step: int, block: int = 64) -> int:
         """Write and commit the records of ``history`` (one Series per declared name, as read
-        back from a run file) whose step is at most ``last_step``, ``block`` records at a time."""
+        back from a run file) whose step is at most ``last_step``, ``block`` records at a time;
+        return how many."""
         if set(history) != set(self._layouts):
             raise ValueError(f"history has {self._what}s {', '.join(map(repr, history)) or 'none'}; "
                              f"this file declares {', '.join(map(repr, self._layouts))}")
@@ -325,6 +374,7 @@ class _Elements:
             for column, item in zip(self._clock, (first.time, first.step)):
                 column.write_block(self._count, item[lo:hi])
             self._commit(hi - lo)
+        return n
 
     def _commit(self, records: int) -> None:
         self._file.flush()  # the records reach the file before the counter that makes them visible
@@ -408,7 +458,14 @@ def _write_box(slab: h5py.Group, box: np.ndarray) -> None:
     group.attrs["dimension"] = np.int32(2)
     group.attrs["boundary"] = np.array([b"none", b"none"])
     group.attrs["lo"] = box[0]
-    group.create_dataset("edges", data=box[1] - box[0])
+    group.create_dataset("edges", data=box[1] - box[0]).attrs["unit"] = np.bytes_(UNIT)
+
+
+def _write_units(f: h5py.File) -> None:
+    """The H5MD units module: which system the ``unit`` attributes are in."""
+    units = f.require_group("h5md/modules/units")
+    units.attrs["version"] = np.array([1, 0], dtype=np.int32)
+    units.attrs["system"] = np.bytes_(b"reduced")
 
 
 def _encode_tree(tree: object, where: str) -> dict[str, Any]:
@@ -536,12 +593,15 @@ def _read_diagnosis(app: h5py.Group) -> dict[str, Any]:
 
 def _open(path: str) -> h5py.File:
     """Open a run file read-only as an SWMR reader (which also opens files never closed)."""
-    if not os.path.exists(path):
+    if not os.path.lexists(path):
         raise FileNotFoundError(errno.ENOENT, "no such run file", path)
+    if os.path.isdir(path):
+        raise ValueError(f"{path} is a directory, not a run file (give the path of a .h5 run file)")
     try:
         f = h5py.File(path, "r", swmr=True)
     except OSError as e:
-        raise ValueError(f"{path} is not a taichi_adhesion run file (not readable as HDF5: {e})") from e
+        raise ValueError(f"{path} is not a taichi_adhesion run file (not readable as HDF5: "
+                         f"{_one_line(e)})") from None
     creator = f.get("h5md/creator")
     if creator is None or _text(creator.attrs.get("name", b"")) != CREATOR or CREATOR not in f:
         f.close()
@@ -552,6 +612,112 @@ def _open(path: str) -> h5py.File:
         raise ValueError(f"{path} is a taichi_adhesion run file of format {found}; this reader reads "
                          f"format {FORMAT}")
     return f
+
+
+def _one_line(e: BaseException) -> str:
+    """An HDF5 error message on one line, without its C-level details (time, buffer, offsets)."""
+    text = " ".join(str(e).split())
+    return text.split(", filename = ")[0].split(" (file read failed: time = ")[0]
+
+
+def is_run_file(path: str | os.PathLike) -> bool:
+    """True if ``path`` is a taichi_adhesion run file (of any status)."""
+    try:
+        _open(os.fspath(path)).close()
+        return True
+    except (OSError, ValueError):
+        return False
+
+
+def check_output(out: str | os.PathLike, inputs: tuple = (), what: str = "output") -> None:
+    """Refuse to write ``out`` where that would destroy a run: ``out`` is one of ``inputs`` (the
+    same file, by any name) or any existing run file. Raises ValueError naming it."""
+    out = os.fspath(out)
+    for path in inputs:
+        path = os.fspath(path)
+        same = os.path.exists(out) and os.path.exists(path) and os.path.samefile(out, path)
+        if same or os.path.abspath(out) == os.path.abspath(path):
+            raise ValueError(f"{what} {out} is the run file {path} itself: writing it would destroy "
+                             f"the run; choose another output path")
+    if os.path.exists(out) and is_run_file(out):
+        raise ValueError(f"{what} {out} is an existing run file: an export never overwrites a run; "
+                         f"choose another output path")
+
+
+def plain_readable(path: str | os.PathLike) -> bool:
+    """True if a plain (not SWMR) HDF5 reader opens ``path`` (ParaView, pyh5md, h5py's default):
+    false for a file whose writer is running or was killed (see :func:`repair`)."""
+    try:
+        h5py.File(os.fspath(path), "r").close()
+        return True
+    except OSError:
+        return False
+
+
+def repair(path: str | os.PathLike, *, force: bool = False) -> str:
+    """Make a run file whose writer was killed open in any HDF5 reader, keeping every committed
+    record; return what was done, in one line.
+
+    A killed writer leaves the file marked as open for writing, which only SWMR readers (and
+    ``h5clear -s``) get past. This copies every object of the file into a new, closed file
+    (same format, same hard links), cuts each series to its committed records (a record being
+    written at the kill is dropped, as :func:`open_run` drops it), marks a run left ``running``
+    as ``interrupted`` (``run --resume`` continues it), replaces the file with the copy and
+    rewrites the ``.xdmf`` sidecar. A file that plain readers open already is left as it is.
+    Refuses (ValueError) a file whose writer process is still alive on this host, unless
+    ``force`` (its process id may have been reused).
+    """
+    path = os.fspath(path)
+    run = open_run(path)  # a run file, or FileNotFoundError / ValueError
+    if plain_readable(path):
+        return f"{path}: opens in any HDF5 reader already (status {run.status}); left as it is"
+    with _open(path) as f:
+        app = f[CREATOR]
+        host, pid = _text(app.attrs.get("writer_host", b"")), int(app.attrs.get("writer_pid", -1))
+    if not force and host == socket.gethostname() and pid > 0 and pid != os.getpid() and _alive(pid):
+        raise ValueError(f"{path} is still being written by process {pid} on this host: stop it "
+                         f"first (Ctrl-C marks the run interrupted), or pass --force if that "
+                         f"process is not the writer")
+    scratch = path + ".repairing"
+    with _open(path) as src, h5py.File(scratch, "w", libver=_LIBVER) as dst:
+        for key, value in src.attrs.items():
+            dst.attrs[key] = value
+        for name in src:
+            src.copy(src[name], dst, name=name)  # one H5Ocopy per top-level object: hard links kept
+        app = dst[CREATOR]
+        for group, counter in (("particles/slab", "snapshot_records"), ("observables", "observable_records")):
+            elements = _elements(dst[group])
+            n = _committed(elements, int(app[counter][()]))
+            for element in elements.values():
+                for key in ("step", "time", "value"):
+                    if element[key].shape[0] != n:
+                        element[key].resize(n, axis=0)
+            app[counter][()] = n
+        message = ""
+        if _text(app["status"][()]) == "running":
+            message = (f"the writer was killed; file repaired (taichi-adhesion repair); continue it "
+                       f"with: taichi-adhesion run --resume {path}")
+            app["status"][()] = np.bytes_(b"interrupted")
+            app["message"][()] = np.bytes_(_utf8_prefix(message, _MESSAGE_BYTES))
+    os.replace(scratch, path)
+    try:
+        write_xdmf(path)
+    except (OSError, ValueError) as e:
+        return f"{path}: repaired, but no XDMF sidecar ({e})"
+    repaired = open_run(path)
+    counts = f"{len(next(iter(repaired.observables.values()), []))} records, " \
+             f"{len(next(iter(repaired.snapshots.values()), []))} snapshots"
+    return f"{path}: repaired ({counts}; status {repaired.status}); it opens in any HDF5 reader"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def _read_box(f: h5py.File) -> np.ndarray:
@@ -606,42 +772,127 @@ def _text(value: bytes | str) -> str:
 
 
 def write_xdmf(h5_path: str | os.PathLike, xdmf_path: str | os.PathLike | None = None) -> str:
-    """Write an XDMF 3 file describing the position snapshots for ParaView; return its path.
+    """Write an XDMF 3 file describing the snapshots for ParaView; return its path.
 
-    A temporal collection of Polyvertex grids, one per snapshot, reading hyperslabs of the run
-    file (referenced relative to the XDMF file). Two-component fields become ``<name>_x`` and
-    ``<name>_y`` scalars (ParaView wants three-component vectors), (N,) fields one scalar.
-    A run whose writer was killed must first be cleared with ``h5clear -s`` for ParaView, whose
-    HDF5 opens files as a plain (not SWMR) reader.
+    A temporal collection of Polyvertex grids, one per committed snapshot, reading hyperslabs
+    of the run file (referenced relative to the XDMF file). Two-component fields become
+    ``<name>_x`` and ``<name>_y`` scalars (ParaView wants three-component vectors), (N,) fields
+    one scalar. ParaView opens files as a plain (not SWMR) HDF5 reader: a run still being
+    written, or whose writer was killed, opens there after :func:`repair`. ``xdmf_path`` may
+    not be the run file or any other run file (ValueError).
     """
     h5_path = os.fspath(h5_path)
-    xdmf_path = os.fspath(xdmf_path) if xdmf_path is not None else str(Path(h5_path).with_suffix(".xdmf"))
-    source = os.path.relpath(os.path.abspath(h5_path), os.path.dirname(os.path.abspath(xdmf_path)))
+    xdmf_path = os.fspath(xdmf_path) if xdmf_path is not None else sidecar_path(h5_path)
+    check_output(xdmf_path, (h5_path,), "XDMF file")
     with _open(h5_path) as f:
         elements, n = _snapshots(f, h5_path)
         position = elements["position"]
-        times, steps = position["time"][:n], position["step"][:n]
-        root = ET.Element("Xdmf", Version="3.0")
-        collection = ET.SubElement(ET.SubElement(root, "Domain"), "Grid", Name="slab",
-                                   GridType="Collection", CollectionType="Temporal")
-        for k in range(n):
-            grid = ET.SubElement(collection, "Grid", Name=f"step_{steps[k]}", GridType="Uniform")
-            ET.SubElement(grid, "Time", Value=repr(float(times[k])))
-            ET.SubElement(grid, "Topology", TopologyType="Polyvertex",
-                          NumberOfElements=str(position["value"].shape[1]), NodesPerElement="1")
-            _hyperslab(ET.SubElement(grid, "Geometry", GeometryType="XY"), position["value"], source, k)
-            for name, element in elements.items():
-                value = element["value"]
-                if name == "position":
-                    continue
-                if value.ndim == 2:
-                    _hyperslab(_scalar(grid, name), value, source, k)
-                else:
-                    for component, axis in enumerate("xy"):
-                        _hyperslab(_scalar(grid, f"{name}_{axis}"), value, source, k, component)
-    ET.indent(root)
-    ET.ElementTree(root).write(xdmf_path, encoding="utf-8", xml_declaration=True)
+        sidecar = _Sidecar(xdmf_path, h5_path, h5_path)
+        sidecar.declare(f["particles/slab"], tuple(elements))
+        sidecar.add(list(zip(position["step"][:n].tolist(), position["time"][:n].tolist())))
     return xdmf_path
+
+
+def sidecar_path(h5_path: str | os.PathLike) -> str:
+    """Where the ParaView sidecar of a run file goes: beside it, suffix .xdmf."""
+    path = Path(h5_path)
+    return str(path.with_suffix(".xdmf") if path.suffix != ".xdmf" else path.with_name(path.name + ".xdmf"))
+
+
+class _Sidecar:
+    """The XDMF 3 text of a run file's snapshots, one grid per snapshot (kept as text, so that
+    rewriting it after every snapshot costs one file write), written atomically: a writer
+    killed meanwhile leaves the previous sidecar whole."""
+
+    def __init__(self, xdmf_path: str | os.PathLike, target: str | os.PathLike, run_path: str) -> None:
+        self.path = os.fspath(xdmf_path)
+        if os.path.abspath(self.path) in (os.path.abspath(os.fspath(target)), os.path.abspath(run_path)):
+            raise ValueError(f"XDMF sidecar {self.path} is the run file itself; choose another name")
+        self.source = os.path.relpath(os.path.abspath(os.fspath(target)),
+                                      os.path.dirname(os.path.abspath(self.path)))
+        self._grids: list[str] = []
+        self._items: list[tuple[str, str | None, h5py.Dataset | None, tuple, np.dtype]] = []
+
+    def declare(self, slab: h5py.Group, fields: tuple[str, ...]) -> None:
+        """The snapshot fields of ``slab`` (position first) and their datasets' layouts."""
+        if "position" not in fields:
+            raise ValueError("no position snapshots: nothing for ParaView to show")
+        self._n_particles = slab["position/value"].shape[1]
+        self._items = []
+        for name in ("position", *(f for f in fields if f != "position")):
+            value = slab[f"{name}/value"]
+            layout = (value.name, value.shape[1:], value.dtype)
+            if name == "position":
+                self._items.append(("geometry", None, None, layout, None))
+            elif value.ndim == 2:
+                self._items.append((name, None, None, layout, None))
+            else:
+                for component, axis in enumerate("xy"):
+                    self._items.append((f"{name}_{axis}", None, component, layout, None))
+
+    def add(self, records: list[tuple[int, float]]) -> None:
+        """Grids for the snapshots ``records`` (step, time) after those already there; rewrite."""
+        for step, time in records:
+            self._grids.append(self._grid(len(self._grids), int(step), float(time)))
+        self.write()
+
+    def write(self) -> None:
+        n = len(self._grids)
+        text = (_XDMF_HEAD + "".join(self._grids) + _XDMF_TAIL).replace("@RECORDS@", str(n))
+        scratch = f"{self.path}.{os.getpid()}.tmp"
+        with open(scratch, "w", encoding="utf-8") as out:
+            out.write(text)
+        os.replace(scratch, self.path)
+
+    def _grid(self, k: int, step: int, time: float) -> str:
+        lines = [f'      <Grid Name="step_{step}" GridType="Uniform">',
+                 f'        <Time Value="{time!r}"/>',
+                 f'        <Topology TopologyType="Polyvertex" NumberOfElements="{self._n_particles}" '
+                 f'NodesPerElement="1"/>']
+        for name, _, component, (dataset, shape, dtype), _ in self._items:
+            if name == "geometry":
+                lines.append('        <Geometry GeometryType="XY">')
+                lines += self._hyperslab(k, dataset, shape, dtype, None, "          ")
+                lines.append("        </Geometry>")
+            else:
+                lines.append(f'        <Attribute Name="{name}" AttributeType="Scalar" Center="Node">')
+                lines += self._hyperslab(k, dataset, shape, dtype, component, "          ")
+                lines.append("        </Attribute>")
+        lines.append("      </Grid>")
+        return "\n".join(lines) + "\n"
+
+    def _hyperslab(self, k: int, dataset: str, shape: tuple, dtype: np.dtype, component: int | None,
+                   indent: str) -> list[str]:
+        """A DataItem selecting record ``k`` (and one component of the last axis) of ``dataset``."""
+        rank = 1 + len(shape)
+        start, count = [k] + [0] * len(shape), [1, *shape]
+        if component is not None:
+            start[-1], count[-1] = component, 1
+        kind = {"f": "Float", "i": "Int", "u": "UInt"}[dtype.kind]
+        if dtype.itemsize == 1:
+            kind = {"Int": "Char", "UInt": "UChar"}.get(kind, kind)
+        full = " ".join(map(str, ("@RECORDS@", *shape)))
+        return [f'{indent}<DataItem ItemType="HyperSlab" Type="HyperSlab" Dimensions="{" ".join(map(str, count))}">',
+                f'{indent}  <DataItem Dimensions="3 {rank}" NumberType="Int" Format="XML">',
+                f'{indent}    {" ".join(map(str, start))}',
+                f'{indent}    {" ".join(["1"] * rank)}',
+                f'{indent}    {" ".join(map(str, count))}',
+                f'{indent}  </DataItem>',
+                f'{indent}  <DataItem Dimensions="{full}" NumberType="{kind}" Precision="{dtype.itemsize}" '
+                f'Format="HDF">{_xml(self.source)}:{dataset}</DataItem>',
+                f'{indent}</DataItem>']
+
+
+def _xml(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
+
+
+_XDMF_HEAD = ('<?xml version="1.0" encoding="utf-8"?>\n'
+              '<!DOCTYPE Xdmf SYSTEM "Xdmf.dtd" []>\n'
+              '<Xdmf xmlns:xi="http://www.w3.org/2001/XInclude" Version="3.0">\n'
+              '  <Domain>\n'
+              '    <Grid Name="slab" GridType="Collection" CollectionType="Temporal">\n')
+_XDMF_TAIL = '    </Grid>\n  </Domain>\n</Xdmf>\n'
 
 
 def _snapshots(f: h5py.File, path: str) -> tuple[dict[str, h5py.Group], int]:
@@ -650,59 +901,3 @@ def _snapshots(f: h5py.File, path: str) -> tuple[dict[str, h5py.Group], int]:
     if "position" not in elements:
         raise ValueError(f"{path} has no position snapshots")
     return elements, _committed(elements, int(f[CREATOR]["snapshot_records"][()]))
-
-
-def _scalar(grid: ET.Element, name: str) -> ET.Element:
-    return ET.SubElement(grid, "Attribute", Name=name, AttributeType="Scalar", Center="Node")
-
-
-def _hyperslab(parent: ET.Element, dataset: h5py.Dataset, source: str, k: int,
-               component: int | None = None) -> None:
-    """A DataItem selecting record ``k`` (and one component of the last axis) of ``dataset``."""
-    rank = dataset.ndim
-    start = [k] + [0] * (rank - 1)
-    count = [1, *dataset.shape[1:]]
-    if component is not None:
-        start[-1], count[-1] = component, 1
-    slab = ET.SubElement(parent, "DataItem", ItemType="HyperSlab", Type="HyperSlab",
-                         Dimensions=" ".join(map(str, count)))
-    selection = ET.SubElement(slab, "DataItem", Dimensions=f"3 {rank}", NumberType="Int", Format="XML")
-    selection.text = "\n".join(" ".join(map(str, row)) for row in (start, [1] * rank, count))
-    kind = {"f": "Float", "i": "Int", "u": "UInt"}[dataset.dtype.kind]
-    if kind == "Int" and dataset.dtype.itemsize == 1:
-        kind = "Char"
-    data = ET.SubElement(slab, "DataItem", Dimensions=" ".join(map(str, dataset.shape)), NumberType=kind,
-                         Precision=str(dataset.dtype.itemsize), Format="HDF")
-    data.text = f"{source}:{dataset.name}"
-
-
-def export_xyz(h5_path: str | os.PathLike, out_path: str | os.PathLike, every: int = 1) -> str:
-    """Write every ``every``-th position snapshot as extended XYZ for OVITO; return the path.
-
-    Per frame: N, a comment line with the box as ``Lattice`` (unit thickness in z) and
-    ``Origin``, ``Properties``, ``Time`` and ``Step``, then ``A x y 0 vx vy 0`` per automaton
-    (velocities if recorded; ``attached`` appended as an integer column if recorded).
-    """
-    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
-        raise ValueError(f"every = {every!r} is invalid: must be an integer >= 1")
-    h5_path, out_path = os.fspath(h5_path), os.fspath(out_path)
-    with _open(h5_path) as f:
-        elements, n = _snapshots(f, h5_path)
-        columns = [(name, prop, fmt) for name, prop, fmt in (
-            ("position", "pos:R:3", "%.10g %.10g 0"), ("velocity", "velo:R:3", "%.10g %.10g 0"),
-            ("attached", "attached:I:1", "%d")) if name in elements]
-        fmt = "A " + " ".join(fmt for _, _, fmt in columns)
-        box = _read_box(f)
-        lx, ly = (repr(float(x)) for x in box[1] - box[0])
-        x0, y0 = (repr(float(x)) for x in box[0])
-        header = (f'Lattice="{lx} 0 0 0 {ly} 0 0 0 1" Origin="{x0} {y0} -0.5" pbc="F F F" '
-                  f'Properties=species:S:1:{":".join(prop for _, prop, _ in columns)}')
-        position = elements["position"]
-        n_particles = position["value"].shape[1]
-        with open(out_path, "w", encoding="ascii") as out:
-            for k in range(0, n, every):
-                data = [elements[name]["value"][k].reshape(n_particles, -1) for name, _, _ in columns]
-                out.write(f"{n_particles}\n{header} Time={float(position['time'][k])!r} "
-                          f"Step={int(position['step'][k])}\n")
-                np.savetxt(out, np.hstack(data), fmt=fmt)
-    return out_path

@@ -1,8 +1,10 @@
 """P_crit: the load below which adhesion cannot hold the ball (Section 3, "critical negative
 load"), found by bisection on the load between a run that detaches and one that keeps contact.
 
-Each probe is a complete run file in ``out_dir`` (reused when complete, so an interrupted search
-resumes); "detached" means no automaton in contact during the final window of the run
+Each probe is a complete run file in ``out_dir`` (reused when complete and of the same model
+and scene, else an error naming the first difference; an interrupted probe is resumed, so an
+interrupted search resumes); "detached" means no automaton in contact during the final window
+of the run
 (``summary.RunSummary.detached``).
 """
 from __future__ import annotations
@@ -13,7 +15,7 @@ from pathlib import Path
 
 from .h5md import open_run
 from .params import ModelParams
-from .runner import run, run_path, is_complete
+from .runner import reusable, run_or_resume, run_path
 from .scene import Scene
 from .summary import summarise
 
@@ -36,8 +38,8 @@ class PcritResult:
 def _detached(load: float, out_dir: Path, params: ModelParams, scene: Scene, window: float,
               progress: bool) -> bool:
     path = run_path(out_dir, scene, load)
-    if not is_complete(path):
-        run(path, params, scene.with_load(load), progress=progress, label=f"pcrit P={load:g}")
+    if not reusable(path, params, scene.with_load(load)):  # a complete run of other inputs: ValueError
+        run_or_resume(path, params, scene.with_load(load), progress=progress, label=f"pcrit P={load:g}")
     return summarise(open_run(path), window).detached
 
 

@@ -12,6 +12,7 @@ and records the diagnosis (``stability``).
 from __future__ import annotations
 
 import dataclasses
+import errno
 import math
 import os
 import signal
@@ -27,8 +28,9 @@ import numpy as np
 from . import __version__, runtime
 from .equilibrium import relaxed_slab
 from .lattice import triangular
-from .h5md import RunWriter, open_run, read_checkpoint, write_xdmf
+from .h5md import RunWriter, is_run_file, open_run, read_checkpoint, sidecar_path, write_xdmf
 from .observables import OBSERVABLES, Reference, measure_members
+from . import presets
 from .params import ModelParams
 from .scene import Phase, Scene, SceneError
 from .stability import DT_LIMIT, Guard, Unstable
@@ -79,7 +81,7 @@ class Progress:
         span = self.t_end - self.t_start
         done = (t - self.t_start) / span if span > 0 else 1.0
         eta = (now - self.start) * (1.0 - done) / done if done > 0 else float("nan")
-        eta_s = f"{int(eta // 60)}m{int(eta % 60):02d}s" if math.isfinite(eta) else "?"
+        eta_s = _duration(eta) if math.isfinite(eta) else "?"
         line = (f"[{self.label}] t = {t:7.2f}/{self.t_end:g} ({phase}) "
                 f"{rate:6.0f} steps/s  ETA {eta_s}")
         print(("\r" + line) if self.tty else line, end="" if self.tty else "\n",
@@ -88,6 +90,17 @@ class Progress:
     def done(self) -> None:
         if self.enabled and self.tty:
             print(file=sys.stderr, flush=True)
+
+
+def _duration(seconds: float) -> str:
+    """``3m07s``: whole seconds, rounded, never negative (a run a hair past its end is done)."""
+    whole = max(0, int(round(seconds)))
+    return f"{whole // 60}m{whole % 60:02d}s"
+
+
+def default_params() -> ModelParams:
+    """The parameters of a run given none: the preset named by ``presets.DEFAULT`` (read now)."""
+    return presets.preset(presets.DEFAULT)
 
 
 def _apply_phase(sim, phase: Phase, scenes: list[Scene]) -> None:
@@ -119,8 +132,12 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
         guard_every: int = DEFAULT_GUARD_EVERY,
         checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
         initial: np.ndarray | None = None,
-        observer: Callable[[Any], None] | None = None) -> RunResult:
-    """Run ``scene`` with ``params`` and write ``out`` (H5MD). Returns the final status.
+        observer: Callable[[Any], None] | None = None,
+        overwrite: bool = False) -> RunResult:
+    """Run ``scene`` with ``params`` (default: :func:`default_params`, the preset
+    ``presets.DEFAULT``) and write ``out`` (H5MD). Returns the final status.
+
+    An existing ``out`` is a FileExistsError (nothing is run) unless ``overwrite``.
 
     initial: the starting slab, shape [n, 2] (default: ``relaxed_slab(params)``; e.g. to start
     every setting of a benchmark from the same configuration).
@@ -133,12 +150,12 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
     """
     from .scene import paper
 
-    params = params if params is not None else ModelParams()
+    params = params if params is not None else default_params()
     scene = scene if scene is not None else paper()
     settings = {"guard_every": _every("guard_every", guard_every),
                 "checkpoint_every": _every("checkpoint_every", checkpoint_every)}
     return _start([Path(out)], params, [scene], settings, progress=progress, label=label,
-                  slab_ftol=slab_ftol, initial=initial, observer=observer)[0]
+                  slab_ftol=slab_ftol, initial=initial, observer=observer, overwrite=overwrite)[0]
 
 
 def run_ensemble(outs: Iterable[str | Path], params: ModelParams | None = None,
@@ -146,7 +163,7 @@ def run_ensemble(outs: Iterable[str | Path], params: ModelParams | None = None,
                  progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
                  guard_every: int = DEFAULT_GUARD_EVERY,
                  checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
-                 initial: np.ndarray | None = None) -> list[RunResult]:
+                 initial: np.ndarray | None = None, overwrite: bool = False) -> list[RunResult]:
     """``run`` of ``scene`` at each of ``loads`` into the matching file of ``outs``, as one
     batched ensemble (``Simulation(members=len(loads))``): the members step together in one set
     of kernel launches, each written to its own file exactly as its run alone would be (on the
@@ -165,19 +182,24 @@ def run_ensemble(outs: Iterable[str | Path], params: ModelParams | None = None,
     scene = scene if scene is not None else paper()
     settings = {"guard_every": _every("guard_every", guard_every),
                 "checkpoint_every": _every("checkpoint_every", checkpoint_every)}
-    return _start(outs, params if params is not None else ModelParams(),
+    return _start(outs, params if params is not None else default_params(),
                   [scene.with_load(v) for v in loads], settings, progress=progress, label=label,
-                  slab_ftol=slab_ftol, initial=initial)
+                  slab_ftol=slab_ftol, initial=initial, overwrite=overwrite)
 
 
 def _start(outs: list[Path], params: ModelParams, scenes: list[Scene], settings: dict, *,
            progress: bool, label: str | None, slab_ftol: float, initial: np.ndarray | None,
-           observer: Callable[[Any], None] | None = None) -> list[RunResult]:
+           observer: Callable[[Any], None] | None = None,
+           overwrite: bool = False) -> list[RunResult]:
     """A fresh run of each scene (scenes differing only in their load) into its file, all
     members of one Simulation."""
     for out in outs:
         if out.parent and not out.parent.exists():
             raise FileNotFoundError(f"output directory {out.parent} does not exist")
+        if not overwrite and os.path.lexists(out):
+            raise FileExistsError(errno.EEXIST, "run file exists (a run is never overwritten "
+                                  "silently): choose another path, or pass overwrite=True "
+                                  "(taichi-adhesion run --overwrite) to replace it", str(out))
     rt = runtime.current()
     t_wall = time.monotonic()
     x0 = _relaxed(params, slab_ftol, progress) if initial is None else _initial(initial, params)
@@ -200,7 +222,7 @@ def _start(outs: list[Path], params: ModelParams, scenes: list[Scene], settings:
                        "reference": {"surface_y": surface_y, "top": top.tolist()},
                        "run": settings} for sc in scenes]
         checkpoints = _checkpoints(sim, x0)
-        writers = [_writer(out, sim, p, metadata, cp)
+        writers = [_writer(out, sim, p, metadata, cp, overwrite=overwrite)
                    for out, p, cp in zip(outs, parameters, checkpoints)]
         default = f"{scene.name} P=" + ",".join(f"{sc.load:g}" for sc in scenes)
         statuses = _execute(writers, sim, params, scenes, parameters[0], x0, label or default,
@@ -243,12 +265,12 @@ def resume(path: str | Path, *, progress: bool = True) -> RunResult:
         scratch = path.with_name(path.name + ".resuming")
         checkpoint = {**arrays, _LATTICE: x0}
         writer = _writer(scratch, sim, old.parameters, {**old.metadata, "resumed_from_step": step},
-                         checkpoint)
+                         checkpoint, overwrite=True, target=path)  # a scratch left by a killed resume
         writer.append_history(old, step)
         writer.write_checkpoint(step, checkpoint)
         os.replace(scratch, path)  # the old file stays whole until the new one holds all it had
         if progress:
-            print(f"{path}: resuming at step {step} (t = {sim.time:.4g})", file=sys.stderr)
+            print(f"{path}: resuming at step {step} (t = {_time(sim):.4g})", file=sys.stderr)
         status, = _execute([writer], sim, params, [scene], old.parameters, x0,
                            f"{scene.name} P={scene.load:g} (resumed)", progress, [path])
         return RunResult(path, status, sim.steps, time.monotonic() - t_wall)
@@ -333,11 +355,20 @@ def _checkpoints(sim, x0: np.ndarray) -> list[dict[str, np.ndarray]]:
 
 
 def _writer(path: Path, sim, parameters: dict, metadata: dict,
-            checkpoint: dict[str, np.ndarray]) -> RunWriter:
-    """The file of one member (``checkpoint``: one of its checkpoints, for the layout)."""
+            checkpoint: dict[str, np.ndarray], *, overwrite: bool,
+            target: Path | None = None) -> RunWriter:
+    """The file of one member (``checkpoint``: one of its checkpoints, for the layout), with
+    its ParaView sidecar from the first snapshot on; ``target``: where the file will be once
+    done (a resume writes a scratch file first)."""
+    target = Path(target or path)
+    xdmf = Path(sidecar_path(target))
+    if is_run_file(xdmf):  # never overwrite a run, not even with a sidecar
+        print(f"warning: no XDMF sidecar for {target}: {xdmf} is a run file", file=sys.stderr)
+        xdmf = None
     return RunWriter(path, n_particles=sim.per, box=np.stack([sim.grid.lo, sim.grid.hi]),
                      parameters=parameters, metadata=metadata, observables=OBSERVABLES,
-                     snapshot_fields=SNAPSHOT_FIELDS, checkpoint=checkpoint)
+                     snapshot_fields=SNAPSHOT_FIELDS, checkpoint=checkpoint, overwrite=overwrite,
+                     xdmf=xdmf, xdmf_target=target)
 
 
 SNAPSHOT_FIELDS = ("position", "velocity", "attached")
@@ -355,13 +386,13 @@ def _execute(writers: list[RunWriter], sim, params: ModelParams, scenes: list[Sc
     fresh = paths is None
     paths = [Path(p) for p in (paths or [w.path for w in writers])]
     guards = [Guard(sim.per, params.slab.mass, sim.dt) for _ in writers]
-    bar = Progress(label, scenes[0].duration, progress, t_start=sim.time)
+    bar = Progress(label, scenes[0].duration, progress, t_start=_time(sim))
 
     def on_term(signum, frame):  # SIGTERM: stop like Ctrl-C
         raise KeyboardInterrupt
 
     def resumable(path: Path, why: str) -> str:
-        return f"{why} at t = {sim.time:.4g} (step {sim.steps}); continue it with: " \
+        return f"{why} at t = {_time(sim):.4g} (step {sim.steps}); continue it with: " \
                f"taichi-adhesion run --resume {path}"
 
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
@@ -382,7 +413,7 @@ def _execute(writers: list[RunWriter], sim, params: ModelParams, scenes: list[Sc
             if failed is None or m == failed:
                 diagnosis = e.diagnosis if isinstance(e, Unstable) else guard.failure(
                     "grid" if isinstance(e, GridEscape) else "neighbours", sim.steps + 1,
-                    sim.time + sim.dt, str(e))
+                    (sim.steps + 1) * sim.dt, str(e))
                 w.set_status("failed", diagnosis.message, diagnosis.as_dict())
                 message = diagnosis.message
                 statuses.append("failed")
@@ -421,7 +452,8 @@ def _drive(writers: list[RunWriter], sim, scenes: list[Scene], ref: Reference, x
     (one per member, the same but for the load).
 
     Records, snapshots, guard checks and checkpoints fall on multiples of their intervals and
-    at the end of each phase (records, checks); a run resumed at step S repeats exactly what
+    at the end of each phase (records, checks) and of the run (a snapshot: the final state);
+    every time stored is ``step * dt`` (:func:`_time`); a run resumed at step S repeats exactly what
     the uninterrupted run did after S, phase applications included. ``fresh``: a new run, whose
     step 0 is recorded, snapshot and checkpointed (a resumed run has its step S already)."""
     guard_every, checkpoint_every = int(settings["guard_every"]), int(settings["checkpoint_every"])
@@ -431,7 +463,7 @@ def _drive(writers: list[RunWriter], sim, scenes: list[Scene], ref: Reference, x
     def check(step: int, values: list[dict]) -> None:
         for m, (guard, v) in enumerate(zip(guards, values)):
             try:
-                guard.check(step, sim.time, v, sim.terms, _drive_speed(sim, m))
+                guard.check(step, _time(sim), v, sim.terms, _drive_speed(sim, m))
             except Unstable as e:
                 e.member = m
                 raise
@@ -439,7 +471,7 @@ def _drive(writers: list[RunWriter], sim, scenes: list[Scene], ref: Reference, x
 
     def record(step: int, values: list[dict]) -> None:
         for w, v in zip(writers, values):
-            w.write_observables(step, sim.time, v)
+            w.write_observables(step, _time(sim), v)
 
     def checkpoint(step: int) -> None:
         for w, cp in zip(writers, _checkpoints(sim, x0)):
@@ -452,6 +484,7 @@ def _drive(writers: list[RunWriter], sim, scenes: list[Scene], ref: Reference, x
     check(start, values)  # the balance starts here
     if fresh:
         checkpoint(0)
+    final = len(scene.phases) - 1
     for k, phase in enumerate(scene.phases):
         end = begin + int(round(phase.duration / sim.dt))
         if end < start or (end == start and start > begin):  # done before the checkpoint
@@ -469,14 +502,20 @@ def _drive(writers: list[RunWriter], sim, scenes: list[Scene], ref: Reference, x
                 s % guard_every == 0 else None
             if recorded:
                 record(s, values)
-            if scene.snapshot_every and s % scene.snapshot_every == 0:
-                _snapshot(writers, sim)
+            if (scene.snapshot_every and s % scene.snapshot_every == 0) or (last and k == final):
+                _snapshot(writers, sim)  # on the trigger, and the final state of every run
             if values is not None:
                 check(s, values)
             if checkpointed:
                 checkpoint(s)
-            bar.update(sim.time, s - start, phase.name)
+            bar.update(_time(sim), s - start, phase.name)
         begin = end
+
+
+def _time(sim) -> float:
+    """The simulated time of the state: ``step * dt`` in float64, never the engine's running
+    sum (0.19999999999999998 after ten steps of 0.02)."""
+    return float(np.float64(sim.steps) * np.float64(sim.dt))
 
 
 def _drive_speed(sim, member: int = 0) -> float:
@@ -508,7 +547,7 @@ def _snapshot(writers: list[RunWriter], sim) -> None:
     x, v, attached, per = sim.positions, sim.velocities, sim.attached.astype(np.int8), sim.per
     for m, w in enumerate(writers):
         rows = slice(m * per, (m + 1) * per)
-        w.write_snapshot(sim.steps, sim.time, position=x[rows], velocity=v[rows],
+        w.write_snapshot(sim.steps, _time(sim), position=x[rows], velocity=v[rows],
                          attached=attached[rows])
 
 
@@ -542,13 +581,71 @@ def is_complete(path: str | Path) -> bool:
         return False
 
 
-def run_or_resume(path: str | Path, params: ModelParams, scene: Scene, progress: bool = True) -> str:
+def run_or_resume(path: str | Path, params: ModelParams, scene: Scene, progress: bool = True,
+                  label: str | None = None) -> str:
     """Run ``scene`` into ``path``; if ``path`` holds an unfinished run of the same model, scene
-    and precision with a checkpoint, resume it instead of starting again. Returns the status."""
+    and precision with a checkpoint, resume it instead of starting again, and if it holds any
+    other unfinished run (failed, or of other inputs), start anew over it. A complete run is
+    not this function's to replace: see :func:`reusable`. Returns the status."""
     path = Path(path)
     if _resumable(path, params, scene):
         return resume(path, progress=progress).status
-    return run(path, params, scene, progress=progress).status
+    if is_complete(path):
+        raise FileExistsError(errno.EEXIST, "a complete run is never overwritten", str(path))
+    return run(path, params, scene, progress=progress, label=label, overwrite=True).status
+
+
+def first_difference(parameters: dict, params: ModelParams, scene: Scene) -> str | None:
+    """The first model or scene setting in which a run file's recorded ``parameters`` differ
+    from ``params`` and ``scene``, as ``"model.bonds.K0 = 10.0 (requested 3.0)"``; None when
+    they are equal."""
+    want = _recorded({"model": params.to_dict(), "scene": _plain(scene.to_dict())})
+    return _difference(parameters, want, "")
+
+
+def _recorded(tree: Any) -> Any:
+    """A parameter tree as a run file gives it back (None is stored as 'none', tuples as lists)."""
+    if isinstance(tree, dict):
+        return {k: _recorded(v) for k, v in tree.items()}
+    if isinstance(tree, (list, tuple)):
+        return [_recorded(v) for v in tree]
+    return "none" if tree is None else tree
+
+
+def _difference(have: Any, want: Any, where: str) -> str | None:
+    if isinstance(want, dict):
+        if not isinstance(have, dict):
+            return f"{where or 'parameters'} = {have!r} (requested a group)"
+        for key, value in want.items():
+            name = f"{where}.{key}" if where else key
+            if key not in have:
+                return f"{name} missing (requested {value!r})"
+            found = _difference(have[key], value, name)
+            if found:
+                return found
+        return None
+    same = have == want or (isinstance(want, float) and isinstance(have, float)
+                            and math.isnan(want) and math.isnan(have))
+    return None if same else f"{where} = {have!r} (requested {want!r})"
+
+
+def reusable(path: str | Path, params: ModelParams, scene: Scene) -> bool:
+    """True if ``path`` is a complete run of ``params`` and ``scene`` (to reuse as it is); False
+    if it is no complete run (to run or resume). A complete run of other inputs is a
+    ValueError naming the first difference: reusing it would be silently wrong, and running
+    over it would lose it."""
+    path = Path(path)
+    try:
+        old = open_run(path)
+    except (OSError, ValueError, KeyError):
+        return False
+    if not old.complete:
+        return False
+    diff = first_difference(old.parameters, params, scene)
+    if diff is not None:
+        raise ValueError(f"{path} is a complete run of other parameters ({diff}): delete it or "
+                         f"choose another output directory")
+    return True
 
 
 def _resumable(path: Path, params: ModelParams, scene: Scene) -> bool:
@@ -580,7 +677,7 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
     if ensemble and jobs > 1:
         raise ValueError(f"jobs = {jobs} with ensemble = True: an ensemble is one process "
                          f"(its threads set by runtime.init); choose one of the two")
-    params = params if params is not None else ModelParams()
+    params = params if params is not None else default_params()
     scene = scene if scene is not None else paper()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -588,7 +685,7 @@ def sweep(loads: Iterable[float], out_dir: str | Path, params: ModelParams | Non
     for load in loads:
         path = run_path(out_dir, scene, load)
         paths.append(path)
-        if is_complete(path):
+        if reusable(path, params, scene.with_load(load)):
             if progress:
                 print(f"[sweep] {path.name}: complete, skipped", file=sys.stderr)
             continue
@@ -641,7 +738,7 @@ def _sweep_ensemble(todo: list[tuple[Path, float]], params: ModelParams, scene: 
         return todo
     try:
         run_ensemble([path for path, _ in fresh], params, scene, [load for _, load in fresh],
-                     progress=progress)
+                     progress=progress, overwrite=True)  # unfinished files only (sweep)
     except RunFailed:
         pass  # the failed member is reported below; the others are resumed alone
     left = []

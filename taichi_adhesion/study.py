@@ -287,7 +287,8 @@ def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> s
                 return ""
             except ValueError:  # no checkpoint, another precision: start it anew
                 pass
-        run(path, point.params, point.scene, progress=False, slab_ftol=SLAB_FTOL)
+        run(path, point.params, point.scene, progress=False, slab_ftol=SLAB_FTOL,
+            overwrite=True)  # an unfinished file of this point (complete ones are skipped)
         return ""
     except Exception as e:  # noqa: BLE001 - any failure is the point's, the study goes on
         return f"{type(e).__name__}: {e}"

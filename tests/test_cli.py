@@ -14,8 +14,8 @@ from cases import sigint_default
 from clirun import cli, env  # noqa: F401 (env: a fixture)
 from taichi_adhesion.h5md import open_run
 
-SMALL = ["--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
-         "--threads", "1"]
+SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
+         "--threads", "1"]  # the paper's preset, which these tests were written for (the default changed)
 
 
 
@@ -34,8 +34,12 @@ def test_run_records_on_the_trigger(env, tmp_path):
         assert len(run.observables[name].value) == len(steps)
     assert run.observables["ball_position"].value.shape == (len(steps), 2)
     assert run.snapshots["position"].value.shape[1:] == (240, 2)
-    # snapshot_every = 250 steps: t = 0 and t = 5 would be the ones; t = 3 has only t = 0
-    assert np.array_equal(run.snapshots["position"].step, [0])
+    # snapshot_every = 250 steps: t = 0 on the trigger, and the final state (t = 3) of the run
+    assert np.array_equal(run.snapshots["position"].step, [0, 150])
+    # every time is step * dt in float64 (not a running sum: 0.19999999999999998 at step 10)
+    for series in (*run.observables.values(), *run.snapshots.values()):
+        assert series.time.tolist() == [float(np.float64(k) * np.float64(0.02)) for k in series.step]
+    assert run.observables["Fx"].time[1] == 0.2 and run.observables["Fx"].time[7] == 1.4000000000000001
     assert run.parameters["scene"]["load"] == 25.0
     assert run.parameters["model"]["slab"]["columns"] == 30
     with h5py.File(out, "r") as f:
@@ -47,6 +51,109 @@ def test_run_records_on_the_trigger(env, tmp_path):
     assert (tmp_path / "r.xdmf").exists()  # ParaView sidecar written beside every run
     info = cli(env, "info", str(out))
     assert info.returncode == 0 and "status complete" in info.stdout and "Fx" in info.stdout
+    assert "checkpoint" not in info.stdout and "repair" not in info.stdout  # a complete run
+    assert "ETA -" not in res.stderr and "60s" not in res.stderr
+
+
+def test_an_existing_run_is_never_overwritten(env, tmp_path):
+    """A second `run --out` onto a complete run, and `export --out` onto the run file (any
+    format), leave it bitwise unchanged; --overwrite replaces it."""
+    out = tmp_path / "keep.h5"
+    assert cli(env, "run", "--t-end", "0.4", "--out", str(out), *SMALL).returncode == 0
+    before = out.read_bytes()
+    res = cli(env, "run", "--t-end", "0.2", "--out", str(out), *SMALL)
+    lines = [l for l in res.stderr.splitlines() if l.strip()]
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert "is a run file (status complete)" in lines[0] and "--overwrite" in lines[0]
+    for fmt in ("xyz", "xdmf", "h5md"):
+        res = cli(env, "export", str(out), "--format", fmt, "--out", str(out))
+        assert res.returncode == 2 and "is the run file" in res.stderr and res.stdout == "", res.stderr
+        link = tmp_path / f"other_name_{fmt}.h5"
+        os.link(out, link)  # the same file by another name
+        res = cli(env, "export", str(out), "--format", fmt, "--out", str(link))
+        assert res.returncode == 2 and "is the run file" in res.stderr, res.stderr
+        link.unlink()
+    other = tmp_path / "other.h5"
+    assert cli(env, "run", "--t-end", "0.2", "--out", str(other), *SMALL).returncode == 0
+    res = cli(env, "export", str(out), "--format", "xyz", "--out", str(other))
+    assert res.returncode == 2 and "is an existing run file" in res.stderr
+    assert out.read_bytes() == before
+    res = cli(env, "run", "--t-end", "0.2", "--out", str(out), "--overwrite", *SMALL)
+    assert res.returncode == 0, res.stderr
+    assert open_run(out).observables["Fx"].step[-1] == 10
+    plain = tmp_path / "notes.txt"
+    plain.write_text("mine")
+    res = cli(env, "run", "--t-end", "0.2", "--out", str(plain), *SMALL)
+    assert res.returncode == 2 and f"--out {plain} exists" in res.stderr and plain.read_text() == "mine"
+
+
+def test_reading_commands_do_not_import_taichi_and_print_only_their_output(env, tmp_path):
+    out = tmp_path / "read.h5"
+    assert cli(env, "run", "--t-end", "0.2", "--out", str(out), *SMALL).returncode == 0
+    for args, check in ((["info", str(out)], lambda o: o.startswith(f"{out}: status complete")),
+                        (["export", str(out), "--format", "xyz"], lambda o: o == f"{tmp_path / 'read.xyz'}\n"),
+                        (["export", str(out), "--format", "h5md"], lambda o: o == f"{tmp_path / 'read.h5md'}\n"),
+                        (["export", str(out), "--format", "xdmf", "--out", str(tmp_path / "v.xdmf")],
+                         lambda o: o == f"{tmp_path / 'v.xdmf'}\n"),
+                        (["repair", str(out)], lambda o: "left as it is" in o)):
+        code = ("import sys\nfrom taichi_adhesion.cli import main\nrc = main(sys.argv[1:])\n"
+                "print('TAICHI', sorted(k for k in sys.modules if k == 'taichi' or k.startswith('taichi.')),"
+                " file=sys.stderr)\nsys.exit(rc)\n")
+        res = subprocess.run([sys.executable, "-c", code, *args], env=env, capture_output=True,
+                             text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+        assert "TAICHI []" in res.stderr, (args, res.stderr)
+        assert check(res.stdout) and "[Taichi]" not in res.stdout, (args, res.stdout)
+    code = ("import sys\nfrom taichi_adhesion import open_run\nopen_run(sys.argv[1])\n"
+            "print(sorted(k for k in sys.modules if k == 'taichi' or k.startswith('taichi.')))")
+    res = subprocess.run([sys.executable, "-c", code, str(out)], env=env, capture_output=True, text=True,
+                         timeout=120)
+    assert res.stdout.strip() == "[]", res.stdout + res.stderr
+
+
+@pytest.mark.skipif(os.name != "posix", reason="needs SIGKILL")
+def test_a_sigkilled_run_opens_in_plain_h5py_after_repair(env, tmp_path):
+    """The README's one line: `taichi-adhesion repair FILE`; every committed record kept; the
+    sidecar was there from the first snapshot on; `run --resume` still continues the run."""
+    out = tmp_path / "k.h5"
+    toml = tmp_path / "k.toml"
+    toml.write_text('[scene]\nname = "k"\nsnapshot_every = 20\n[[phase]]\nname = "relax"\nduration = 200.0\n')
+    assert cli(env, "run", "--t-end", "0.1", "--out", str(tmp_path / "warm.h5"), *SMALL).returncode == 0
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", "run", "--scene", str(toml),
+                             "--out", str(out), "--checkpoint-every", "40", *SMALL], env=env,
+                            stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        time.sleep(0.3)
+        try:
+            if len(open_run(out).snapshots["position"].step) >= 4:
+                break
+        except Exception:
+            pass
+    proc.kill()
+    proc.wait(timeout=60)
+    killed = open_run(out)
+    assert not killed.complete and len(killed.snapshots["position"].step) >= 4
+    sidecar = ET.parse(tmp_path / "k.xdmf").getroot().findall("Domain/Grid/Grid")
+    assert len(sidecar) >= len(killed.snapshots["position"].step) - 1  # rewritten at each snapshot
+    with pytest.raises(OSError, match="already open for write"):
+        h5py.File(out, "r")
+    info = cli(env, "info", str(out))
+    assert f"taichi-adhesion repair {out}" in info.stdout
+    res = cli(env, "repair", str(out))
+    assert res.returncode == 0 and "repaired" in res.stdout, res.stderr
+    with h5py.File(out, "r") as f:  # a plain reader now
+        for kind, series in (("observables", killed.observables), ("particles/slab", killed.snapshots)):
+            for name, s in series.items():
+                for part in ("step", "time", "value"):
+                    np.testing.assert_array_equal(f[f"{kind}/{name}/{part}"][()], getattr(s, part))
+    repaired = open_run(out)
+    assert repaired.status == "interrupted" and "--resume" in repaired.message
+    assert repaired.checkpoint_step == killed.checkpoint_step
+    grids = ET.parse(tmp_path / "k.xdmf").getroot().findall("Domain/Grid/Grid")
+    assert len(grids) == len(killed.snapshots["position"].step)
+    again = cli(env, "repair", str(out))
+    assert again.returncode == 0 and "left as it is" in again.stdout
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
@@ -109,6 +216,11 @@ def test_sweep_skips_complete_runs(env, tmp_path):
     (["run", "--scene", "{tmp}/bad.toml", "--out", "{tmp}/x.h5"], r"bad.toml:3: unknown key 'lod'"),
     (["sweep", "--loads", "1,a", "--out-dir", "{tmp}"], "--loads must be comma-separated numbers"),
     (["info", "{tmp}/none.h5"], "none.h5"),
+    (["info", "{tmp}"], "is a directory, not a run file"),
+    (["export", "{tmp}", "--format", "xyz"], "is a directory, not a run file"),
+    (["repair", "{tmp}/bad.toml"], "cannot repair .*bad.toml: .*not a taichi_adhesion run file"),
+    (["run", "--set", "nosuch.K0=1", "--out", "{tmp}/x.h5"],
+     "'nosuch' is no parameter group; groups: slab, pair, plate, bonds, ball, dissipation, adhesion, numerics"),
     (["run", "--preset", "best", "--out", "{tmp}/x.h5"], "preset = 'best' is invalid"),
     (["run", "--checkpoint-every", "0", "--out", "{tmp}/x.h5"], "--checkpoint-every must be a whole number >= 1"),
     (["run", "--out", "{tmp}/x.h5", "--resume", "{tmp}/y.h5"], "not allowed with argument"),
@@ -169,6 +281,10 @@ def test_export_xdmf_and_xyz(env, tmp_path):
     assert res.returncode == 0, res.stderr
     first = (tmp_path / "e.xyz").read_text().splitlines()[0]
     assert first.strip() == "240"
+    res = cli(env, "export", str(out), "--format", "h5md", "--every", "2")
+    assert res.returncode == 0, res.stderr
+    with h5py.File(tmp_path / "e.h5md", "r") as f:
+        assert f["particles/trajectory/position/value"].shape == (1, 240, 3)
 
 
 def test_help_documents_every_flag(env):
@@ -186,7 +302,7 @@ def test_acceptance_command_full_size(env, tmp_path):
     exe = Path(sys.executable).parent / "taichi-adhesion"  # the installed console script
     exe = str(exe) if exe.exists() else shutil.which("taichi-adhesion")
     assert exe, "the taichi-adhesion console script is not installed"
-    res = subprocess.run([exe, "run", "--load", "25", "--t-end", "20", "--out", str(out)],
+    res = subprocess.run([exe, "run", "--load", "25", "--t-end", "20", "--out", str(out), "--preset", "paper"],
                          env=env, capture_output=True, text=True, timeout=1800)
     assert res.returncode == 0, res.stderr[-2000:]
     run = open_run(out)

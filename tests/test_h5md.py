@@ -16,7 +16,8 @@ import pytest
 
 from cases import sigint_default
 from taichi_adhesion import h5md
-from taichi_adhesion.h5md import RunWriter, export_xyz, open_run, write_xdmf
+from taichi_adhesion.export_formats import export_xyz
+from taichi_adhesion.h5md import RunWriter, open_run, write_xdmf
 
 N = 7
 BOX = np.array([[-1.0, 0.0], [9.0, 4.0]])
@@ -403,7 +404,9 @@ def test_xyz_export_parses_back(tmp_path):
     path = tmp_path / "run.h5"
     with make_writer(path) as w:
         write_records(w, 5, snapshot_every=1)
-    out = export_xyz(path, tmp_path / "run.xyz", every=2)
+    with pytest.raises(ValueError, match="records no model/slab/mass"):
+        export_xyz(path, tmp_path / "run.xyz")
+    out = export_xyz(path, tmp_path / "run.xyz", every=2, mass=0.5)
     lines = Path(out).read_text().splitlines()
     assert len(lines) == 3 * (N + 2)
     run = open_run(path)
@@ -411,15 +414,20 @@ def test_xyz_export_parses_back(tmp_path):
         block = lines[frame * (N + 2):(frame + 1) * (N + 2)]
         assert block[0] == str(N)
         assert 'Lattice="10.0 0 0 0 4.0 0 0 0 1"' in block[1] and 'Origin="-1.0 0.0 -0.5"' in block[1]
-        assert "Properties=species:S:1:pos:R:3:velo:R:3" in block[1]
-        assert f"Time={float(run.snapshots['position'].time[k])!r}" in block[1]
+        assert "Properties=species:S:1:pos:R:3:masses:R:1:velo:R:3:momenta:R:3 " in block[1]
+        assert f"Time={float(run.snapshots['position'].time[k])!r} Step={10 * k}" in block[1]
         rows = [line.split() for line in block[2:]]
-        assert all(len(r) == 7 and r[0] == "A" and r[3] == r[6] == "0" for r in rows)
+        assert all(len(r) == 11 and r[0] == "X" and r[3] == r[7] == r[10] == "0" for r in rows)
         table = np.array([[float(x) for x in r[1:]] for r in rows])
-        assert np.allclose(table[:, :2], run.snapshots["position"].value[k], rtol=1e-9)
-        assert np.allclose(table[:, 3:5], run.snapshots["velocity"].value[k], rtol=1e-9)
+        # 17 significant digits: the values parse back bitwise
+        np.testing.assert_array_equal(table[:, :2], run.snapshots["position"].value[k])
+        np.testing.assert_array_equal(table[:, 3], 0.5)
+        np.testing.assert_array_equal(table[:, 4:6], run.snapshots["velocity"].value[k])
+        np.testing.assert_array_equal(table[:, 7:9], 0.5 * run.snapshots["velocity"].value[k])
     with pytest.raises(ValueError, match="every = 0 is invalid"):
-        export_xyz(path, tmp_path / "x.xyz", every=0)
+        export_xyz(path, tmp_path / "x.xyz", every=0, mass=0.5)
+    with pytest.raises(ValueError, match="mass = -1.0 is invalid"):
+        export_xyz(path, tmp_path / "x.xyz", mass=-1.0)
 
 
 def test_checkpoint_round_trip_and_errors(tmp_path):

@@ -14,8 +14,8 @@ import pytest
 from clirun import cli, env  # noqa: F401 (env: a fixture)
 from taichi_adhesion.h5md import RunWriter, open_run, read_checkpoint
 
-SMALL = ["--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
-         "--threads", "1", "--quiet"]
+SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
+         "--threads", "1", "--quiet"]  # the paper's preset, which these tests were written for
 RUN = ["run", "--load", "25", "--t-end", "14", "--checkpoint-every", "40", *SMALL]  # 700 steps
 
 
@@ -153,3 +153,59 @@ def test_sweep_resumes_an_interrupted_run_of_the_same_inputs(tmp_path, capsys):
     assert "resuming at step 500" in capsys.readouterr().err
     run(tmp_path / "whole.h5", params, scene, progress=False)
     assert_same_records(open_run(path), open_run(tmp_path / "whole.h5"))
+
+
+def test_run_never_overwrites_a_file_unless_asked(tmp_path):
+    from taichi_adhesion.runner import run
+    from taichi_adhesion.scene import paper
+
+    path = tmp_path / "mine.h5"
+    path.write_bytes(b"a user's file")
+    with pytest.raises(FileExistsError, match="overwrite=True"):
+        run(path, scene=paper().truncated(0.2), progress=False)  # refused before any simulation
+    assert path.read_bytes() == b"a user's file"
+    with pytest.raises(FileExistsError):
+        RunWriter(path, n_particles=3, box=[[0, 0], [1, 1]], parameters={},
+                  metadata={"creator_version": "0"}, observables={"Fx": ()})
+    assert path.read_bytes() == b"a user's file"
+
+
+def test_default_parameters_are_the_default_preset_read_at_call_time(monkeypatch):
+    from taichi_adhesion import presets
+    from taichi_adhesion.params import ModelParams
+    from taichi_adhesion.runner import default_params
+
+    assert default_params() == presets.preset(presets.DEFAULT)
+    monkeypatch.setattr(presets, "DEFAULT", "paper")
+    assert default_params() == ModelParams()
+
+
+def test_sweep_and_pcrit_reuse_only_a_complete_run_of_the_same_inputs(tmp_path):
+    from taichi_adhesion.params import ModelParams
+    from taichi_adhesion.pcrit import find_pcrit
+    from taichi_adhesion.runner import first_difference, run, run_path, sweep
+    from taichi_adhesion.scene import paper
+
+    params = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
+    scene = paper(-5.0).truncated(0.4)
+    path = run_path(tmp_path, scene, -5.0)
+    run(path, params, scene, progress=False)
+    before = path.read_bytes()
+    recorded = open_run(path).parameters
+    assert first_difference(recorded, params, scene) is None
+    other = params.replace(bonds={"K0": 7.0})
+    assert first_difference(recorded, other, scene) == "model.bonds.K0 = 1.0 (requested 7.0)"
+    assert sweep([-5.0], tmp_path, params, scene, progress=False) == [path]  # reused as it is
+    with pytest.raises(ValueError, match=r"complete run of other parameters \(model.bonds.K0 = 1.0 "
+                                         r"\(requested 7.0\)\)"):
+        sweep([-5.0], tmp_path, other, scene, progress=False)
+    with pytest.raises(ValueError, match=r"scene.phases.00.duration = 0.4 \(requested 0.2\)"):
+        find_pcrit(params, paper(-5.0).truncated(0.2), tmp_path, lo=-5.0, hi=0.0, progress=False)
+    assert path.read_bytes() == before
+
+
+def test_eta_is_whole_seconds_and_never_negative():
+    from taichi_adhesion.runner import _duration
+
+    assert [_duration(s) for s in (-0.4, 0.0, 59.4, 59.7, 61.0, 3599.6)] == \
+        ["0m00s", "0m00s", "0m59s", "1m00s", "1m01s", "60m00s"]
