@@ -811,7 +811,8 @@ class _Sidecar:
         self.source = os.path.relpath(os.path.abspath(os.fspath(target)),
                                       os.path.dirname(os.path.abspath(self.path)))
         self._grids: list[str] = []
-        self._items: list[tuple[str, str | None, h5py.Dataset | None, tuple, np.dtype]] = []
+        # (name, component or None, (dataset path, record shape, dtype)); "geometry": positions
+        self._items: list[tuple[str, int | None, tuple[str, tuple[int, ...], np.dtype]]] = []
 
     def declare(self, slab: h5py.Group, fields: tuple[str, ...]) -> None:
         """The snapshot fields of ``slab`` (position first) and their datasets' layouts."""
@@ -823,12 +824,12 @@ class _Sidecar:
             value = slab[f"{name}/value"]
             layout = (value.name, value.shape[1:], value.dtype)
             if name == "position":
-                self._items.append(("geometry", None, None, layout, None))
+                self._items.append(("geometry", None, layout))
             elif value.ndim == 2:
-                self._items.append((name, None, None, layout, None))
+                self._items.append((name, None, layout))
             else:
                 for component, axis in enumerate("xy"):
-                    self._items.append((f"{name}_{axis}", None, component, layout, None))
+                    self._items.append((f"{name}_{axis}", component, layout))
 
     def add(self, records: list[tuple[int, float]]) -> None:
         """Grids for the snapshots ``records`` (step, time) after those already there; rewrite."""
@@ -849,7 +850,7 @@ class _Sidecar:
                  f'        <Time Value="{time!r}"/>',
                  f'        <Topology TopologyType="Polyvertex" NumberOfElements="{self._n_particles}" '
                  f'NodesPerElement="1"/>']
-        for name, _, component, (dataset, shape, dtype), _ in self._items:
+        for name, component, (dataset, shape, dtype) in self._items:
             if name == "geometry":
                 lines.append('        <Geometry GeometryType="XY">')
                 lines += self._hyperslab(k, dataset, shape, dtype, None, "          ")

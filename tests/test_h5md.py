@@ -470,3 +470,68 @@ def test_failure_diagnosis_is_stored_as_json(tmp_path):
         w.set_status("failed", "it blew up", {"kind": "energy", "step": 120, "dt": 0.07})
     run = open_run(tmp_path / "d.h5")
     assert run.status == "failed" and run.diagnosis == {"kind": "energy", "step": 120, "dt": 0.07}
+
+
+def test_sidecar_is_kept_from_the_first_snapshot_on(tmp_path):
+    path, xdmf = tmp_path / "live.h5", tmp_path / "live.xdmf"
+    w = make_writer(path, xdmf=xdmf)
+    assert not xdmf.exists()
+    for k in range(3):
+        w.write_snapshot(10 * k, 0.5 * k, position=positions(k), velocity=-positions(k))
+        grids = ET.parse(xdmf).getroot().findall("Domain/Grid/Grid")
+        assert [float(g.find("Time").get("Value")) for g in grids] == [0.5 * j for j in range(k + 1)]
+        dims = grids[0].find("Geometry/DataItem/DataItem[2]").get("Dimensions")
+        assert dims == f"{k + 1} {N} 2"  # the dataset as committed now
+    w.set_status("complete")
+    w.close()
+    with open(xdmf) as f:
+        live = f.read()
+    assert write_xdmf(path) == str(xdmf) and open(xdmf).read() == live  # the export writes the same
+    with pytest.raises(ValueError, match="is the run file"):
+        make_writer(tmp_path / "x.h5", xdmf=tmp_path / "x.h5")
+    with pytest.raises(ValueError, match="is the run file"):
+        write_xdmf(path, tmp_path / "live.h5")
+    with make_writer(tmp_path / "other.h5"):
+        pass
+    with pytest.raises(ValueError, match="is an existing run file"):
+        write_xdmf(path, tmp_path / "other.h5")
+
+
+def test_writer_refuses_an_existing_file(tmp_path):
+    path = tmp_path / "run.h5"
+    with make_writer(path) as w:
+        write_records(w, 2)
+    before = path.read_bytes()
+    with pytest.raises(FileExistsError, match="overwrite=True"):
+        make_writer(path)
+    assert path.read_bytes() == before
+    with make_writer(path, overwrite=True) as w:
+        write_records(w, 1)
+    assert len(open_run(path).observables["Fx"]) == 1
+
+
+@posix_only
+def test_repair_of_a_killed_writer(tmp_path):
+    """Refused while the writer lives; after SIGKILL the file opens in plain h5py with every
+    committed record (hard links kept), and a second repair leaves it as it is."""
+    proc, path = start_writer(tmp_path, "loop")
+    wait_ready(proc)
+    with pytest.raises(ValueError, match=f"still being written by process {proc.pid}"):
+        h5md.repair(path)
+    proc.kill()
+    proc.communicate(timeout=30)
+    killed = open_run(path)
+    with pytest.raises(OSError, match="already open for write"):
+        h5py.File(path, "r")
+    assert "repaired" in h5md.repair(path)
+    with h5py.File(path, "r") as f:
+        for kind, series in (("observables", killed.observables), ("particles/slab", killed.snapshots)):
+            for name, s in series.items():
+                for part in ("step", "time", "value"):
+                    np.testing.assert_array_equal(f[f"{kind}/{name}/{part}"][()], getattr(s, part))
+        addr = [h5py.h5o.get_info(f[f"observables/{n}/time"].id).addr for n in ("Fx", "ball")]
+        assert addr[0] == addr[1]  # still one time dataset, hard-linked
+    run = open_run(path)
+    assert run.status == "interrupted" and "taichi-adhesion run --resume" in run.message
+    check_consistent(run)
+    assert "left as it is" in h5md.repair(path)
