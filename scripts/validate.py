@@ -1,12 +1,13 @@
 """Check the paper's claims, regime by regime, on the runs of each preset; write
-docs/validation.md. Exits non-zero when a claim of the checked preset fails.
+docs/validation.md. Exits non-zero when a claim of the checked preset (the first) fails or cannot
+be evaluated.
 
     python scripts/validate.py [--runs runs] [--presets calibrated,paper] [--out docs/validation.md]
         [--bench runs/bench/results.json]
 
 It reads what `python scripts/make_figures.py --preset NAME` produced in runs/NAME/ (it simulates
 nothing): the paper-scene runs (regimes 1–5), the run files of Figures 3–5 (regime 6, the field
-claims; a missing one is reported as not checked) and the P_crit probes of `taichi-adhesion pcrit`
+claims; a missing one is reported as not evaluated) and the P_crit probes of `taichi-adhesion pcrit`
 if present; the convergence when dt is halved and f32 replaces f64 comes from the results.json
 of `taichi-adhesion bench` (--bench).
 """
@@ -20,8 +21,9 @@ import sys
 from pathlib import Path
 
 from taichi_adhesion.h5md import open_run
-from taichi_adhesion.summary import summarise
-from taichi_adhesion.validation import FIELD_CONVENTIONS, evaluate, evaluate_fields
+from taichi_adhesion.presets import DEFAULT
+from taichi_adhesion.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, SPECS, Claim, evaluate,
+                                        evaluate_fields, paper_runs, thresholds, total_margin)
 
 LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 
@@ -38,21 +40,45 @@ def load_runs(directory: Path) -> dict[float, object]:
 
 
 def pcrit_bracket(directory: Path) -> str:
-    """The tightest detach/contact bracket among the paper-scene runs in the directory."""
-    detach, hold = [], []
-    for path in directory.glob("paper_P*.h5"):
-        if "_snap" in path.name:
-            continue
-        run = open_run(path)
-        if not run.complete:
-            continue
-        s = summarise(run, 5.0)
-        (detach if s.detached else hold).append(s.load)
-    neg_hold = [p for p in hold if p < 0]
-    if not detach or not neg_hold:
-        return "not bracketed by the runs present"
-    lo, hi = max(detach), min(p for p in hold if p > max(detach))
-    return f"{0.5 * (lo + hi):g} ± {0.5 * (hi - lo):g} (detaches at {lo:g}, keeps contact at {hi:g})"
+    """The saddle P0 and the detachment threshold (``validation.thresholds``) over every
+    complete paper-scene run in the directory (the sweep's and the P_crit bisection's)."""
+    return thresholds(paper_runs(directory))
+
+
+def cell(text: str) -> str:
+    """Text for a markdown table cell (|Fx| would end the cell)."""
+    return text.replace("|", "\\|")
+
+
+def claims_section() -> list[str]:
+    """What each claim tests, the unit of its margin, where it comes from, the paper's words."""
+    lines = ["## The claims", "",
+             "Each claim's margin is > 0 when it passes (by that much) and < 0 when it fails, in "
+             "the unit given; the total counts each margin clipped to "
+             f"±{CLIP:g}. Source: \"model text\" (the paper's text on its model and results), "
+             "\"experiment\" (the experiment the paper models), \"ours\" (the paper says "
+             "nothing of it). A claim whose loads or run file are missing is not evaluated.", "",
+             "| claim | regime | test | margin unit | source | the paper's words |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| `{s.key}` | {s.regime} | {cell(s.claim)} | {cell(s.unit)} | {s.source} | "
+              + cell(" … ".join(f"\"{q}\"" for q in s.quote)) + " |" for s in SPECS]
+    lines += ["", "### Changes to the claims (issue 14)", "", "| where | old | new |", "|---|---|---|"]
+    lines += [f"| {where} | {cell(old)} | {cell(new)} |" for where, old, new in CHANGES]
+    return lines + [""]
+
+
+def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]:
+    lines = [f"## Preset `{name}`", "",
+             f"Total margin {total_margin(claims):+.2f} over {sum(c.evaluated for c in claims)} "
+             f"claims evaluated; {sum(c.passed for c in claims)} pass.", "",
+             "| claim | regime | measured | margin | status |", "|---|---|---|---|---|"]
+    lines += [f"| `{c.key}` | {c.regime} | {cell(c.measured)} | "
+              f"{'—' if c.margin is None else f'{c.margin:+.3g}'} | "
+              f"{'pass' if c.passed else ('**fail**' if c.evaluated else 'not evaluated')} |"
+              for c in claims]
+    return lines + ["", f"Thresholds (every paper-scene run in {directory}, the P_crit bisection's "
+                        f"included): {pcrit_bracket(directory)}; the paper: P_crit ≈ −10, the "
+                        "saddle.", ""]
 
 
 def soak_section(path: Path) -> list[str]:
@@ -98,7 +124,7 @@ def convergence_section(results: Path) -> list[str]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default="runs")
-    ap.add_argument("--presets", default="calibrated,paper",
+    ap.add_argument("--presets", default=f"{DEFAULT},paper",
                     help="presets to report; the first one decides the exit status")
     ap.add_argument("--out", default="docs/validation.md")
     ap.add_argument("--bench", default="runs/bench/results.json",
@@ -111,6 +137,7 @@ def main() -> int:
              "(N = 8000, f64, dt = 0.02, the paper scene to t = 60; the indent and lift scenes of "
              "Figures 4–5 to t = 20). Regime 6 checks the field claims of Figures 3–5 on the run "
              "files the figures are drawn from.", "", FIELD_CONVENTIONS, ""]
+    lines += claims_section()
     status = 0
     for k, name in enumerate(presets):
         directory = Path(args.runs) / name
@@ -120,16 +147,11 @@ def main() -> int:
             print(f"validate: {e}", file=sys.stderr)
             return 2
         claims = evaluate(runs) + evaluate_fields(directory)
-        lines += [f"## Preset `{name}`", "", "| regime | the paper's claim | measured | pass |",
-                  "|---|---|---|---|"]
-        cell = lambda text: text.replace("|", "\\|")  # |Fx| inside a markdown table cell
-        lines += [f"| {c.regime} | {cell(c.claim)} | {cell(c.measured)} | "
-                  f"{'pass' if c.passed else '**fail**'} |" for c in claims]
-        lines += ["", f"P_crit (bisection runs and sweep in {directory}): {pcrit_bracket(directory)}; "
-                  "the paper: ≈ −10.", ""]
-        failed = [c.regime for c in claims if not c.passed]
-        print(f"[validate] {name}: {len(claims) - len(failed)}/{len(claims)} claims pass"
-              + (f"; failing: {', '.join(dict.fromkeys(failed))}" if failed else ""))
+        lines += preset_section(name, claims, directory)
+        failed = [c.key for c in claims if not c.passed]
+        print(f"[validate] {name}: {sum(c.passed for c in claims)}/{len(claims)} claims pass, "
+              f"total margin {total_margin(claims):+.2f}"
+              + (f"; failing or not evaluated: {', '.join(failed)}" if failed else ""))
         if k == 0 and failed:
             status = 1
     lines += convergence_section(Path(args.bench))

@@ -1,30 +1,67 @@
-"""The paper's claims (Section 4, Figures 2–5, Videos S1–S3) as checks on run files.
+"""The paper's claims (Section 4, Figures 2–5, Videos S1–S3) as checks on run files, each scored
+by a signed margin.
 
-Regimes 1–5 take the paper-scene runs of one preset, keyed by load (``evaluate``). Regime 6, the
-fields of Figures 3–5, reads the run file each figure is drawn from in the preset's directory
-(``FIELD_RUNS``; ``evaluate_fields``): the same estimators as the figures
-(``figures.field_frame``) on a few snapshots of the figure's phase, put in the ball's frame
-(``FieldSnapshot``, conventions in ``FIELD_CONVENTIONS``) and tested by region statistics: box
-means, band profiles along x, a left/right mirror correlation, the maxima of a profile. Every check
-returns a ``Claim`` with the measured numbers and pass/fail; tolerances are stated in each claim's
-text.
+Every check returns a ``Claim``: what it tests (its ``Spec``: the text with its tolerances, the
+sentences of the paper it rests on, quoted verbatim, and where the claim comes from, ``SOURCES``),
+the measured numbers, and a ``margin``: > 0 passes by that much, < 0 fails by that much, in the
+unit the spec states — the distance from the claim's threshold in units of its tolerance (or
+another stated scale), so that margins of different claims are comparable and ``total_margin``
+can add them up (each clipped to ±``CLIP``). A claim whose loads or run file are not there is
+"not evaluated" (``margin`` None): neither passed nor failed, so that a screening on a subset
+of the loads still scores what it ran.
+
+Regimes 1–5, the far field of Fig. 3 and the starting slab take the paper-scene runs of one
+parameter set, keyed by load (``evaluate``). Regime 6, the fields of Figures 3–5, reads the run
+file each figure is drawn from in the directory (``FIELD_RUNS``; ``evaluate_fields``): the same
+estimators as the figures (``figures.field_frame``) on a few snapshots of the figure's phase, put
+in the ball's frame (``FieldSnapshot``, conventions in ``FIELD_CONVENTIONS``) and tested by
+region statistics: box means, band profiles along x, a left/right mirror correlation, the
+prominence of a profile's maxima. ``evaluate_directory`` does both on a directory of run files.
+
+"Keeps contact" means, everywhere below: an automaton in contact (``contact_length`` A > 0) at
+every record of the pull; "detaches": no contact at any record of the final window.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from . import figures
-from .h5md import Run, open_run
-from .summary import summarise
+from .h5md import Run, open_run, read_checkpoint
+from .summary import RunSummary, summarise
 
-GAMMA_TOL = 0.1   # detaching ball: dD/dt within 10 % of −γ·|P|
+SOURCES = ("model text", "experiment", "ours")
+"""Where a claim comes from: the paper's text about its model and its results; the experiment
+the paper models (Sections 1–3, ref. [36]); ours (the paper says nothing of it, the project
+demands it)."""
+CLIP = 1.0
+"""``total_margin`` counts each claim's margin clipped to [−CLIP, CLIP]: a claim failing by more
+than its tolerance counts as one full failure, not more."""
+
+WINDOW = 10.0       # the final window of the summaries (time units)
+GAMMA_TOL = 0.1     # detaching ball: dD/dt within 10 % of −γ·|P|
+FZ_ZERO = 1e-6      # detached: |mean Fz| over the final window below this
 SETTLE_RATE = 0.05  # "settled": |dD_ind/dt| below this over the last 2 units of loading
+SADDLE_DEPTH = 1.0  # P = −10: |D_ind| at the end of the load below this
+SADDLE = (-15.0, -5.0)  # the zero-depth load P0 lies in this interval (the paper: ≈ −10)
+SMALL_FRICTION = 0.5    # regime 3: friction at −10, −5 below half of P = 25's (ours)
+LEVITATION_FRICTION = 0.25  # levitation: "very small": below a quarter of P = 25's (ours)
+NONZERO = 0.01      # "non-zero" friction: at least 1 % of P = 25's (ours)
+STEADY = 0.1        # steady: mean |Fx| over the last window within 10 % of the window before
+DRIFT = 0.2         # and the fitted change of |Fx| over the last window below 20 % of its mean
 TAU_SPREAD = 0.25   # one τ0: every Fx/A within ±25 % of their mean
-STEADY = 0.2        # steady: |Fx| changes by less than 20 % over the final window
+FAR_SPEED = 0.1     # far field at rest: mean |v| below 0.1 Vx …
+FAR_DISTANCE = 1.5  # … farther than 1.5 R horizontally from the ball's centre, in the upper half
+FAR_WINDOW = 10.0   # … in the snapshots of the last 10 time units of the pull
+SLAB_SIZE = 0.15    # the starting slab's width and thickness within 15 % of the paper's
+FLAT = 2.0          # its top row's height range over the middle 80 % within 2 lattice spacings
+MIDDLE = 0.8
+PAPER_SLAB = (200.0, 35.0)  # Lx, Ly (Section 3, last paragraph), for the 200 × 40 slab
+SQRT3_2 = math.sqrt(3.0) / 2.0
 
 # Regime 6 (Figures 3–5): lengths in units of the ball radius R, fields in units of their RMS in view.
 VIEW = 3.0          # the RMS unit is taken over the automata with |u| ≤ 3R (the figures' ±3R zoom)
@@ -36,110 +73,600 @@ SNAPSHOTS = 5       # each field claim is tested on 5 snapshots and must hold in
 
 
 @dataclass(frozen=True)
-class Claim:
+class Spec:
+    """What a claim tests. ``claim``: the test with its tolerances; ``unit``: what a margin of
+    1 means; ``source``: one of SOURCES; ``quote``: the paper's sentences it rests on,
+    verbatim (tests/test_validation.py finds each in the paper file)."""
+
+    key: str
     regime: str
     claim: str
-    measured: str
-    passed: bool
+    unit: str
+    source: str
+    quote: tuple[str, ...]
 
+    def __post_init__(self) -> None:
+        if self.source not in SOURCES:
+            raise ValueError(f"Spec {self.key!r}: source = {self.source!r} is invalid: allowed "
+                             f"values are {', '.join(SOURCES)}")
+
+    def result(self, measured: str, margin: float) -> "Claim":
+        """The claim measured; a NaN margin (nothing measurable) is a failure, −inf."""
+        m = float(margin)
+        return Claim(self, measured, -math.inf if math.isnan(m) else m)
+
+    def not_evaluated(self, why: str) -> "Claim":
+        return Claim(self, f"not evaluated: {why}", None)
+
+
+@dataclass(frozen=True)
+class Claim:
+    spec: Spec
+    measured: str
+    margin: float | None  # None: not evaluated
+
+    key = property(lambda self: self.spec.key)
+    regime = property(lambda self: self.spec.regime)
+    claim = property(lambda self: self.spec.claim)
+    unit = property(lambda self: self.spec.unit)
+    source = property(lambda self: self.spec.source)
+    quote = property(lambda self: self.spec.quote)
+
+    @property
+    def evaluated(self) -> bool:
+        return self.margin is not None
+
+    @property
+    def passed(self) -> bool:
+        return self.margin is not None and self.margin > 0
+
+    @property
+    def status(self) -> str:
+        return "not evaluated" if self.margin is None else ("pass" if self.passed else "fail")
+
+
+def total_margin(claims: Iterable[Claim]) -> float:
+    """The sum of the evaluated claims' margins, each clipped to [−CLIP, CLIP]."""
+    return float(sum(min(max(c.margin, -CLIP), CLIP) for c in claims if c.margin is not None))
+
+
+# ------------------------------------------------------------------------------- helpers
 
 def _series(run: Run, name: str) -> tuple[np.ndarray, np.ndarray]:
     s = run.observables[name]
     return s.time, s.value
 
 
-def _pull_start(run: Run) -> float:
-    phases = run.parameters["scene"]["phases"]
-    t = 0.0
-    for key in sorted(phases):
-        if phases[key]["name"] == "pull":
-            return t
-        t += float(phases[key]["duration"])
-    raise KeyError("run has no pull phase")
+def _phase(run: Run, name: str) -> figures.PhaseSpan:
+    """The run's phase called ``name`` ("pull": its first pulling phase)."""
+    for p in figures.phases(run):
+        if p.name == name or (name == "pull" and p.ball == "pull"):
+            return p
+    raise KeyError(f"{run.path}: the scene has no {name} phase")
+
+
+def _pull(run: Run) -> figures.PhaseSpan:
+    return _phase(run, "pull")
+
+
+def _pull_mask(run: Run) -> np.ndarray:
+    return run.observables["contact_length"].time >= _pull(run).start
+
+
+def contact_margin(A: np.ndarray) -> float:
+    """Contact at every record of ``A``: min A / mean A (in (0, 1]: how close the thinnest
+    moment comes to losing it); else −(the fraction of records without contact), in [−1, 0)."""
+    A = np.asarray(A, dtype=np.float64)
+    if len(A) == 0:
+        return math.nan
+    lost = A <= 0
+    return float(A.min() / A.mean()) if not lost.any() else -float(lost.mean())
+
+
+def keeps_contact(run: Run) -> bool:
+    """A > 0 at every record of the pull."""
+    return contact_margin(run.observables["contact_length"].value[_pull_mask(run)]) > 0
+
+
+def band_margin(x: float, lo: float, hi: float) -> float:
+    """lo < x < hi (0 < lo < hi) as a margin: the nearer edge's distance in units of that edge."""
+    return min((x - lo) / lo, (hi - x) / hi)
+
+
+def mean_abs_fx(run: Run, mask: np.ndarray | None = None) -> float:
+    """Mean |Fx| over the records in ``mask`` (default: the pull)."""
+    _, fx = _series(run, "Fx")
+    return float(np.abs(fx[_pull_mask(run) if mask is None else mask]).mean())
+
+
+def _loads(runs: dict[float, Run], wanted: Iterable[float]) -> tuple[list[float], list[float]]:
+    """(present, missing) among ``wanted``."""
+    wanted = list(wanted)
+    return [p for p in wanted if p in runs], [p for p in wanted if p not in runs]
+
+
+def _missing(missing: Sequence[float]) -> str:
+    return f"; not run: P = {', '.join(f'{p:g}' for p in missing)}" if missing else ""
+
+
+def _r(values: Iterable[float], digits: int = 2) -> list[float]:
+    return [round(float(v), digits) for v in values]
+
+
+# ------------------------------------------------------------------- regimes 1–5: specs
+
+_FIG2_POSITIVE = ("The family of other curves represents ordinary friction regimes at a "
+                  "monotonously growing normal load.")
+_AREAS = ("The corresponding contact areas were equal to $A=6.1,17.1,33.66,51.71,70.85$ and "
+          "$88.72 \\mathrm{~mm}^{2}$, respectively.")
+_TAU0 = ("In this regime, the friction coefficient becomes meaningless, since the friction force "
+         "$F_{x}$ is proportional to the contact area $F_{x}=\\tau_{0} A$, where the stress "
+         "$\\tau_{0}$ is kept constant for all the indentation depths and contact areas.")
+_STATIONARY = ("It was shown that, regardless of the indentation depth, in a stationary sliding "
+               "mode, a regime is established in which constant tangential stresses are "
+               "distributed throughout the entire contact area, which is a characteristic of the "
+               "contact, and does not depend on external pressure.")
+_SADDLE = ("As was expected, the value corresponding to this \"saddle point\" $P_{\\text {crit }} "
+           "\\approx-10$ indentation depth is close to zero.")
+_SADDLE_AREA = ("It is seen from the subplot (a) that it corresponds to a relatively small but "
+                "nonzero contact area.")
+_VIDEO_S3 = ("(c) Intermediate \"negative load\" $P=-5$ at which, despite the vertically pulling "
+             "force, the ball and adhesive substrate attract one another and, as result, move "
+             "along the deformed surface with some nonzero indentation.")
+_NEGATIVE_FZ = ("Cian and light blue curves depict the regime wherein, due to the adhesion, the "
+                "normal force must be negative to support static equilibrium indentation.")
+_SMALL_AREA = ("It corresponds to a relatively small but nonzero asymptotic contact area at "
+               "$t \\rightarrow \\infty$, shown by the curves of the same color in the subplot (a).")
+_LEVITATION = ("It is interesting to note that, despite the levitation, up to this threshold "
+               "$P \\leq\\left|P_{\\text {crit }}\\right|$, nonzero friction caused by the "
+               "adhesion is conserved.", "It is very small, but it still exists.")
+
+GROW = Spec(
+    "grow", "1", "P ≥ 0: D_ind at the end of the load, and A and |Fx| (means over the last "
+    f"{WINDOW:g} time units) grow with P", "the smallest step between neighbouring loads (of the "
+    "three series) in units of that series' mean |step|: +1 even growth, 0 a flat step, −1 even "
+    "decrease", "experiment", (_AREAS, _TAU0))
+SETTLED = Spec(
+    "settled", "1", f"P ≥ 0: the ball has settled before the pull starts: |dD_ind/dt| < "
+    f"{SETTLE_RATE:g} over the last 2 time units of the load", f"1 − max |dD/dt| / {SETTLE_RATE:g}",
+    "model text", ("During this time, as was found in the previous numerical experiments, the "
+                   "system practically stabilizes at the equilibrium indentation.",))
+SADDLE_DEPTH_SPEC = Spec(
+    "saddle_depth", "2", f"P = −10: D_ind at the end of the load close to zero (|D| < "
+    f"{SADDLE_DEPTH:g}), contact non-zero at every record of the last 2 time units of the load",
+    f"the smaller of 1 − |D|/{SADDLE_DEPTH:g} and the contact margin (min A / mean A when kept, "
+    "−(fraction of records without contact) when not)", "model text", (_SADDLE, _SADDLE_AREA))
+SADDLE_SPEC = Spec(
+    "saddle", "2", f"the zero-depth load P0 (D_ind at the end of the load = 0, linearly "
+    f"interpolated between the loads run) lies in [{SADDLE[0]:g}, {SADDLE[1]:g}]",
+    f"1 − |P0 − {0.5 * sum(SADDLE):g}| / {0.5 * (SADDLE[1] - SADDLE[0]):g} (the interval's "
+    "half-width)", "model text",
+    ("In addition, one can notice a qualitative change in the behavior in the vicinity of a "
+     "\"saddle point\" $P_{\\text {crit }} \\approx-10$ in the parametric space where the standard "
+     "friction regime with a relatively deep indentation under a sufficiently strong positive "
+     "normal load changes into \"levitation\" or even to detachment regimes.", _SADDLE))
+HOLD = Spec(
+    "hold", "3", "P = −10, −5: contact kept through the whole pull, with mean Fz < 0 over the pull",
+    "the smallest over the loads of: the contact margin over the pull (min A / mean A when kept, "
+    "−(fraction of the pull without contact) when not) and −(mean Fz)/|P|", "model text",
+    (_VIDEO_S3, _NEGATIVE_FZ))
+SMALL_CONTACT = Spec(
+    "small_contact", "3", "P = −10, −5: the contact is small: mean A over the pull below P = 25's",
+    "the smallest over the loads of 1 − A / A(P = 25)", "model text", (_SADDLE_AREA, _SMALL_AREA))
+FRICTION_SMALL = Spec(
+    "friction_small", "3", f"P = −10, −5: friction non-zero but small: mean |Fx| over the pull "
+    f"between {NONZERO:.0%} and {SMALL_FRICTION:.0%} of P = 25's",
+    f"the smallest over the loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
+    f"1 − f/({SMALL_FRICTION:g}·f25)), f the mean |Fx|", "ours", _LEVITATION)
+LEVITATION = Spec(
+    "levitation", "3", "levitation (D_ind < 0 at the end of the load, contact kept through the "
+    f"pull; between the saddle and the detachment threshold): friction very small but non-zero: "
+    f"mean |Fx| over the pull between {NONZERO:.0%} and {LEVITATION_FRICTION:.0%} of P = 25's",
+    f"the smallest over the levitating loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
+    f"1 − f/({LEVITATION_FRICTION:g}·f25))", "model text", _LEVITATION)
+DETACH = Spec(
+    "detach", "4", f"P = −45, −50: the ball detaches: D_ind falls at −γ|P| (the rate over the "
+    f"last {WINDOW:g} time units within {GAMMA_TOL:.0%}), no contact over that window (A → 0), "
+    f"|mean Fz| there < {FZ_ZERO:g} (Fz → 0)",
+    f"the smallest over the loads of: 1 − |rate + γ|P|| / ({GAMMA_TOL:g}·γ|P|); (start of the "
+    f"window − last time with contact) / {WINDOW:g}, within ±1; 1 − |Fz| / {FZ_ZERO:g}",
+    "model text",
+    ("This fact is especially clear from the subplot (d), where red and yellow curves, after a "
+     "short transient process, diverge to infinity.",
+     "Simultaneously with the deviation of the ball from the surface, the contact area quickly "
+     "falls down to zero after a short transient process.",
+     "In both cases, when the ball is completely detached from the substrate at the end of the "
+     "process (red and yellow curves), the asymptotic vertical force monotonously tends toward "
+     "zero after the moment of detaching."))
+STEADY_SPEC = Spec(
+    "steady", "5", f"steady friction at every load that keeps contact and every P ≥ 0: the mean "
+    f"|Fx| over the last {WINDOW:g} time units within {STEADY:.0%} of the {WINDOW:g} before, and "
+    f"the fitted change of |Fx| over the last {WINDOW:g} below {DRIFT:.0%} of its mean",
+    f"the smallest over the loads of 1 − |ratio − 1| / {STEADY:g} and 1 − change / {DRIFT:g}",
+    "experiment", (_STATIONARY,))
+TAU = Spec(
+    "tau", "5", f"one shear stress: Fx/A (means over the last {WINDOW:g} time units) at every "
+    f"P ≥ 0 with contact there within ±{TAU_SPREAD:.0%} of their mean",
+    f"1 − (largest |τ/mean − 1|) / {TAU_SPREAD:g}", "experiment", (_TAU0,))
+FAR_FIELD = Spec(
+    "far_field", "6 (Fig. 3)", f"the slab away from the contact at rest while the ball slides: "
+    f"in the upper half of the slab (above the automata's median height), farther than "
+    f"{FAR_DISTANCE:g} R horizontally from the ball's centre, behind it and ahead of it "
+    f"separately, mean |v| < {FAR_SPEED:g} Vx in every snapshot of the last {FAR_WINDOW:g} time "
+    "units of the pull, at P = 25 and every other load that keeps contact",
+    f"1 − (largest mean |v|/Vx) / {FAR_SPEED:g}", "model text",
+    ("It can be seen directly that the elastic substrate is involved in the motion of the ball "
+     "mainly near a region of the contact.",))
+SLAB_SIZE_SPEC = Spec(
+    "slab_size", "7 (slab)", f"the starting (t = 0, minimised) slab's width and thickness (x and "
+    f"y extent of the automata) within {SLAB_SIZE:.0%} of Lx = 200, Ly = 35 for the paper's "
+    "200 × 40 slab (of the lattice as built, columns·spacing × rows·√3/2·spacing, for others)",
+    f"1 − (larger relative deviation) / {SLAB_SIZE:g}", "model text",
+    ("Results, which are shown in the next section of the article, were obtained with fixed "
+     "parameters of the model: \"length\" of the elastomer $L_{x}=200$; \"thickness\" of the "
+     "elastomer $L_{y}=35$; number of automata $N=8000$",))
+SLAB_FLAT = Spec(
+    "slab_flat", "7 (slab)", f"the starting slab's top surface is flat: the top row's height "
+    f"range over the middle {MIDDLE:.0%} of the slab's width within {FLAT:g} lattice spacings",
+    f"1 − range / ({FLAT:g}·spacing)", "model text",
+    ("In our case, one of these surfaces is a rigid spherical ball and another one is the planar "
+     "substrate.",))
+
+
+# ------------------------------------------------------------------- regimes 1–5: checks
+
+def _monotone_margin(v: Sequence[float]) -> float:
+    """Growth of ``v`` as a margin: the smallest step in units of the mean |step|."""
+    steps = np.diff(np.asarray(v, dtype=np.float64))
+    scale = float(np.mean(np.abs(steps)))
+    return float(steps.min() / scale) if scale > 0 else 0.0
 
 
 def positive_loads(runs: dict[float, Run]) -> Claim:
     loads = sorted(p for p in runs if p >= 0)
-    s = [summarise(runs[p]) for p in loads]
-    D, A, F = [x.D_load for x in s], [x.A_slide for x in s], [abs(x.Fx_slide) for x in s]
-    mono = all(np.all(np.diff(v) > 0) for v in (D, A, F))
-    rates = [x.D_rate_load for x in s]
-    settled = all(abs(r) < SETTLE_RATE for r in rates)
-    return Claim("1", "P = 0…100: D_ind, A and |Fx| grow monotonically with P; the ball has settled "
-                 f"(|dD/dt| < {SETTLE_RATE}) before the pull starts",
-                 f"P = {loads}: D(t=12) = {np.round(D, 2).tolist()}, A = {np.round(A, 1).tolist()}, "
-                 f"|Fx| = {np.round(F, 1).tolist()}; dD/dt at t = 12: {np.round(rates, 3).tolist()}",
-                 mono and settled)
+    if len(loads) < 2:
+        return GROW.not_evaluated("needs at least two loads P ≥ 0")
+    s = [summarise(runs[p], WINDOW) for p in loads]
+    series = {"D(t=12)": [x.D_load for x in s], "A": [x.A_slide for x in s],
+              "|Fx|": [abs(x.Fx_slide) for x in s]}
+    margins = {k: _monotone_margin(v) for k, v in series.items()}
+    return GROW.result(f"P = {_r(loads, 1)}: " + "; ".join(
+        f"{k} = {_r(v, 2)} (margin {margins[k]:+.2f})" for k, v in series.items()),
+        min(margins.values()))
 
 
-def saddle(runs: dict[float, Run], load: float = -10.0) -> Claim:
-    s = summarise(runs[load])
-    ok = abs(s.D_load) < 1.0 and s.A_load > 0
-    return Claim("2", f"P = {load:g}: equilibrium indentation close to zero (|D| < 1), contact small "
-                 "but non-zero", f"D(t=12) = {s.D_load:.2f}, A = {s.A_load:.0f}", ok)
-
-
-def sliding_under_negative_load(runs: dict[float, Run], loads=(-10.0, -5.0),
-                                reference: float = 25.0) -> Claim:
-    parts, ok = [], True
-    fx_ref = abs(summarise(runs[reference]).Fx_slide) if reference in runs else float("nan")
-    for p in loads:
-        t, A = _series(runs[p], "contact_length")
-        _, Fz = _series(runs[p], "Fz")
-        _, Fx = _series(runs[p], "Fx")
-        pull = t >= _pull_start(runs[p])
-        kept = bool(np.all(A[pull] > 0))
-        fz = float(Fz[pull].mean())
-        fx = float(np.abs(Fx[pull]).mean())
-        small = 0 < fx < 0.5 * fx_ref
-        ok &= kept and fz < 0 and small
-        parts.append(f"P = {p:g}: contact kept through the pull: {'yes' if kept else 'no'}"
-                     f" (min A = {A[pull].min():.0f}), mean Fz = {fz:.1f}, mean |Fx| = {fx:.1f}")
-    return Claim("3", "P = −10, −5: contact kept while sliding, Fz < 0, friction small but non-zero "
-                 f"(mean |Fx| < half of P = {reference:g}'s, {0.5 * fx_ref:.1f})", "; ".join(parts), ok)
-
-
-def detachment(runs: dict[float, Run], loads=(-45.0, -50.0), gamma: float = 0.1) -> Claim:
-    parts, ok = [], True
-    for p in loads:
-        s = summarise(runs[p])
-        expected = -gamma * abs(p)
-        rate_ok = abs(s.D_rate_slide - expected) < GAMMA_TOL * abs(expected)
-        ok &= s.detached and rate_ok and abs(s.Fz_slide) < 1e-6
-        parts.append(f"P = {p:g}: contact lost at t = {s.contact_lost_at:.1f}, dD/dt = "
-                     f"{s.D_rate_slide:.3f} (−γ|P| = {expected:g}), final Fz = {s.Fz_slide:.2g}")
-    return Claim("4", "P = −45, −50: the ball detaches, D_ind → −∞ linearly (rate within "
-                 f"{GAMMA_TOL:.0%} of −γ|P|), A → 0, Fz → 0", "; ".join(parts), ok)
-
-
-def shear_stress(runs: dict[float, Run], window: float = 10.0) -> Claim:
+def settled(runs: dict[float, Run]) -> Claim:
     loads = sorted(p for p in runs if p >= 0)
-    tau, drift = [], []
+    if not loads:
+        return SETTLED.not_evaluated("needs a load P ≥ 0")
+    rates = [summarise(runs[p], WINDOW).D_rate_load for p in loads]
+    return SETTLED.result(f"dD/dt at the end of the load: {_r(rates, 3)} at P = {_r(loads, 1)}",
+                          1.0 - max(abs(r) for r in rates) / SETTLE_RATE)
+
+
+def saddle_depth(runs: dict[float, Run], load: float = -10.0) -> Claim:
+    if load not in runs:
+        return SADDLE_DEPTH_SPEC.not_evaluated(f"needs P = {load:g}")
+    run = runs[load]
+    s = summarise(run, WINDOW)
+    t, A = _series(run, "contact_length")
+    t_load = _phase(run, "load").end
+    last = (t >= t_load - 2.0) & (t <= t_load + 1e-9)
+    contact = contact_margin(A[last])
+    return SADDLE_DEPTH_SPEC.result(
+        f"D(t=12) = {s.D_load:.2f}, A = {s.A_load:.0f}, contact margin over the last 2 units of "
+        f"the load {contact:+.2f}", min(1.0 - abs(s.D_load) / SADDLE_DEPTH, contact))
+
+
+def zero_depth_load(runs: dict[float, Run]) -> tuple[float | None, str]:
+    """P0, where D_ind at the end of the load crosses zero (linear between neighbouring loads;
+    the crossing at the largest load where D turns from < 0 to ≥ 0), and how it was found. None
+    with the bound it obeys when the loads do not bracket a crossing."""
+    loads = sorted(runs)
+    D = [summarise(runs[p], WINDOW).D_load for p in loads]
+    ups = [i for i in range(len(loads) - 1) if D[i] < 0 <= D[i + 1]]
+    if ups:
+        i = ups[-1]
+        p0 = loads[i] + (loads[i + 1] - loads[i]) * (-D[i]) / (D[i + 1] - D[i])
+        return p0, (f"P0 = {p0:.1f} (D = {D[i]:.2f} at P = {loads[i]:g}, {D[i + 1]:.2f} at "
+                    f"P = {loads[i + 1]:g})")
+    side = "≥ 0" if all(d >= 0 for d in D) else ("< 0" if all(d < 0 for d in D) else "mixed")
+    return None, f"no crossing: D(t=12) = {_r(D)} at P = {_r(loads, 1)} ({side})"
+
+
+def saddle(runs: dict[float, Run]) -> Claim:
+    if len(runs) < 2:
+        return SADDLE_SPEC.not_evaluated("needs at least two loads")
+    p0, text = zero_depth_load(runs)
+    mid, half = 0.5 * sum(SADDLE), 0.5 * (SADDLE[1] - SADDLE[0])
+    if p0 is not None:
+        return SADDLE_SPEC.result(text, 1.0 - abs(p0 - mid) / half)
+    loads = sorted(runs)
+    D = [summarise(runs[p], WINDOW).D_load for p in loads]
+    # P0 below the lowest load when D ≥ 0 at all of them, above the highest when D < 0 at all:
+    # outside the interval if that load is; the margin is then at most the bound's.
+    if all(d >= 0 for d in D) and loads[0] <= SADDLE[0]:
+        return SADDLE_SPEC.result(f"{text}: P0 < {loads[0]:g}", 1.0 - abs(loads[0] - mid) / half)
+    if all(d < 0 for d in D) and loads[-1] >= SADDLE[1]:
+        return SADDLE_SPEC.result(f"{text}: P0 > {loads[-1]:g}", 1.0 - abs(loads[-1] - mid) / half)
+    return SADDLE_SPEC.not_evaluated(f"{text}: the loads run do not locate P0")
+
+
+def detachment_bracket(runs: dict[float, Run]) -> tuple[float | None, float | None]:
+    """(the least negative load that detaches below every load that keeps contact, the most
+    negative load that keeps contact); None where no such load was run."""
+    keep = [p for p in runs if keeps_contact(runs[p])]
+    hi = min(keep) if keep else None
+    detach = [p for p in runs if summarise(runs[p], WINDOW).detached and (hi is None or p < hi)]
+    return (max(detach) if detach else None), hi
+
+
+def thresholds(runs: dict[float, Run]) -> str:
+    """The saddle P0 and the detachment threshold, reported separately (the paper: P_crit ≈ −10
+    is the zero-depth saddle; it ran −45, which detaches, and −10, which does not)."""
+    saddle_text = zero_depth_load(runs)[1] if len(runs) >= 2 else "P0 needs two loads"
+    lo, hi = detachment_bracket(runs)
+    if lo is not None and hi is not None:
+        bracket = f"between {lo:g} (detaches) and {hi:g} (keeps contact)"
+    else:
+        bracket = (f"not bracketed by the loads run (detaches: {'none' if lo is None else f'{lo:g}'}"
+                   f", keeps contact: {'none' if hi is None else f'from {hi:g}'})")
+    return f"saddle: {saddle_text}; detachment threshold {bracket}"
+
+
+def sliding_under_negative_load(runs: dict[float, Run], loads=(-10.0, -5.0)) -> Claim:
+    present, missing = _loads(runs, loads)
+    if not present:
+        return HOLD.not_evaluated(f"needs P = {', '.join(f'{p:g}' for p in loads)}")
+    parts, margins = [], []
+    for p in present:
+        run = runs[p]
+        pull = _pull_mask(run)
+        _, A = _series(run, "contact_length")
+        _, Fz = _series(run, "Fz")
+        contact = contact_margin(A[pull])
+        fz = float(Fz[pull].mean())
+        margins.append(min(contact, -fz / abs(p)))
+        parts.append(f"P = {p:g}: contact kept through the pull: {'yes' if contact > 0 else 'no'} "
+                     f"(min A = {A[pull].min():.0f}, margin {contact:+.2f}), mean Fz = {fz:.1f}")
+    return HOLD.result("; ".join(parts) + _missing(missing), min(margins))
+
+
+def _reference_friction(runs: dict[float, Run], reference: float) -> float:
+    return mean_abs_fx(runs[reference])
+
+
+def small_contact(runs: dict[float, Run], loads=(-10.0, -5.0), reference: float = 25.0) -> Claim:
+    present, missing = _loads(runs, loads)
+    if not present or reference not in runs:
+        return SMALL_CONTACT.not_evaluated(f"needs P = {reference:g} and one of "
+                                           f"{', '.join(f'{p:g}' for p in loads)}")
+    a_ref = float(runs[reference].observables["contact_length"].value[_pull_mask(runs[reference])].mean())
+    a = {p: float(runs[p].observables["contact_length"].value[_pull_mask(runs[p])].mean())
+         for p in present}
+    margin = min(1.0 - v / a_ref for v in a.values()) if a_ref > 0 else -math.inf
+    return SMALL_CONTACT.result("; ".join(f"P = {p:g}: mean A = {v:.1f}" for p, v in a.items())
+                                + f"; P = {reference:g}: {a_ref:.1f}" + _missing(missing), margin)
+
+
+def _friction_band(spec: Spec, runs: dict[float, Run], loads: Sequence[float], hi: float,
+                   reference: float, why: str) -> Claim:
+    """Mean |Fx| over the pull at ``loads`` between NONZERO and ``hi`` times P = reference's."""
+    f_ref = _reference_friction(runs, reference)
+    f = {p: mean_abs_fx(runs[p]) for p in loads}
+    margin = min(band_margin(v, NONZERO * f_ref, hi * f_ref) for v in f.values()) \
+        if f_ref > 0 else -math.inf
+    return spec.result("; ".join(f"P = {p:g}: mean |Fx| = {v:.2f} ({v / f_ref:.0%} of P = "
+                                 f"{reference:g}'s {f_ref:.1f})" if f_ref > 0 else
+                                 f"P = {p:g}: mean |Fx| = {v:.2f}" for p, v in f.items()) + why,
+                       margin)
+
+
+def negative_load_friction(runs: dict[float, Run], loads=(-10.0, -5.0),
+                           reference: float = 25.0) -> Claim:
+    present, missing = _loads(runs, loads)
+    if not present or reference not in runs:
+        return FRICTION_SMALL.not_evaluated(f"needs P = {reference:g} and one of "
+                                            f"{', '.join(f'{p:g}' for p in loads)}")
+    return _friction_band(FRICTION_SMALL, runs, present, SMALL_FRICTION, reference, _missing(missing))
+
+
+def levitation_friction(runs: dict[float, Run], reference: float = 25.0) -> Claim:
+    levitating = sorted(p for p in runs if p < 0 and summarise(runs[p], WINDOW).D_load < 0
+                        and keeps_contact(runs[p]))
+    if reference not in runs:
+        return LEVITATION.not_evaluated(f"needs P = {reference:g}")
+    if not levitating:
+        return LEVITATION.not_evaluated("no load run levitates (D_ind < 0 at the end of the load "
+                                        "with contact kept through the pull)")
+    return _friction_band(LEVITATION, runs, levitating, LEVITATION_FRICTION, reference, "")
+
+
+def detachment(runs: dict[float, Run], loads=(-45.0, -50.0)) -> Claim:
+    present, missing = _loads(runs, loads)
+    if not present:
+        return DETACH.not_evaluated(f"needs P = {', '.join(f'{p:g}' for p in loads)}")
+    parts, margins = [], []
+    for p in present:
+        run = runs[p]
+        s = summarise(run, WINDOW)
+        gamma = float(run.parameters["model"]["ball"]["gamma"])
+        expected = -gamma * abs(p)
+        rate = 1.0 - abs(s.D_rate_slide - expected) / (GAMMA_TOL * abs(expected))
+        t, A = _series(run, "contact_length")
+        start = t[-1] - WINDOW
+        with_contact = t[A > 0]
+        last = float(with_contact[-1]) if len(with_contact) else -math.inf
+        gone = float(np.clip((start - last) / WINDOW, -1.0, 1.0))
+        fz = 1.0 - abs(s.Fz_slide) / FZ_ZERO
+        margins.append(min(rate, gone, fz))
+        parts.append(f"P = {p:g}: last contact at t = {last:.1f}, dD/dt = {s.D_rate_slide:.3f} "
+                     f"(−γ|P| = {expected:g}), final Fz = {s.Fz_slide:.2g}")
+    return DETACH.result("; ".join(parts) + _missing(missing), min(margins))
+
+
+def steady_friction(runs: dict[float, Run]) -> Claim:
+    loads = sorted(p for p in runs if p >= 0 or keeps_contact(runs[p]))
+    if not loads:
+        return STEADY_SPEC.not_evaluated("needs a load that keeps contact or one P ≥ 0")
+    parts, margins, short = [], [], []
     for p in loads:
-        s = summarise(runs[p], window)
-        tau.append(abs(s.Fx_slide) / s.A_slide if s.A_slide > 0 else float("nan"))
-        t, fx = _series(runs[p], "Fx")
-        last = t >= t[-1] - window
-        slope = np.polyfit(t[last], np.abs(fx[last]), 1)[0]
-        drift.append(abs(slope) * window / max(np.abs(fx[last]).mean(), 1e-12))
-    tau = np.array(tau)
-    mean = float(np.nanmean(tau))
-    spread = float(np.nanmax(np.abs(tau / mean - 1)))
-    steady = bool(np.all(np.array(drift) < STEADY))
-    return Claim("5", f"steady sliding at P ≥ 0 (|Fx| changes < {STEADY:.0%} over the last "
-                 f"{window:g} time units): Fx = τ0·A with one τ0 (every Fx/A within "
-                 f"±{TAU_SPREAD:.0%} of the mean)",
-                 f"Fx/A = {np.round(tau, 2).tolist()} at P = {loads}: τ0 = {mean:.2f}, spread "
-                 f"±{spread:.0%}; change of |Fx| over the window: {np.round(drift, 2).tolist()}",
-                 bool(spread <= TAU_SPREAD) and steady)
+        run = runs[p]
+        t, fx = _series(run, "Fx")
+        end = t[-1]
+        if end - 2 * WINDOW < _pull(run).start - 1e-9:
+            short.append(p)
+            continue
+        last = t > end - WINDOW
+        before = (t > end - 2 * WINDOW) & ~last
+        now, then = float(np.abs(fx[last]).mean()), float(np.abs(fx[before]).mean())
+        ratio = now / then if then > 0 else (1.0 if now == 0 else math.inf)
+        drift = abs(np.polyfit(t[last], np.abs(fx[last]), 1)[0]) * WINDOW / max(now, 1e-12)
+        margins.append(min(1.0 - abs(ratio - 1.0) / STEADY, 1.0 - drift / DRIFT))
+        parts.append(f"P = {p:g}: {then:.1f} → {now:.1f} ({ratio - 1:+.0%}), change {drift:.0%}")
+    if not margins:
+        return STEADY_SPEC.not_evaluated(f"the pull is shorter than {2 * WINDOW:g} time units")
+    why = f"; pull too short at P = {', '.join(f'{p:g}' for p in short)}" if short else ""
+    return STEADY_SPEC.result("; ".join(parts) + why, min(margins))
 
 
-CHECKS = (positive_loads, saddle, sliding_under_negative_load, detachment, shear_stress)
+def shear_stress(runs: dict[float, Run]) -> Claim:
+    loads = sorted(p for p in runs if p >= 0)
+    s = {p: summarise(runs[p], WINDOW) for p in loads}
+    tau = {p: abs(x.Fx_slide) / x.A_slide for p, x in s.items() if x.A_slide > 0}
+    if len(tau) < 2:
+        return TAU.not_evaluated("needs two loads P ≥ 0 with contact over the final window")
+    mean = float(np.mean(list(tau.values())))
+    spread = max(abs(v / mean - 1.0) for v in tau.values())
+    return TAU.result(f"Fx/A = {_r(tau.values())} at P = {_r(tau, 1)}: τ0 = {mean:.2f}, spread "
+                      f"±{spread:.0%}", 1.0 - spread / TAU_SPREAD)
+
+
+def far_field(runs: dict[float, Run], reference: float = 25.0) -> Claim:
+    loads = sorted(p for p in runs if p == reference or keeps_contact(runs[p]))
+    if not loads:
+        return FAR_FIELD.not_evaluated(f"needs P = {reference:g} or a load that keeps contact")
+    parts, worst, missing = [], [], []
+    for p in loads:
+        speeds = far_speeds(runs[p])
+        if speeds is None:
+            missing.append(p)
+            continue
+        behind, ahead = speeds
+        worst.append(max(behind.max(), ahead.max()))
+        parts.append(f"P = {p:g}: behind {_r(behind)}, ahead {_r(ahead)}")
+    if not worst:
+        return FAR_FIELD.not_evaluated(f"no snapshot in the last {FAR_WINDOW:g} time units of the "
+                                       "pull")
+    why = f"; no snapshots at P = {', '.join(f'{p:g}' for p in missing)}" if missing else ""
+    return FAR_FIELD.result("mean |v|/Vx per snapshot: " + "; ".join(parts) + why,
+                            1.0 - max(worst) / FAR_SPEED)
+
+
+def far_speeds(run: Run) -> tuple[np.ndarray, np.ndarray] | None:
+    """Mean |v|/Vx behind and ahead of the ball (farther than FAR_DISTANCE·R horizontally from
+    its centre, above the automata's median height) in each snapshot of the last FAR_WINDOW
+    time units of the pull; None without such snapshots. "Behind" is against the pull."""
+    try:
+        ks = figures.snapshots_in(run, "pull")
+    except (ValueError, KeyError):
+        return None
+    pull = _pull(run)
+    t = run.snapshots["position"].time
+    ks = ks[t[ks] >= pull.end - FAR_WINDOW - 1e-9]
+    if not len(ks):
+        return None
+    R, vx = figures.ball_radius(run), pull.vx
+    behind, ahead = [], []
+    for k in ks:
+        x = run.snapshots["position"].value[k]
+        speed = np.linalg.norm(run.snapshots["velocity"].value[k], axis=1) / abs(vx)
+        u = np.sign(vx) * (x[:, 0] - figures.ball_centre(run, int(k))[0])
+        upper = x[:, 1] > np.median(x[:, 1])
+        for side, out in ((u < -FAR_DISTANCE * R, behind), (u > FAR_DISTANCE * R, ahead)):
+            sel = upper & side
+            out.append(float(speed[sel].mean()) if sel.any() else 0.0)
+    return np.array(behind), np.array(ahead)
+
+
+def starting_slab(run: Run) -> np.ndarray | None:
+    """The slab at t = 0 (the minimised one every run starts from): the snapshot at step 0, or
+    the checkpoint's copy of it; None if the file holds neither."""
+    snaps = run.snapshots.get("position")
+    if snaps is not None and len(snaps) and snaps.step[0] == 0:
+        return np.asarray(snaps.value[0], dtype=np.float64)
+    try:
+        checkpoint = read_checkpoint(run.path)
+    except (OSError, ValueError, KeyError):
+        return None
+    if checkpoint is None or "lattice_positions" not in checkpoint[1]:
+        return None
+    return np.asarray(checkpoint[1]["lattice_positions"], dtype=np.float64)
+
+
+def _slab_reference(slab: dict) -> tuple[float, float, str]:
+    columns, rows, spacing = int(slab["columns"]), int(slab["rows"]), float(slab["spacing"])
+    if (columns, rows, spacing) == (200, 40, 1.0):
+        return (*PAPER_SLAB, "the paper's Lx, Ly")
+    return columns * spacing, rows * SQRT3_2 * spacing, "the lattice as built"
+
+
+def _first_slab(runs: dict[float, Run]) -> tuple[Run, np.ndarray] | None:
+    for p in sorted(runs):
+        x = starting_slab(runs[p])
+        if x is not None:
+            return runs[p], x
+    return None
+
+
+def slab_size(runs: dict[float, Run]) -> Claim:
+    found = _first_slab(runs)
+    if found is None:
+        return SLAB_SIZE_SPEC.not_evaluated("no run holds its starting slab (snapshot or checkpoint)")
+    run, x = found
+    width, thickness = float(np.ptp(x[:, 0])), float(np.ptp(x[:, 1]))
+    w_ref, t_ref, what = _slab_reference(run.parameters["model"]["slab"])
+    dev = max(abs(width / w_ref - 1.0), abs(thickness / t_ref - 1.0))
+    return SLAB_SIZE_SPEC.result(
+        f"{width:.1f} wide (x {x[:, 0].min():.1f}…{x[:, 0].max():.1f}) and {thickness:.1f} thick "
+        f"(y {x[:, 1].min():.1f}…{x[:, 1].max():.1f}), against {what} {w_ref:g} × {t_ref:.3g}: "
+        f"deviation {dev:.0%}", 1.0 - dev / SLAB_SIZE)
+
+
+def slab_flat(runs: dict[float, Run]) -> Claim:
+    found = _first_slab(runs)
+    if found is None:
+        return SLAB_FLAT.not_evaluated("no run holds its starting slab (snapshot or checkpoint)")
+    run, x = found
+    spacing = float(run.parameters["model"]["slab"]["spacing"])
+    top = x[np.asarray(run.parameters["reference"]["top"], dtype=np.int64)]
+    lo, hi = x[:, 0].min(), x[:, 0].max()
+    cut = 0.5 * (1.0 - MIDDLE) * (hi - lo)
+    middle = top[(top[:, 0] >= lo + cut) & (top[:, 0] <= hi - cut), 1]
+    span = float(np.ptp(middle)) if len(middle) else math.nan
+    return SLAB_FLAT.result(f"top row's height range over x {lo + cut:.1f}…{hi - cut:.1f}: "
+                            f"{span:.2f} (spacing {spacing:g})", 1.0 - span / (FLAT * spacing))
+
+
+CHECKS: tuple[tuple[Spec, Callable[[dict[float, Run]], Claim]], ...] = (
+    (GROW, positive_loads), (SETTLED, settled), (SADDLE_DEPTH_SPEC, saddle_depth),
+    (SADDLE_SPEC, saddle), (HOLD, sliding_under_negative_load), (SMALL_CONTACT, small_contact),
+    (FRICTION_SMALL, negative_load_friction), (LEVITATION, levitation_friction),
+    (DETACH, detachment), (STEADY_SPEC, steady_friction), (TAU, shear_stress),
+    (FAR_FIELD, far_field), (SLAB_SIZE_SPEC, slab_size), (SLAB_FLAT, slab_flat))
 
 
 def evaluate(runs: dict[float, Run]) -> list[Claim]:
-    """Every automated claim of regimes 1–5 on one preset's paper-scene runs."""
-    return [check(runs) for check in CHECKS]
+    """Every claim on one parameter set's paper-scene runs (regimes 1–5, the far field, the
+    starting slab), keyed by load; a claim whose loads are not among them, or whose runs lack
+    the phase or record it reads (a scene cut before the pull), is not evaluated."""
+    claims = []
+    for spec, check in CHECKS:
+        try:
+            claims.append(check(runs))
+        except KeyError as e:
+            claims.append(spec.not_evaluated(str(e).strip("'\"")))
+    return claims
 
 
 # ---------------------------------------------------------------- regime 6: Figures 3–5
@@ -155,8 +682,9 @@ FIELD_CONVENTIONS = (
     f"Each field is in units of its RMS over the automata with |u| ≤ {VIEW:g} at that snapshot. "
     f"\"The band\" is the slab down to depth {BAND:g} R below y_c (h ≥ −{BAND:g}); a box or cell "
     "value is the mean over the automata in it. Each claim is tested on each of its "
-    f"{SNAPSHOTS} snapshots and passes when it holds in more than half of them; the numbers "
-    "listed are per snapshot, in time order."
+    f"{SNAPSHOTS} snapshots and passes when it holds in more than half of them; its margin is "
+    "the margin of the snapshot ranked just past half from the best (the weakest of a "
+    "majority); the numbers listed are per snapshot, in time order."
 )
 
 
@@ -235,10 +763,10 @@ def lobes(p: np.ndarray) -> tuple[float, float]:
     return max(float(np.nanmax(p)), 0.0), max(-float(np.nanmin(p)), 0.0)
 
 
-def maxima(p: np.ndarray, prominence: float) -> np.ndarray:
-    """Indices of the interior local maxima of ``p`` whose prominence (height above the higher
-    of the lowest points between it and a higher value, or the profile's end, on either side)
-    is at least ``prominence``; NaN cells are skipped."""
+def prominences(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The interior local maxima of ``p`` (indices) and their prominences: the height above the
+    higher of the lowest points between it and a higher value, or the profile's end, on either
+    side; NaN cells are skipped."""
     idx = np.flatnonzero(np.isfinite(p))
     q = p[idx]
 
@@ -246,14 +774,25 @@ def maxima(p: np.ndarray, prominence: float) -> np.ndarray:
         higher = np.flatnonzero(side > top)
         return float(side[:higher[0]].min()) if len(higher) else float(side.min())
 
-    out = [i for i in range(1, len(q) - 1) if q[i] > q[i - 1] and q[i] >= q[i + 1]
-           and q[i] - max(base(q[i - 1::-1], q[i]), base(q[i + 1:], q[i])) >= prominence]
-    return idx[np.array(out, dtype=np.int64)]
+    peaks = [i for i in range(1, len(q) - 1) if q[i] > q[i - 1] and q[i] >= q[i + 1]]
+    prom = [q[i] - max(base(q[i - 1::-1], q[i]), base(q[i + 1:], q[i])) for i in peaks]
+    return idx[np.array(peaks, dtype=np.int64)], np.array(prom, dtype=np.float64)
 
 
-Measure = tuple[dict[str, float | int], bool]
-"""What a field statistic gives for one snapshot: named numbers (counts as int), and whether the
-claim holds."""
+def maxima(p: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of the interior local maxima of ``p`` whose prominence is at least ``prominence``."""
+    idx, prom = prominences(p)
+    return idx[prom >= prominence]
+
+
+Measure = tuple[dict[str, float | int], float]
+"""What a field statistic gives for one snapshot: named numbers (counts as int), and its margin
+(> 0: the claim holds; the distance from its threshold in units of that threshold)."""
+
+
+def _at_least(x: float, threshold: float) -> float:
+    """x ≥ threshold > 0 as a margin in units of the threshold."""
+    return (x - threshold) / threshold
 
 
 def sliding_vortices(snap: FieldSnapshot) -> Measure:
@@ -261,13 +800,14 @@ def sliding_vortices(snap: FieldSnapshot) -> Measure:
     and a counter-clockwise one behind it (≥ +SIGNIFICANT over −3/2 < u < −1/2)."""
     under = box_mean(snap, "vorticity", -0.5, 0.5)
     behind = box_mean(snap, "vorticity", -1.5, -0.5)
-    return {"ω under": under, "ω behind": behind}, under <= -SIGNIFICANT and behind >= SIGNIFICANT
+    return ({"ω under": under, "ω behind": behind},
+            min(_at_least(-under, SIGNIFICANT), _at_least(behind, SIGNIFICANT)))
 
 
 def front_compression(snap: FieldSnapshot) -> Measure:
     """Fig. 3: compression in front of the ball (band mean ∇·v ≤ −SIGNIFICANT, 1/2 < u < 3/2)."""
     front = box_mean(snap, "divergence", 0.5, 1.5)
-    return {"∇·v in front": front}, front <= -SIGNIFICANT
+    return {"∇·v in front": front}, _at_least(-front, SIGNIFICANT)
 
 
 WAKE_EDGES = np.arange(-3.0, -0.5 + 1e-9, 0.25)
@@ -279,17 +819,21 @@ def wake_waves(snap: FieldSnapshot) -> Measure:
     WAKE_EDGES has a cell ≥ +SIGNIFICANT and a cell ≤ −SIGNIFICANT."""
     ext, comp = lobes(profile(snap, "divergence", WAKE_EDGES))
     return ({"strongest extension": ext, "strongest compression": -comp},
-            min(ext, comp) >= SIGNIFICANT)
+            _at_least(min(ext, comp), SIGNIFICANT))
 
 
 def indentation_pair(snap: FieldSnapshot) -> Measure:
     """Fig. 4: band mean ω left (−3/2 < u < −1/2) and right (1/2 < u < 3/2) of the ball of
-    opposite signs, each at least SIGNIFICANT in size, and ``mirror_correlation`` ≥ MIRROR."""
+    opposite signs, each at least SIGNIFICANT in size, and ``mirror_correlation`` ≥ MIRROR.
+    Of the same sign, the weaker has to change sign and reach SIGNIFICANT: margin
+    −(its size + SIGNIFICANT)/SIGNIFICANT."""
     left = box_mean(snap, "vorticity", -1.5, -0.5)
     right = box_mean(snap, "vorticity", 0.5, 1.5)
     corr = mirror_correlation(snap, "vorticity")
-    pair = left * right < 0 and min(abs(left), abs(right)) >= SIGNIFICANT
-    return {"ω left": left, "ω right": right, "antisymmetry": corr}, pair and corr >= MIRROR
+    weaker = min(abs(left), abs(right))
+    pair = _at_least(weaker, SIGNIFICANT) if left * right < 0 else -(weaker + SIGNIFICANT) / SIGNIFICANT
+    return ({"ω left": left, "ω right": right, "antisymmetry": corr},
+            min(pair, _at_least(corr, MIRROR)))
 
 
 def indentation_compression(snap: FieldSnapshot) -> Measure:
@@ -297,7 +841,7 @@ def indentation_compression(snap: FieldSnapshot) -> Measure:
     through the slab's whole depth (its top R/2, the band, is reported too)."""
     column = box_mean(snap, "divergence", -0.5, 0.5, depth=np.inf)
     band = box_mean(snap, "divergence", -0.5, 0.5)
-    return {"∇·v column": column, "∇·v top R/2": band}, column <= -SIGNIFICANT
+    return {"∇·v column": column, "∇·v top R/2": band}, _at_least(-column, SIGNIFICANT)
 
 
 SIDE_EDGES = np.arange(0.0, 2.0 + 1e-9, 0.25)
@@ -307,12 +851,12 @@ SIDE_EDGES = np.arange(0.0, 2.0 + 1e-9, 0.25)
 def lift_pairs(snap: FieldSnapshot) -> Measure:
     """Fig. 5: on each side of the ball the band's ω profile over SIDE_EDGES (mirrored for the
     left) has a cell ≥ +SIGNIFICANT and a cell ≤ −SIGNIFICANT (a vortex and an antivortex)."""
-    values, ok = {}, True
+    values, margin = {}, math.inf
     for side, edges in (("left", -SIDE_EDGES[::-1]), ("right", SIDE_EDGES)):
         ccw, cw = lobes(profile(snap, "vorticity", edges))
         values.update({f"{side} ω max": ccw, f"{side} ω min": -cw})
-        ok &= min(ccw, cw) >= SIGNIFICANT
-    return values, ok
+        margin = min(margin, _at_least(min(ccw, cw), SIGNIFICANT))
+    return values, margin
 
 
 SPEED_EDGES = np.arange(-2.0, 2.0 + 1e-9, 0.125)
@@ -321,22 +865,31 @@ SPEED_EDGES = np.arange(-2.0, 2.0 + 1e-9, 0.125)
 
 def lift_speed_maxima(snap: FieldSnapshot) -> Measure:
     """Fig. 5: the band's |v| profile over SPEED_EDGES has ``maxima`` (prominence PROMINENCE of
-    its largest value) under the ball (|u| < 1/2) and on both sides (u ≤ −1/2 and u ≥ 1/2)."""
+    its largest value) under the ball (|u| < 1/2) and on both sides (u ≤ −1/2 and u ≥ 1/2).
+    Margin: the weakest region's most prominent maximum in units of that prominence (−1 where
+    a region has no local maximum)."""
     p = profile(snap, "speed", SPEED_EDGES)
     centres = 0.5 * (SPEED_EDGES[1:] + SPEED_EDGES[:-1])
-    peaks = centres[maxima(p, PROMINENCE * float(np.nanmax(p)))]
-    found = {"maxima under": int(np.sum(np.abs(peaks) < 0.5)),
-             "maxima left": int(np.sum(peaks <= -0.5)), "maxima right": int(np.sum(peaks >= 0.5))}
-    return found, all(n > 0 for n in found.values())
+    threshold = PROMINENCE * float(np.nanmax(p))
+    idx, prom = prominences(p)
+    at = centres[idx]
+    regions = {"under": np.abs(at) < 0.5, "left": at <= -0.5, "right": at >= 0.5}
+    found = {f"maxima {k}": int(np.sum(inside & (prom >= threshold))) for k, inside in regions.items()}
+    margin = min((_at_least(float(prom[inside].max()), threshold) if inside.any() else -1.0)
+                 for inside in regions.values()) if threshold > 0 else -1.0
+    return found, margin
 
 
 @dataclass(frozen=True)
 class FieldCheck:
-    """One field claim of Figures 3–5: its text and the statistic that tests one snapshot."""
+    """One field claim of Figures 3–5: its spec and the statistic that tests one snapshot."""
 
-    figure: str
-    claim: str
+    spec: Spec
     measure: Callable[[FieldSnapshot], Measure]
+
+    @property
+    def figure(self) -> str:
+        return self.spec.regime.removeprefix("6 (Fig. ").rstrip(")")
 
 
 def sliding_snapshots(run: Run) -> np.ndarray:
@@ -368,32 +921,59 @@ FIELD_RUNS: dict[str, tuple[str, Callable[[Run], np.ndarray]]] = {
 """The run file each field figure is drawn from (scripts/make_figures.py) and its snapshots."""
 
 _S = f"{SIGNIFICANT:g}"
+_FIELD_UNIT = f"(statistic − threshold) / threshold (the threshold {_S} RMS"
+_FIG3 = ("From the comparison with the subplot (a), one can see that two regions of the maximal "
+         "absolute velocity correspond to the couple of the opposite vortices caused by the ball.",
+         "The vortex rotates clockwise almost under its bottom, and the anti-vortex rotates "
+         "counterclockwise behind it.")
+_FIG3_WAVES = ("One can see that the compression mainly takes place in front of the moving ball, "
+               "while successive extension and compression waves (partially caused by an effect "
+               "of the adhesion) follow the ball behind it.",)
+_FIG4 = ("One can see here a couple of the symmetric vortex and antivortex accompanied by the "
+         "obvious compression under the ball leading to the extrusion of the material to its "
+         "left and right sides.",)
 FIELD_CHECKS = (
-    FieldCheck("3", f"Fig. 3, P = 25 while pulling (the last {SNAPSHOTS} snapshots of the pull): "
-               "a clockwise vortex almost under the ball and a counter-clockwise one behind it: "
-               f"band mean ω ≤ −{_S} under the ball (|u| < 0.5) and ≥ +{_S} behind it "
-               "(−1.5 < u < −0.5)", sliding_vortices),
-    FieldCheck("3", f"Fig. 3: compression in front of the ball: band mean ∇·v ≤ −{_S} in front "
-               "(0.5 < u < 1.5)", front_compression),
-    FieldCheck("3", "Fig. 3: alternating extension and compression behind the ball: the band's "
-               f"∇·v profile in R/4 cells over −3 < u < −0.5 has a cell ≥ +{_S} and one ≤ −{_S}",
-               wake_waves),
-    FieldCheck("4", "Fig. 4, P = 100 during indentation (the fastest snapshot of the load phase, "
-               f"the one drawn, and its neighbours, {SNAPSHOTS} in all): a symmetric "
-               "vortex/antivortex pair: band mean ω left (−1.5 < u < −0.5) and right "
-               f"(0.5 < u < 1.5) of the ball of opposite signs, each at least {_S} in size, and "
-               "the antisymmetry correlation of ω, Σ ω(u, h)·(−ω(−u, h)) / Σ ω² over R/8 cells "
-               f"with |u| ≤ 1.5 at all depths, ≥ {MIRROR:g}", indentation_pair),
-    FieldCheck("4", f"Fig. 4: compression under the ball: mean ∇·v ≤ −{_S} in the column under "
-               "the ball (|u| < 0.5, the slab's whole depth)", indentation_compression),
-    FieldCheck("5", "Fig. 5, P = −40 while lifting (snapshots chosen as for Fig. 4): a "
-               "vortex–antivortex pair on each side of the ball: on each side the band's ω "
-               f"profile in R/4 cells over 0 < |u| < 2 has a cell ≥ +{_S} and one ≤ −{_S}",
-               lift_pairs),
-    FieldCheck("5", "Fig. 5: three maxima of |v|, under the ball and on both sides: the band's "
-               "|v| profile in R/8 cells over |u| < 2 has interior local maxima standing out by "
-               f"≥ {PROMINENCE:.0%} of its largest value at |u| < 0.5, at u ≤ −0.5 and at "
-               "u ≥ 0.5 (counts listed)", lift_speed_maxima),
+    FieldCheck(Spec("fig3_vortices", "6 (Fig. 3)",
+                    f"Fig. 3, P = 25 while pulling (the last {SNAPSHOTS} snapshots of the pull): "
+                    "a clockwise vortex almost under the ball and a counter-clockwise one behind "
+                    f"it: band mean ω ≤ −{_S} under the ball (|u| < 0.5) and ≥ +{_S} behind it "
+                    "(−1.5 < u < −0.5)", f"{_FIELD_UNIT}), the weaker of the two", "model text",
+                    _FIG3), sliding_vortices),
+    FieldCheck(Spec("fig3_front", "6 (Fig. 3)", "Fig. 3: compression in front of the ball: band "
+                    f"mean ∇·v ≤ −{_S} in front (0.5 < u < 1.5)", f"{_FIELD_UNIT})", "model text",
+                    _FIG3_WAVES), front_compression),
+    FieldCheck(Spec("fig3_wake", "6 (Fig. 3)", "Fig. 3: alternating extension and compression "
+                    "behind the ball: the band's ∇·v profile in R/4 cells over −3 < u < −0.5 has "
+                    f"a cell ≥ +{_S} and one ≤ −{_S}", f"{_FIELD_UNIT}), the weaker lobe",
+                    "model text", _FIG3_WAVES), wake_waves),
+    FieldCheck(Spec("fig4_pair", "6 (Fig. 4)", "Fig. 4, P = 100 during indentation (the fastest "
+                    "snapshot of the load phase, the one drawn, and its neighbours, "
+                    f"{SNAPSHOTS} in all): a symmetric vortex/antivortex pair: band mean ω left "
+                    "(−1.5 < u < −0.5) and right (0.5 < u < 1.5) of the ball of opposite signs, "
+                    f"each at least {_S} in size, and the antisymmetry correlation of ω, "
+                    "Σ ω(u, h)·(−ω(−u, h)) / Σ ω² over R/8 cells with |u| ≤ 1.5 at all depths, "
+                    f"≥ {MIRROR:g}", f"{_FIELD_UNIT}, the correlation's {MIRROR:g}), the weaker",
+                    "model text", _FIG4), indentation_pair),
+    FieldCheck(Spec("fig4_compression", "6 (Fig. 4)", "Fig. 4: compression under the ball: mean "
+                    f"∇·v ≤ −{_S} in the column under the ball (|u| < 0.5, the slab's whole "
+                    "depth)", f"{_FIELD_UNIT})", "model text", _FIG4), indentation_compression),
+    FieldCheck(Spec("fig5_pairs", "6 (Fig. 5)", "Fig. 5, P = −40 while lifting (snapshots chosen "
+                    "as for Fig. 4): a vortex–antivortex pair on each side of the ball: on each "
+                    f"side the band's ω profile in R/4 cells over 0 < |u| < 2 has a cell ≥ +{_S} "
+                    f"and one ≤ −{_S}", f"{_FIELD_UNIT}), the weakest lobe", "model text",
+                    ("On each side of the ball in subplot (b), one can see a couple of "
+                     "vortex-antivortex pairs, caused here by a combination of compression of the "
+                     "elastic foundation directly under the ball and its extension on both "
+                     "sides.",)), lift_pairs),
+    FieldCheck(Spec("fig5_maxima", "6 (Fig. 5)", "Fig. 5: three maxima of |v|, under the ball "
+                    "and on both sides: the band's |v| profile in R/8 cells over |u| < 2 has "
+                    f"interior local maxima standing out by ≥ {PROMINENCE:.0%} of its largest "
+                    "value at |u| < 0.5, at u ≤ −0.5 and at u ≥ 0.5 (counts listed)",
+                    f"(prominence − threshold) / threshold (the threshold {PROMINENCE:.0%} of the "
+                    "profile's largest value) of the weakest region's most prominent maximum, −1 "
+                    "where a region has none", "model text",
+                    ("It has a maximum directly under the ball and two maximums on both its "
+                     "sides.",)), lift_speed_maxima),
 )
 
 
@@ -402,14 +982,15 @@ def _number(v: float | int) -> str:
 
 
 def field_claim(check: FieldCheck, snaps: Sequence[FieldSnapshot], when: str) -> Claim:
-    """``check`` on each snapshot: passes when it holds in more than half of them."""
+    """``check`` on each snapshot: passes when it holds in more than half of them; the margin is
+    the (n//2 + 1)-th best snapshot's (> 0 exactly when more than half hold)."""
     results = [check.measure(s) for s in snaps]
-    held = sum(ok for _, ok in results)
+    margins = sorted((m for _, m in results), reverse=True)
+    held = sum(m > 0 for m in margins)
     numbers = "; ".join(f"{name} " + ", ".join(_number(values[name]) for values, _ in results)
                         for name in results[0][0])
-    return Claim(f"6 (Fig. {check.figure})", check.claim,
-                 f"holds in {held} of {len(snaps)} snapshots ({when}); {numbers}",
-                 2 * held > len(snaps))
+    return check.spec.result(f"holds in {held} of {len(snaps)} snapshots ({when}); {numbers}",
+                             margins[len(margins) // 2])
 
 
 def _times(run: Run, ks: np.ndarray) -> str:
@@ -418,8 +999,8 @@ def _times(run: Run, ks: np.ndarray) -> str:
 
 
 def evaluate_fields(directory: str | Path) -> list[Claim]:
-    """Every regime-6 claim (Figures 3–5) on the run files in a preset's directory; a claim
-    whose run file is missing or unusable says so and fails."""
+    """Every regime-6 claim (Figures 3–5) on the run files in a directory; a claim whose run
+    file is missing or unusable is not evaluated and says why."""
     claims = []
     for fig, (name, select) in FIELD_RUNS.items():
         checks = [c for c in FIELD_CHECKS if c.figure == fig]
@@ -428,7 +1009,73 @@ def evaluate_fields(directory: str | Path) -> list[Claim]:
             ks = select(run)
             snaps = field_snapshots(run, ks)
         except (OSError, ValueError, KeyError) as e:
-            claims += [Claim(f"6 (Fig. {fig})", c.claim, f"not checked: {e}", False) for c in checks]
+            claims += [c.spec.not_evaluated(f"{name}: {e}") for c in checks]
             continue
         claims += [field_claim(c, snaps, _times(run, ks)) for c in checks]
     return claims
+
+
+SPECS: tuple[Spec, ...] = (GROW, SETTLED, SADDLE_DEPTH_SPEC, SADDLE_SPEC, HOLD, SMALL_CONTACT,
+                           FRICTION_SMALL, LEVITATION, DETACH, STEADY_SPEC, TAU, FAR_FIELD,
+                           SLAB_SIZE_SPEC, SLAB_FLAT, *(c.spec for c in FIELD_CHECKS))
+"""Every claim, in report order (``evaluate`` then ``evaluate_fields``)."""
+
+
+def paper_runs(directory: str | Path, loads: Iterable[float] | None = None) -> dict[float, Run]:
+    """The complete paper-scene runs ``paper_P<load>.h5`` in a directory (the sweep's names),
+    keyed by load: those of ``loads``, or every one there (dense ``_snap`` runs left out)."""
+    directory = Path(directory)
+    if loads is None:
+        paths = [p for p in directory.glob("paper_P*.h5") if "_snap" not in p.name]
+    else:
+        paths = [directory / f"paper_P{float(p):+g}.h5" for p in loads]
+    runs = {}
+    for path in paths:
+        try:
+            run = open_run(path)
+        except (OSError, ValueError):
+            continue
+        if run.complete:
+            runs[float(run.parameters["scene"]["load"])] = run
+    return runs
+
+
+def evaluate_directory(directory: str | Path, loads: Iterable[float] | None = None) -> list[Claim]:
+    """Every claim (``SPECS``) on the run files in a directory: ``evaluate`` on its paper-scene
+    runs (``paper_runs``), ``evaluate_fields`` on its field runs."""
+    return evaluate(paper_runs(directory, loads)) + evaluate_fields(directory)
+
+
+CHANGES: tuple[tuple[str, str, str], ...] = (
+    ("regime 1", "one claim: P = 0…100: D_ind, A and |Fx| grow monotonically with P; the ball has "
+     "settled (|dD/dt| < 0.05) before the pull starts",
+     "two claims with the same tests: `grow` (source: the experiment's areas and Fx = τ0·A) and "
+     "`settled` (source: the model text)"),
+    ("regime 2", "P = −10: |D(t=12)| < 1, \"contact small but non-zero\" tested as A > 0 at the "
+     "record nearest t = 12",
+     "`saddle_depth`: the same |D| < 1, contact at every record of the last 2 time units of the "
+     "load (stricter); \"small\" is tested now, in `small_contact`"),
+    ("regime 2", "—", "new: `saddle`, the zero-depth load P0 (interpolated) in [−15, −5], "
+     "reported apart from the detachment threshold"),
+    ("regime 3", "one claim: P = −10, −5: contact kept while sliding, mean Fz < 0, friction small "
+     "but non-zero (0 < mean |Fx| < half of P = 25's)",
+     "`hold` (contact kept, mean Fz < 0; model text, Video S3); `friction_small` marked ours (the "
+     "paper's \"very small\" friction is said of levitation), non-zero now ≥ 1 % of P = 25's "
+     "(stricter than > 0); new `small_contact` (mean A below P = 25's)"),
+    ("regime 3", "—", "new: `levitation`, loads with D_ind < 0 at the end of the load that keep "
+     "contact: friction between 1 % and 25 % of P = 25's"),
+    ("regime 4", "the rate tolerance around −0.1·|P| (γ = 0.1 fixed)",
+     "around −γ·|P| with γ the run's Ball.gamma (Eq. 13; the same at the paper's γ); the other "
+     "tests unchanged"),
+    ("regime 5", "one claim: steady sliding at P ≥ 0 (fitted change of |Fx| < 20 % over the last "
+     "10 time units) and one τ0 (every Fx/A within ±25 % of the mean)",
+     "`steady`: the fitted change as before and also the mean |Fx| over the last 10 within 10 % "
+     "of the 10 before, at every P ≥ 0 and every load that keeps contact (stricter); `tau`: "
+     "unchanged; both marked as the experiment's"),
+    ("regime 6", "a field claim whose run file is missing fails",
+     "it is not evaluated (screening on a subset); scripts/validate.py still exits non-zero "
+     "for a claim of the checked preset that is not evaluated"),
+    ("—", "—", "new: `far_field` (Fig. 3a's caption), `slab_size` and `slab_flat` (the starting "
+     "slab)"),
+)
+"""Every change to the claims of the previous validation.py: (where, old form, new form)."""

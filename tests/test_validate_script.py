@@ -32,3 +32,26 @@ def test_convergence_section_tabulates_dt_halved_and_f32(tmp_path):
 def test_convergence_section_without_a_bench_says_how_to_make_one(tmp_path):
     lines = load().convergence_section(tmp_path / "nothing" / "results.json")
     assert any("taichi-adhesion bench --out" in line for line in lines)
+
+
+def test_claims_section_lists_every_claim_its_source_words_and_the_changes():
+    from taichi_adhesion.validation import CHANGES, SPECS
+
+    lines = load().claims_section()
+    rows = [line for line in lines if line.startswith("| `")]
+    assert [r.split("`")[1] for r in rows] == [s.key for s in SPECS]
+    friction = next(r for r in rows if r.startswith("| `friction_small`"))
+    assert "| ours |" in friction and "It is very small, but it still exists." in friction
+    assert "\\|Fx\\|" in friction  # a bar inside a cell is escaped
+    assert sum(line.startswith("| regime") or line.startswith("| —") for line in lines) >= len(CHANGES)
+
+
+def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):
+    from taichi_adhesion.validation import SPECS
+
+    claims = [SPECS[0].result("m", 0.25), SPECS[1].result("m", -3.0), SPECS[2].not_evaluated("no run")]
+    lines = load().preset_section("x", claims, tmp_path)
+    assert "Total margin -0.75 over 2 claims evaluated; 1 pass." in lines
+    body = [line for line in lines if line.startswith("| `")]
+    assert body[0].endswith("| +0.25 | pass |") and body[1].endswith("| -3 | **fail** |")
+    assert body[2].endswith("| — | not evaluated |")

@@ -1,49 +1,267 @@
-"""The automated claims on synthetic runs: each check can pass and can fail."""
+"""The claims and their margins on synthetic runs and on a tiny real slab: each claim can pass
+(margin > 0) and fail (margin < 0), with the margin its spec states; a claim without its loads
+or files is not evaluated."""
+import math
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from taichi_adhesion.validation import detachment, positive_loads, shear_stress
+from taichi_adhesion import validation as V
+from taichi_adhesion.lattice import triangular
+from taichi_adhesion.params import Slab
 from test_summary import synthetic
 
-
-def test_detachment_passes_only_at_the_overdamped_rate(tmp_path):
-    good = {p: synthetic(tmp_path / f"g{p}.h5", p, lambda t, p=p: 0.0 if t < 12 else -0.1 * abs(p) * (t - 12),
-                         lambda t: 20.0 if t < 13 else 0.0) for p in (-45.0, -50.0)}
-    assert detachment(good).passed is False  # Fz = P in the synthetic file, not 0
-    # With Fz = 0 after detaching the claim holds; a slower rise fails it.
-    for p, run in good.items():
-        run.observables["Fz"].value[:] = 0.0
-    assert detachment(good).passed
-    slow = {p: synthetic(tmp_path / f"s{p}.h5", p, lambda t, p=p: -0.05 * abs(p) * max(t - 12, 0),
-                         lambda t: 0.0) for p in (-45.0, -50.0)}
-    for run in slow.values():
-        run.observables["Fz"].value[:] = 0.0
-    assert not detachment(slow).passed
+PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "computation-12-00107.md"
+GAMMA = {"ball": {"gamma": 0.1, "R": 10.0}}
 
 
-def test_positive_loads_need_monotonic_growth_and_settling(tmp_path):
+def by_key(claims):
+    return {c.key: c for c in claims}
+
+
+@pytest.mark.skipif(not PAPER.exists(), reason="the paper file (shared/paper) is not beside the repository")
+def test_every_quote_is_verbatim_in_the_paper():
+    text = PAPER.read_text()
+    for spec in V.SPECS:
+        assert spec.quote, spec.key
+        for sentence in spec.quote:
+            assert sentence in text, (spec.key, sentence)
+
+
+def test_specs_are_unique_sourced_and_all_reported():
+    keys = [s.key for s in V.SPECS]
+    assert len(set(keys)) == len(keys)
+    assert {s.source for s in V.SPECS} <= set(V.SOURCES)
+    assert by_key(V.SPECS)["friction_small"].source == "ours"  # the paper's "very small" is levitation's
+    assert {by_key(V.SPECS)[k].source for k in ("steady", "tau", "grow")} == {"experiment"}
+    with pytest.raises(ValueError, match="source = 'paper' is invalid"):
+        V.Spec("x", "1", "claim", "unit", "paper", ("q",))
+    # evaluate + evaluate_fields report every spec once, in SPECS' order, even with nothing run
+    assert [c.key for c in V.evaluate({}) + V.evaluate_fields(Path("/nonexistent"))] == keys
+
+
+def test_margin_sign_is_the_verdict_and_the_total_clips():
+    spec = V.SPECS[0]
+    good, bad, none = spec.result("", 0.4), spec.result("", -7.0), spec.not_evaluated("why")
+    assert good.passed and good.status == "pass" and not bad.passed and bad.status == "fail"
+    assert none.status == "not evaluated" and not none.passed and not none.evaluated
+    assert spec.result("", math.nan).margin == -math.inf  # nothing measurable fails
+    assert V.total_margin([good, bad, none]) == pytest.approx(0.4 - 1.0)
+
+
+def test_contact_and_band_margins():
+    assert V.contact_margin(np.array([10.0, 20.0, 30.0])) == pytest.approx(0.5)
+    assert V.contact_margin(np.array([10.0, 0.0, 0.0, 10.0])) == pytest.approx(-0.5)
+    assert V.band_margin(0.2, 0.01, 0.5) == pytest.approx(0.6)
+    assert V.band_margin(0.0, 0.01, 0.5) == pytest.approx(-1.0)
+
+
+def detaching(tmp_path, name, load, rate, Fz=0.0, gamma=0.1):
+    return synthetic(tmp_path / f"{name}{load}.h5", load,
+                     lambda t: 0.0 if t < 12 else -rate * abs(load) * (t - 12),
+                     lambda t: 20.0 if t < 13 else 0.0, Fz_of_t=lambda t: Fz if t >= 13 else load,
+                     model={"ball": {"gamma": gamma}})
+
+
+def test_detachment_margin_is_the_weakest_of_rate_contact_and_force(tmp_path):
+    good = {p: detaching(tmp_path, "g", p, 0.1) for p in (-45.0, -50.0)}
+    claim = V.detachment(good)
+    # contact last at t = 12.9, the final window starts at 20: (20 − 12.9)/10
+    assert claim.passed and claim.margin == pytest.approx(0.71, abs=0.011)
+    slow = {p: detaching(tmp_path, "s", p, 0.05) for p in (-45.0, -50.0)}
+    assert V.detachment(slow).margin == pytest.approx(1 - 0.05 / 0.01, rel=1e-6)  # −4
+    pulling = {p: detaching(tmp_path, "f", p, 0.1, Fz=-1e-3) for p in (-45.0, -50.0)}
+    assert V.detachment(pulling).margin == pytest.approx(1 - 1e-3 / 1e-6)
+    # γ is the run's: a ball of γ = 0.2 rising at 0.1·|P| is too slow
+    stiff = {-45.0: detaching(tmp_path, "y", -45.0, 0.1, gamma=0.2)}
+    assert V.detachment(stiff).margin == pytest.approx(1 - 0.5 / 0.1, rel=1e-6)
+    assert V.detachment({}).status == "not evaluated"
+
+
+def test_positive_loads_grow_and_settle(tmp_path):
     runs = {p: synthetic(tmp_path / f"p{p}.h5", p, lambda t, p=p: min(t, 4.0) * (1 + p / 50),
                          lambda t, p=p: 10.0 + p) for p in (0.0, 25.0, 50.0)}
-    assert positive_loads(runs).passed
+    assert V.positive_loads(runs).margin == pytest.approx(1.0)  # even growth in all three
+    assert V.settled(runs).margin == pytest.approx(1.0)
+    shrinking = {p: synthetic(tmp_path / f"q{p}.h5", p, lambda t, p=p: min(t, 4.0) * (1 + p / 50),
+                              lambda t, p=p: 60.0 - p) for p in (0.0, 25.0, 50.0)}
+    assert V.positive_loads(shrinking).margin == pytest.approx(-1.0)
     creeping = {p: synthetic(tmp_path / f"c{p}.h5", p, lambda t, p=p: 0.2 * t * (1 + p / 50),
                              lambda t, p=p: 10.0 + p) for p in (0.0, 25.0, 50.0)}
-    assert not positive_loads(creeping).passed
+    assert V.settled(creeping).margin == pytest.approx(1 - 0.4 / 0.05)  # dD/dt 0.4 at P = 50
+    assert V.positive_loads({25.0: runs[25.0]}).status == "not evaluated"
 
 
-def test_shear_stress_needs_one_tau_and_a_steady_slide(tmp_path):
+def test_shear_stress_and_steady_friction(tmp_path):
     # synthetic(): Fx = −0.5·A, so Fx/A = 0.5 at every load and constant in time
-    runs = {p: synthetic(tmp_path / f"t{p}.h5", p, lambda t: 1.0, lambda t, p=p: 10.0 + p)
+    runs = {p: synthetic(tmp_path / f"t{p}.h5", p, lambda t: 1.0, lambda t, p=p: 10.0 + p, t_end=35.0)
             for p in (0.0, 25.0, 50.0)}
-    claim = shear_stress(runs)
-    assert claim.passed and "τ0 = 0.50" in claim.measured
-    growing = {p: synthetic(tmp_path / f"u{p}.h5", p, lambda t: 1.0, lambda t, p=p: (10.0 + p) * (1 + t / 10))
+    claim = V.shear_stress(runs)
+    assert claim.margin == pytest.approx(1.0) and "τ0 = 0.50" in claim.measured
+    assert V.steady_friction(runs).margin == pytest.approx(1.0)
+    spread = {p: synthetic(tmp_path / f"s{p}.h5", p, lambda t: 1.0, lambda t: 20.0,
+                           Fx_of_t=lambda t, p=p: -10.0 * (1 + p / 50)) for p in (0.0, 25.0, 50.0)}
+    assert V.shear_stress(spread).margin == pytest.approx(1 - (1 / 3) / 0.25)  # τ 0.5, 0.75, 1
+    growing = {p: synthetic(tmp_path / f"u{p}.h5", p, lambda t: 1.0,
+                            lambda t, p=p: (10.0 + p) * (1 + t / 10), t_end=35.0)
                for p in (0.0, 25.0, 50.0)}
-    assert not shear_stress(growing).passed
+    # mean |Fx| over (25, 35] against (15, 25]: (1 + 3.005)/(1 + 2.005) → 1 − 0.333/0.1
+    assert V.steady_friction(growing).margin == pytest.approx(1 - (4.005 / 3.005 - 1) / 0.1)
+    short = {25.0: synthetic(tmp_path / "short.h5", 25.0, lambda t: 1.0, lambda t: 10.0, t_end=25.0)}
+    assert V.steady_friction(short).status == "not evaluated"  # 13 units of pull < 2 windows
+
+
+def negative(tmp_path, name, load, A, Fx=None, D=1.0):
+    return synthetic(tmp_path / f"{name}{load}.h5", load, lambda t: D, A, Fx_of_t=Fx)
+
+
+def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
+    runs = {p: negative(tmp_path, "n", p, lambda t: 20.0) for p in (-10.0, -5.0)}
+    runs[25.0] = negative(tmp_path, "n", 25.0, lambda t: 30.0)
+    claims = by_key(V.evaluate(runs))
+    assert claims["hold"].margin == pytest.approx(1.0)  # kept (min A = mean A), Fz = P
+    assert claims["small_contact"].margin == pytest.approx(1 - 20 / 30)
+    # |Fx| 10 against 15 at P = 25: 67 % > 50 %: ours fails by (0.667 − 0.5)/0.5
+    assert claims["friction_small"].margin == pytest.approx(1 - (10 / 15) / 0.5)
+    assert "−10, −5" in claims["hold"].claim
+    lost = {**runs, -10.0: negative(tmp_path, "l", -10.0, lambda t: 20.0 if t < 20 else 0.0)}
+    # no contact from t = 20 to 30: 101 of the pull's 181 records
+    assert V.sliding_under_negative_load(lost).margin == pytest.approx(-101 / 181)
+    only = V.sliding_under_negative_load({-5.0: runs[-5.0]})
+    assert only.passed and "not run: P = -10" in only.measured
+    assert V.negative_load_friction({-5.0: runs[-5.0]}).status == "not evaluated"  # no P = 25
+
+
+def test_levitation_friction_needs_very_small_non_zero_friction(tmp_path):
+    ref = negative(tmp_path, "r", 25.0, lambda t: 30.0)  # |Fx| = 15
+    low = negative(tmp_path, "v", -20.0, lambda t: 20.0, Fx=lambda t: -0.75, D=-1.0)  # 5 %
+    assert V.levitation_friction({25.0: ref, -20.0: low}).margin == pytest.approx(1 - 0.05 / 0.25)
+    none = negative(tmp_path, "z", -20.0, lambda t: 20.0, Fx=lambda t: 0.0, D=-1.0)
+    assert V.levitation_friction({25.0: ref, -20.0: none}).margin == pytest.approx(-1.0)
+    pressed = negative(tmp_path, "w", -20.0, lambda t: 20.0, D=1.0)  # D > 0: not levitating
+    assert V.levitation_friction({25.0: ref, -20.0: pressed}).status == "not evaluated"
+
+
+def test_saddle_is_interpolated_and_bounded(tmp_path):
+    def at(depths):
+        at.calls += 1
+        return {p: synthetic(tmp_path / f"d{at.calls}_{p}.h5", p, lambda t, d=d: d, lambda t: 10.0)
+                for p, d in depths.items()}
+
+    at.calls = 0
+
+    runs = at({-10.0: -1.0, -5.0: 1.0, 25.0: 4.0})
+    claim = V.saddle(runs)
+    assert "P0 = -7.5" in claim.measured and claim.margin == pytest.approx(1 - 2.5 / 5)
+    assert V.saddle(at({-10.0: 1.0, 25.0: 4.0})).status == "not evaluated"  # P0 < −10: in or out?
+    below = V.saddle(at({-50.0: 1.0, 25.0: 4.0}))  # P0 < −50
+    assert below.margin == pytest.approx(1 - 40 / 5)
+    assert "saddle: P0 = -7.5" in V.thresholds(runs)
+
+
+def test_detachment_bracket_is_reported_apart(tmp_path):
+    runs = {-45.0: detaching(tmp_path, "b", -45.0, 0.1)}
+    runs.update({p: negative(tmp_path, "k", p, lambda t: 20.0) for p in (-10.0, 25.0)})
+    assert V.detachment_bracket(runs) == (-45.0, -10.0)
+    assert "between -45 (detaches) and -10 (keeps contact)" in V.thresholds(runs)
+
+
+# ------------------------------------------------ far field and the starting slab
+
+R_FAR = 10.0
+GRID = np.stack(np.meshgrid(np.arange(0.0, 100.0), np.arange(0.0, 20.0)), axis=-1).reshape(-1, 2)
+
+
+def field_run(tmp_path, name, speed_behind, speed_ahead, slab=None):
+    """P = 25 with snapshots every 5 units; the ball at x = 50 (R = 10): automata more than 15
+    behind move at ``speed_behind`` along x, more than 15 ahead at ``speed_ahead``."""
+    x0 = GRID if slab is None else slab
+
+    def state(t):
+        v = np.zeros_like(x0)
+        v[x0[:, 0] < 35, 0] = speed_behind
+        v[x0[:, 0] > 65, 0] = speed_ahead
+        return x0, v
+
+    return synthetic(tmp_path / f"{name}.h5", 25.0, lambda t: 1.0, lambda t: 20.0, slab=state,
+                     model={"ball": {"R": R_FAR, "gamma": 0.1},
+                            "slab": {"columns": 100, "rows": 20, "spacing": 1.0}},
+                     reference={"surface_y": 19.0, "top": list(range(1900, 2000))},
+                     ball_of_t=lambda t: (50.0, 29.0))
+
+
+def test_far_field_margin_is_the_fastest_side(tmp_path):
+    assert V.far_field({25.0: field_run(tmp_path, "rest", 0.02, 0.05)}).margin == pytest.approx(0.5)
+    dragged = V.far_field({25.0: field_run(tmp_path, "drag", 0.4, 0.0)})
+    assert dragged.margin == pytest.approx(1 - 0.4 / 0.1) and "behind [0.4, 0.4, 0.4]" in dragged.measured
+    bare = {25.0: synthetic(tmp_path / "bare.h5", 25.0, lambda t: 1.0, lambda t: 20.0)}
+    assert V.far_field(bare).status == "not evaluated"  # no snapshots
+
+
+def lattice_slab(columns=40, rows=8):
+    lat = triangular(Slab(columns=columns, rows=rows))
+    return lat.positions.copy(), lat.top
+
+
+def slab_run(tmp_path, name, x, top, columns=40, rows=8):
+    return synthetic(tmp_path / f"{name}.h5", 25.0, lambda t: 1.0, lambda t: 20.0,
+                     slab=lambda t: (x, np.zeros_like(x)),
+                     model={"slab": {"columns": columns, "rows": rows, "spacing": 1.0}},
+                     reference={"surface_y": float(x[top, 1].mean()), "top": top.tolist()})
+
+
+def test_slab_shape_against_the_lattice_as_built(tmp_path):
+    x, top = lattice_slab()
+    runs = {25.0: slab_run(tmp_path, "built", x, top)}
+    # as built: 39.5 wide (1 %), 7·√3/2 = 6.06 thick against 8·√3/2 = 6.93 (12.5 %)
+    assert V.slab_size(runs).margin == pytest.approx(1 - 0.125 / 0.15, abs=1e-6)
+    assert V.slab_flat(runs).margin == pytest.approx(1.0)
+    swollen = x * np.array([1.0, 1.5])
+    assert V.slab_size({25.0: slab_run(tmp_path, "swollen", swollen, top)}).margin == \
+        pytest.approx(1 - (1.5 * 7 / 8 - 1) / 0.15, abs=1e-6)
+    bent = x.copy()
+    bent[top[len(top) // 2], 1] += 3.0  # one top automaton 3 up in the middle
+    assert V.slab_flat({25.0: slab_run(tmp_path, "bent", bent, top)}).margin == pytest.approx(1 - 3 / 2)
+
+
+def test_paper_slab_is_compared_with_lx_ly(tmp_path):
+    x, top = lattice_slab(200, 40)
+    claim = V.slab_size({25.0: slab_run(tmp_path, "paper", x, top, 200, 40)})
+    # 199.5 × 33.77 against 200 × 35: 3.5 %
+    assert "Lx, Ly 200 × 35" in claim.measured
+    assert claim.margin == pytest.approx(1 - (1 - 39 * math.sqrt(3) / 2 / 35) / 0.15, abs=1e-6)
+
+
+@pytest.fixture(scope="module")
+def tiny_slabs(tmp_path_factory):
+    """The starting slab of a 40 × 8 slab (ball R = 8) as the runner builds it (minimised), at
+    K0 = 1 (swells: the issue's 232 × 55 at full size) and K0 = 30 (keeps its shape)."""
+    from taichi_adhesion.presets import preset
+    from taichi_adhesion.runner import run
+    from taichi_adhesion.scene import paper
+
+    out = {}
+    for K0 in (1.0, 30.0):
+        params = preset("paper").replace(slab={"columns": 40, "rows": 8}, ball={"R": 8.0},
+                                         bonds={"K0": K0})
+        path = tmp_path_factory.mktemp("tiny") / f"K0_{K0:g}.h5"
+        run(path, params, paper(25.0).truncated(0.1), progress=False)
+        out[K0] = {25.0: V.open_run(path)}
+    return out
+
+
+def test_real_slab_shape_fails_soft_and_passes_stiff(tiny_slabs):
+    soft, stiff = by_key(V.evaluate(tiny_slabs[1.0])), by_key(V.evaluate(tiny_slabs[30.0]))
+    assert soft["slab_size"].margin < -1 and soft["slab_flat"].margin < 0
+    assert stiff["slab_size"].margin > 0 and stiff["slab_flat"].margin > 0
+    # a scene cut before the load: what needs the load or the pull is not evaluated
+    assert soft["hold"].status == soft["far_field"].status == soft["settled"].status == "not evaluated"
 
 
 # ------------------------------------------------ regime 6: field statistics on synthetic flows
 
-from taichi_adhesion import fields, validation as V
+from taichi_adhesion import fields
 from taichi_adhesion.figures import FieldFrame
 from test_fields import lattice
 
@@ -89,43 +307,48 @@ def test_rigid_rotation_has_uniform_vorticity_of_its_sign():
 
 def test_fig3_vortices_need_clockwise_under_and_counter_clockwise_behind():
     flow = vortices((0.0, 0.25, -1.0), (-1.0, 0.25, 1.0))
-    values, ok = V.sliding_vortices(snap(flow))
-    assert ok and values["ω under"] < -0.1 < 0.1 < values["ω behind"]
-    assert not V.sliding_vortices(snap(-flow))[1]
-    assert not V.sliding_vortices(snap(flow, direction=-1.0))[1]  # the ball pulled to −x
-    assert not V.sliding_vortices(snap(vortices((0.0, 0.25, -1.0))))[1]  # nothing behind
+    values, margin = V.sliding_vortices(snap(flow))
+    assert values["ω under"] < -0.1 < 0.1 < values["ω behind"]
+    assert margin == pytest.approx(min(-values["ω under"], values["ω behind"]) / 0.1 - 1)
+    assert V.sliding_vortices(snap(-flow))[1] < 0
+    assert V.sliding_vortices(snap(flow, direction=-1.0))[1] < 0  # the ball pulled to −x
+    assert V.sliding_vortices(snap(vortices((0.0, 0.25, -1.0))))[1] < 0  # nothing behind
 
 
 def test_fig3_compression_in_front_and_alternation_behind():
-    assert V.front_compression(snap(radial(-0.1)))[1]
-    assert not V.front_compression(snap(radial(0.1)))[1]
+    values, margin = V.front_compression(snap(radial(-0.1)))
+    assert margin == pytest.approx(-values["∇·v in front"] / 0.1 - 1) and margin > 0
+    assert V.front_compression(snap(radial(0.1)))[1] < 0
     k = 2 * np.pi / R  # ∇·v = 0.1 k cos(k (x − X)): extension and compression every R/2
     wave = np.stack([0.1 * np.sin(k * (SLAB[:, 0] - BALL[0])), np.zeros(len(SLAB))], axis=1)
-    assert V.wake_waves(snap(wave))[1] and V.wake_waves(snap(-wave))[1]
-    assert not V.wake_waves(snap(radial(0.1)))[1]
+    assert V.wake_waves(snap(wave))[1] > 0 and V.wake_waves(snap(-wave))[1] > 0
+    assert V.wake_waves(snap(radial(0.1)))[1] < 0
 
 
 def test_fig4_pair_must_be_opposite_and_mirror_antisymmetric():
     pair = vortices((-1.0, 0.5, 1.0), (1.0, 0.5, -1.0))
-    values, ok = V.indentation_pair(snap(pair))
-    assert ok and values["antisymmetry"] > 0.9 and values["ω left"] > 0 > values["ω right"]
+    values, margin = V.indentation_pair(snap(pair))
+    assert margin > 0 and values["antisymmetry"] > 0.9 and values["ω left"] > 0 > values["ω right"]
     same = vortices((-1.0, 0.5, 1.0), (1.0, 0.5, 1.0))
-    values, ok = V.indentation_pair(snap(same))
-    assert not ok and values["antisymmetry"] < -0.9
+    values, margin = V.indentation_pair(snap(same))
+    assert values["antisymmetry"] < -0.9
+    # same signs: the weaker has to flip and reach 0.1; the correlation fails by more
+    weaker = min(abs(values["ω left"]), abs(values["ω right"]))
+    assert margin == pytest.approx(min(-(weaker + 0.1) / 0.1, values["antisymmetry"] / 0.5 - 1))
     lopsided = vortices((-1.0, 0.5, 1.0), (1.0, 0.5, -0.02))
-    assert not V.indentation_pair(snap(lopsided))[1]
+    assert V.indentation_pair(snap(lopsided))[1] < 0
 
 
 def test_fig4_compression_under_the_ball():
-    assert V.indentation_compression(snap(radial(-0.1)))[1]
-    assert not V.indentation_compression(snap(radial(0.1)))[1]
+    assert V.indentation_compression(snap(radial(-0.1)))[1] > 0
+    assert V.indentation_compression(snap(radial(0.1)))[1] < 0
 
 
 def test_fig5_pairs_on_each_side():
     four = vortices((-0.5, 0.25, 1.0), (-1.5, 0.25, -1.0), (0.5, 0.25, -1.0), (1.5, 0.25, 1.0))
-    assert V.lift_pairs(snap(four))[1] and V.lift_pairs(snap(-four))[1]
+    assert V.lift_pairs(snap(four))[1] > 0 and V.lift_pairs(snap(-four))[1] > 0
     inner = vortices((-0.5, 0.25, 1.0), (0.5, 0.25, -1.0))  # one vortex a side: Fig. 5 here
-    assert not V.lift_pairs(snap(inner))[1]
+    assert V.lift_pairs(snap(inner))[1] < 0
 
 
 def test_fig5_needs_three_speed_maxima():
@@ -133,16 +356,18 @@ def test_fig5_needs_three_speed_maxima():
         vy = sum(a * np.exp(-((SLAB[:, 0] - BALL[0] - u * R) / (R / 4)) ** 2) for u, a in centres)
         return np.stack([np.zeros(len(SLAB)), vy], axis=1)
 
-    values, ok = V.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6), (1.0, 0.6))))
-    assert ok and values == {"maxima under": 1, "maxima left": 1, "maxima right": 1}
-    assert not V.lift_speed_maxima(snap(bumps((0.0, 1.0))))[1]
-    assert not V.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6))))[1]
+    values, margin = V.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6), (1.0, 0.6))))
+    assert margin > 0 and values == {"maxima under": 1, "maxima left": 1, "maxima right": 1}
+    assert V.lift_speed_maxima(snap(bumps((0.0, 1.0))))[1] == -1.0  # no maximum on the sides
+    assert V.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6))))[1] == -1.0
 
 
 def test_maxima_by_prominence():
     p = np.array([0.0, 2.0, 1.0, 3.0, np.nan, 0.0])
     assert V.maxima(p, 0.5).tolist() == [1, 3]
     assert V.maxima(p, 1.5).tolist() == [3]  # the first stands only 1 above the dip at 1
+    idx, prom = V.prominences(p)
+    assert idx.tolist() == [1, 3] and prom.tolist() == [1.0, 3.0]
 
 
 def test_field_claim_holds_in_most_snapshots():
@@ -150,10 +375,13 @@ def test_field_claim_holds_in_most_snapshots():
     squeeze, swell = snap(radial(-0.1)), snap(radial(0.1))
     claim = V.field_claim(check, [squeeze, swell, squeeze], "t = 0")
     assert claim.passed and claim.measured.startswith("holds in 2 of 3 snapshots")
-    assert not V.field_claim(check, [squeeze, swell, swell], "t = 0").passed
+    assert claim.margin == pytest.approx(V.front_compression(squeeze)[1])  # the majority's weakest
+    against = V.field_claim(check, [squeeze, swell, swell], "t = 0")
+    assert not against.passed and against.margin == pytest.approx(V.front_compression(swell)[1])
 
 
-def test_missing_field_runs_are_reported_not_raised(tmp_path):
+def test_missing_field_runs_are_not_evaluated(tmp_path):
     claims = V.evaluate_fields(tmp_path)
-    assert len(claims) == len(V.FIELD_CHECKS)
-    assert all(not c.passed and c.measured.startswith("not checked") for c in claims)
+    assert [c.key for c in claims] == [c.spec.key for c in V.FIELD_CHECKS]
+    assert all(c.status == "not evaluated" and "indent_P+100_snap20.h5" in c.measured
+               for c in claims if c.regime == "6 (Fig. 4)")
