@@ -149,6 +149,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="repair even if the process that wrote the file seems alive (a reused id)")
     from .study import register as register_study
     register_study(sub)
+    from .calibrate import register as register_calibrate
+    register_calibrate(sub)
     sub.add_parser("bench", add_help=False,
                    help="speed against error over the paper protocol (taichi-adhesion bench --help)")
     return ap

@@ -1,0 +1,331 @@
+"""The calibration search (taichi_adhesion/calibrate.py): space files and their errors, the
+search's resumption and table with stand-in runs (files written directly), and a real search on
+a tiny slab (in this process; through the CLI and two worker processes under -m slow)."""
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("optuna")
+
+from taichi_adhesion import calibrate as C  # noqa: E402
+from taichi_adhesion import validation as V  # noqa: E402
+from taichi_adhesion.h5md import RunWriter  # noqa: E402
+from taichi_adhesion.observables import OBSERVABLES  # noqa: E402
+from taichi_adhesion.runner import _plain  # noqa: E402
+
+TINY = """
+[search]
+preset = "paper"
+trials = 3
+confirm = 1
+batch = 2
+seed = 3
+
+[set]
+"slab.columns" = 40
+"slab.rows" = 8
+"ball.R" = 8.0
+"adhesion.detach" = "displacement"
+
+[space]
+"adhesion.f_crit" = {{ low = 1.0, high = 6.0, log = true }}
+"adhesion.rule" = ["tether", "glue"]
+
+[screen]
+t_end = {t_end}
+loads = [-10, 25]
+precision = "f64"
+jobs = {jobs}
+threads = {threads}
+set = {{}}
+
+[confirm]
+t_end = {t_end}
+loads = [-10, 25]
+precision = "f64"
+jobs = {jobs}
+threads = {threads}
+fields = false
+"""
+
+
+def space_file(tmp_path, text=None, name="space.toml", t_end=13.0, jobs=1, threads=2, **kw):
+    path = tmp_path / name
+    path.write_text(text if text is not None else TINY.format(t_end=t_end, jobs=jobs, threads=threads))
+    return C.load_space(path, out=kw.get("out", tmp_path / "out"), table=tmp_path / "calibration.md",
+                        trials=kw.get("trials"), top=kw.get("top"))
+
+
+# ------------------------------------------------------------------------------ space files
+
+def test_space_file_is_read_with_its_defaults(tmp_path):
+    space = space_file(tmp_path)
+    assert space.keys == ("adhesion.f_crit", "adhesion.rule") and space.preset == "paper"
+    f_crit, rule = space.dimensions
+    assert (f_crit.low, f_crit.high, f_crit.log, f_crit.integer) == (1.0, 6.0, True, False)
+    assert rule.choices == ("tether", "glue")
+    assert space.screen.loads == (-10.0, 25.0) and space.confirm.fields is False
+    params = space.params({"adhesion.f_crit": 2.5, "adhesion.rule": "glue"}, space.screen)
+    assert params.adhesion.f_crit == 2.5 and params.adhesion.rule == "glue" and params.slab.columns == 40
+    # what the file leaves out: the screening and confirmation defaults
+    bare = tmp_path / "bare.toml"
+    bare.write_text('[space]\nadhesion.f_shear = { low = 0.5, high = 4.0 }\n"adhesion.seed" = { low = 0, high = 3 }\n')
+    space = C.load_space(bare)
+    assert space.trials == 100 and space.top == 3 and space.sampler == "tpe" and space.preset == "calibrated"
+    assert space.screen.precision == "f32" and space.screen.settings == {"dissipation.cutoff": 4.0}
+    assert space.confirm.loads == C.PAPER_LOADS and space.confirm.t_end == 60.0 and space.confirm.fields
+    assert space.out == Path("runs/calibrate/bare") and space.table == Path("docs/calibration.md")
+    assert space.dimensions[1].integer and not space.dimensions[0].integer  # bare dotted key read too
+
+
+@pytest.mark.parametrize("edit, message", [
+    ('[sweep]\nx = 1\n', "sweep = {'x': 1} is invalid: allowed tables are [search]"),
+    ('[search]\nworkers = 2\n', "workers = 2 is invalid: unknown key in [search]; keys are preset"),
+    ('[search]\npreset = "best"\n', "preset = 'best' is invalid: allowed values are paper, calibrated"),
+    ('[search]\nsampler = "grid"\n', "sampler = 'grid' is invalid: allowed values are tpe, random"),
+    ('[search]\ntrials = 0\n', "trials = 0 is invalid: must be an integer >= 1"),
+    ('[space]\n"bond.K0" = [1, 2]\n', "bond.K0 = [1, 2] is invalid: keys are GROUP.FIELD with GROUP one of slab"),
+    ('[space]\n"bonds.k0" = [1, 2]\n', "bonds.k0 = [1, 2] is invalid: unknown field of bonds; fields are model, K0"),
+    ('[space]\n"bonds.K0" = 3.0\n', "bonds.K0 = 3.0 is invalid: a [space] entry is a list of choices or a table"),
+    ('[space]\n"bonds.K0" = { low = 3.0, high = 1.0 }\n', "low and high must be finite numbers with low < high"),
+    ('[space]\n"bonds.K0" = { low = 0.0, high = 1.0, log = true }\n', "a log range needs low > 0"),
+    ('[space]\n"bonds.K0" = { low = 1.0, hi = 2.0 }\n', "unknown range key 'hi'; allowed: low, high, log, step"),
+    ('[space]\n"adhesion.spread" = { low = 0.0, high = 1.5 }\n', "Adhesion.spread = 1.5 is invalid: must be a number in [0, 1)"),
+    ('[space]\n"adhesion.rule" = ["glue", "sticky"]\n', "Adhesion.rule = 'sticky' is invalid: allowed values are"),
+    ('[space]\n"adhesion.rule" = []\n', "a list of choices must be non-empty"),
+    ('[set]\n"adhesion.f_crit" = 2.0\n', "adhesion.f_crit = 2.0 is invalid: this key is searched in [space]; it cannot also be fixed in [set]"),
+    ('[space]\n"adhesion.rule" = ["tether", "glue"]\n"adhesion.f_shear" = { low = 0.0, high = 1.0 }\n',
+     "Adhesion.f_shear = 0.0 is invalid: must be a finite number > 0"),
+    ('[screen]\nprecision = "f16"\n', "precision = 'f16' is invalid: allowed values are f32, f64"),
+    ('[screen]\nloads = []\n', "loads = [] is invalid: must be a non-empty list of distinct numbers"),
+    ('[confirm]\njobs = 0\n', "jobs = 0 is invalid: must be an integer >= 1"),
+    ('[screen]\nset = { "adhesion.rule" = "glue" }\n', "this key is searched; [screen] cannot override it"),
+    ('[confirm]\nwindow = 5\n', "window = 5 is invalid: unknown key in [confirm]; keys are t_end"),
+])
+def test_bad_space_files_name_the_key_the_value_and_what_is_allowed(tmp_path, edit, message):
+    text = TINY.format(t_end=13.0, jobs=1, threads=2)
+    table = edit.split("]")[0] + "]"
+    if table in text:  # replace that table's body by the edit's
+        head, _, tail = text.partition(table)
+        rest = tail.split("\n[", 1)
+        text = head + edit + ("\n[" + rest[1] if len(rest) > 1 else "")
+    else:
+        text += "\n" + edit
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError) as e:
+        C.load_space(path)
+    assert message in str(e.value) and str(path) in str(e.value)
+
+
+def test_the_example_space_file_is_valid():
+    space = C.load_space(Path(__file__).resolve().parents[1] / "examples" / "calibrate_space.toml")
+    assert space.screen.loads == (-45.0, -10.0, -5.0, 25.0, 100.0) and space.confirm.fields
+    assert "adhesion.detach" in space.keys and space.trials >= 100
+
+
+def test_empty_space_and_missing_file_are_refused(tmp_path):
+    path = tmp_path / "none.toml"
+    path.write_text('[search]\ntrials = 2\n')
+    with pytest.raises(ValueError, match=r"\[space\] names no parameter to search"):
+        C.load_space(path)
+    with pytest.raises(ValueError, match="cannot read space file .*nothing.toml: no such file"):
+        C.load_space(tmp_path / "nothing.toml")
+
+
+def test_another_space_in_the_same_out_directory_is_refused(tmp_path):
+    space = space_file(tmp_path)
+    C._study(space)
+    other = space_file(tmp_path, TINY.format(t_end=13.0, jobs=1, threads=2).replace("seed = 3", "seed = 4"),
+                       name="other.toml")
+    with pytest.raises(ValueError, match="holds a search of another space"):
+        C._study(other)
+    # the number of trials, the confirmation and the processes may change
+    C._study(space_file(tmp_path, trials=7, top=0))
+
+
+# ------------------------------------------------------- the search with stand-in runs
+
+class StandIn:
+    """Writes a run file for each run the search asks for, as runner.run records it (model,
+    scene): D_ind = f_crit − 3, A = 20, Fx = −f_crit·A/10, Fz = P. Counts the runs; raises
+    KeyboardInterrupt at run number ``interrupt_at`` (a killed search)."""
+
+    def __init__(self, interrupt_at=None):
+        self.paths, self.interrupt_at = [], interrupt_at
+
+    def __call__(self, path, params, scene):
+        if self.interrupt_at is not None and len(self.paths) + 1 == self.interrupt_at:
+            raise KeyboardInterrupt
+        self.paths.append(Path(path))
+        f = params.adhesion.f_crit
+        w = RunWriter(path, n_particles=4, box=np.array([[0.0, 0.0], [10.0, 10.0]]),
+                      parameters={"model": params.to_dict(), "scene": _plain(scene.to_dict())},
+                      metadata={"creator_version": "t"}, observables=OBSERVABLES,
+                      snapshot_fields=("position",))
+        dt = 0.1
+        for k, t in enumerate(np.arange(0.0, scene.duration + 1e-9, dt)):
+            values = {n: (np.zeros(s) if s else 0.0) for n, s in OBSERVABLES.items()}
+            values.update(indentation=f - 3.0, contact_length=20.0, Fx=-f * 2.0, Fz=scene.load)
+            w.write_observables(k, k * dt, values)
+        w.set_status("complete")
+        w.close()
+        return "", 0.5, 0.4
+
+
+@pytest.fixture()
+def stand_in(monkeypatch, tmp_path):
+    monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path / "cache"))
+    monkeypatch.setattr(C, "_relax_task", lambda params: "")
+    runs = StandIn()
+    monkeypatch.setattr(C, "_run_task", runs)
+    return runs
+
+
+def test_search_scores_every_trial_and_resumes_without_redoing_any(tmp_path, stand_in):
+    space = space_file(tmp_path)
+    confirmed = C.search(space, progress=False)
+    trials = C._study(space).get_trials()
+    assert len(trials) == 3 and len(stand_in.paths) == 3 * 2 + 2  # 3 trials and 1 confirmation, 2 loads
+    for t in trials:  # the value is the total of the margins recorded with it
+        margins = t.user_attrs["margins"]
+        assert set(margins) == {s.key for s in V.SPECS}
+        assert t.value == pytest.approx(sum(min(max(m, -1), 1) for m in margins.values() if m is not None))
+        # D = f_crit − 3 at P = −10: the saddle-depth margin is 1 − |f_crit − 3|
+        assert margins["saddle_depth"] == pytest.approx(min(1 - abs(t.params["adhesion.f_crit"] - 3), 1.0))
+        assert margins["detach"] is None  # no −45, −50 in this screening
+    best = max(trials, key=lambda t: t.value)
+    assert confirmed[0].values["trial"] == best.number and confirmed[0].protocol.name == "confirm"
+    table = space.table.read_text()
+    for t in trials:
+        assert f"| {t.number} | {t.params['adhesion.f_crit']:.4g} | {t.params['adhesion.rule']} |" in table
+    assert "## Confirmed" in table and "`far_field`" in table
+    assert f"{os.cpu_count()} cores" in table and "```toml" in table
+
+    # run again: nothing is run, the table is the same but for the date
+    C.search(space, progress=False)
+    assert len(stand_in.paths) == 8
+    # one more trial (no confirmation): its two runs only
+    more = space_file(tmp_path, trials=4, top=0)
+    C.search(more, progress=False)
+    assert len(stand_in.paths) == 10 and len(C._study(more).get_trials()) == 4
+    assert len(stand_in.paths) == len(set(stand_in.paths))  # no run made twice
+
+
+def test_a_killed_search_asks_the_interrupted_trial_again_and_reuses_its_runs(tmp_path, stand_in,
+                                                                                monkeypatch):
+    space = space_file(tmp_path, trials=2, top=0)
+    killer = StandIn(interrupt_at=4)  # one batch: 2 trials × 2 loads; killed at the last run
+    monkeypatch.setattr(C, "_run_task", killer)
+    with pytest.raises(KeyboardInterrupt):
+        C.search(space, progress=False)
+    first = list(killer.paths)  # 3 runs made before the kill, both trials left running
+    assert len(first) == 3
+    study = C._study(space)
+    assert [t.state.name for t in study.get_trials()] == ["RUNNING", "RUNNING"]
+    values = [t.params for t in study.get_trials()]
+    resumed = StandIn()
+    monkeypatch.setattr(C, "_run_task", resumed)
+    C.search(space, progress=False)
+    trials = C._study(space).get_trials()
+    assert [t.state.name for t in trials] == ["FAIL", "FAIL", "COMPLETE", "COMPLETE"]
+    assert [t.params for t in trials[2:]] == values  # asked again with the same values
+    assert len(resumed.paths) == 1 and resumed.paths[0] not in first  # only the missing run
+    table = space.table.read_text()
+    assert table.count("interrupted (asked again)") == 2
+
+
+def test_combinations_the_model_refuses_are_invalid_points(tmp_path):
+    text = TINY.format(t_end=13.0, jobs=1, threads=2).replace(
+        '"adhesion.detach" = "displacement"\n', "").replace(
+        '"adhesion.rule" = ["tether", "glue"]', '"adhesion.rule" = ["tether", "glue"]\n'
+                                                '"adhesion.detach" = ["stretch", "shear"]')
+    space = space_file(tmp_path, text)  # each choice is valid with some other: the file is read
+    point = C.make_point(space, {"adhesion.f_crit": 3.0, "adhesion.rule": "tether",
+                                 "adhesion.detach": "shear"}, space.screen)
+    assert point.error.startswith("invalid: Adhesion.detach = 'shear' is invalid: 'shear' needs "
+                                  "rule='glue'") and point.total == C.PENALTY
+    one = text.replace('"adhesion.rule" = ["tether", "glue"]\n', "")  # tether (paper) + shear: never
+    with pytest.raises(ValueError, match="Adhesion.detach = 'shear' is invalid: 'shear' needs"):
+        space_file(tmp_path, one, name="one.toml")
+
+
+def test_failed_runs_score_the_penalty(tmp_path, stand_in, monkeypatch):
+    monkeypatch.setattr(C, "_run_task", lambda path, params, scene: ("RunFailed: energy exploded", 1.0, 1.0))
+    space = space_file(tmp_path, trials=1, top=0)
+    C.search(space, progress=False)
+    trial, = C._study(space).get_trials()
+    assert trial.value == C.PENALTY and "RunFailed: energy exploded" in trial.user_attrs["status"]
+    assert C.best_values(C._study(space), 3) == []  # nothing to confirm
+    row = next(line for line in space.table.read_text().splitlines() if line.startswith("| 0 |"))
+    assert row.split(" | ")[3] == "—"  # no total shown for a failed point
+
+
+def test_in_process_runs_need_this_process_runtime(tmp_path):
+    space = space_file(tmp_path, threads=1)  # the test session runs Taichi with 2 threads
+    with pytest.raises(ValueError, match=r"\[screen\] jobs = 1 runs in this process, where Taichi "
+                                         r"is already initialised .* use jobs >= 2"):
+        C.Runner(space.screen).run([C.make_point(space, {"adhesion.f_crit": 3.0,
+                                                         "adhesion.rule": "glue"}, space.screen)])
+
+
+# --------------------------------------------------------------- a real search, tiny slab
+
+def test_real_search_on_a_tiny_slab_in_this_process(tmp_path, monkeypatch):
+    """Two trials, one load each (the 40 × 8 slab, t = 13); run again, nothing is run."""
+    text = TINY.format(t_end=13.0, jobs=1, threads=2).replace("loads = [-10, 25]", "loads = [25]")
+    space = space_file(tmp_path, text, trials=2, top=0)
+    C.search(space, progress=False)
+    trials = C._study(space).get_trials()
+    assert [t.state.name for t in trials] == ["COMPLETE"] * 2
+    for t in trials:
+        margins = t.user_attrs["margins"]
+        assert t.user_attrs["status"].startswith("complete") and margins["settled"] is not None
+        assert margins["slab_size"] < 0  # the K0 = 1 slab swells (tests/test_validation.py)
+        assert Path(t.user_attrs["dir"], "paper_P+25.h5").exists()
+    calls = []
+    monkeypatch.setattr(C, "_run_task", lambda *a: calls.append(a) or ("", 0.0, 0.0))
+    C.search(space, progress=False)
+    assert calls == [] and str(trials[0].number) in space.table.read_text()
+
+
+@pytest.mark.slow
+def test_cli_search_on_two_processes_resumes(tmp_path):
+    """`taichi-adhesion calibrate` with two worker processes of one thread: three trials and one
+    confirmation on the tiny slab; a second call runs nothing and keeps the table's rows."""
+    path = tmp_path / "space.toml"
+    path.write_text(TINY.format(t_end=13.0, jobs=2, threads=1))
+    cmd = [sys.executable, "-m", "taichi_adhesion.calibrate", str(path), "--out", str(tmp_path / "out"),
+           "--table", str(tmp_path / "calibration.md")]
+    env = {**os.environ, "TAICHI_ADHESION_CACHE": str(tmp_path / "cache")}
+    first = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert "[calibrate] trial 2 (3/3)" in first.stderr and "confirmed trial" in first.stderr
+    table = (tmp_path / "calibration.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| ") and line[2].isdigit()]
+    assert len(rows) == 4  # three screened, one confirmed
+    runs = sorted((tmp_path / "out").rglob("*.h5"))
+    stamps = [p.stat().st_mtime_ns for p in runs]
+    again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
+    assert again.returncode == 0 and "3 of 3 screening trials done" in again.stderr
+    assert [p.stat().st_mtime_ns for p in runs] == stamps  # no run touched
+    bad = subprocess.run([sys.executable, "-m", "taichi_adhesion.calibrate", str(tmp_path / "no.toml")],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "cannot read space file" in bad.stderr
+
+
+def test_cli_table_only_and_bad_file_exit_2(tmp_path, capsys):
+    from taichi_adhesion import cli
+
+    path = tmp_path / "bad.toml"
+    path.write_text(textwrap.dedent("""
+        [space]
+        "adhesion.f_crit" = 3.0
+    """))
+    assert cli.main(["calibrate", str(path)]) == 2
+    assert "a [space] entry is a list of choices" in capsys.readouterr().err
