@@ -537,6 +537,7 @@ class Runner:
     def __init__(self, protocol: Protocol) -> None:
         self.protocol = protocol
         self.pool: ProcessPoolExecutor | None = None
+        self.broken = False
 
     def _submit(self, fn: Callable, *args: Any) -> Future | _Done:
         p = self.protocol
@@ -553,6 +554,17 @@ class Runner:
                                             initializer=_init_worker,
                                             initargs=(p.arch, p.precision, p.threads))
         return self.pool.submit(fn, *args)
+
+    def _result(self, future: Future | _Done, failed: Callable[[str], Any]) -> Any:
+        """The task's result; for a worker process that died (a crash in Taichi, killed for
+        memory) ``failed(the error)``, and the next batch starts new processes."""
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            return future.result()
+        except BrokenProcessPool as e:
+            self.broken = True
+            return failed(f"BrokenProcessPool: a worker process died ({e})")
 
     def close(self) -> None:
         if self.pool is not None:
@@ -573,7 +585,7 @@ class Runner:
                     slabs[key] = (self._submit(_relax_task, p.params), [])
                 slabs[key][1].append(p)
         for future, owners in slabs.values():
-            error = future.result()
+            error = self._result(future, lambda e: e)
             for p in owners:
                 p.error = f"failed: the starting slab: {error}" if error else ""
         runs = []
@@ -590,13 +602,16 @@ class Runner:
             runs += [(p, path, self._submit(_run_task, str(path), p.params, scene))
                      for path, scene in todo]
         for p, path, future in runs:
-            error, wall, cpu = future.result()
+            error, wall, cpu = self._result(future, lambda e: (e, 0.0, 0.0))
             p.run_s += wall
             p.cpu_s += cpu
             if error and p.ok:
                 p.error = f"failed: {path.name}: {error}"
         for p in live:
             p.claims = validation.evaluate_directory(p.directory, p.protocol.loads)
+        if self.broken:
+            self.close()
+            self.broken = False
 
 
 # ------------------------------------------------------------------------------- search

@@ -329,3 +329,23 @@ def test_cli_table_only_and_bad_file_exit_2(tmp_path, capsys):
     """))
     assert cli.main(["calibrate", str(path)]) == 2
     assert "a [space] entry is a list of choices" in capsys.readouterr().err
+
+
+def test_a_dead_worker_fails_its_point_and_the_pool_is_renewed(tmp_path, monkeypatch):
+    from concurrent.futures.process import BrokenProcessPool
+
+    class Dead:
+        def result(self):
+            raise BrokenProcessPool("killed")
+
+    space = space_file(tmp_path, jobs=2, threads=1)
+    runner = C.Runner(space.screen)
+    monkeypatch.setattr(runner, "_submit", lambda fn, *args: Dead())
+    monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path / "cache"))
+    point = C.make_point(space, {"adhesion.f_crit": 3.0, "adhesion.rule": "glue"}, space.screen)
+    runner.pool = closed = C.ProcessPoolExecutor(1)
+    runner.run([point])
+    assert point.error == "failed: the starting slab: BrokenProcessPool: a worker process died (killed)"
+    assert runner.pool is None and not runner.broken
+    with pytest.raises(RuntimeError, match="after shutdown"):  # the dead pool was closed
+        closed.submit(print)
