@@ -1,5 +1,6 @@
 """Observables of a run (Figure 2): contact length A, friction Fx, normal force Fz, indentation
-depth D_ind, ball state, attachment counts and energies. Definitions in docs/model.md.
+depth D_ind, ball state, attachment counts and energies (kinetic, potential, and the energy the
+adhesion rule put in by capturing onto stretched bonds). Definitions in docs/model.md.
 
 Contact: an automaton is *in contact* when the adhesion rule holds it (attached) or it lies
 within δR_crit of the ball surface, |r − R| ≤ δR_crit. A = (number in contact) × lattice spacing.
@@ -24,6 +25,7 @@ OBSERVABLES: dict[str, tuple[int, ...]] = {
     "ball_velocity": (2,),
     "kinetic_energy": (),
     "potential_energy": (),
+    "bond_energy": (),
     "phase": (),
 }
 """Name → per-record shape of everything a run records."""
@@ -62,6 +64,7 @@ def measure_members(sim, ref: Reference, phase: int,
     forces = sim.ball_forces()
     kinetic = sim.kinetic_energies()
     potential = sim.potential_energies() if with_energy else np.full(sim.members, np.nan)
+    bond = sim.bond_energies()
     out = []
     for m in range(sim.members):
         rows = slice(m * per, (m + 1) * per)
@@ -77,6 +80,7 @@ def measure_members(sim, ref: Reference, phase: int,
             "ball_velocity": velocity[m],
             "kinetic_energy": float(kinetic[m]),
             "potential_energy": float(potential[m]),
+            "bond_energy": float(bond[m]),
             "phase": float(phase),
         })
     return out

@@ -18,7 +18,11 @@ BOND_MODELS = ("harmonic", "eq5")
 ANCHORS = ("glued", "free")
 ATTRACTION_METHODS = ("direct", "pm", "off")
 ADHESION_RULES = ("tether", "glue", "off")
-DETACH_CRITERIA = ("stretch", "force", "displacement", "shear")
+DETACH_CRITERIA = ("stretch", "force", "displacement", "shear", "tension")
+ANCHOR_PLACES = ("attach", "surface")
+SLIP_RULES = ("none", "tangential")
+REARM_RULES = ("immediate", "leave")
+CONTACT_TERMS = ("kept", "replaced")
 
 MIN_LENGTH, MAX_LENGTH = 1e-12, 1e12  # the model's lengths are O(1e-5 … 1e3)
 MAX_AUTOMATA = 10_000_000
@@ -247,6 +251,24 @@ class Adhesion:
     ``refractory``: time after a detachment during which the automaton cannot attach again
     (0, the default: only not in the step it detached). Without it a glued automaton, released
     at the ball's own velocity and still within δR_crit, passes the attach test at once.
+
+    The tether's bond (docs/model.md, "A bond that slides"): ``anchor`` places the ball-frame
+    anchor at the automaton's offset at attachment (``"attach"``: the spring starts unstretched)
+    or on the automaton's radius at ``rest`` beyond the ball surface (``"surface"``: the spring
+    pulls the captured automaton to the surface, Eq. 11's "segment follows the ball, being
+    practically glued to it by the adhesion force"). ``slip = "tangential"``: the anchor slides
+    along the ball so that the spring's tangential force never exceeds q·``f_shear`` (the bond
+    slips, Coulomb-like, instead of being dragged). ``detach = "tension"``: release when the
+    spring's outward normal force k·(r − X − anchor)·n exceeds q·f_crit (peeling; compression
+    and shear never release it).
+
+    ``contact``: ``"kept"`` (default): Eqs. 6–7 act on a tethered automaton as on a free one;
+    ``"replaced"``: while its bond holds, the bond replaces them (as the glue reading drops
+    them for glued automata: the segment is "practically glued" to the surface).
+
+    ``rearm``: ``"immediate"`` (default) lets a released automaton attach again in the next
+    step; ``"leave"`` only once it has been farther than δR_crit from the ball surface — a
+    peeled automaton stays released until the slab carries it out of the belt and back.
     """
 
     rule: str = "tether"
@@ -259,10 +281,32 @@ class Adhesion:
     spread: float = 0.0
     seed: int = 0
     refractory: float = 0.0
+    anchor: str = "attach"
+    rest: float = 0.0
+    slip: str = "none"
+    rearm: str = "immediate"
+    contact: str = "kept"
 
     def __post_init__(self) -> None:
         _choice(self, "rule", ADHESION_RULES)
         _choice(self, "detach", DETACH_CRITERIA)
+        _choice(self, "anchor", ANCHOR_PLACES)
+        _choice(self, "slip", SLIP_RULES)
+        _choice(self, "rearm", REARM_RULES)
+        _choice(self, "contact", CONTACT_TERMS)
+        _finite(self, "rest")
+        if abs(self.rest) > self.dR_crit:
+            _fail("Adhesion", "rest", self.rest, f"must lie within the capture belt, |rest| <= "
+                  f"Adhesion.dR_crit = {self.dR_crit:g}")
+        if self.rule != "tether":
+            for name, plain in (("anchor", "attach"), ("slip", "none"), ("contact", "kept")):
+                if getattr(self, name) != plain:
+                    _fail("Adhesion", name, getattr(self, name),
+                          f"needs rule='tether' (a bond to an anchor), not Adhesion.rule = "
+                          f"{self.rule!r}; use {name}={plain!r}")
+            if self.detach == "tension":
+                _fail("Adhesion", "detach", self.detach, f"'tension' needs rule='tether', not "
+                      f"Adhesion.rule = {self.rule!r}")
         _length(self, "dR_crit")
         _non_negative(self, "refractory")
         _positive(self, "k", "f_crit", "f_shear")

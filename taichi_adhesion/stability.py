@@ -4,8 +4,9 @@ the measured stability limit of dt.
 
 The energy check: the slab's energy E = kinetic + potential can grow only by the work the ball
 does on it, W = −∫F·dX (F the slab's force on the ball, X its centre; this covers the load, the
-pull and a lift); dissipation and breaking tethers only take energy away. So the balance
-B = E − W never rises in a stable run, save for the bounded energy error of velocity Verlet. An
+pull and a lift) and by the adhesion rule's captures onto stretched bonds (the ``bond_energy``
+observable); dissipation, slipping and breaking tethers only take energy away. So the balance
+B = E − W − bond_energy never rises in a stable run, save for the bounded energy error of velocity Verlet. An
 unstable step makes energy: B rises. The guard tracks the rise of B above its lowest value
 since the last change of the active terms (which changes what E counts) and fails when it
 exceeds a tenth of the kinetic energy of the whole slab moving at the drive's speed.
@@ -102,7 +103,8 @@ class Guard:
         else:
             self._work -= 0.5 * float((self._prev[0] + force) @ (position - self._prev[1]))
         self._prev = (force, position)
-        balance = float(values["kinetic_energy"]) + float(values["potential_energy"]) - self._work
+        balance = (float(values["kinetic_energy"]) + float(values["potential_energy"])
+                   - self._work - float(values.get("bond_energy", 0.0)))
         if balance < self._lowest:
             self._lowest, self._lowest_step = balance, step
         gain = balance - self._lowest

@@ -12,7 +12,14 @@ ways): ``stretch`` (tether: k·|r − anchor|), ``displacement`` (glue: k·|r �
 ``force`` (glue: |f|, f the slab's force on the automaton, the ball's Eqs. 6–7 excluded) and
 ``shear`` (glue: f split along the outward normal n = (r − X)/|r − X| of the ball: released when
 the tangential part exceeds f_shear or the tensile normal part f·n exceeds f_crit; compression
-holds it).
+holds it) and ``tension`` (tether: the spring's outward normal force k·(r − X − anchor)·n).
+
+A tether's anchor may slide (``Adhesion.slip = "tangential"``): each step, before the detachment
+test, the anchor moves along the ball so that the spring's tangential force is at most
+q·f_shear, at a fixed distance from the ball's centre. With ``Adhesion.rearm = "leave"`` a
+released automaton is disarmed until it has been farther than δR_crit from the ball surface.
+A capture onto a surface anchor starts with a stretched spring; the energy so put in is summed per
+member (``made``) for the energy balance of the run's guard (stability.py).
 """
 
 import math
@@ -45,6 +52,15 @@ class AdhesionRule:
         self.count = arena.field(ti.i32, state.n)
         self.refractory = a.refractory
         self.wait = arena.field(state.real, state.n)    # time left before it may attach again
+        self.k = a.k
+        self.on_surface = a.anchor == "surface"
+        self.rest = a.rest
+        self.slip = a.slip == "tangential"
+        self.rearm_on_leaving = a.rearm == "leave"
+        self.armed = arena.field(ti.i32, state.n, init=1)  # 0: released, not yet out of the belt
+        # Per member: the spring energy ½k|e|² of bonds at their capture, summed (an anchor on
+        # the surface captures a stretched spring: the rule puts that energy in).
+        self.made = arena.field(state.real, state.members)
 
     @ti.func
     def uniform(self, i, k):
@@ -72,6 +88,12 @@ class AdhesionRule:
             res = (s.x[i] - s.ball_x[m] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "displacement"):
             res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * self.limit) ** 2
+        elif ti.static(self.criterion == "tension"):
+            # Outward normal force of the spring k·(anchor − d)… on the automaton is −k·e; the
+            # ball pulls it inward with k·(e·n) when e·n > 0.
+            d = s.x[i] - s.ball_x[m]
+            e = d - s.anchor[i]
+            res = self.k * e.dot(d) > q * self.f_crit * d.norm()
         elif ti.static(self.criterion == "shear"):
             # f = slab force, d = r − X = |d|·n: tangential |f − (f·n)n| = |f × d|/|d| and
             # normal f·n = f·d/|d|, compared as |f × d| > q·f_shear·|d| and f·d > q·f_crit·|d|
@@ -86,26 +108,58 @@ class AdhesionRule:
         return res
 
     @ti.func
+    def slide(self, i, m):
+        """Turn automaton i's anchor about the ball's centre (its distance ρ kept) until the
+        spring's tangential force k·|e_t| is at most q·f_shear, e = r − X − anchor: with n, t
+        the normal and tangent at the automaton, e_t = −(anchor·t)·t, so the anchor is set to
+        ρ·(cos φ·n + sin φ·t) with ρ·|sin φ| = q·f_shear/k on the side it was."""
+        s = self.s
+        d = s.x[i] - s.ball_x[m]
+        r = d.norm()
+        if r > 0.0:
+            n = d / r
+            t = ti.Vector([-n[1], n[0]])
+            along = s.anchor[i].dot(t)
+            limit = self.factor[i] * self.f_shear / self.k
+            if ti.abs(along) > limit:
+                rho = s.anchor[i].norm()
+                sin = ti.min(limit / rho, 1.0) * (1.0 if along > 0 else -1.0)
+                s.anchor[i] = rho * (ti.sqrt(1.0 - sin * sin) * n + sin * t)
+
+    @ti.func
     def update(self, i, m, dt):
         """Attach or detach automaton i (not fixed) of member m for the current positions and
         that member's ball, at the end of a step of length dt."""
         s = self.s
         if s.attached[i] == 1:
+            if ti.static(self.slip):
+                self.slide(i, m)
             if self.should_detach(i, m):
                 s.attached[i] = 0
                 if ti.static(self.refractory > 0):
                     self.wait[i] = self.refractory
+                if ti.static(self.rearm_on_leaving):
+                    self.armed[i] = 0
         elif ti.static(self.refractory > 0) and self.wait[i] > 0:
             self.wait[i] = self.wait[i] - dt  # plain stores (integrate.py)
         else:
             dx = s.x[i] - s.ball_x[m]
-            close = ti.abs(dx.norm() - self.R) <= self.dR
+            r = dx.norm()
+            close = ti.abs(r - self.R) <= self.dR
+            armed = True
+            if ti.static(self.rearm_on_leaving):
+                if not close:
+                    self.armed[i] = 1
+                armed = self.armed[i] == 1
             slow = True
             if ti.static(self.dv2 >= 0.0):
                 slow = (s.v[i] - s.ball_v[m]).norm_sqr() <= self.dv2
-            if close and slow:
+            if close and slow and armed:
                 s.attached[i] = 1
                 s.anchor[i] = dx
+                if ti.static(self.on_surface):
+                    s.anchor[i] = dx * ((self.R + self.rest) / r)
+                    self.made[m] += 0.5 * self.k * (dx - s.anchor[i]).norm_sqr()
                 s.x_attach[i] = s.x[i]
                 if ti.static(self.spread > 0):
                     # Hashed on the index within the member: an ensemble's member draws as its

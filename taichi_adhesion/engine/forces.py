@@ -53,6 +53,8 @@ class Forces:
         self.glue = p.adhesion.rule == "glue"
         self.tether = p.adhesion.rule == "tether"
         self.k = p.adhesion.k
+        # Adhesion.contact = "replaced": a tethered automaton's bond stands in for Eqs. 6–7.
+        self.bond_replaces = self.tether and p.adhesion.contact == "replaced"
         self.eta, self.cv = p.dissipation.eta, p.dissipation.cv
         self.rc_diss2 = p.dissipation.cutoff ** 2
         dissipative = p.dissipation.eta > 0
@@ -204,13 +206,21 @@ class Forces:
         return fi, ei
 
     @ti.func
+    def bond_holds(self, i):
+        """True if automaton i's tether replaces Eqs. 6–7 on it (Adhesion.contact)."""
+        res = False
+        if ti.static(self.bond_replaces):
+            res = self.s.attached[i] == 1
+        return res
+
+    @ti.func
     def ball_terms(self, i, mask: ti.i32):
         """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy)."""
         s = self.s
         dx = s.x[i] - s.ball_x[s.member(i)]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
-        if mask & (BALL_REP | BALL_ADH):
+        if (mask & (BALL_REP | BALL_ADH)) and not self.bond_holds(i):
             r = dx.norm()
             sep = r - self.R
             if sep < self.ball_cut:
@@ -318,7 +328,7 @@ class Forces:
                 dx = s.x[i] - s.ball_x[m]
                 r = dx.norm()
                 sep = r - self.R
-                if sep < self.ball_cut:
+                if sep < self.ball_cut and not self.bond_holds(i):
                     ny2 = dx[1] * dx[1] / (r * r)
                     d1, d2 = 0.0, 0.0
                     if mask & BALL_REP:

@@ -216,8 +216,10 @@ class Simulation:
         rows["rule_factor"] = self.rule.factor.to_numpy()
         rows["rule_count"] = self.rule.count.to_numpy()
         rows["rule_wait"] = self.rule.wait.to_numpy()
+        rows["rule_armed"] = self.rule.armed.to_numpy()
         balls = {name: getattr(s, name).to_numpy() for name in _BALL_FIELDS}
         counts = self.integrator.n_attached.to_numpy()
+        made = self.rule.made.to_numpy()
         out = []
         for m in range(self.members):
             sl = slice(m * self.per, (m + 1) * self.per)
@@ -225,6 +227,7 @@ class Simulation:
             cp.update({name: np.array(value[m]) for name, value in balls.items()})
             cp["clock"] = np.array([self.time, self.dt], dtype=np.float64)
             cp["counters"] = np.array([self.steps, counts[m], self._mask], dtype=np.int64)
+            cp["rule_made"] = np.array(made[m])
             cp["drive"] = np.array([self.loads[m], self.vx, self.vy, float(self.vertical)])
             out.append(cp)
         return out
@@ -253,6 +256,11 @@ class Simulation:
         # Checkpoints written before Adhesion.refractory existed have no countdown: none runs.
         wait = checkpoint.get("rule_wait", np.zeros(self.n))
         self.rule.wait.from_numpy(np.asarray(wait).astype(s.np_dtype))
+        # Nor, before Adhesion.rearm, a disarmed automaton: all are armed.
+        armed = checkpoint.get("rule_armed", np.ones(self.n))
+        self.rule.armed.from_numpy(np.asarray(armed).astype(np.int32))
+        made = checkpoint.get("rule_made", np.zeros(()))
+        self.rule.made.from_numpy(np.reshape(made, (1,)).astype(s.np_dtype))
         self.time, self.dt = (float(v) for v in checkpoint["clock"])
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
         self.steps, self._mask = steps, mask
@@ -316,6 +324,11 @@ class Simulation:
         """Each member's kinetic energy, ndarray(shape=[members])."""
         self.integrator.kinetic_energy()
         return self.integrator.kinetic.to_numpy()
+
+    def bond_energies(self) -> np.ndarray:
+        """Each member's energy put in by captures onto stretched bonds (Adhesion.anchor =
+        'surface'), summed since the start, ndarray(shape=[members])."""
+        return self.rule.made.to_numpy().astype(np.float64)
 
     def momentum(self) -> np.ndarray:
         return np.asarray(self.integrator.momentum(), dtype=np.float64)
