@@ -2,19 +2,31 @@
 
 - ``paper``: the published numbers with the documented readings (harmonic bonds for Eq. 5,
   U0adh < 0, the tether reading of Eq. 11) — ``ModelParams()``.
-- ``calibrated``: the fewest changes found so far that keep the paper's regimes under negative
-  load while sliding (docs/model.md, "Calibration"): the glue reading of Eq. 11 ("shifts this
-  elastic segment together with the ball"), detachment by the displacement since attachment at
-  f_crit/K0 = 3 (Section 3's last paragraph), thresholds spread ±50 % per attachment, and
-  δv_crit = 1.5. Work in progress: see docs/model.md for what it does and does not reproduce.
+- ``calibrated``: the glue reading of Eq. 11 ("shifts this elastic segment together with the
+  ball"), detachment by the displacement since attachment at f_crit/K0 = 3 (Section 3's last
+  paragraph), thresholds spread ±50 % per attachment, and δv_crit = 1.5 — the best of the glue
+  readings (docs/model.md, "Calibration"); its contact never slips, so it drags the slab.
+- ``sliding``: the bond that slides (docs/model.md, "A bond that slides"): a tether captured
+  within δR_crit onto an anchor on the ball surface, which slips tangentially at f_shear, peels
+  by its normal tension at f_crit and is re-captured only after leaving the belt, on a slab
+  stiff enough (K0) to keep the paper's Lx = 200, Ly = 35. Its values are the best point of the
+  calibration search (docs/calibration.md, ``examples/calibrate_sliding.toml``).
 """
 from __future__ import annotations
 
 from .params import ModelParams
 
-PRESETS = ("paper", "calibrated")
-DEFAULT = "calibrated"
+PRESETS = ("paper", "calibrated", "sliding")
+DEFAULT = "sliding"
 """The preset of every user-facing entry point (CLI, scripts, studies): the best found so far."""
+
+SLIDING = {
+    "bonds": {"K0": 30.0},
+    "adhesion": {"rule": "tether", "anchor": "surface", "rest": 0.0, "slip": "tangential",
+                 "detach": "tension", "rearm": "leave", "contact": "replaced", "k": 3.0,
+                 "f_crit": 3.0, "f_shear": 0.5, "dv_crit": 1.5, "spread": 0.0},
+}
+"""The ``sliding`` preset's changes to ``ModelParams()``."""
 
 
 def preset(name: str) -> ModelParams:
@@ -23,4 +35,6 @@ def preset(name: str) -> ModelParams:
     if name == "calibrated":
         return ModelParams().replace(adhesion={"rule": "glue", "detach": "displacement",
                                                "k": 1.0, "spread": 0.5, "dv_crit": 1.5})
+    if name == "sliding":
+        return ModelParams().replace(**SLIDING)
     raise ValueError(f"preset = {name!r} is invalid: allowed values are {', '.join(PRESETS)}")

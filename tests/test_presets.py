@@ -1,4 +1,4 @@
-"""Presets: the published parameter set and the calibrated one differ only where documented."""
+"""Presets: the published parameter set and the others differ only where documented."""
 import pytest
 
 from taichi_adhesion import ModelParams
@@ -14,6 +14,19 @@ def test_calibrated_changes_only_the_adhesion_rule():
     changed = {g for g in p.to_dict() if p.to_dict()[g] != c.to_dict()[g]}
     assert changed == {"adhesion"}
     assert (c.adhesion.rule, c.adhesion.detach, c.adhesion.f_crit / c.adhesion.k) == ("glue", "displacement", 3.0)
+
+
+def test_sliding_changes_only_the_slab_stiffness_and_the_adhesion_rule():
+    p, s = preset("paper"), preset("sliding")
+    changed = {g for g in p.to_dict() if p.to_dict()[g] != s.to_dict()[g]}
+    assert changed == {"bonds", "adhesion"}
+    assert (s.adhesion.rule, s.adhesion.anchor, s.adhesion.slip, s.adhesion.detach,
+            s.adhesion.rearm) == ("tether", "surface", "tangential", "tension", "leave")
+
+
+def test_the_default_preset_is_a_preset():
+    from taichi_adhesion.presets import DEFAULT, PRESETS
+    assert DEFAULT in PRESETS and preset(DEFAULT) is not None
 
 
 def test_unknown_preset():
