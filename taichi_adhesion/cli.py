@@ -77,8 +77,8 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
                    help="built-in scene (paper, indent, lift) or a scene .toml file (default: paper)")
     from .presets import DEFAULT, PRESETS
     p.add_argument("--preset", default=None,
-                   help=f"parameter set: {' or '.join(PRESETS)} (default: {DEFAULT}, the best found "
-                        f"so far; paper: the published values; docs/model.md)")
+                   help=f"parameter set: {', '.join(PRESETS)} (default: {DEFAULT}, presets.DEFAULT; "
+                        f"paper: the published values; docs/model.md)")
     p.add_argument("--t-end", type=_float("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
     p.add_argument("--dt", type=_float("--dt"), default=None, help="time step (default 0.02)")
