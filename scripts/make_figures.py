@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Sequence
 
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.presets import PRESETS, preset
+from taichi_adhesion.presets import DEFAULT, PRESETS, preset
 from taichi_adhesion.scene import Scene, indent, lift, paper
 
 FIG2_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
@@ -55,7 +55,7 @@ class Job:
 # ---------------------------------------------------------------------------- protocol
 
 
-def protocol(quick: bool, preset_name: str = "calibrated") -> tuple[ModelParams, dict[str, Scene]]:
+def protocol(quick: bool, preset_name: str = DEFAULT) -> tuple[ModelParams, dict[str, Scene]]:
     """The model parameters (a named preset) and the base scenes (paper, indent, lift) of a full
     or quick run."""
     params = preset(preset_name)
@@ -95,14 +95,14 @@ def run_file(runs: Path, scene: Scene, load: float, dense_run: bool = False) -> 
     return path.with_name(f"{path.stem}_snap{scene.snapshot_every}.h5") if dense_run else path
 
 
-def runs_dir(runs: str | os.PathLike, quick: bool, preset_name: str = "calibrated") -> Path:
+def runs_dir(runs: str | os.PathLike, quick: bool, preset_name: str = DEFAULT) -> Path:
     """Each preset's runs live in their own sub-directory, quick runs in a further one, so
     that runs of different settings never mix."""
     base = Path(runs) / preset_name
     return base / "quick" if quick else base
 
 
-def figure_jobs(runs: Path, quick: bool, preset_name: str = "calibrated") -> dict[str, list[Job]]:
+def figure_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> dict[str, list[Job]]:
     """The runs each figure reads, by figure name."""
     params, scenes = protocol(quick, preset_name)
     sweep = [Job(run_file(runs, scenes["paper"], p), params, scenes["paper"].with_load(p),
@@ -236,7 +236,7 @@ def draw(name: str, jobs: list[Job], out: Path, cmap: str) -> list[Path]:
 def make_parser(what: str = "figures", doc: str | None = None) -> argparse.ArgumentParser:
     """The options shared by make_figures and make_videos."""
     ap = argparse.ArgumentParser(description=(doc or __doc__).splitlines()[0])
-    ap.add_argument("--preset", default="calibrated", choices=PRESETS,
+    ap.add_argument("--preset", default=DEFAULT, choices=PRESETS,
                     help="parameter set (default calibrated; paper = the published values, docs/model.md)")
     ap.add_argument("--runs", default="runs", help="directory of the run files (default runs/; "
                                                    "runs go to <runs>/<preset>[/quick])")

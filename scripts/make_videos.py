@@ -16,6 +16,8 @@ import time
 from pathlib import Path
 from typing import Sequence
 
+from taichi_adhesion.presets import DEFAULT
+
 from make_figures import (DENSE_FRAMES, Job, check_common, dense, ensure_runs, make_parser, protocol,
                           run_file, runs_dir)
 
@@ -24,7 +26,7 @@ VIDEOS = (("S1", 25.0), ("S2", -40.0), ("S3", -5.0))
 
 
 def video_jobs(runs: Path, quick: bool, frames: int = DENSE_FRAMES,
-               preset_name: str = "calibrated") -> dict[str, Job]:
+               preset_name: str = DEFAULT) -> dict[str, Job]:
     """The dense paper-scene run of each video, by video name."""
     params, scenes = protocol(quick, preset_name)
     scene = dense(scenes["paper"], params, frames)

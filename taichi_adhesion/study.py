@@ -5,7 +5,7 @@ A study file::
 
     [study]
     scene = "paper"          # built-in scene or a scene .toml (relative to this file)
-    preset = "calibrated"    # paper | calibrated
+    preset = "sliding"       # paper | calibrated | sliding (default: presets.DEFAULT)
     out = "load_adhesion"    # run directory, relative to this file (default: the file's stem)
     window = 10.0            # final time window of the summary's means
     plot = ["scene.load", "ball.U0adh"]  # phase-diagram axes (default: the first two swept keys)
@@ -44,7 +44,7 @@ import numpy as np
 from .equilibrium import cache_key
 from .h5md import Run, open_run
 from .params import ModelParams, _is_number
-from .presets import preset
+from .presets import DEFAULT, preset
 from .scene import BUILTIN, Scene, _line_of, resolve, tomllib
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
@@ -182,7 +182,7 @@ def _base(src: _Source, head: dict[str, Any]) -> tuple[ModelParams, Scene]:
     """The preset with the scene file's ``[params]``, and the scene (a name or a file beside
     the study file)."""
     try:
-        params = preset(head.get("preset", "paper"))
+        params = preset(head.get("preset", DEFAULT))
     except ValueError as e:
         raise ValueError(f"{src.where('preset')}: {e}") from None
     name = head.get("scene", "paper")
