@@ -211,7 +211,8 @@ def test_make_figures_quick(tmp_path_factory):
         png, pdf = out / f"fig{n}.png", out / f"fig{n}.pdf"
         assert png.stat().st_size > 50_000, png
         assert pdf.stat().st_size > 20_000, pdf
-    assert len(list((runs / "calibrated" / "quick").glob("*.h5"))) == 12
+    from taichi_adhesion.presets import DEFAULT
+    assert len(list((runs / DEFAULT / "quick").glob("*.h5"))) == 12
     assert "runs to simulate" in first.stdout
     # A second call re-simulates nothing.
     again = run_script("make_figures.py", "--quick", "--runs", str(runs), "--out", str(out),

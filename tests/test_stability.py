@@ -89,7 +89,7 @@ def test_ball_flying_away_ends_cleanly(tmp_path):
     assert last[:, 1].max() < first[:, 1].max() + 1.0  # no automaton carried off by the ball
 
 
-@pytest.mark.parametrize("preset", ["paper", "calibrated"])
+@pytest.mark.parametrize("preset", ["paper", "calibrated", "sliding"])
 def test_pulling_at_vx_10(tmp_path, preset):
     from taichi_adhesion.presets import preset as named
 
