@@ -17,7 +17,7 @@ tried goes to ``table`` (default docs/calibration.md), rewritten after every bat
 A space file::
 
     [search]
-    preset = "calibrated"       # the base: presets.preset(NAME)
+    preset = "calibrated"       # the base: presets.preset(NAME) (default: presets.DEFAULT)
     sampler = "tpe"             # tpe (optuna's seeded TPE) or random
     seed = 0
     trials = 120                # screening trials
@@ -77,7 +77,7 @@ from typing import Any, Callable, Sequence
 
 from . import validation
 from .params import ModelParams, _is_number
-from .presets import PRESETS, preset
+from .presets import DEFAULT, PRESETS, preset
 from .scene import Scene, indent, lift, paper
 from .study import _flat, _Source
 
@@ -359,7 +359,7 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
     for key, value in head.items():
         if key not in SEARCH_KEYS:
             src.fail(key, value, f"unknown key in [search]; keys are {', '.join(SEARCH_KEYS)}")
-    name = head.get("preset", "calibrated")
+    name = head.get("preset", DEFAULT)
     if name not in PRESETS:
         src.fail("preset", name, f"allowed values are {', '.join(PRESETS)}")
     sampler = head.get("sampler", "tpe")

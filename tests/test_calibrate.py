@@ -16,6 +16,7 @@ from taichi_adhesion import calibrate as C  # noqa: E402
 from taichi_adhesion import validation as V  # noqa: E402
 from taichi_adhesion.h5md import RunWriter  # noqa: E402
 from taichi_adhesion.observables import OBSERVABLES  # noqa: E402
+from taichi_adhesion.presets import DEFAULT  # noqa: E402
 from taichi_adhesion.runner import _plain  # noqa: E402
 
 TINY = """
@@ -76,7 +77,7 @@ def test_space_file_is_read_with_its_defaults(tmp_path):
     bare = tmp_path / "bare.toml"
     bare.write_text('[space]\nadhesion.f_shear = { low = 0.5, high = 4.0 }\n"adhesion.seed" = { low = 0, high = 3 }\n')
     space = C.load_space(bare)
-    assert space.trials == 100 and space.top == 3 and space.sampler == "tpe" and space.preset == "calibrated"
+    assert space.trials == 100 and space.top == 3 and space.sampler == "tpe" and space.preset == DEFAULT
     assert space.screen.precision == "f32" and space.screen.settings == {"dissipation.cutoff": 4.0}
     assert space.confirm.loads == C.PAPER_LOADS and space.confirm.t_end == 60.0 and space.confirm.fields
     assert space.out == Path("runs/calibrate/bare") and space.table == Path("docs/calibration.md")
