@@ -498,7 +498,7 @@ def detachment(runs: dict[float, Run], loads=(-45.0, -50.0)) -> Claim:
         with_contact = t[A > 0]
         last = float(with_contact[-1]) if len(with_contact) else -math.inf
         gone = float(np.clip((start - last) / WINDOW, -1.0, 1.0))
-        fz = 1.0 - abs(s.Fz_slide) / FZ_ZERO
+        fz = max(1.0 - abs(s.Fz_slide) / FZ_ZERO, -1.0)  # floored: a held ball misses by ~1e5
         margins.append(min(rate, gone, fz))
         parts.append(f"P = {p:g}: last contact at t = {last:.1f}, dD/dt = {s.D_rate_slide:.3f} "
                      f"(−γ|P| = {expected:g}), final Fz = {s.Fz_slide:.2g}")

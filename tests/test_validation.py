@@ -72,7 +72,7 @@ def test_detachment_margin_is_the_weakest_of_rate_contact_and_force(tmp_path):
     slow = {p: detaching(tmp_path, "s", p, 0.05) for p in (-45.0, -50.0)}
     assert V.detachment(slow).margin == pytest.approx(1 - 0.05 / 0.01, rel=1e-6)  # −4
     pulling = {p: detaching(tmp_path, "f", p, 0.1, Fz=-1e-3) for p in (-45.0, -50.0)}
-    assert V.detachment(pulling).margin == pytest.approx(1 - 1e-3 / 1e-6)
+    assert V.detachment(pulling).margin == -1.0  # 1 − 1e-3/1e-6, floored at −1
     # γ is the run's: a ball of γ = 0.2 rising at 0.1·|P| is too slow
     stiff = {-45.0: detaching(tmp_path, "y", -45.0, 0.1, gamma=0.2)}
     assert V.detachment(stiff).margin == pytest.approx(1 - 0.5 / 0.1, rel=1e-6)
