@@ -7,10 +7,11 @@
   paragraph), thresholds spread ±50 % per attachment, and δv_crit = 1.5 — the best of the glue
   readings (docs/model.md, "Calibration"); its contact never slips, so it drags the slab.
 - ``sliding``: the bond that slides (docs/model.md, "A bond that slides"): a tether captured
-  within δR_crit onto an anchor on the ball surface, which slips tangentially at f_shear, peels
-  by its normal tension at f_crit and is re-captured only after leaving the belt, on a slab
-  stiff enough (K0) to keep the paper's Lx = 200, Ly = 35. Its values are the best point of the
-  calibration search (docs/calibration.md, ``examples/calibrate_sliding.toml``).
+  within δR_crit onto an anchor just inside the ball surface, which slips tangentially at
+  f_shear, breaks at k·|stretch| > f_crit and is re-captured only after leaving the belt, on a slab
+  stiff enough (K0) to keep the paper's Lx = 200, Ly = 35. Its values are the best confirmed
+  point of the calibration search (trial 6 of ``examples/calibrate_sliding.toml``,
+  docs/calibration_readings.md; the second phase, docs/calibration.md, confirmed lower).
 """
 from __future__ import annotations
 
@@ -22,9 +23,10 @@ DEFAULT = "sliding"
 
 SLIDING = {
     "bonds": {"K0": 30.0},
-    "adhesion": {"rule": "tether", "anchor": "surface", "rest": 0.0, "slip": "tangential",
-                 "detach": "tension", "rearm": "leave", "contact": "replaced", "k": 3.0,
-                 "f_crit": 3.0, "f_shear": 0.5, "dv_crit": 1.5, "spread": 0.0},
+    "adhesion": {"rule": "tether", "anchor": "surface", "rest": -0.4009440137204468,
+                 "slip": "tangential", "detach": "stretch", "rearm": "leave", "contact": "kept",
+                 "k": 3.0, "f_crit": 4.846678692851532, "f_shear": 0.1552767813204789,
+                 "dv_crit": float("inf"), "dR_crit": 1.0, "spread": 0.0},
 }
 """The ``sliding`` preset's changes to ``ModelParams()``."""
 

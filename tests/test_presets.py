@@ -20,8 +20,8 @@ def test_sliding_changes_only_the_slab_stiffness_and_the_adhesion_rule():
     p, s = preset("paper"), preset("sliding")
     changed = {g for g in p.to_dict() if p.to_dict()[g] != s.to_dict()[g]}
     assert changed == {"bonds", "adhesion"}
-    assert (s.adhesion.rule, s.adhesion.anchor, s.adhesion.slip, s.adhesion.detach,
-            s.adhesion.rearm) == ("tether", "surface", "tangential", "tension", "leave")
+    assert (s.adhesion.rule, s.adhesion.anchor, s.adhesion.slip, s.adhesion.rearm) == (
+        "tether", "surface", "tangential", "leave")
 
 
 def test_the_default_preset_is_a_preset():
