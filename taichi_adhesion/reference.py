@@ -13,7 +13,8 @@ Conventions (``p`` is a :class:`~taichi_adhesion.params.ModelParams`):
 - ``attached``: ndarray(shape=[N], bool); ``anchor``: ndarray(shape=[N, 2]) the anchor offset
   relative to the ball centre (only read where ``attached``).
 - An automaton is *glued* when ``attached`` and ``p.adhesion.rule == "glue"``; glued automata
-  feel no ball terms (they move rigidly with the ball).
+  feel no ball terms (they move rigidly with the ball), nor do tethered ones whose bond
+  replaces Eqs. 6–7 (``p.adhesion.contact == "replaced"``).
 - Pair energies count every pair once. Forces are returned for every automaton, fixed or not.
 """
 from __future__ import annotations
@@ -70,11 +71,13 @@ def glued(params: ModelParams, attached: np.ndarray) -> np.ndarray:
 def _ball_geometry(params: ModelParams, x: np.ndarray, ball: np.ndarray,
                    attached: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Surface distance ``s = |x_i - ball| - R``, the outward unit normal, and the mask of
-    automata that feel the ball terms (not glued and ``s < cutoff``)."""
+    automata that feel the ball terms (not glued, no bond standing in for them, ``s < cutoff``)."""
     d = x - np.asarray(ball, dtype=np.float64)[None, :]
     dist = np.sqrt(np.sum(d * d, axis=1))
     s = dist - params.ball.R
-    active = (~glued(params, attached)) & (s < params.ball.cutoff)
+    bonded = np.asarray(attached, dtype=bool) & (params.adhesion.rule == "tether"
+                                                  and params.adhesion.contact == "replaced")
+    active = (~glued(params, attached)) & ~bonded & (s < params.ball.cutoff)
     with np.errstate(invalid="ignore", divide="ignore"):
         normal = np.where(dist[:, None] > 0, d / dist[:, None], 0.0)
     return s, normal, active

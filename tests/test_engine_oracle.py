@@ -12,6 +12,7 @@ from cases import engine_for, oracle_errors, perturbed_case, small_params
 
 CONFIGS = {
     "harmonic-tether": {},
+    "harmonic-bond": {"adhesion": {"contact": "replaced"}},
     "harmonic-glue": {"adhesion": {"rule": "glue", "detach": "force"}},
     "eq5-tether": {"bonds": {"model": "eq5", "R0": 1.5}},
     "eq5-glue": {"bonds": {"model": "eq5", "R0": 1.5}, "adhesion": {"rule": "glue", "detach": "force"}},
