@@ -599,8 +599,12 @@ def first_difference(parameters: dict, params: ModelParams, scene: Scene) -> str
     """The first model or scene setting in which a run file's recorded ``parameters`` differ
     from ``params`` and ``scene``, as ``"model.bonds.K0 = 10.0 (requested 3.0)"``; None when
     they are equal."""
-    want = _recorded({"model": params.to_dict(), "scene": _plain(scene.to_dict())})
-    return _difference(parameters, want, "")
+    return _difference(parameters, recorded(params, scene), "")
+
+
+def recorded(params: ModelParams, scene: Scene) -> dict:
+    """The model and scene trees as a run file of these inputs records them."""
+    return _recorded({"model": params.to_dict(), "scene": _plain(scene.to_dict())})
 
 
 def _recorded(tree: Any) -> Any:

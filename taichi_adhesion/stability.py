@@ -6,8 +6,8 @@ The energy check: the slab's energy E = kinetic + potential can grow only by the
 does on it, W = −∫F·dX (F the slab's force on the ball, X its centre; this covers the load, the
 pull and a lift) and by the adhesion rule's captures onto stretched bonds (the ``bond_energy``
 observable); dissipation, slipping and breaking tethers only take energy away. So the balance
-B = E − W − bond_energy never rises in a stable run, save for the bounded energy error of velocity Verlet. An
-unstable step makes energy: B rises. The guard tracks the rise of B above its lowest value
+B = E − W − bond_energy never rises in a stable run, save for the bounded energy error of
+velocity Verlet. An unstable step makes energy: B rises. The guard tracks the rise of B above its lowest value
 since the last change of the active terms (which changes what E counts) and fails when it
 exceeds a tenth of the kinetic energy of the whole slab moving at the drive's speed.
 """

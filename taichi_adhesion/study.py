@@ -313,9 +313,9 @@ def _read(path: Path) -> Run | None:
 
 def _of_point(run: Run, point: Point) -> bool:
     """The run was made with the point's model and scene."""
-    from .runner import _plain
+    from .runner import recorded
 
-    want = _as_recorded({"model": point.params.to_dict(), "scene": _plain(point.scene.to_dict())})
+    want = recorded(point.params, point.scene)
     return {k: run.parameters.get(k) for k in want} == want
 
 
@@ -334,15 +334,6 @@ def _complete(study: Study, point: Point) -> bool:
         raise ValueError(f"{study.path(point)} is a complete run of other parameters than this "
                          f"point's (the study changed since): delete it or choose another --out")
     return True
-
-
-def _as_recorded(tree: Any) -> Any:
-    """A parameter tree as a run file gives it back (None is stored as 'none')."""
-    if isinstance(tree, dict):
-        return {k: _as_recorded(v) for k, v in tree.items()}
-    if isinstance(tree, (list, tuple)):
-        return [_as_recorded(v) for v in tree]
-    return "none" if tree is None else tree
 
 
 def _sequential(study: Study, todo: list[Point], rt: RuntimeArgs) -> Iterator[tuple[Point, str]]:

@@ -185,8 +185,12 @@ def _loads(runs: dict[float, Run], wanted: Iterable[float]) -> tuple[list[float]
     return [p for p in wanted if p in runs], [p for p in wanted if p not in runs]
 
 
+def _listed(loads: Iterable[float]) -> str:
+    return ", ".join(f"{p:g}" for p in loads)
+
+
 def _missing(missing: Sequence[float]) -> str:
-    return f"; not run: P = {', '.join(f'{p:g}' for p in missing)}" if missing else ""
+    return f"; not run: P = {_listed(missing)}" if missing else ""
 
 
 def _r(values: Iterable[float], digits: int = 2) -> list[float]:
@@ -417,7 +421,7 @@ def thresholds(runs: dict[float, Run]) -> str:
 def sliding_under_negative_load(runs: dict[float, Run], loads=(-10.0, -5.0)) -> Claim:
     present, missing = _loads(runs, loads)
     if not present:
-        return HOLD.not_evaluated(f"needs P = {', '.join(f'{p:g}' for p in loads)}")
+        return HOLD.not_evaluated(f"needs P = {_listed(loads)}")
     parts, margins = [], []
     for p in present:
         run = runs[p]
@@ -485,7 +489,7 @@ def levitation_friction(runs: dict[float, Run], reference: float = 25.0) -> Clai
 def detachment(runs: dict[float, Run], loads=(-45.0, -50.0)) -> Claim:
     present, missing = _loads(runs, loads)
     if not present:
-        return DETACH.not_evaluated(f"needs P = {', '.join(f'{p:g}' for p in loads)}")
+        return DETACH.not_evaluated(f"needs P = {_listed(loads)}")
     parts, margins = [], []
     for p in present:
         run = runs[p]

@@ -89,8 +89,8 @@ class AdhesionRule:
         elif ti.static(self.criterion == "displacement"):
             res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "tension"):
-            # Outward normal force of the spring k·(anchor − d)… on the automaton is −k·e; the
-            # ball pulls it inward with k·(e·n) when e·n > 0.
+            # The spring's force on the automaton is −k·e, e = d − anchor: its inward pull is
+            # k·(e·n), n = d/|d|; k·(e·d) > q·f_crit·|d| compares it without a division.
             d = s.x[i] - s.ball_x[m]
             e = d - s.anchor[i]
             res = self.k * e.dot(d) > q * self.f_crit * d.norm()
