@@ -295,6 +295,7 @@ class Adhesion:
         _choice(self, "rearm", REARM_RULES)
         _choice(self, "contact", CONTACT_TERMS)
         _finite(self, "rest")
+        _length(self, "dR_crit")  # before the belt is compared with it
         if abs(self.rest) > self.dR_crit:
             _fail("Adhesion", "rest", self.rest, f"must lie within the capture belt, |rest| <= "
                   f"Adhesion.dR_crit = {self.dR_crit:g}")
@@ -307,7 +308,6 @@ class Adhesion:
             if self.detach == "tension":
                 _fail("Adhesion", "detach", self.detach, f"'tension' needs rule='tether', not "
                       f"Adhesion.rule = {self.rule!r}")
-        _length(self, "dR_crit")
         _non_negative(self, "refractory")
         _positive(self, "k", "f_crit", "f_shear")
         if not (_is_number(self.spread) and 0 <= self.spread < 1):
@@ -407,7 +407,7 @@ class ModelParams:
         if cells > MAX_CELLS:
             _too_big(f"a neighbour grid of {cells:.3g} cells (at most {MAX_CELLS:g})", f"{slab}, {lists}",
                      "a smaller slab or margin, or longer cutoffs")
-        slots = s.n * (nu.neighbour_capacity or neighbour_capacity(list_cut, s.spacing))
+        slots = s.n * self.neighbour_slots
         if slots > MAX_LIST_SLOTS:
             _too_big(f"a neighbour list of {slots:.3g} slots (at most {MAX_LIST_SLOTS:g})",
                      f"{slab}, {lists}, Numerics.neighbour_capacity = {nu.neighbour_capacity!r}",
@@ -430,6 +430,13 @@ class ModelParams:
         if self.dissipation.eta == 0:
             return self.pair.repulsion_cutoff
         return max(self.pair.repulsion_cutoff, self.dissipation.cutoff)
+
+    @property
+    def neighbour_slots(self) -> int:
+        """Neighbour-list slots per automaton: Numerics.neighbour_capacity, or (0) twice the
+        mean count within the list radius (short cutoff + skin)."""
+        automatic = neighbour_capacity(self.short_cutoff + self.numerics.skin, self.slab.spacing)
+        return self.numerics.neighbour_capacity or automatic
 
     def replace(self, **groups: dict[str, Any]) -> "ModelParams":
         """A copy with some fields changed, e.g. ``p.replace(ball={"R": 20})``."""

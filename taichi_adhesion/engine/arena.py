@@ -1,16 +1,18 @@
-"""The Taichi fields of one Simulation in one SNode tree of their own, given back by ``free``.
+"""The Taichi fields of one engine in one SNode tree of their own, reset by ``reset`` and given
+back by ``free``.
 
 Fields declared with ``ti.field(..., shape=...)`` go into implicit trees that live until
 ``ti.reset()``, a new tree each time a kernel has run since the last declaration, and a process
 holds at most 512 trees (Taichi's limit on the CPU): a process that built ~100 Simulations of
 4–5 trees each crashed with a segmentation fault in the next one. An ``Arena`` collects the
-fields of one Simulation, finalizes them as one tree, writes their initial values, and frees
-the tree (its memory and its slot) in ``free``.
+fields of one engine (pool.py), finalizes them as one tree, writes their initial values, writes
+them again when the engine is reused (``reset``), and frees the tree (its memory and its slot)
+in ``free``.
 """
-from __future__ import annotations
 
 import numpy as np
 import taichi as ti
+from taichi.lang.matrix import MatrixField
 
 
 class Arena:
@@ -19,10 +21,11 @@ class Arena:
     def __init__(self) -> None:
         self._builder = ti.FieldsBuilder()
         self._tree = None
-        self._initial: list[tuple[object, object]] = []
+        self._constant: list[tuple[object, float]] = []   # (field, value of every element)
+        self._arrays: list[tuple[object, np.ndarray]] = []
 
     def field(self, dtype, shape: int | tuple[int, ...] = (), init=None):
-        """A scalar field; ``init``: a number (every element) or an array, written at finalize."""
+        """A scalar field; ``init``: a number (every element; default 0) or an array."""
         self._check_open()
         return self._place(ti.field(dtype), shape, init)
 
@@ -42,22 +45,42 @@ class Arena:
             self._builder.dense(ti.axes(*range(len(shape))), shape).place(f)
         else:
             self._builder.place(f)
-        if init is not None:
-            self._initial.append((f, init))
+        if isinstance(init, np.ndarray):
+            self._arrays.append((f, init))
+        else:
+            self._constant.append((f, 0 if init is None else init))
         return f
 
     def finalize(self) -> None:
         """Allocate the tree and write the initial values."""
         self._tree = self._builder.finalize(raise_warning=False)
-        for f, value in self._initial:
-            if isinstance(value, np.ndarray):
-                f.from_numpy(value)
-            else:
-                f.fill(value)
-        self._initial = []
+        self.reset()
+
+    def reset(self) -> None:
+        """Write every field's initial value again (0 where none was given): one kernel for
+        the constant ones, compiled once per arena, and ``from_numpy`` for the arrays."""
+        if self._constant:
+            _fill(tuple(f for f, _ in self._constant), tuple(v for _, v in self._constant))
+        for f, value in self._arrays:
+            f.from_numpy(value)
 
     def free(self) -> None:
         """Give the tree back (idempotent). The fields must not be used afterwards."""
         if self._tree is not None and not self._tree.destroyed:
             self._tree.destroy()
         self._tree = None
+
+
+# Fields per unrolled block of ``_fill`` (Taichi warns above 32 unrolled iterations).
+_BLOCK = 16
+
+
+@ti.kernel
+def _fill(fields: ti.template(), values: ti.template()):
+    for b in ti.static(range(0, len(fields), _BLOCK)):
+        for k in ti.static(range(b, min(b + _BLOCK, len(fields)))):
+            for I in ti.grouped(fields[k]):
+                if ti.static(isinstance(fields[k], MatrixField)):
+                    fields[k][I] = ti.Vector([values[k]] * fields[k].n, dt=fields[k].dtype)
+                else:
+                    fields[k][I] = ti.cast(values[k], fields[k].dtype)

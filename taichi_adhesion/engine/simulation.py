@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import Callable, Iterable
 
@@ -11,13 +12,8 @@ from .. import runtime
 from ..lattice import Lattice, triangular
 from ..params import MAX_AUTOMATA, ModelParams
 from .. import terms as T
-from .adhesion import AdhesionRule
-from .arena import Arena
-from .forces import Forces
-from .grid import CellGrid
-from .integrate import Integrator
-from .minimise import Fire, MinimiseResult
-from .state import State
+from .minimise import MinimiseResult
+from .pool import POOL, EngineKey
 
 
 @dataclass(frozen=True)
@@ -69,25 +65,15 @@ class Simulation:
         if self.n > MAX_AUTOMATA:
             raise ValueError(f"members = {members} is invalid: {members} × {lat.n} automata "
                              f"exceed {MAX_AUTOMATA}")
-        # Every field of this Simulation in one SNode tree, given back by close() (arena.py).
-        self.arena = Arena()
-        self.state = State(lat, self.runtime.real, self.arena, members)
-        lo = lat.positions.min(axis=0) - p.numerics.margin
-        hi = lat.positions.max(axis=0) + p.numerics.margin
-        list_cut = p.short_cutoff + p.numerics.skin
-        capacity = p.numerics.neighbour_capacity or _estimate_capacity(list_cut, p.slab.spacing)
-        # Pairs that can come within the repulsion cutoff before the next rebuild come first.
-        self.grid = CellGrid(self.state.x, lo, hi, list_cut, capacity, self.runtime.real,
-                             self.arena, near=p.pair.repulsion_cutoff + p.numerics.skin,
-                             members=members)
-        cpu = self.runtime.backend in ("x64", "arm64")
-        self.forces = Forces(p, self.state, self.grid, p.numerics.skin, self.arena,
-                             deterministic=cpu)
-        self.rule = AdhesionRule(p, self.state, self.arena)
-        self.integrator = Integrator(p, self.state, self.rule, self.grid,
-                                     by_member=cpu and self.per <= SERIAL_LIMIT, arena=self.arena)
-        self._fire = Fire(self.state, p.slab.mass, self.arena)
-        self.arena.finalize()
+        # The fields and compiled kernels of this structure: a free engine of its key if one is
+        # left by a closed (or collected) Simulation, else a new one (pool.py).
+        engine = POOL.acquire(EngineKey.of(self.runtime, p, lat, members))
+        self._release = weakref.finalize(self, POOL.release, engine)
+        self._release.atexit = False
+        engine.load(lat)
+        self.state, self.grid = engine.state, engine.grid
+        self.forces, self.rule, self.integrator = engine.forces, engine.rule, engine.integrator
+        self._fire = engine.fire
         self._mask = T.mask(default_terms(p))
         self.dt = p.numerics.dt
         self.time = 0.0
@@ -106,10 +92,20 @@ class Simulation:
         self._refresh()
 
     def close(self) -> None:
-        """Give this Simulation's Taichi memory back (a process holds at most 512 SNode trees,
-        one per Simulation; arena.py). The Simulation cannot be used afterwards. Freeing makes
-        Taichi recompile the kernels of Simulations still alive at their next call."""
-        self.arena.free()
+        """Give this Simulation's engine (its Taichi fields and compiled kernels) back to the
+        pool, for the next Simulation of the same structure (pool.py; a garbage-collected
+        Simulation gives it back too). The Simulation cannot be used afterwards.
+        ``engine.pool.POOL.clear()`` gives the pool's memory back to Taichi."""
+        self._release()
+        for name in _ENGINE_PARTS:
+            self.__dict__.pop(name, None)
+
+    def __getattr__(self, name: str):
+        # Only reached for a missing attribute: an engine part of a closed Simulation.
+        if name in _ENGINE_PARTS:
+            raise RuntimeError(f"this Simulation is closed (Simulation.close()): its engine "
+                               f"went back to the pool; build a new Simulation")
+        raise AttributeError(f"'Simulation' object has no attribute {name!r}")
 
     def __enter__(self) -> "Simulation":
         return self
@@ -425,19 +421,13 @@ class Simulation:
         return result
 
 
-# Slabs (members) up to this many automata run the per-automaton integrator loop serially on
-# the CPU, one thread per member.
-SERIAL_LIMIT = 1 << 16
+# The engine's objects a Simulation holds until it is closed.
+_ENGINE_PARTS = ("state", "grid", "forces", "rule", "integrator", "_fire")
 
 # State fields a checkpoint holds (forces included: the last evaluation used half-step velocities).
 _STATE_FIELDS = ("x", "v", "f", "f_ball", "attached", "anchor", "x_attach")
 # The ball's fields (one entry per member; a checkpoint holds one member's).
 _BALL_FIELDS = ("ball_x", "ball_v", "ball_f", "ball_k", "ball_w")
-
-
-def _estimate_capacity(cutoff: float, spacing: float) -> int:
-    density = 2.0 / (math.sqrt(3.0) * spacing * spacing)
-    return int(2.0 * math.pi * cutoff * cutoff * density) + 16
 
 
 def _finite(name: str, value: float) -> float:

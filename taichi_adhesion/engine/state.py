@@ -36,30 +36,38 @@ class State:
     ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y; shape [members].
     """
 
-    def __init__(self, lattice: Lattice, real, arena: Arena, members: int = 1) -> None:
-        self.per = lattice.n
+    def __init__(self, per: int, real, arena: Arena, members: int = 1) -> None:
+        self.per = per
         self.members = members
         n = self.n = members * self.per
         self.real = real
         a = arena
-        offset = np.repeat(np.arange(members) * self.per, self.per)[:, None]
-        bonds = np.tile(lattice.bonds, (members, 1))
-        bonds = np.where(bonds >= 0, bonds + offset, -1)
-        self.x = a.vector(2, real, n, init=np.tile(lattice.positions, (members, 1)).astype(self.np_dtype))
+        self.x = a.vector(2, real, n)
         self.v = a.vector(2, real, n)
         self.f = a.vector(2, real, n)
         self.f_ball = a.vector(2, real, n)
         self.energy = a.field(real, n)
-        self.fixed = a.field(ti.i32, n, init=np.tile(lattice.fixed, members).astype(np.int32))
+        self.fixed = a.field(ti.i32, n)
         self.attached = a.field(ti.i32, n)
         self.anchor = a.vector(2, real, n)
         self.x_attach = a.vector(2, real, n)
-        self.bonds = a.field(ti.i32, (n, MAX_BONDS), init=bonds.astype(np.int32))
+        self.bonds = a.field(ti.i32, (n, MAX_BONDS))
         self.ball_x = a.vector(2, real, members)
         self.ball_v = a.vector(2, real, members)
         self.ball_f = a.vector(2, real, members)
         self.ball_k = a.field(real, members)  # −∂F_y/∂Y, for the implicit ball step
         self.ball_w = a.field(real, members)  # −∂F_y/∂V_y through glued automata
+
+    def load(self, lattice: Lattice) -> None:
+        """Write the slab of ``lattice`` (positions, glued row, bonds) into every member."""
+        if lattice.n != self.per:
+            raise ValueError(f"the lattice has {lattice.n} automata; this state holds {self.per}")
+        members = self.members
+        offset = np.repeat(np.arange(members) * self.per, self.per)[:, None]
+        bonds = np.tile(lattice.bonds, (members, 1))
+        self.x.from_numpy(np.tile(lattice.positions, (members, 1)).astype(self.np_dtype))
+        self.fixed.from_numpy(np.tile(lattice.fixed, members).astype(np.int32))
+        self.bonds.from_numpy(np.where(bonds >= 0, bonds + offset, -1).astype(np.int32))
 
     @ti.func
     def member(self, i):

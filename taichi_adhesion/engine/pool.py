@@ -1,0 +1,125 @@
+"""Engines — the fields and compiled kernels of one structure — kept for the next Simulation.
+
+Taichi compiles a data-oriented object's kernels for that object: its fields and the constants
+its kernels read at compile time. A Simulation that built its own objects compiled every kernel
+again (1–3 s; docs/performance.md). An ``Engine`` holds those objects; it is built once per
+``EngineKey`` — everything its kernels bake in — and the ``POOL`` lends a free engine of the key
+to the next Simulation, which resets its fields (``Engine.load``) and gives it back when it is
+closed or garbage-collected. Two Simulations alive at once never share an engine.
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..lattice import Lattice
+from ..params import ModelParams
+from ..runtime import Runtime
+from .adhesion import AdhesionRule
+from .arena import Arena
+from .forces import Forces
+from .grid import CellGrid
+from .integrate import Integrator
+from .minimise import Fire
+from .state import State
+
+# Slabs (members) up to this many automata run the per-automaton integrator loop serially on
+# the CPU, one thread per member.
+SERIAL_LIMIT = 1 << 16
+
+
+@dataclass(frozen=True)
+class EngineKey:
+    """What an engine's kernels are compiled for: the runtime, the parameters (their constants
+    are compile-time constants of the kernels), the automata per member, the members, and the
+    cell grid's rectangle [lo, hi] (from the slab's extent and Numerics.margin)."""
+
+    runtime: Runtime
+    params: ModelParams
+    per: int
+    members: int
+    lo: tuple[float, float]
+    hi: tuple[float, float]
+
+    @classmethod
+    def of(cls, runtime: Runtime, params: ModelParams, lattice: Lattice,
+           members: int) -> "EngineKey":
+        margin = params.numerics.margin
+        lo = lattice.positions.min(axis=0) - margin
+        hi = lattice.positions.max(axis=0) + margin
+        return cls(runtime, params, lattice.n, members, (float(lo[0]), float(lo[1])),
+                   (float(hi[0]), float(hi[1])))
+
+
+class Engine:
+    """The Taichi objects of one structure, their fields in one ``Arena``: ``state``, ``grid``,
+    ``forces``, ``rule``, ``integrator``, ``fire``."""
+
+    def __init__(self, key: EngineKey) -> None:
+        p, rt = key.params, key.runtime
+        self.key = key
+        self.arena = Arena()
+        self.state = State(key.per, rt.real, self.arena, key.members)
+        list_cut = p.short_cutoff + p.numerics.skin
+        # Pairs that can come within the repulsion cutoff before the next rebuild come first.
+        self.grid = CellGrid(self.state.x, np.array(key.lo), np.array(key.hi), list_cut,
+                             p.neighbour_slots, rt.real, self.arena,
+                             near=p.pair.repulsion_cutoff + p.numerics.skin, members=key.members)
+        cpu = rt.backend in ("x64", "arm64")
+        self.forces = Forces(p, self.state, self.grid, p.numerics.skin, self.arena,
+                             deterministic=cpu)
+        self.rule = AdhesionRule(p, self.state, self.arena)
+        self.integrator = Integrator(p, self.state, self.rule, self.grid,
+                                     by_member=cpu and key.per <= SERIAL_LIMIT, arena=self.arena)
+        self.fire = Fire(self.state, p.slab.mass, self.arena)
+        self.arena.finalize()
+
+    def load(self, lattice: Lattice) -> None:
+        """Every field back to its initial value, then the slab of ``lattice`` in every member."""
+        self.arena.reset()
+        self.grid.builds = 0
+        self.state.load(lattice)
+
+    def free(self) -> None:
+        self.arena.free()
+
+
+class Pool:
+    """Free engines by key, the least recently returned given back to Taichi first when more
+    than ``limit`` automata are kept (freeing a tree makes Taichi recompile the kernels of the
+    engines still alive, so the pool keeps rather than frees)."""
+
+    def __init__(self, limit: int = 1 << 20) -> None:
+        self.limit = limit
+        self._free: OrderedDict[int, tuple[EngineKey, Engine]] = OrderedDict()
+
+    def acquire(self, key: EngineKey, build: Callable[[EngineKey], Engine] = Engine) -> Engine:
+        """A free engine of ``key`` (taken out of the pool), else a new one."""
+        for token, (k, engine) in self._free.items():
+            if k == key:
+                del self._free[token]
+                return engine
+        return build(key)
+
+    def release(self, engine: Engine) -> None:
+        """Take ``engine`` back (its Simulation is closed or gone)."""
+        self._free[id(engine)] = (engine.key, engine)
+        while self._free and self.kept() > self.limit:
+            _, (_, oldest) = self._free.popitem(last=False)
+            oldest.free()
+
+    def kept(self) -> int:
+        """Automata held by the free engines."""
+        return sum(k.per * k.members for k, _ in self._free.values())
+
+    def clear(self) -> None:
+        """Give every free engine's memory back to Taichi."""
+        while self._free:
+            _, (_, engine) = self._free.popitem()
+            engine.free()
+
+
+POOL = Pool()
