@@ -8,6 +8,7 @@ import math
 import numpy as np
 import taichi as ti
 
+from ..lattice import MAX_BONDS
 from ..params import ModelParams
 from . import potentials as pot
 from .arena import Arena
@@ -191,7 +192,7 @@ class Forces:
         xi = s.x[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
-        for b in ti.static(range(6)):
+        for b in ti.static(range(MAX_BONDS)):
             j = s.bonds[i, b]
             if j >= 0:
                 dx = xi - s.x[j]
@@ -307,23 +308,22 @@ class Forces:
                             dx = xi - s.x[j]
                             r2 = dx.norm_sqr()
                             if (mask & REP) and r2 < self.rc_rep2:
-                                g = self.C * ti.exp(-r2 / (self.c * self.c))
-                                r = ti.sqrt(r2)
-                                K += self.pair_hessian_yy(
-                                    dx, -2.0 * r / (self.c * self.c) * g + self.rep_fc,
-                                    (4.0 * r2 / self.c ** 4 - 2.0 / (self.c * self.c)) * g)
+                                d1, d2 = pot.gaussian_curvature(r2, self.C, self.c, self.rep_fc)
+                                K += self.pair_hessian_yy(dx, d1, d2)
                             if (mask & DISS) and r2 < self.rc_diss2:
                                 W += self.eta * self.weight(r2)
                 if ti.static(self.harmonic):
                     if mask & BONDS:
-                        for b in ti.static(range(6)):
+                        for b in ti.static(range(MAX_BONDS)):
                             j = s.bonds[i, b]
                             if j >= 0:
                                 if self.glued(j) == 0:
                                     dx = xi - s.x[j]
-                                    K += self.pair_hessian_yy(dx, self.K0 * (dx.norm() - self.a), self.K0)
+                                    d1, d2 = pot.bond_harmonic_curvature(dx.norm(), self.K0, self.a)
+                                    K += self.pair_hessian_yy(dx, d1, d2)
                 if mask & PLATE:
-                    K += self.plate_C / (self.plate_c * self.plate_c) * ti.exp(-xi[1] / self.plate_c)
+                    _, d2 = pot.plate_curvature(xi[1], self.plate_C, self.plate_c)
+                    K += d2
             else:
                 dx = s.x[i] - s.ball_x[m]
                 r = dx.norm()
@@ -332,14 +332,15 @@ class Forces:
                     ny2 = dx[1] * dx[1] / (r * r)
                     d1, d2 = 0.0, 0.0
                     if mask & BALL_REP:
-                        e = self.U0rep * ti.exp(-sep / self.Rrep)
-                        d1 += -e / self.Rrep + self.brep_fc
-                        d2 += e / (self.Rrep * self.Rrep)
+                        u1, u2 = pot.ball_repulsion_curvature(sep, self.U0rep, self.Rrep,
+                                                              self.brep_fc)
+                        d1 += u1
+                        d2 += u2
                     if mask & BALL_ADH:
-                        a2 = self.Radh * self.Radh
-                        e = self.U0adh * ti.exp(-sep * sep / a2)
-                        d1 += -2.0 * sep / a2 * e + self.badh_fc
-                        d2 += (4.0 * sep * sep / (a2 * a2) - 2.0 / a2) * e
+                        u1, u2 = pot.ball_adhesion_curvature(sep, self.U0adh, self.Radh,
+                                                             self.badh_fc)
+                        d1 += u1
+                        d2 += u2
                     K += d2 * ny2 + d1 / r * (1.0 - ny2)
                 if ti.static(self.tether):
                     if (mask & TETHER) and s.attached[i] == 1:

@@ -1,6 +1,7 @@
 """One ``ti.func`` per paper equation. Each returns (energy, force factor) where the force on
 the automaton is ``factor * separation`` for pair terms and ``factor * unit normal`` for the
-ball and plate terms. Terms with a cutoff are *shifted-force*: U_sf = U(r) − U(rc) − (r − rc)·U′(rc),
+ball and plate terms; beside each, its ``*_curvature``: (U′, U″) in its own variable (r, the
+ball separation s or the height y), for the ball's contact stiffness (forces.py). Terms with a cutoff are *shifted-force*: U_sf = U(r) − U(rc) − (r − rc)·U′(rc),
 so energy and force both go continuously to zero at the cutoff; ``shifted_force`` gives the
 (U(rc), −U′(rc)) pair the callers pass in.
 """
@@ -25,6 +26,14 @@ def gaussian(r2, A, w, rc, u_c, f_c):
     """Eq. 2 term A·exp(−r²/w²), shifted-force at rc (u_c, f_c = U(rc), −U′(rc)); r² < rc².
     Force on i from j: factor·(x_i − x_j)."""
     return gaussian_from(A * ti.exp(-r2 / (w * w)), r2, w, rc, u_c, f_c)
+
+
+@ti.func
+def gaussian_curvature(r2, A, w, f_c):
+    """(U′, U″) of ``gaussian`` at r²: U′ = −2r/w²·A·e^(−r²/w²) − U′(rc), U″ = (4r²/w⁴ − 2/w²)·A·e^(−r²/w²)."""
+    g = A * ti.exp(-r2 / (w * w))
+    r = ti.sqrt(r2)
+    return -2.0 * r / (w * w) * g + f_c, (4.0 * r2 / w ** 4 - 2.0 / (w * w)) * g
 
 
 @ti.func
@@ -61,9 +70,22 @@ def plate(y, C, c):
 
 
 @ti.func
+def plate_curvature(y, C, c):
+    """(U′, U″) of Eq. 4 in y: (−C/c·e^(−y/c), C/c²·e^(−y/c))."""
+    e = C * ti.exp(-y / c)
+    return -e / c, C / (c * c) * ti.exp(-y / c)
+
+
+@ti.func
 def bond_harmonic(r, K, a):
     """Hooke bond K/2·(r − a)²; force factor −K(r − a)/r along x_i − x_j."""
     return 0.5 * K * (r - a) * (r - a), -K * (r - a) / r
+
+
+@ti.func
+def bond_harmonic_curvature(r, K, a):
+    """(U′, U″) of the Hooke bond in r: (K(r − a), K)."""
+    return K * (r - a), K
 
 
 @ti.func
@@ -74,6 +96,16 @@ def bond_eq5(r, K, a, R0):
     # dU/dr / r = K·g·[−2/a² − 2(1 − r²/a²)/R0²]
     dudr_over_r = K * g * (-2.0 / (a * a) - 2.0 * (1.0 - (r * r) / (a * a)) / (R0 * R0))
     return u, -dudr_over_r
+
+
+@ti.func
+def bond_eq5_curvature(r, K, a, R0):
+    """(U′, U″) of Eq. 5 in r, with g = e^(−r²/R0²), p = 1 − r²/a²:
+    U′ = K·g·r·(−2/a² − 2p/R0²), U″ = K·g·[−2/a² − 2p/R0² + r²·(8/(a²R0²) + 4p/R0⁴)]."""
+    g = ti.exp(-(r * r) / (R0 * R0))
+    p = 1.0 - (r * r) / (a * a)
+    q = -2.0 / (a * a) - 2.0 * p / (R0 * R0)
+    return K * g * r * q, K * g * (q + r * r * (8.0 / (a * a * R0 * R0) + 4.0 * p / R0 ** 4))
 
 
 def ball_repulsion_cut(U0: float, Rrep: float, cut: float) -> tuple[float, float]:
@@ -94,8 +126,24 @@ def ball_repulsion(s, U0, Rrep, cut, u_c, f_c):
 
 
 @ti.func
+def ball_repulsion_curvature(s, U0, Rrep, f_c):
+    """(U′, U″) of Eq. 6 (shifted-force) in s: (−U0/Rrep·e^(−s/Rrep) − U′(cut), U0/Rrep²·e^(−s/Rrep))."""
+    e = U0 * ti.exp(-s / Rrep)
+    return -e / Rrep + f_c, e / (Rrep * Rrep)
+
+
+@ti.func
 def ball_adhesion(s, U0, Radh, cut, u_c, f_c):
     """Eq. 7: U = U0·exp(−(s/Radh)²), s = r − R, shifted-force at cut; returns (U, −dU/ds)."""
     e = U0 * ti.exp(-(s * s) / (Radh * Radh))
     return e - u_c + (s - cut) * f_c, 2.0 * s * e / (Radh * Radh) - f_c
+
+
+@ti.func
+def ball_adhesion_curvature(s, U0, Radh, f_c):
+    """(U′, U″) of Eq. 7 (shifted-force) in s: (−2s/Radh²·e − U′(cut), (4s²/Radh⁴ − 2/Radh²)·e),
+    e = U0·e^(−s²/Radh²)."""
+    a2 = Radh * Radh
+    e = U0 * ti.exp(-s * s / a2)
+    return -2.0 * s / a2 * e + f_c, (4.0 * s * s / (a2 * a2) - 2.0 / a2) * e
 

@@ -1,0 +1,72 @@
+"""Each potential's curvature (U′, U″) beside it in potentials.py matches central differences
+of its energy and of its U′ (f64), on both sides of the minimum and near the cutoff."""
+import numpy as np
+import pytest
+import taichi as ti
+
+from taichi_adhesion.engine import potentials as pot
+
+# name: (energy of x, curvature of x, sample points); constants of the paper's magnitudes.
+A, W, RC = 30.0, 0.9, 2.5
+UC, FC = pot.gaussian_cut(A, W, RC)
+U0R, RREP, U0A, RADH, CUT = 40.0, 0.5, -6.0, 1.2, 4.0
+BUC, BFC = pot.ball_repulsion_cut(U0R, RREP, CUT)
+AUC, AFC = pot.ball_adhesion_cut(U0A, RADH, CUT)
+K, AB, R0 = 12.0, 1.0, 1.5
+PC, PCC = 5.0, 0.7
+
+
+@ti.func
+def energy_and_curvature(which: ti.template(), x):
+    u, d1, d2 = 0.0, 0.0, 0.0
+    if ti.static(which == "gaussian"):
+        u, _ = pot.gaussian(x * x, A, W, RC, UC, FC)
+        d1, d2 = pot.gaussian_curvature(x * x, A, W, FC)
+    elif ti.static(which == "plate"):
+        u, _ = pot.plate(x, PC, PCC)
+        d1, d2 = pot.plate_curvature(x, PC, PCC)
+    elif ti.static(which == "bond_harmonic"):
+        u, _ = pot.bond_harmonic(x, K, AB)
+        d1, d2 = pot.bond_harmonic_curvature(x, K, AB)
+    elif ti.static(which == "bond_eq5"):
+        u, _ = pot.bond_eq5(x, K, AB, R0)
+        d1, d2 = pot.bond_eq5_curvature(x, K, AB, R0)
+    elif ti.static(which == "ball_repulsion"):
+        u, _ = pot.ball_repulsion(x, U0R, RREP, CUT, BUC, BFC)
+        d1, d2 = pot.ball_repulsion_curvature(x, U0R, RREP, BFC)
+    else:
+        u, _ = pot.ball_adhesion(x, U0A, RADH, CUT, AUC, AFC)
+        d1, d2 = pot.ball_adhesion_curvature(x, U0A, RADH, AFC)
+    return ti.Vector([u, d1, d2])
+
+
+@ti.kernel
+def evaluate(which: ti.template(), xs: ti.types.ndarray(), out: ti.types.ndarray()):
+    for k in range(xs.shape[0]):
+        v = energy_and_curvature(which, xs[k])
+        for c in ti.static(range(3)):
+            out[k, c] = v[c]
+
+
+SAMPLES = {"gaussian": np.linspace(0.6, 2.45, 9), "plate": np.linspace(-0.5, 3.0, 9),
+           "bond_harmonic": np.linspace(0.7, 1.4, 9), "bond_eq5": np.linspace(0.6, 2.5, 9),
+           "ball_repulsion": np.linspace(-0.3, 3.9, 9), "ball_adhesion": np.linspace(-1.0, 3.9, 9)}
+
+
+def table(which: str, x: np.ndarray) -> np.ndarray:
+    out = np.zeros((x.size, 3))
+    evaluate(which, np.ascontiguousarray(x, dtype=np.float64), out)
+    return out
+
+
+@pytest.mark.parametrize("which", sorted(SAMPLES))
+def test_curvature_is_the_derivative_of_the_energy_and_of_its_slope(which):
+    x, h = SAMPLES[which], 1e-5
+    at, plus, minus = table(which, x), table(which, x + h), table(which, x - h)
+    slope = (plus[:, 0] - minus[:, 0]) / (2 * h)
+    curvature = (plus[:, 1] - minus[:, 1]) / (2 * h)
+    # Central differences of f64 values of size ~50: error ~1e-10/h + h²·U‴ ~ 1e-5 at most.
+    scale = max(np.abs(at[:, 1]).max(), np.abs(at[:, 2]).max(), 1.0)
+    assert np.abs(slope - at[:, 1]).max() < 1e-6 * scale
+    assert np.abs(curvature - at[:, 2]).max() < 1e-6 * scale
+    assert np.abs(at[:, 2]).max() > 1e-3  # a real curvature was compared
