@@ -218,7 +218,7 @@ def test_glue_shear_thresholds_take_the_attachment_spread_factor():
     is below 1 let go, for either threshold."""
     sim, glued, n, t = _glued_shear(f_shear=1.0, f_crit=2.0, spread=0.5)
     idx = np.flatnonzero(glued)
-    q = sim.rule.factor.to_numpy()[idx]
+    q = sim.state.factor.to_numpy()[idx]
     assert (q < 1).any() and (q > 1).any()
     f = sim.state.f.to_numpy()
     shear = np.arange(len(idx)) % 2 == 0
@@ -237,7 +237,7 @@ def test_spread_draws_reproducible_thresholds_within_bounds():
         sim = ball_over_surface(params, gap=0.3)
         sim.step()
         held = sim.attached
-        return held, sim.rule.factor.to_numpy()[held]
+        return held, sim.state.factor.to_numpy()[held]
     held, q = thresholds(0)
     assert held.sum() >= 15
     assert np.all((q >= 0.5) & (q <= 1.5)) and np.ptp(q) > 0.5  # spread over the range
@@ -255,7 +255,7 @@ def test_spread_staggers_the_release():
     sim = ball_over_surface(params, gap=0.3)
     sim.step()
     held = sim.attached.copy()
-    q = sim.rule.factor.to_numpy()
+    q = sim.state.factor.to_numpy()
     released_at = []
     for lift in (0.6, 0.9, 1.2, 1.45):
         sim.set_ball(sim.ball.position + [0.0, lift - (released_at[-1][0] if released_at else 0.0)])

@@ -27,7 +27,7 @@ def protocol(sim: Simulation) -> dict[str, np.ndarray]:
     sim.step(150)
     sim.drive(load=-20.0)
     sim.step(150)
-    assert sim.rule.count.to_numpy().sum() > 0  # captures happened
+    assert sim.state.captures.to_numpy().sum() > 0  # captures happened
     return sim.checkpoint()
 
 

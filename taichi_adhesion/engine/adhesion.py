@@ -27,15 +27,14 @@ import math
 import taichi as ti
 
 from ..params import ModelParams
-from .arena import Arena
 from .state import State
 
 
 @ti.data_oriented
 class AdhesionRule:
-    def __init__(self, params: ModelParams, state: State, arena: Arena) -> None:
+    def __init__(self, params: ModelParams, state: State) -> None:
         a = params.adhesion
-        self.s = state
+        self.state = state
         self.enabled = a.rule != "off"
         self.glue = a.rule == "glue"
         self.criterion = a.detach
@@ -47,20 +46,12 @@ class AdhesionRule:
         self.f_shear = a.f_shear
         self.spread = a.spread
         self.salt = (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32
-        # This attachment's threshold factor, and the attachments so far (the hash counter).
-        self.factor = arena.field(state.real, state.n, init=1.0)
-        self.count = arena.field(ti.i32, state.n)
         self.refractory = a.refractory
-        self.wait = arena.field(state.real, state.n)    # time left before it may attach again
         self.k = a.k
         self.on_surface = a.anchor == "surface"
         self.rest = a.rest
         self.slip = a.slip == "tangential"
         self.rearm_on_leaving = a.rearm == "leave"
-        self.armed = arena.field(ti.i32, state.n, init=1)  # 0: released, not yet out of the belt
-        # Per member: the spring energy ½k|e|² of bonds at their capture, summed (an anchor on
-        # the surface captures a stretched spring: the rule puts that energy in).
-        self.made = arena.field(state.real, state.members)
 
     @ti.func
     def uniform(self, i, k):
@@ -77,13 +68,13 @@ class AdhesionRule:
     @ti.func
     def slab_force(self, i):
         """The slab's force on automaton i: its total less the ball's Eqs. 6–7 (0 if glued)."""
-        return self.s.f[i] - self.s.f_ball[i]
+        return self.state.f[i] - self.state.f_ball[i]
 
     @ti.func
     def should_detach(self, i, m):
-        s = self.s
+        s = self.state
         res = False
-        q = self.factor[i]
+        q = s.factor[i]
         if ti.static(self.criterion == "stretch"):
             res = (s.x[i] - s.ball_x[m] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
         elif ti.static(self.criterion == "displacement"):
@@ -113,14 +104,14 @@ class AdhesionRule:
         spring's tangential force k·|e_t| is at most q·f_shear, e = r − X − anchor: with n, t
         the normal and tangent at the automaton, e_t = −(anchor·t)·t, so the anchor is set to
         ρ·(cos φ·n + sin φ·t) with ρ·|sin φ| = q·f_shear/k on the side it was."""
-        s = self.s
+        s = self.state
         d = s.x[i] - s.ball_x[m]
         r = d.norm()
         if r > 0.0:
             n = d / r
             t = ti.Vector([-n[1], n[0]])
             along = s.anchor[i].dot(t)
-            limit = self.factor[i] * self.f_shear / self.k
+            limit = s.factor[i] * self.f_shear / self.k
             if ti.abs(along) > limit:
                 rho = s.anchor[i].norm()
                 sin = ti.min(limit / rho, 1.0) * (1.0 if along > 0 else -1.0)
@@ -130,18 +121,18 @@ class AdhesionRule:
     def update(self, i, m, dt):
         """Attach or detach automaton i (not fixed) of member m for the current positions and
         that member's ball, at the end of a step of length dt."""
-        s = self.s
+        s = self.state
         if s.attached[i] == 1:
             if ti.static(self.slip):
                 self.slide(i, m)
             if self.should_detach(i, m):
                 s.attached[i] = 0
                 if ti.static(self.refractory > 0):
-                    self.wait[i] = self.refractory
+                    s.wait[i] = self.refractory
                 if ti.static(self.rearm_on_leaving):
-                    self.armed[i] = 0
-        elif ti.static(self.refractory > 0) and self.wait[i] > 0:
-            self.wait[i] = self.wait[i] - dt  # plain stores (integrate.py)
+                    s.armed[i] = 0
+        elif ti.static(self.refractory > 0) and s.wait[i] > 0:
+            s.wait[i] = s.wait[i] - dt  # plain stores (integrate.py)
         else:
             dx = s.x[i] - s.ball_x[m]
             r = dx.norm()
@@ -149,8 +140,8 @@ class AdhesionRule:
             armed = True
             if ti.static(self.rearm_on_leaving):
                 if not close:
-                    self.armed[i] = 1
-                armed = self.armed[i] == 1
+                    s.armed[i] = 1
+                armed = s.armed[i] == 1
             slow = True
             if ti.static(self.dv2 >= 0.0):
                 slow = (s.v[i] - s.ball_v[m]).norm_sqr() <= self.dv2
@@ -159,13 +150,13 @@ class AdhesionRule:
                 s.anchor[i] = dx
                 if ti.static(self.on_surface):
                     s.anchor[i] = dx * ((self.R + self.rest) / r)
-                    self.made[m] += 0.5 * self.k * (dx - s.anchor[i]).norm_sqr()
+                    s.made[m] += 0.5 * self.k * (dx - s.anchor[i]).norm_sqr()
                 s.x_attach[i] = s.x[i]
                 if ti.static(self.spread > 0):
                     # Hashed on the index within the member: an ensemble's member draws as its
                     # run alone.
-                    u = self.uniform(i - m * s.per, self.count[i])
-                    self.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
-                self.count[i] = self.count[i] + 1
+                    u = self.uniform(i - m * s.per, s.captures[i])
+                    s.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
+                s.captures[i] = s.captures[i] + 1
                 if ti.static(self.glue):
                     s.v[i] = s.ball_v[m]

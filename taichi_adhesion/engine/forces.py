@@ -26,7 +26,7 @@ class Forces:
     def __init__(self, params: ModelParams, state: State, grid: CellGrid, skin: float,
                  arena: Arena, deterministic: bool = True) -> None:
         p = params
-        self.s, self.g = state, grid
+        self.state, self.grid = state, grid
         self.C, self.c = p.pair.C, p.pair.c
         self.D, self.d = p.pair.D, p.pair.d
         self.rc_rep2 = p.pair.repulsion_cutoff ** 2
@@ -86,7 +86,7 @@ class Forces:
         """1 if automaton i moves rigidly with the ball (rule "glue"), else 0."""
         res = 0
         if ti.static(self.glue):
-            res = self.s.attached[i]
+            res = self.state.attached[i]
         return res
 
     @ti.func
@@ -114,26 +114,26 @@ class Forces:
         """Eq. 9 force on an automaton moving at vi from automaton j at r² < rc², and the
         weight w = exp(−r²/cv²) it used."""
         w = self.weight(r2)
-        return -self.eta * w * (vi - self.s.v[j]), w
+        return -self.eta * w * (vi - self.state.v[j]), w
 
     @ti.func
     def short_range(self, i, mask: ti.i32, energy: ti.template()):
         """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy; 0
         unless ``energy``, a compile-time flag: the force kernels skip it).
         Only the list's near part can hold pairs within the repulsion cutoff."""
-        s = self.s
+        s = self.state
         xi, vi = s.x[i], s.v[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
         if mask & DISS:
-            for k in range(self.g.nbr_near[i], self.g.nbr_count[i]):
-                j = self.g.nbr[i, k]
+            for k in range(self.grid.nbr_near[i], self.grid.nbr_count[i]):
+                j = self.grid.nbr[i, k]
                 r2 = (xi - s.x[j]).norm_sqr()
                 if self.drag_reaches(r2):
                     df, _ = self.drag(vi, j, r2)
                     fi += df
-        for k in range(self.g.nbr_near[i]):
-            j = self.g.nbr[i, k]
+        for k in range(self.grid.nbr_near[i]):
+            j = self.grid.nbr[i, k]
             dx = xi - s.x[j]
             r2 = dx.norm_sqr()
             w = 0.0
@@ -165,7 +165,7 @@ class Forces:
     @ti.func
     def attraction(self, i):
         """Eq. 2 attraction −D·exp(−(r/d)²) by direct summation over cells within reach."""
-        s, g = self.s, self.g
+        s, g = self.state, self.grid
         xi = s.x[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
@@ -188,7 +188,7 @@ class Forces:
 
     @ti.func
     def bonds(self, i):
-        s = self.s
+        s = self.state
         xi = s.x[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
@@ -211,13 +211,13 @@ class Forces:
         """True if automaton i's tether replaces Eqs. 6–7 on it (Adhesion.contact)."""
         res = False
         if ti.static(self.bond_replaces):
-            res = self.s.attached[i] == 1
+            res = self.state.attached[i] == 1
         return res
 
     @ti.func
     def ball_terms(self, i, mask: ti.i32):
         """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy)."""
-        s = self.s
+        s = self.state
         dx = s.x[i] - s.ball_x[s.member(i)]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
@@ -247,7 +247,7 @@ class Forces:
     def automaton(self, i, mask: ti.i32, energy: ti.template()):
         """Total (slab force, ball force, energy) on automaton i for the terms in mask; the
         short-range energy only if ``energy`` (compile time)."""
-        s = self.s
+        s = self.state
         f_slab = ti.Vector([0.0, 0.0])
         f_ball = ti.Vector([0.0, 0.0])
         e = 0.0
@@ -289,21 +289,21 @@ class Forces:
     def ball_jacobian(self, mask: ti.i32):
         """K = −∂F_y/∂Y (automata held, glued ones carried) and W = −∂F_y/∂V_y (the dissipation
         the glued automata feel) of the slab's force on the ball, for the implicit ball step."""
-        for m in range(self.s.members):
+        for m in range(self.state.members):
             self.jacobian(mask, m)
 
     @ti.func
     def jacobian(self, mask: ti.i32, m):
         """``ball_jacobian``'s body for member m, serial (a fixed summation order)."""
-        s = self.s
+        s = self.state
         K = 0.0
         W = 0.0
         for i in range(m * s.per, (m + 1) * s.per):
             if self.glued(i) == 1:
                 xi = s.x[i]
                 if mask & (REP | DISS):
-                    for q in range(self.g.nbr_count[i]):
-                        j = self.g.nbr[i, q]
+                    for q in range(self.grid.nbr_count[i]):
+                        j = self.grid.nbr[i, q]
                         if self.glued(j) == 0:
                             dx = xi - s.x[j]
                             r2 = dx.norm_sqr()
@@ -365,7 +365,7 @@ class Forces:
     @ti.kernel
     def _evaluate(self, mask: ti.i32, jacobian: ti.i32):
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
-        s = self.s
+        s = self.state
         for i in range(s.n):
             f_slab, f_ball, _ = self.automaton(i, mask, False)
             s.f[i] = f_slab + f_ball
@@ -385,7 +385,7 @@ class Forces:
 
     @ti.kernel
     def _potential_energy(self, mask: ti.i32):
-        s = self.s
+        s = self.state
         for i in range(s.n):
             _, _, e = self.automaton(i, mask, True)
             s.energy[i] = e

@@ -72,12 +72,10 @@ class CellGrid:
         self.x_built = a.vector(2, real, self.n)
         self.escaped = a.field(ti.i32)  # first automaton that left the grid, + 1 (0: none)
         # The largest neighbour count: a 0-D field, so that Taichi reduces the parallel fill's
-        # atomic max per thread (on an element of a 1-D field it contended on every automaton:
-        # 1.32x slower fills on 2 threads).
+        # atomic max per thread (docs/performance.md, "0-D accumulators").
         self.most = a.field(ti.i32)
         self.moved = a.field(real, members)  # per member: the largest squared displacement
-        # One run's in a 0-D field, which a parallel loop's atomic max reduces per thread (on
-        # moved[0] the threads contend: _displacement 143 -> 331 us at N = 8000, 2 threads).
+        # One run's in a 0-D field, which a parallel loop's atomic max reduces per thread.
         self.farthest = a.field(real)
         self.stale = a.field(ti.i32, members)  # per member: rebuild it in this build
         self.builds = 0

@@ -33,39 +33,38 @@ class Integrator:
 
     def __init__(self, params: ModelParams, state: State, rule: AdhesionRule, grid: CellGrid,
                  by_member: bool, arena: Arena) -> None:
-        self.s = state
+        self.state = state
         self.rule, self.grid = rule, grid
         self.use_rule = rule.enabled
         self.by_member = by_member
         self.inv_m = 1.0 / params.slab.mass
-        self.m = params.slab.mass
+        self.mass = params.slab.mass
         self.gamma = params.ball.gamma
         self.glue = params.adhesion.rule == "glue"
         self.load = arena.field(state.real, state.members)  # P of each member (Eq. 13)
-        self.n_attached = arena.field(ti.i32, state.members)
         self.kinetic = arena.field(ti.f64, state.members)  # each member's, by kinetic_energy
         # One run's parallel loop: a 0-D accumulator, which Taichi reduces per thread (the
         # displacement's is grid.farthest).
-        self.count = arena.field(ti.i32)
+        self.attached_sum = arena.field(ti.i32)
 
     @ti.func
     def moves_freely(self, i):
-        res = self.s.fixed[i] == 0
+        res = self.state.fixed[i] == 0
         if ti.static(self.glue):
-            res = res and self.s.attached[i] == 0
+            res = res and self.state.attached[i] == 0
         return res
 
     # Plain stores, no `+=` on fields: in an inner loop of a parallel one (``by_member``) Taichi
     # would make them atomic adds.
     @ti.func
     def half_kick(self, i, h):
-        self.s.v[i] = self.s.v[i] + h * (self.inv_m * self.s.f[i])
+        self.state.v[i] = self.state.v[i] + h * (self.inv_m * self.state.f[i])
 
     @ti.func
     def move(self, i, m, dt, kick0):
         """Step 2 for automaton i of member m: (attached?, squared displacement since the list
         was built)."""
-        s = self.s
+        s = self.state
         if self.moves_freely(i):
             if kick0 > 0.0:
                 self.half_kick(i, kick0)
@@ -86,7 +85,7 @@ class Integrator:
         """Steps 1–2, after the deferred half kick kick0 (dt/2, or 0 at the start of a chunk).
         Returns the largest squared displacement since the neighbour list was built (each
         member's in ``grid.moved``)."""
-        s = self.s
+        s = self.state
         ti.loop_config(serialize=True)
         for m in range(s.members):  # Eq. 13: (1/γ)·dY/dt = −(P − F_y), or Y moves at vy_set
             vy = vy_set
@@ -105,32 +104,32 @@ class Integrator:
                     a, di = self.move(i, m, dt, kick0)
                     count += a
                     d2 = ti.max(d2, di)
-                self.n_attached[m] = count
+                s.n_attached[m] = count
                 self.grid.moved[m] = d2
         elif ti.static(s.members == 1):
-            self.count[None] = 0
+            self.attached_sum[None] = 0
             self.grid.farthest[None] = 0.0
             for i in range(s.n):
                 a, di = self.move(i, 0, dt, kick0)
-                self.count[None] += a
+                self.attached_sum[None] += a
                 ti.atomic_max(self.grid.farthest[None], di)
-            self.n_attached[0] = self.count[None]
+            s.n_attached[0] = self.attached_sum[None]
             self.grid.moved[0] = self.grid.farthest[None]
         else:
             for m in range(s.members):
-                self.n_attached[m] = 0
+                s.n_attached[m] = 0
                 self.grid.moved[m] = 0.0
             for i in range(s.n):
                 m = s.member(i)
                 a, di = self.move(i, m, dt, kick0)
-                self.n_attached[m] += a
+                s.n_attached[m] += a
                 ti.atomic_max(self.grid.moved[m], di)
         return self.grid.largest_move()
 
     @ti.kernel
     def kick(self, dt: float):
         """Step 4 for every free automaton."""
-        s = self.s
+        s = self.state
         if ti.static(self.by_member):
             for m in range(s.members):
                 for i in range(m * s.per, (m + 1) * s.per):
@@ -144,18 +143,18 @@ class Integrator:
     @ti.kernel
     def kinetic_energy(self):
         """Each member's kinetic energy into ``kinetic`` (serial per member)."""
-        s = self.s
+        s = self.state
         for m in range(s.members):
             total = 0.0
             for i in range(m * s.per, (m + 1) * s.per):
-                total += 0.5 * self.m * s.v[i].norm_sqr()
+                total += 0.5 * self.mass * s.v[i].norm_sqr()
             self.kinetic[m] = total
 
     @ti.kernel
     def momentum(self) -> ti.types.vector(2, float):
-        s = self.s
+        s = self.state
         total = ti.Vector([0.0, 0.0])
         ti.loop_config(serialize=True)
         for i in range(s.n):
-            total += self.m * s.v[i]
+            total += self.mass * s.v[i]
         return total

@@ -25,13 +25,13 @@ class Fire:
     N_MIN, F_INC, F_DEC, ALPHA0, F_ALPHA = 5, 1.1, 0.5, 0.1, 0.99
 
     def __init__(self, state: State, mass: float, arena: Arena) -> None:
-        self.s = state
-        self.m = mass
+        self.state = state
+        self.mass = mass
         self.sums = arena.field(ti.f64, 4)  # [F·v, |v|², |F|², max |F|²]
 
     @ti.kernel
     def measure(self):
-        s = self.s
+        s = self.state
         for k in range(4):
             self.sums[k] = 0.0
         ti.loop_config(serialize=True)
@@ -46,23 +46,23 @@ class Fire:
     @ti.kernel
     def mix(self, alpha: float, ratio: float):
         """v ← (1 − α)·v + α·|v|/|F|·F."""
-        s = self.s
+        s = self.state
         for i in range(s.n):
             if s.fixed[i] == 0:
                 s.v[i] = (1.0 - alpha) * s.v[i] + alpha * ratio * s.f[i]
 
     @ti.kernel
     def stop(self):
-        for i in range(self.s.n):
-            self.s.v[i] = ti.Vector([0.0, 0.0])
+        for i in range(self.state.n):
+            self.state.v[i] = ti.Vector([0.0, 0.0])
 
     @ti.kernel
     def md_step(self, dt: float):
         """Semi-implicit Euler: v += F/m·dt, x += v·dt."""
-        s = self.s
+        s = self.state
         for i in range(s.n):
             if s.fixed[i] == 0:
-                s.v[i] += dt / self.m * s.f[i]
+                s.v[i] += dt / self.mass * s.f[i]
                 s.x[i] += dt * s.v[i]
 
     def run(self, evaluate, energy, dt0: float, ftol: float, max_steps: int,

@@ -62,7 +62,7 @@ class ParticleMesh:
 
     def __init__(self, state: State, lo: np.ndarray, hi: np.ndarray, d: float, h: float,
                  real, deterministic: bool, arena: Arena) -> None:
-        self.s = state
+        self.state = state
         self.h = float(h)
         pad = 3
         self.ox = float(lo[0] - pad * h)
@@ -126,8 +126,8 @@ class ParticleMesh:
             for m in range(self.members):
                 self.box[m, 0], self.box[m, 1] = self.gx, -1
                 self.box[m, 2], self.box[m, 3] = self.gy, -1
-            for i in range(self.s.n):
-                m = self.s.member(i)
+            for i in range(self.state.n):
+                m = self.state.member(i)
                 bx, by = self.spread(i, m)
                 ti.atomic_min(self.box[m, 0], bx)
                 ti.atomic_max(self.box[m, 1], bx + 3)
@@ -145,7 +145,7 @@ class ParticleMesh:
     @ti.func
     def spread(self, i, m):
         """Add automaton i's B-spline weights to member m's density; returns its base node."""
-        bx, by, wx, wy = self.stencil(self.s.x[i])
+        bx, by, wx, wy = self.stencil(self.state.x[i])
         for a in ti.static(range(4)):
             for b in ti.static(range(4)):
                 if ti.static(self.deterministic):

@@ -71,7 +71,7 @@ class Engine:
         cpu = rt.backend in ("x64", "arm64")
         self.forces = Forces(p, self.state, self.grid, p.numerics.skin, self.arena,
                              deterministic=cpu)
-        self.rule = AdhesionRule(p, self.state, self.arena)
+        self.rule = AdhesionRule(p, self.state)
         self.integrator = Integrator(p, self.state, self.rule, self.grid,
                                      by_member=cpu and key.per <= SERIAL_LIMIT, arena=self.arena)
         self.fire = Fire(self.state, p.slab.mass, self.arena)

@@ -168,7 +168,7 @@ class Simulation:
     @property
     def n_attached(self) -> int:
         """How many automata the adhesion rule holds (all members together)."""
-        return int(self.integrator.n_attached.to_numpy().sum())
+        return int(self.state.n_attached.to_numpy().sum())
 
     @property
     def anchors(self) -> np.ndarray:
@@ -187,8 +187,8 @@ class Simulation:
         self.state.attached.from_numpy(att.astype(np.int32))
         self.state.anchor.from_numpy(anc.astype(self.state.np_dtype))
         self.state.x_attach.from_numpy(self.positions.astype(self.state.np_dtype))
-        self.integrator.n_attached.from_numpy(att.reshape(self.members, self.per).sum(axis=1)
-                                              .astype(np.int32))
+        self.state.n_attached.from_numpy(att.reshape(self.members, self.per).sum(axis=1)
+                                         .astype(np.int32))
         self._refresh()
 
     # --- checkpoints ---------------------------------------------------------------------------
@@ -207,25 +207,12 @@ class Simulation:
         """One checkpoint per member, each that of a single run (``restore`` of a one-member
         Simulation continues that member alone, bitwise on the CPU)."""
         self.grid.build()
-        s = self.state
-        rows = {name: getattr(s, name).to_numpy() for name in _STATE_FIELDS}
-        rows["rule_factor"] = self.rule.factor.to_numpy()
-        rows["rule_count"] = self.rule.count.to_numpy()
-        rows["rule_wait"] = self.rule.wait.to_numpy()
-        rows["rule_armed"] = self.rule.armed.to_numpy()
-        balls = {name: getattr(s, name).to_numpy() for name in _BALL_FIELDS}
-        counts = self.integrator.n_attached.to_numpy()
-        made = self.rule.made.to_numpy()
-        out = []
-        for m in range(self.members):
-            sl = slice(m * self.per, (m + 1) * self.per)
-            cp = {name: value[sl] for name, value in rows.items()}
-            cp.update({name: np.array(value[m]) for name, value in balls.items()})
+        counts = self.state.n_attached.to_numpy()
+        out = self.state.rows()
+        for m, cp in enumerate(out):
             cp["clock"] = np.array([self.time, self.dt], dtype=np.float64)
             cp["counters"] = np.array([self.steps, counts[m], self._mask], dtype=np.int64)
-            cp["rule_made"] = np.array(made[m])
             cp["drive"] = np.array([self.loads[m], self.vx, self.vy, float(self.vertical)])
-            out.append(cp)
         return out
 
     def restore(self, checkpoint: dict[str, np.ndarray]) -> None:
@@ -234,33 +221,14 @@ class Simulation:
         if self.members > 1:
             raise ValueError(f"restore needs a one-member Simulation; this one has "
                              f"{self.members} members")
-        missing = [k for k in (*_STATE_FIELDS, *_BALL_FIELDS, "rule_factor", "rule_count",
-                               "clock", "counters", "drive") if k not in checkpoint]
+        missing = [k for k in ("clock", "counters", "drive") if k not in checkpoint]
         if missing:
             raise ValueError(f"checkpoint lacks {', '.join(missing)}")
-        s = self.state
-        for name in (*_STATE_FIELDS, *_BALL_FIELDS):
-            field, ball = getattr(s, name), name in _BALL_FIELDS
-            like = field.to_numpy()[0] if ball else field.to_numpy()
-            value = np.asarray(checkpoint[name])
-            if value.shape != like.shape:
-                raise ValueError(f"checkpoint field {name} has shape {value.shape}; this "
-                                 f"simulation needs {like.shape}")
-            field.from_numpy((value[None] if ball else value).astype(like.dtype))
-        self.rule.factor.from_numpy(np.asarray(checkpoint["rule_factor"]).astype(s.np_dtype))
-        self.rule.count.from_numpy(np.asarray(checkpoint["rule_count"]).astype(np.int32))
-        # Checkpoints written before Adhesion.refractory existed have no countdown: none runs.
-        wait = checkpoint.get("rule_wait", np.zeros(self.n))
-        self.rule.wait.from_numpy(np.asarray(wait).astype(s.np_dtype))
-        # Nor, before Adhesion.rearm, a disarmed automaton: all are armed.
-        armed = checkpoint.get("rule_armed", np.ones(self.n))
-        self.rule.armed.from_numpy(np.asarray(armed).astype(np.int32))
-        made = checkpoint.get("rule_made", np.zeros(()))
-        self.rule.made.from_numpy(np.reshape(made, (1,)).astype(s.np_dtype))
+        self.state.restore(checkpoint)
         self.time, self.dt = (float(v) for v in checkpoint["clock"])
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
         self.steps, self._mask = steps, mask
-        self.integrator.n_attached.from_numpy(np.array([n_attached], dtype=np.int32))
+        self.state.n_attached.from_numpy(np.array([n_attached], dtype=np.int32))
         load, vx, vy, vertical = (float(v) for v in checkpoint["drive"])
         self.drive(load=load, vx=vx, vy=vy, vertical=bool(vertical))
         self.grid.build()  # forces stay as saved: they hold the half-step dissipation
@@ -324,7 +292,7 @@ class Simulation:
     def bond_energies(self) -> np.ndarray:
         """Each member's energy put in by captures onto stretched bonds (Adhesion.anchor =
         'surface'), summed since the start, ndarray(shape=[members])."""
-        return self.rule.made.to_numpy().astype(np.float64)
+        return self.state.made.to_numpy().astype(np.float64)
 
     def momentum(self) -> np.ndarray:
         return np.asarray(self.integrator.momentum(), dtype=np.float64)
@@ -423,12 +391,6 @@ class Simulation:
 
 # The engine's objects a Simulation holds until it is closed.
 _ENGINE_PARTS = ("state", "grid", "forces", "rule", "integrator", "_fire")
-
-# State fields a checkpoint holds (forces included: the last evaluation used half-step velocities).
-_STATE_FIELDS = ("x", "v", "f", "f_ball", "attached", "anchor", "x_attach")
-# The ball's fields (one entry per member; a checkpoint holds one member's).
-_BALL_FIELDS = ("ball_x", "ball_v", "ball_f", "ball_k", "ball_w")
-
 
 def _finite(name: str, value: float) -> float:
     try:

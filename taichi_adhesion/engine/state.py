@@ -32,8 +32,14 @@ class State:
     anchor: ball-frame offset of an attached automaton (tether anchor or glue position).
     x_attach: lab-frame position at attachment (for the displacement criterion).
     bonds: [n, 6] neighbour table, −1 padded.
+    factor, captures, wait, armed: the adhesion rule's bookkeeping (adhesion.py): this
+    attachment's threshold factor, the attachments so far (the hash counter), the time left
+    before it may attach again, 0 while released and not yet out of the belt.
     ball_x, ball_v, ball_f: the ball's centre, velocity and the force the slab exerts on it;
-    ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y; shape [members].
+    ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y; made: the spring
+    energy put in by captures; n_attached: the automata attached; shape [members].
+
+    A checkpoint is these fields (``rows``/``restore``) and the Simulation's clock and drive.
     """
 
     def __init__(self, per: int, real, arena: Arena, members: int = 1) -> None:
@@ -52,11 +58,17 @@ class State:
         self.anchor = a.vector(2, real, n)
         self.x_attach = a.vector(2, real, n)
         self.bonds = a.field(ti.i32, (n, MAX_BONDS))
+        self.factor = a.field(real, n, init=1.0)
+        self.captures = a.field(ti.i32, n)
+        self.wait = a.field(real, n)
+        self.armed = a.field(ti.i32, n, init=1)
         self.ball_x = a.vector(2, real, members)
         self.ball_v = a.vector(2, real, members)
         self.ball_f = a.vector(2, real, members)
         self.ball_k = a.field(real, members)  # −∂F_y/∂Y, for the implicit ball step
         self.ball_w = a.field(real, members)  # −∂F_y/∂V_y through glued automata
+        self.made = a.field(real, members)
+        self.n_attached = a.field(ti.i32, members)
 
     def load(self, lattice: Lattice) -> None:
         """Write the slab of ``lattice`` (positions, glued row, bonds) into every member."""
@@ -69,6 +81,39 @@ class State:
         self.fixed.from_numpy(np.tile(lattice.fixed, members).astype(np.int32))
         self.bonds.from_numpy(np.where(bonds >= 0, bonds + offset, -1).astype(np.int32))
 
+    def rows(self) -> list[dict[str, np.ndarray]]:
+        """Each member's checkpoint rows: its slice of every per-automaton field and its entry
+        of every per-member one, under the rows' names in run files."""
+        automata = {row: getattr(self, name).to_numpy() for name, row in AUTOMATON_ROWS.items()}
+        members = {row: getattr(self, name).to_numpy() for name, row in MEMBER_ROWS.items()}
+        out = []
+        for m in range(self.members):
+            part = slice(m * self.per, (m + 1) * self.per)
+            rows = {row: value[part] for row, value in automata.items()}
+            rows.update({row: np.array(value[m]) for row, value in members.items()})
+            out.append(rows)
+        return out
+
+    def restore(self, rows: dict[str, np.ndarray]) -> None:
+        """Write one member's ``rows`` into this one-member state; rows that checkpoints
+        written before their field existed lack take the field's initial value."""
+        missing = [row for row in (*AUTOMATON_ROWS.values(), *MEMBER_ROWS.values())
+                   if row not in rows and row not in OPTIONAL_ROWS]
+        if missing:
+            raise ValueError(f"checkpoint lacks {', '.join(missing)}")
+        for table, per_member in ((AUTOMATON_ROWS, False), (MEMBER_ROWS, True)):
+            for name, row in table.items():
+                field = getattr(self, name)
+                like = field.to_numpy()
+                like = like[0] if per_member else like
+                value = np.asarray(rows.get(row, OPTIONAL_ROWS.get(row)))
+                if row not in rows:
+                    value = np.full(like.shape, value)
+                if value.shape != like.shape:
+                    raise ValueError(f"checkpoint field {row} has shape {value.shape}; this "
+                                     f"simulation needs {like.shape}")
+                field.from_numpy((value[None] if per_member else value).astype(like.dtype))
+
     @ti.func
     def member(self, i):
         """The member (ensemble run) automaton i belongs to; 0 in a single run."""
@@ -77,3 +122,14 @@ class State:
     @property
     def np_dtype(self):
         return np.float64 if self.real == ti.f64 else np.float32
+
+
+# Checkpoint rows (state field: row name in run files), per automaton and per member.
+AUTOMATON_ROWS = {"x": "x", "v": "v", "f": "f", "f_ball": "f_ball", "attached": "attached",
+                  "anchor": "anchor", "x_attach": "x_attach", "factor": "rule_factor",
+                  "captures": "rule_count", "wait": "rule_wait", "armed": "rule_armed"}
+MEMBER_ROWS = {"ball_x": "ball_x", "ball_v": "ball_v", "ball_f": "ball_f", "ball_k": "ball_k",
+               "ball_w": "ball_w", "made": "rule_made"}
+# Rows that checkpoints written before Adhesion.refractory, .rearm and .anchor lack, and the
+# value they stand for (no countdown, every automaton armed, no energy put in).
+OPTIONAL_ROWS = {"rule_wait": 0.0, "rule_armed": 1, "rule_made": 0.0}
