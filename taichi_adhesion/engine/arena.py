@@ -24,22 +24,24 @@ class Arena:
         self._constant: list[tuple[object, float]] = []   # (field, value of every element)
         self._arrays: list[tuple[object, np.ndarray]] = []
 
-    def field(self, dtype, shape: int | tuple[int, ...] = (), init=None):
-        """A scalar field; ``init``: a number (every element; default 0) or an array."""
+    def field(self, dtype, shape: int | tuple[int, ...] = (), init=None, scratch: bool = False):
+        """A scalar field; ``init``: a number (every element; default 0) or an array.
+        scratch: every kernel that reads it has written it first, so ``reset`` leaves it."""
         self._check_open()
-        return self._place(ti.field(dtype), shape, init)
+        return self._place(ti.field(dtype), shape, init, scratch)
 
-    def vector(self, n: int, dtype, shape: int | tuple[int, ...] = (), init=None):
-        """A field of n-vectors; ``init`` as for ``field``."""
+    def vector(self, n: int, dtype, shape: int | tuple[int, ...] = (), init=None,
+               scratch: bool = False):
+        """A field of n-vectors; ``init`` and ``scratch`` as for ``field``."""
         self._check_open()
-        return self._place(ti.Vector.field(n, dtype), shape, init)
+        return self._place(ti.Vector.field(n, dtype), shape, init, scratch)
 
     def _check_open(self) -> None:
         # Before the field exists: Taichi refuses to run anything while a field is unplaced.
         if self._tree is not None:
             raise RuntimeError("this Arena is finalized: declare every field before finalize()")
 
-    def _place(self, f, shape, init):
+    def _place(self, f, shape, init, scratch):
         shape = (shape,) if isinstance(shape, int) else tuple(shape)
         if shape:
             self._builder.dense(ti.axes(*range(len(shape))), shape).place(f)
@@ -47,20 +49,27 @@ class Arena:
             self._builder.place(f)
         if isinstance(init, np.ndarray):
             self._arrays.append((f, init))
-        else:
+        elif not scratch:
             self._constant.append((f, 0 if init is None else init))
         return f
 
     def finalize(self) -> None:
-        """Allocate the tree and write the initial values."""
+        """Allocate the tree (Taichi zeroes it) and write the initial values that are not 0."""
         self._tree = self._builder.finalize(raise_warning=False)
-        self.reset()
+        for f, value in self._constant:
+            if value != 0:
+                f.fill(value)
+        self._write_arrays()
 
     def reset(self) -> None:
-        """Write every field's initial value again (0 where none was given): one kernel for
-        the constant ones, compiled once per arena, and ``from_numpy`` for the arrays."""
+        """Write every field's initial value again (0 where none was given), scratch fields
+        excepted: one kernel for the constant ones, compiled at the first reset, and
+        ``from_numpy`` for the arrays."""
         if self._constant:
             _fill(tuple(f for f, _ in self._constant), tuple(v for _, v in self._constant))
+        self._write_arrays()
+
+    def _write_arrays(self) -> None:
         for f, value in self._arrays:
             f.from_numpy(value)
 

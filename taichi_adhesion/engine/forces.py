@@ -32,7 +32,7 @@ class Forces:
         self.rc_rep2 = p.pair.repulsion_cutoff ** 2
         self.rc_att2 = p.pair.attraction_cutoff ** 2
         self.direct_attraction = p.pair.attraction == "direct"
-        self.member_energy = arena.field(ti.f64, state.members)
+        self.member_energy = arena.field(ti.f64, state.members, scratch=True)
         self.pm = None
         self.pm_attraction = p.pair.attraction == "pm"
         if self.pm_attraction:

@@ -60,24 +60,27 @@ class CellGrid:
         self.real = real
         self.ncell = int(self.nc[0] * self.nc[1])
         a = arena
-        self.cell_count = a.field(ti.i32, members * self.ncell)
-        self.cell_start = a.field(ti.i32, members * self.ncell)
-        self.cell_of = a.field(ti.i32, self.n)
-        self.slot = a.field(ti.i32, self.n)
-        self.sorted = a.field(ti.i32, self.n)
-        self.x_sorted = a.vector(2, real, self.n)
-        self.nbr_count = a.field(ti.i32, self.n)
-        self.nbr_near = a.field(ti.i32, self.n)
-        self.nbr = a.field(ti.i32, (self.n, self.capacity))
-        self.x_built = a.vector(2, real, self.n)
-        self.escaped = a.field(ti.i32)  # first automaton that left the grid, + 1 (0: none)
+        # Every grid field is written by build() before it is read: scratch for Arena.reset.
+        self.cell_count = a.field(ti.i32, members * self.ncell, scratch=True)
+        self.cell_start = a.field(ti.i32, members * self.ncell, scratch=True)
+        self.cell_of = a.field(ti.i32, self.n, scratch=True)
+        self.slot = a.field(ti.i32, self.n, scratch=True)
+        self.sorted = a.field(ti.i32, self.n, scratch=True)
+        self.x_sorted = a.vector(2, real, self.n, scratch=True)
+        self.nbr_count = a.field(ti.i32, self.n, scratch=True)
+        self.nbr_near = a.field(ti.i32, self.n, scratch=True)
+        self.nbr = a.field(ti.i32, (self.n, self.capacity), scratch=True)
+        self.x_built = a.vector(2, real, self.n, scratch=True)
+        # The first automaton that left the grid, + 1 (0: none).
+        self.escaped = a.field(ti.i32, scratch=True)
         # The largest neighbour count: a 0-D field, so that Taichi reduces the parallel fill's
         # atomic max per thread (docs/performance.md, "0-D accumulators").
-        self.most = a.field(ti.i32)
-        self.moved = a.field(real, members)  # per member: the largest squared displacement
+        self.most = a.field(ti.i32, scratch=True)
+        # Per member: the largest squared displacement.
+        self.moved = a.field(real, members, scratch=True)
         # One run's in a 0-D field, which a parallel loop's atomic max reduces per thread.
-        self.farthest = a.field(real)
-        self.stale = a.field(ti.i32, members)  # per member: rebuild it in this build
+        self.farthest = a.field(real, scratch=True)
+        self.stale = a.field(ti.i32, members, scratch=True)  # per member: rebuild it now
         self.builds = 0
 
     @ti.func

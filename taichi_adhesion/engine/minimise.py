@@ -27,7 +27,7 @@ class Fire:
     def __init__(self, state: State, mass: float, arena: Arena) -> None:
         self.state = state
         self.mass = mass
-        self.sums = arena.field(ti.f64, 4)  # [F·v, |v|², |F|², max |F|²]
+        self.sums = arena.field(ti.f64, 4, scratch=True)  # [F·v, |v|², |F|², max |F|²]
 
     @ti.kernel
     def measure(self):

@@ -75,12 +75,12 @@ class ParticleMesh:
         self.kp = arena.field(real, len(k), init=kp.astype(state.np_dtype))
         self.members, self.per = state.members, state.per
         shape = (state.members, self.gx, self.gy)
-        self.rho = arena.field(real, shape)
-        self.cx_k = arena.field(real, shape)   # rho convolved along x with k
-        self.cx_kp = arena.field(real, shape)  # rho convolved along x with k'
-        self.phi_x = arena.field(real, shape)  # (k' ⊗ k) * rho
-        self.phi_y = arena.field(real, shape)  # (k ⊗ k') * rho
-        self.phi = arena.field(real, shape)    # (k ⊗ k) * rho, for the energy
+        self.rho = arena.field(real, shape, scratch=True)
+        self.cx_k = arena.field(real, shape, scratch=True)   # rho convolved along x with k
+        self.cx_kp = arena.field(real, shape, scratch=True)  # rho convolved along x with k'
+        self.phi_x = arena.field(real, shape, scratch=True)  # (k' ⊗ k) * rho
+        self.phi_y = arena.field(real, shape, scratch=True)  # (k ⊗ k') * rho
+        self.phi = arena.field(real, shape, scratch=True)    # (k ⊗ k) * rho, for the energy
         self.deterministic = deterministic
         # [x0, x1, y0, y1]: the nodes the last deposit touched (inclusive), per member, and
         # their union; all of them at first. Each member's passes run over its own box, so that

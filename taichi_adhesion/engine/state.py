@@ -52,7 +52,7 @@ class State:
         self.v = a.vector(2, real, n)
         self.f = a.vector(2, real, n)
         self.f_ball = a.vector(2, real, n)
-        self.energy = a.field(real, n)
+        self.energy = a.field(real, n, scratch=True)
         self.fixed = a.field(ti.i32, n)
         self.attached = a.field(ti.i32, n)
         self.anchor = a.vector(2, real, n)
