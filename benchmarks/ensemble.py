@@ -23,15 +23,15 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import json
 import os
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+from taichi_adhesion.studies.worker import WorkerFailed, answer, launch as launch_worker
 
 LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 VARIANTS = ("sequential", "processes", "ensemble")
@@ -89,7 +89,7 @@ def main() -> None:
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        print(json.dumps(worker(*json.loads(args.worker))))
+        answer(worker, args.worker)
         return
     if "sequential" not in args.variants:
         ap.error("--variants must include sequential (the baseline)")
@@ -104,13 +104,11 @@ def main() -> None:
         out.mkdir(parents=True, exist_ok=True)
         for f in out.glob("*.h5"):
             f.unlink()
-        job = json.dumps([variant, args.threads, args.preset, t_end, str(out), args.arch])
-        res = subprocess.run([sys.executable, __file__, "--worker", job], capture_output=True,
-                             text=True)
-        if res.returncode:
-            last = (res.stderr.strip().splitlines() or ["?"])[-1]
-            sys.exit(f"the {variant} run failed: {last}")
-        return json.loads(res.stdout.strip().splitlines()[-1])
+        try:
+            return launch_worker([sys.executable, __file__],
+                                 [variant, args.threads, args.preset, t_end, str(out), args.arch])
+        except WorkerFailed as e:
+            sys.exit(f"the {variant} run failed: {e}")
 
     if not args.no_warm:
         for variant in args.variants:

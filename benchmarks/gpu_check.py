@@ -17,7 +17,6 @@ About 3–5 minutes on an H100 including compilation; record the output with the
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 from pathlib import Path
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from taichi_adhesion import bench
+from taichi_adhesion.studies.worker import WorkerFailed, launch as launch_worker
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -74,13 +74,12 @@ def main() -> int:
         print("\n| N (CUDA f64, default model) | ms/step | ns per automaton-step |\n|---|---|---|")
         for n in args.sizes:
             k = (n / 8000) ** 0.5
-            spec = json.dumps([int(round(200 * k)), int(round(40 * k)), 20, None, "cuda"])
-            out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_scaling.py"),
-                                  "--worker", spec], capture_output=True, text=True)
-            if out.returncode:
-                print(f"| {n} | failed: {(out.stderr.strip().splitlines() or ['?'])[-1]} | |")
+            try:
+                r = launch_worker([sys.executable, str(ROOT / "scripts" / "bench_scaling.py")],
+                                  [int(round(200 * k)), int(round(40 * k)), 20, None, "cuda"])
+            except WorkerFailed as e:
+                print(f"| {n} | failed: {e} | |")
                 continue
-            r = json.loads(out.stdout.strip().splitlines()[-1])
             print(f"| {r['n']} | {r['ms_per_step']:.2f} | {1e6 * r['ms_per_step'] / r['n']:.1f} |")
     if not args.no_ensemble:
         out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "ensemble.py"), "--arch",

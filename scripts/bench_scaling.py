@@ -13,15 +13,15 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import json
 import os
 import platform
 import resource
-import subprocess
 import sys
 import time
 
 import numpy as np
+
+from taichi_adhesion.studies.worker import answer, launch as launch_worker
 
 
 def worker(columns: int, rows: int, steps: int, threads: int | None, arch: str = "cpu") -> dict:
@@ -46,9 +46,7 @@ def worker(columns: int, rows: int, steps: int, threads: int | None, arch: str =
 
 
 def launch(columns: int, rows: int, steps: int, threads: int) -> dict:
-    out = subprocess.run([sys.executable, __file__, "--worker", json.dumps([columns, rows, steps, threads])],
-                         check=True, capture_output=True, text=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    return launch_worker([sys.executable, __file__], [columns, rows, steps, threads])
 
 
 def main() -> None:
@@ -59,7 +57,7 @@ def main() -> None:
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.worker:
-        print(json.dumps(worker(*json.loads(args.worker))))
+        answer(worker, args.worker)
         return
     print(f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores, arch x64, f64, "
           f"{args.threads} threads, default model (PM h = 2, dissipation cut 6), dt = 0.02; "

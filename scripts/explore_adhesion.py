@@ -9,10 +9,10 @@ runs/explore/<name>/summary.md. Used for calibration (docs/model.md records the 
 from __future__ import annotations
 
 import argparse
-import ast
 from pathlib import Path
 
 import taichi_adhesion as ta
+from taichi_adhesion.cli.args import grouped, setting
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.runner import sweep
 from taichi_adhesion.scene import paper
@@ -42,28 +42,21 @@ def main() -> None:
     ap.add_argument("--name", required=True)
     ap.add_argument("--loads", default="-50,-10,-5,25")
     ap.add_argument("--t-end", type=float, default=32.0)
-    ap.add_argument("--set", dest="settings", action="append", default=[])
+    ap.add_argument("--set", dest="settings", type=setting, action="append", default=[],
+                    metavar="GROUP.FIELD=VALUE")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--window", type=float, default=10.0)
     ap.add_argument("--slope-from", type=float, default=17.0,
                     help="start of the fit of the friction slope dFx/dt (default 17)")
     args = ap.parse_args()
     ta.runtime.init(threads=args.threads)
-    groups: dict = {}
-    for item in args.settings:
-        key, value = item.split("=", 1)
-        group, name = key.split(".", 1)
-        try:
-            value = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            pass
-        groups.setdefault(group, {})[name] = value
-    params = ta.ModelParams().replace(**groups)
+    params = ta.ModelParams().replace(**grouped(args.settings))
     scene = paper().truncated(args.t_end)
     out = Path("runs/explore") / args.name
     loads = [float(v) for v in args.loads.split(",")]
     paths = sweep(loads, out, params, scene, progress=False)
-    lines = [f"## {args.name}: {' '.join(args.settings) or 'defaults'}", HEADER]
+    given = ' '.join(f"{group}.{name}={value}" for group, name, value in args.settings)
+    lines = [f"## {args.name}: {given or 'defaults'}", HEADER]
     runs = [open_run(p) for p in paths]
     lines += [table_row(summarise(r, args.window)) for r in runs]
     lines += ["", f"Friction (slope from t0 = {args.slope_from:g}; last window {args.window:g}):",

@@ -215,15 +215,16 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
 def draw(name: str, jobs: list[Job], out: Path, cmap: str) -> list[Path]:
     """Draw one figure from its run files and save it as PNG and PDF."""
     from taichi_adhesion import figures as F
+    from taichi_adhesion.h5md import open_run
 
     if name == "fig2":
         fig = F.figure2([j.path for j in jobs])
     elif name == "fig3":
-        run = F.open_run(jobs[0].path)
+        run = open_run(jobs[0].path)
         fig = F.figure_fields(run, F.last_snapshot_in(run, "pull"), cmap=cmap,
                               title="Figure 3, sliding (paper scene)")
     elif name in ("fig4", "fig5"):
-        run = F.open_run(jobs[0].path)
+        run = open_run(jobs[0].path)
         what = "Figure 4, indentation" if name == "fig4" else "Figure 5, negative load (lift scene)"
         fig = F.figure_fields(run, F.fastest_snapshot_in(run, "load"), cmap=cmap, title=what)
     elif name == "fig6":

@@ -1,8 +1,9 @@
 """taichi_adhesion: the movable-automata model of an adhesive sliding contact (Section 3 of
 Computation 12, 107, 2024) on CPU and GPU with Taichi.
 
-Names are imported lazily, so that reading and plotting runs (``h5md``, ``fields``) does not
-load Taichi.
+Names are imported lazily, so that reading and plotting runs (``io``, ``analysis``, ``plot``)
+does not load Taichi. The layout and the one-way flow between its subpackages:
+docs/architecture.md.
 """
 from importlib import import_module
 from typing import Any
@@ -30,9 +31,9 @@ _LAZY = {
     "Numerics": ("params", "Numerics"),
     "Scene": ("scene", "Scene"),
     "Phase": ("scene", "Phase"),
-    "open_run": ("h5md", "open_run"),
-    "run": ("runner", "run"),
-    "sweep": ("runner", "sweep"),
+    "open_run": ("io.h5md", "open_run"),
+    "run": ("simulate.driver", "run"),
+    "sweep": ("simulate.sweep", "sweep"),
 }
 
 __all__ = sorted(_LAZY) + ["__version__"]

@@ -6,7 +6,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .h5md import Run
+from ..io.h5md import Run
 
 
 @dataclass(frozen=True)

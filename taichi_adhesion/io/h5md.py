@@ -1,4 +1,5 @@
-"""Simulation runs as H5MD 1.1 files, robust to the writer being killed; XDMF and XYZ exports.
+"""Simulation runs as H5MD 1.1 files, robust to the writer being killed; the parameter tree's
+encoder; the XDMF sidecar.
 
 A run file is HDF5 in the H5MD 1.1 layout::
 
@@ -23,7 +24,8 @@ is marked as still open for writing: HDF5 opens it only as an SWMR reader (as ``
 does); :func:`repair` (``taichi-adhesion repair FILE``) rewrites it as a closed file holding
 every committed record, which any HDF5 reader opens (no ``h5clear`` needed).
 
-Times are the writer's to give; :mod:`runner` gives ``step * dt`` in float64. Dimensionful
+Times are the writer's to give; the run driver (``simulate.driver``) gives ``step * dt`` in
+float64. Dimensionful
 datasets carry H5MD ``unit`` attributes: the model's reduced units are pure numbers, ``"1"``
 (``/h5md/modules/units``, system ``reduced``; docs/model.md).
 
@@ -34,7 +36,9 @@ A checkpoint (the arrays a run needs to continue) is kept in two fixed slots wri
 the new one goes to the slot not in use, is flushed, and only then does ``current`` point at
 it, so a writer killed while writing a checkpoint leaves the previous one readable.
 
-This module uses only NumPy, h5py and the standard library (no Taichi), for plotting code.
+This module uses only NumPy, h5py and the standard library (no Taichi, nothing of the package:
+tests/test_h5md.py loads it as a lone file), for plotting code; that is why the tree's encoder
+and the XDMF sidecar, which the writer needs, live here and not in modules of their own.
 """
 from __future__ import annotations
 
@@ -64,6 +68,8 @@ _GZIP_LEVEL = 4
 _COMPRESSIONS = (None, "gzip", "lzf")
 _FIELD_LAYOUTS: dict[str, tuple[tuple[int, ...], type]] = {"attached": ((), np.int8)}
 _DEFAULT_LAYOUT: tuple[tuple[int, ...], type] = ((2,), np.float64)  # any other field: (N, 2) floats
+NONE = "none"
+"""How a None of the parameter tree is stored (HDF5 attributes have no null)."""
 UNIT = "1"
 """The H5MD ``unit`` of every dimensionful dataset: the model's reduced units (pure numbers)."""
 _UNITLESS_FIELDS = ("attached",)
@@ -113,8 +119,8 @@ class RunWriter:
                              f"{', '.join(map(repr, _COMPRESSIONS))}")
         if "creator_version" not in metadata:
             raise ValueError("metadata has no 'creator_version' (needed for /h5md/creator)")
-        params_tree = _encode_tree(parameters, "parameters")
-        metadata_tree = _encode_tree(metadata, "metadata")
+        params_tree = encode_tree(parameters, "parameters")
+        metadata_tree = encode_tree(metadata, "metadata")
         checkpoint_layouts = {_checked_name(name, "checkpoint array"): (np.shape(a), np.asarray(a).dtype)
                               for name, a in (checkpoint or {}).items()}
 
@@ -468,20 +474,26 @@ def _write_units(f: h5py.File) -> None:
     units.attrs["system"] = np.bytes_(b"reduced")
 
 
-def _encode_tree(tree: object, where: str) -> dict[str, Any]:
-    """Validate a nested dict of plain values and turn its leaves into HDF5 attribute values."""
+def encode_tree(tree: object, where: str = "parameters") -> dict[str, Any]:
+    """The one encoder of a parameter tree: validate a nested dict of plain values and turn it
+    into what HDF5 stores, a dict per group and an attribute value per leaf. A non-empty list of
+    dicts (a scene's phases) is a group of groups keyed "00", "01", ...; None is stored as
+    ``NONE``; lists and tuples of numbers or of strings are arrays. Raises ValueError naming
+    the first bad key or value."""
     if not isinstance(tree, dict):
         raise ValueError(f"{where} must be a dict, got {type(tree).__name__}")
     out: dict[str, Any] = {}
     for key, value in tree.items():
         path = f"{where}/{_checked_name(key, f'{where} key')}"
-        out[key] = _encode_tree(value, path) if isinstance(value, dict) else _encode_value(value, path)
+        if isinstance(value, (list, tuple)) and value and all(isinstance(v, dict) for v in value):
+            value = {f"{i:02d}": item for i, item in enumerate(value)}
+        out[key] = encode_tree(value, path) if isinstance(value, dict) else _encode_value(value, path)
     return out
 
 
 def _encode_value(value: object, where: str) -> Any:
     if value is None:
-        return "none"
+        return NONE
     if isinstance(value, (bool, int, float, str, np.bool_, np.integer, np.floating)):
         return value
     if isinstance(value, (list, tuple, np.ndarray)):
@@ -746,17 +758,17 @@ def _read_elements(group: h5py.Group, n: int) -> dict[str, Series]:
 
 
 def _read_tree(group: h5py.Group) -> dict[str, Any]:
-    tree = {key: _decode(value) for key, value in group.attrs.items()}
+    tree = {key: decode(value) for key, value in group.attrs.items()}
     tree.update((key, _read_tree(sub)) for key, sub in group.items())
     return tree
 
 
-def _decode(value: Any) -> Any:
+def decode(value: Any) -> Any:
     """An attribute value as plain Python (str, int, float, bool, nested lists)."""
     if isinstance(value, np.ndarray):
-        return _decode(value.tolist())
+        return decode(value.tolist())
     if isinstance(value, list):
-        return [_decode(x) for x in value]
+        return [decode(x) for x in value]
     if isinstance(value, bytes):
         return value.decode()
     if isinstance(value, np.generic):
@@ -902,3 +914,10 @@ def _snapshots(f: h5py.File, path: str) -> tuple[dict[str, h5py.Group], int]:
     if "position" not in elements:
         raise ValueError(f"{path} has no position snapshots")
     return elements, _committed(elements, int(f[CREATOR]["snapshot_records"][()]))
+
+
+def checked_every(every: Any) -> int:
+    """An export's ``every`` (every k-th snapshot) if it is an integer >= 1; else a ValueError."""
+    if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+        raise ValueError(f"every = {every!r} is invalid: must be an integer >= 1")
+    return int(every)

@@ -75,10 +75,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from . import validation
-from .params import ModelParams, _is_number
-from .presets import DEFAULT, PRESETS, preset
-from .scene import Scene, indent, lift, paper
+from ..analysis import validation
+from ..params import ModelParams, _is_number
+from ..presets import DEFAULT, PRESETS, preset
+from ..scene import Scene, indent, lift, paper
 from .study import _flat, _Source
 
 SAMPLERS = ("tpe", "random")
@@ -307,7 +307,7 @@ def _dimension(src: _Source, key: str, value: Any) -> Dimension:
 
 
 def _protocol(src: _Source, name: str, defaults: dict[str, Any]) -> Protocol:
-    from .runtime import ARCHS, PRECISIONS
+    from ..runtime import ARCHS, PRECISIONS
 
     table = src.table(name)
     for k, v in table.items():
@@ -454,7 +454,7 @@ def make_point(space: Space, values: dict[str, Any], protocol: Protocol) -> Poin
 
 def field_runs(directory: Path) -> list[tuple[Path, Scene]]:
     """(file, scene) of the indent and lift runs of Figures 4–5 in ``directory``."""
-    from .runner import run_path
+    from ..simulate.sweep import run_path
 
     out = []
     for fig, (make, load) in FIELD_SCENES.items():
@@ -471,14 +471,14 @@ def field_runs(directory: Path) -> list[tuple[Path, Scene]]:
 def _reusable(path: Path, point: Point, scene: Scene) -> bool:
     """The run file is complete and of this point's inputs (runner.reusable: a complete run of
     other inputs is a ValueError)."""
-    from .runner import reusable
+    from ..simulate.sweep import reusable
 
     return reusable(path, point.params, scene)
 
 
 def _jobs(point: Point) -> list[tuple[Path, Scene]]:
     """The runs a point needs: (file, scene)."""
-    from .runner import run_path
+    from ..simulate.sweep import run_path
 
     scene = point.protocol.scene()
     runs = [(run_path(point.directory, scene, p), scene.with_load(p)) for p in point.protocol.loads]
@@ -490,14 +490,14 @@ def _jobs(point: Point) -> list[tuple[Path, Scene]]:
 # ----------------------------------------------------------------------------- execution
 
 def _init_worker(arch: str, precision: str, threads: int) -> None:
-    from . import runtime
+    from .. import runtime
 
     runtime.init(arch, precision, threads)
 
 
 def _relax_task(params: ModelParams) -> str:
     """Minimise and cache the starting slab ('' or the error)."""
-    from .equilibrium import relaxed_slab
+    from ..simulate.equilibrium import relaxed_slab
 
     try:
         relaxed_slab(params, ftol=SLAB_FTOL)
@@ -509,7 +509,7 @@ def _relax_task(params: ModelParams) -> str:
 def _run_task(path: str, params: ModelParams, scene: Scene) -> tuple[str, float, float]:
     """One run (resumed if it was interrupted): ('' or the error, wall seconds, CPU seconds of
     this process: on a shared machine the wall time says little of what a run costs)."""
-    from .runner import run_or_resume
+    from ..simulate.sweep import run_or_resume
 
     t0, c0 = time.monotonic(), time.process_time()
     try:
@@ -574,7 +574,7 @@ class Runner:
     def run(self, points: Sequence[Point]) -> None:
         """Run every valid point's missing runs (first each new starting slab, once), then
         score it; a failure is the point's ``error``."""
-        from .equilibrium import cache_dir, cache_key
+        from ..simulate.equilibrium import cache_dir, cache_key
 
         live = [p for p in points if p.ok]
         slabs: dict[str, tuple[Future | _Done, list[Point]]] = {}
@@ -864,7 +864,7 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
 
 def register(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``calibrate`` subcommand to an argparse subparsers object."""
-    from .cli import _count
+    from ..cli.args import count
 
     p = subparsers.add_parser("calibrate", help="search readings × parameters for the best total "
                                                 "margin of the paper's claims; resumes")
@@ -872,7 +872,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="directory of the search (default: the file's `out`)")
     p.add_argument("--table", default=None, help="the generated table (default: the file's `table`, "
                                                  "docs/calibration.md)")
-    p.add_argument("--trials", type=_count("--trials"), default=None,
+    p.add_argument("--trials", type=count("--trials"), default=None,
                    help="screening trials in all (default: the file's `trials`)")
     p.add_argument("--confirm", type=int, default=None, help="points to confirm (default: the file's)")
     p.add_argument("--table-only", action="store_true",
@@ -884,7 +884,7 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Bad input raises ``cli.UsageError`` (exit 2)."""
-    from .cli import UsageError
+    from ..cli.args import UsageError
 
     if args.confirm is not None and args.confirm < 0:
         raise UsageError(f"--confirm must be a whole number >= 0, got {args.confirm}")
@@ -908,8 +908,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m taichi_adhesion.calibrate``: the same as ``taichi-adhesion calibrate``."""
-    from . import cli
-    return cli.main(["calibrate", *(sys.argv[1:] if argv is None else argv)])
+    from ..cli.args import standalone
+    return standalone(register, "calibrate", argv)
 
 
 if __name__ == "__main__":

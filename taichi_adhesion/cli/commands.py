@@ -1,5 +1,8 @@
 """`taichi-adhesion`: run scenes, resume them, sweep loads, inspect, export and repair run files.
 
+The studies' subcommands (study, calibrate, bench) register themselves with their handlers, as
+every subcommand here does (``set_defaults(handler=...)``; ``args.dispatch`` runs it).
+
 Bad input exits with status 2 and a one-line message naming the value and what to do; a run
 that blows up exits with 3 (its file keeps what it had, its last good checkpoint and the
 diagnosis); Ctrl-C exits with 130 after marking the file interrupted (`run --resume` goes on).
@@ -9,86 +12,31 @@ output on stdout.
 from __future__ import annotations
 
 import argparse
-import ast
 import dataclasses
 import os
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
-EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED = 2, 3, 130
-
-
-class UsageError(Exception):
-    """Bad command-line input: printed as one line, exit status 2."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (no usage dump): `taichi-adhesion: error: ...`, exit 2."""
-
-    def error(self, message: str):
-        print(f"taichi-adhesion: error: {message} (see {self.prog} --help)", file=sys.stderr)
-        raise SystemExit(EXIT_USAGE)
-
-
-def _float(name: str):
-    def parse(text: str) -> float:
-        try:
-            return float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{name} must be a number, got {text!r}") from None
-    return parse
-
-
-def _loads(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--loads must be comma-separated numbers (e.g. -50,-45,0,25), got {text!r}") from None
-
-
-def _setting(text: str) -> tuple[str, str, Any]:
-    if "=" not in text or "." not in text.split("=", 1)[0]:
-        raise argparse.ArgumentTypeError(f"--set expects GROUP.FIELD=VALUE (e.g. bonds.K0=10), got {text!r}")
-    key, value = text.split("=", 1)
-    group, name = key.split(".", 1)
-    try:
-        parsed = ast.literal_eval(value)
-    except (ValueError, SyntaxError):
-        parsed = value  # a bare word such as glue or harmonic
-    return group.strip(), name.strip(), parsed
-
-
-def _count(name: str):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = 0
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"{name} must be a whole number >= 1, got {text!r}")
-        return value
-    return parse
-
+from .args import Parser, UsageError, count, dispatch, grouped, load_list, number, output_dir, setting, writable
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default=None,
                    help="built-in scene (paper, indent, lift) or a scene .toml file (default: paper)")
-    from .presets import DEFAULT, PRESETS
+    from ..presets import DEFAULT, PRESETS
     p.add_argument("--preset", default=None,
                    help=f"parameter set: {', '.join(PRESETS)} (default: {DEFAULT}, presets.DEFAULT; "
                         f"paper: the published values; docs/model.md)")
-    p.add_argument("--t-end", type=_float("--t-end"), default=None,
+    p.add_argument("--t-end", type=number("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
-    p.add_argument("--dt", type=_float("--dt"), default=None, help="time step (default 0.02)")
-    p.add_argument("--set", dest="settings", type=_setting, action="append", default=[],
+    p.add_argument("--dt", type=number("--dt"), default=None, help="time step (default 0.02)")
+    p.add_argument("--set", dest="settings", type=setting, action="append", default=[],
                    metavar="GROUP.FIELD=VALUE",
                    help="override a model parameter, e.g. --set bonds.K0=10 --set adhesion.rule=glue "
                         "(repeatable; groups: slab, pair, plate, bonds, ball, dissipation, adhesion, numerics)")
     p.add_argument("--arch", default=None, help="cpu (default), gpu, cuda, vulkan or metal")
     p.add_argument("--precision", default=None, help="f64 (default) or f32")
-    p.add_argument("--threads", type=_count("--threads"), default=None, help="CPU threads (default: all)")
+    p.add_argument("--threads", type=count("--threads"), default=None, help="CPU threads (default: all)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
 
@@ -98,10 +46,10 @@ _MODEL_FLAGS = {"scene": "--scene", "preset": "--preset", "t_end": "--t-end", "d
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = _Parser(prog="taichi-adhesion", description=__doc__.splitlines()[0])
+    ap = Parser(prog="taichi-adhesion", description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run one scene at one load into an H5MD file")
-    r.add_argument("--load", type=_float("--load"), default=None,
+    r.add_argument("--load", type=number("--load"), default=None,
                    help="normal load P (positive presses the ball down; default: the scene's)")
     target = r.add_mutually_exclusive_group(required=True)
     target.add_argument("--out", help="output .h5 file")
@@ -110,28 +58,32 @@ def build_parser() -> argparse.ArgumentParser:
                              "model and scene come from FILE)")
     r.add_argument("--overwrite", action="store_true",
                    help="replace an existing --out file (without it, an existing file is refused)")
-    r.add_argument("--guard-every", type=_count("--guard-every"), default=None,
+    r.add_argument("--guard-every", type=count("--guard-every"), default=None,
                    help="steps between stability checks (default 10)")
-    r.add_argument("--checkpoint-every", type=_count("--checkpoint-every"), default=None,
+    r.add_argument("--checkpoint-every", type=count("--checkpoint-every"), default=None,
                    help="steps between checkpoints for --resume (default 500)")
     _add_model_args(r)
+    r.set_defaults(handler=cmd_run)
     s = sub.add_parser("sweep", help="run a scene at several loads (resumes: complete runs are skipped)")
-    s.add_argument("--loads", type=_loads, default=[-50, -45, -10, -5, 0, 25, 50, 75, 100],
+    s.add_argument("--loads", type=load_list, default=[-50, -45, -10, -5, 0, 25, 50, 75, 100],
                    help="comma-separated loads (default: the paper's nine)")
     s.add_argument("--out-dir", required=True, help="directory for the run files")
-    s.add_argument("--jobs", type=_count("--jobs"), default=1, help="runs in parallel processes (default 1)")
+    s.add_argument("--jobs", type=count("--jobs"), default=1, help="runs in parallel processes (default 1)")
     s.add_argument("--ensemble", action="store_true",
                    help="step the loads as one batched ensemble (one process, one set of kernel "
                         "launches; each load still gets its own file)")
     _add_model_args(s)
+    s.set_defaults(handler=cmd_sweep)
     c = sub.add_parser("pcrit", help="find the critical negative load P_crit by bisection")
-    c.add_argument("--lo", type=_float("--lo"), default=-50.0, help="a load that detaches (default -50)")
-    c.add_argument("--hi", type=_float("--hi"), default=-5.0, help="a load that keeps contact (default -5)")
-    c.add_argument("--tol", type=_float("--tol"), default=1.0, help="half-width of the result (default 1)")
+    c.add_argument("--lo", type=number("--lo"), default=-50.0, help="a load that detaches (default -50)")
+    c.add_argument("--hi", type=number("--hi"), default=-5.0, help="a load that keeps contact (default -5)")
+    c.add_argument("--tol", type=number("--tol"), default=1.0, help="half-width of the result (default 1)")
     c.add_argument("--out-dir", required=True, help="directory for the probe runs (reused: resumes)")
     _add_model_args(c)
+    c.set_defaults(handler=cmd_pcrit)
     i = sub.add_parser("info", help="print what a run file holds")
     i.add_argument("file")
+    i.set_defaults(handler=cmd_info)
     e = sub.add_parser("export", help="export a run's snapshots for OVITO and ASE (xyz), ParaView "
                                       "(xdmf) or MDAnalysis (h5md)")
     e.add_argument("file")
@@ -140,19 +92,19 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--out", default=None,
                    help="output path (default: beside the run file, suffix .xyz, .xdmf or .h5md); "
                         "never the run file or another run file")
-    e.add_argument("--every", type=_count("--every"), default=1,
+    e.add_argument("--every", type=count("--every"), default=1,
                    help="xyz, h5md: every k-th snapshot (default 1)")
+    e.set_defaults(handler=cmd_export)
     p = sub.add_parser("repair", help="make a run whose writer was killed open in any HDF5 reader "
                                       "(h5py, pyh5md, ParaView), keeping every committed record")
     p.add_argument("file")
     p.add_argument("--force", action="store_true",
                    help="repair even if the process that wrote the file seems alive (a reused id)")
-    from .study import register as register_study
-    register_study(sub)
-    from .calibrate import register as register_calibrate
-    register_calibrate(sub)
-    sub.add_parser("bench", add_help=False,
-                   help="speed against error over the paper protocol (taichi-adhesion bench --help)")
+    p.set_defaults(handler=cmd_repair)
+    from ..studies import bench, calibrate, study
+
+    for register in (study.register, calibrate.register, bench.register):
+        register(sub)
     return ap
 
 
@@ -164,7 +116,7 @@ EXPORTS = {"xyz": (".xyz", "extended XYZ, full precision, for OVITO and ASE"),
 
 def _runtime(args, arch: str = "cpu", precision: str = "f64", threads: int | None = None) -> None:
     """Initialise Taichi from the flags; the keyword values stand for flags not given."""
-    from . import runtime
+    from .. import runtime
 
     try:
         runtime.init(arch=args.arch or arch, precision=args.precision or precision,
@@ -174,8 +126,8 @@ def _runtime(args, arch: str = "cpu", precision: str = "f64", threads: int | Non
 
 
 def _model(args) -> tuple:
-    from .params import ModelParams
-    from .scene import SceneError, resolve
+    from ..params import ModelParams
+    from ..scene import SceneError, resolve
 
     known = [f.name for f in dataclasses.fields(ModelParams)]
     for group, name, value in args.settings:
@@ -188,12 +140,10 @@ def _model(args) -> tuple:
         scene, overrides = resolve(args.scene or "paper", load)
     except SceneError as e:
         raise UsageError(str(e)) from None
-    groups: dict[str, dict[str, Any]] = {k: dict(v) for k, v in overrides.items()}
-    for group, name, value in args.settings:
-        groups.setdefault(group, {})[name] = value
+    groups = grouped(args.settings, overrides)
     if args.dt is not None:
         groups.setdefault("numerics", {})["dt"] = args.dt
-    from . import presets
+    from .. import presets
     try:
         params = presets.preset(args.preset or presets.DEFAULT).replace(**groups)
         if args.t_end is not None:
@@ -203,46 +153,16 @@ def _model(args) -> tuple:
     return params, scene
 
 
-def _writable(path: Path) -> None:
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise UsageError(f"cannot write {path}: directory {parent} does not exist (create it "
-                         f"or choose another path)")
-    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
-        raise UsageError(f"cannot write {path}: permission denied (choose a writable path)")
-    existed = path.exists()
-    try:  # the real test (root passes os.access everywhere, /proc refuses even root)
-        with open(path, "ab"):
-            pass
-    except OSError as e:
-        raise UsageError(f"cannot write {path}: {e.strerror}") from None
-    if not existed:
-        path.unlink()
-
-
-def _out_dir(text: str) -> Path:
-    """An output directory for run files: created if needed, and writable."""
-    out_dir = Path(text)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"--out-dir {out_dir} is not a directory: choose a directory or a new path")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise UsageError(f"cannot create {out_dir}: {e.strerror}") from None
-    _writable(out_dir / "x.h5")
-    return out_dir
-
-
 def cmd_run(args) -> int:
     if args.resume is not None:
         return _resume(args)
     out = Path(args.out)
     if os.path.lexists(out) and not args.overwrite:
-        from .h5md import is_run_file
+        from ..io.h5md import is_run_file
         what = f"is a run file (status {_status(out)})" if is_run_file(out) else "exists"
         raise UsageError(f"--out {out} {what}: choose another path, or add --overwrite to replace it")
-    _writable(out)
-    from .runner import run
+    writable(out)
+    from ..simulate.driver import run
     params, scene = _model(args)
     every = {k: v for k, v in (("guard_every", args.guard_every),
                                ("checkpoint_every", args.checkpoint_every)) if v is not None}
@@ -257,8 +177,8 @@ def cmd_run(args) -> int:
 
 def _resume(args) -> int:
     """``run --resume FILE``: the run's own model, scene, settings and (unless given) runtime."""
-    from .h5md import open_run
-    from .runner import resume
+    from ..io.h5md import open_run
+    from ..simulate.driver import resume
 
     given = [flag for name, flag in _MODEL_FLAGS.items() if getattr(args, name) not in (None, [])]
     given += [flag for flag in ("--guard-every", "--checkpoint-every")
@@ -272,7 +192,7 @@ def _resume(args) -> int:
         meta = open_run(path).metadata
     except (OSError, ValueError) as e:
         raise UsageError(f"cannot resume {path}: {e}") from None
-    _writable(path)
+    writable(path)
     threads = meta.get("threads")
     _runtime(args, arch=meta.get("arch", "cpu"), precision=meta.get("precision", "f64"),
              threads=threads if isinstance(threads, int) else None)
@@ -286,9 +206,9 @@ def _resume(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .runner import sweep
+    from ..simulate.sweep import sweep
 
-    out_dir = _out_dir(args.out_dir)
+    out_dir = output_dir(args.out_dir)
     params, scene = _model(args)
     try:
         if args.ensemble and args.jobs > 1:
@@ -305,9 +225,9 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_pcrit(args) -> int:
-    from .pcrit import find_pcrit
+    from ..studies.pcrit import find_pcrit
 
-    out_dir = _out_dir(args.out_dir)
+    out_dir = output_dir(args.out_dir)
     params, scene = _model(args)
     try:
         res = find_pcrit(params, scene, out_dir, args.lo, args.hi, args.tol, progress=not args.quiet)
@@ -319,7 +239,7 @@ def cmd_pcrit(args) -> int:
 
 
 def _status(path: Path) -> str:
-    from .h5md import open_run
+    from ..io.h5md import open_run
     try:
         return open_run(path).status
     except (OSError, ValueError, KeyError):
@@ -327,7 +247,7 @@ def _status(path: Path) -> str:
 
 
 def cmd_info(args) -> int:
-    from .h5md import open_run, plain_readable
+    from ..io.h5md import open_run, plain_readable
 
     try:
         run = open_run(args.file)
@@ -358,7 +278,7 @@ def cmd_info(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from .h5md import check_output
+    from ..io.h5md import check_output
 
     path = Path(args.file)
     if not path.exists():
@@ -368,18 +288,18 @@ def cmd_export(args) -> int:
         check_output(out, (path,), "--out")
     except ValueError as e:
         raise UsageError(str(e)) from None
-    _writable(out)
+    writable(out)
     try:
         if args.format == "xyz":
-            from .export_formats import export_xyz
+            from ..io.xyz import export_xyz
             written = export_xyz(path, out, every=args.every)
         elif args.format == "h5md":
-            from .export_formats import export_h5md3d
+            from ..io.h5md3d import export_h5md3d
             written = export_h5md3d(path, out, every=args.every)
         else:
             if args.every != 1:
                 raise UsageError("--every applies to xyz and h5md: the XDMF file describes every snapshot")
-            from .h5md import write_xdmf
+            from ..io.h5md import write_xdmf
             written = write_xdmf(path, out)
     except ValueError as e:  # not a run file, no snapshots
         raise UsageError(f"cannot export {path}: {e}") from None
@@ -393,7 +313,7 @@ def _beside(path: Path, suffix: str) -> Path:
 
 
 def cmd_repair(args) -> int:
-    from .h5md import repair
+    from ..io.h5md import repair
 
     try:
         print(repair(args.file, force=args.force))
@@ -403,36 +323,5 @@ def cmd_repair(args) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv[:1] == ["bench"]:  # its own parser (taichi_adhesion/bench.py)
-        from .bench import main as bench_main
-        return bench_main(argv[1:])
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    from .study import cmd_study
-
-    commands = {"run": cmd_run, "sweep": cmd_sweep, "pcrit": cmd_pcrit, "info": cmd_info,
-                "export": cmd_export, "repair": cmd_repair, "study": cmd_study}
-    command = commands.get(args.command) or getattr(args, "handler")
-    try:
-        return command(args)
-    except UsageError as e:
-        print(f"taichi-adhesion: error: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    except OSError as e:
-        print(f"taichi-adhesion: error: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    except Exception as e:  # noqa: BLE001 - only RunFailed is handled; runner imports Taichi
-        runner = sys.modules.get(f"{__package__}.runner")
-        if runner is None or not isinstance(e, runner.RunFailed):
-            raise
-        print(f"taichi-adhesion: run failed: {e}", file=sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        print("\ntaichi-adhesion: interrupted (a run file is marked so and goes on with "
-              "`taichi-adhesion run --resume FILE`; a sweep resumes when run again)", file=sys.stderr)
-        return EXIT_INTERRUPTED
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+    """``taichi-adhesion ARGS``: parse, run the subcommand's handler, return the exit status."""
+    return dispatch(build_parser().parse_args(list(sys.argv[1:] if argv is None else argv)))

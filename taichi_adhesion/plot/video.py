@@ -20,8 +20,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..analysis import runs
 from . import figures as F
-from .h5md import Run
+from ..io.h5md import Run
 
 __all__ = ["VideoInfo", "write_video", "frame_header", "MIN_FRAMES"]
 
@@ -44,10 +45,10 @@ class VideoInfo:
     wall_s: float
 
 
-def frame_header(run: Run, frame: F.FieldFrame, title: str) -> str:
+def frame_header(run: Run, frame: runs.FieldFrame, title: str) -> str:
     """The line printed on every frame: title, load, time, phase (number, name, ball mode)."""
-    spans = F.phases(run)
-    span = F.phase_at(run, frame.time)
+    spans = runs.phases(run)
+    span = runs.phase_at(run, frame.time)
     n = spans.index(span) + 1 if span in spans else 0
     mode = _BALL_MODES.get(span.ball, span.ball) if span else "?"
     return (f"{title}   P = {F.number_label(frame.load)}   t = {frame.time:6.2f}   "
@@ -67,14 +68,14 @@ def write_video(run: Run | str | os.PathLike, out: str | os.PathLike, *, title: 
     import imageio_ffmpeg
 
     t0 = time.monotonic()
-    run = F.as_run(run)
+    run = runs.as_run(run)
     n = len(run.snapshots.get("position", ()))
     if n < min_frames:
         raise ValueError(f"{run.path} has {n} snapshots; a video needs at least {min_frames} "
                          f"(run the scene with a smaller snapshot_every)")
-    spacing = F.lattice_spacing(run)
-    radius = F.GRADIENT_RADIUS_FACTOR * spacing
-    frames = [F.field_frame(run, k, radius) for k in range(n)]
+    spacing = runs.lattice_spacing(run)
+    radius = runs.GRADIENT_RADIUS_FACTOR * spacing
+    frames = [runs.field_frame(run, k, radius) for k in range(n)]
     first = frames[0]
     # One window for the whole video, covering the ball's travel: fixed axes, so that only the
     # automata, arrows and ball are redrawn per frame (blitting) and the slab stays in place.

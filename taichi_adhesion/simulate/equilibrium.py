@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import ModelParams
+from ..params import ModelParams
 
 SLAB_TERMS = ("repulsion", "attraction", "plate", "bonds")
 
@@ -43,8 +43,8 @@ def relaxed_slab(params: ModelParams, ftol: float = 1e-3, max_steps: int = 50_00
     with m = 0.1, far below those of the protocol). Raises ``RuntimeError`` if FIRE does not
     reach it within ``max_steps``.
     """
-    from . import runtime
-    from .engine import Simulation
+    from .. import runtime
+    from ..engine import Simulation
 
     precision = runtime.current().precision
     path = cache_dir() / f"slab-{cache_key(params, ftol, precision)}.npy"

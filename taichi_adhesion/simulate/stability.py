@@ -19,6 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from ..params import ModelParams
+from ..scene import Scene, SceneError
+
 DT_LIMIT = 0.0425
 """Largest stable dt of the default model (paper preset and scene, N = 8000): measured in
 docs/model.md, section "Stability limit of dt" (0.0425 stable; 0.045 heats slowly; 0.0475 and above
@@ -124,3 +127,31 @@ class Guard:
 
     def _fail(self, kind: str, step: int, time: float, detail: str) -> None:
         raise Unstable(self.failure(kind, step, time, detail))
+
+
+def check_start(sim, params: ModelParams, scene: Scene) -> None:
+    """Refuse a start whose forces are not finite (the engine cannot step it), and a ball that
+    starts so deep in the slab that Eq. 6 moves an automaton by more than its range Ball.Rrep
+    in the first step (F·dt²/m > Rrep, F = U0rep/Rrep·exp(depth/Rrep)): such a start flings
+    automata out and blows the run up at once (at dt = 0.02: deeper than 5.5; the default
+    start has its deepest automaton 2.1 inside). Shallower overlaps relax in the first phase.
+    dt counts up to the stability limit only: a larger dt is the guard's to diagnose."""
+    bad = np.flatnonzero(~np.isfinite(sim.compute_forces()[:sim.per]).all(axis=1))
+    if bad.size:
+        x = sim.positions[bad[0]]
+        raise ValueError(f"the starting slab has non-finite forces on {bad.size} automata (first "
+                         f"{bad[0]}, at ({x[0]:.6g}, {x[1]:.6g})): two automata on top of each "
+                         f"other, where Eq. 2 and the bonds have no direction? Separate them")
+    b, m, dt = params.ball, params.slab.mass, min(params.numerics.dt, DT_LIMIT)
+    # Every member starts from the same slab and ball: the first one speaks for all.
+    ball = np.reshape(sim.ball.position, (-1, 2))[0]
+    s = np.linalg.norm(sim.positions[:sim.per] - ball, axis=1) - b.R
+    i = int(np.argmin(s))
+    allowed = b.Rrep * math.log(max(b.Rrep * b.Rrep * m / (max(b.U0rep, 1e-300) * dt * dt), 1.0))
+    if -s[i] > allowed:
+        force = b.U0rep / b.Rrep * math.exp(min(-s[i] / b.Rrep, 700.0))
+        raise SceneError(
+            f"scene {scene.name!r}: ball_gap = {scene.ball_gap!r} is invalid: it starts the ball "
+            f"{-s[i]:.3g} deep inside the slab (automaton {i}; {int((s < 0).sum())} inside it), where "
+            f"Eq. 6 pushes with {force:.3g} and moves it by {force * dt * dt / m:.3g} in the first "
+            f"step, more than Ball.Rrep = {b.Rrep:g}: raise ball_gap by at least {-s[i] - allowed:.3g}")

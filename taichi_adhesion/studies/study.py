@@ -41,11 +41,12 @@ from urllib.parse import quote
 
 import numpy as np
 
-from .equilibrium import cache_key
-from .h5md import Run, open_run
-from .params import ModelParams, _is_number
-from .presets import DEFAULT, preset
-from .scene import BUILTIN, Scene, _line_of, resolve, tomllib
+from ..simulate.equilibrium import cache_key
+from ..io.h5md import open_run
+from ..io.tree import resumable, reusable
+from ..params import ModelParams, _is_number
+from ..presets import DEFAULT, preset
+from ..scene import BUILTIN, Scene, _line_of, resolve, tomllib
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
 STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
@@ -276,19 +277,16 @@ def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> s
     it); '' or the error text. A file left by a killed or interrupted run of the same point
     is resumed from its last checkpoint. ``slab``: the result of ``_relax``, only so that Dask
     runs the point after its slab is cached."""
-    from . import runtime
-    from .runner import resume, run
+    from .. import runtime
+    from ..simulate.driver import resume, run
 
     try:
         runtime.init(*rt)
-        if _left_unfinished(Path(path), point):
-            try:
-                resume(path, progress=False)
-                return ""
-            except ValueError:  # no checkpoint, another precision: start it anew
-                pass
-        run(path, point.params, point.scene, progress=False, slab_ftol=SLAB_FTOL,
-            overwrite=True)  # an unfinished file of this point (complete ones are skipped)
+        if resumable(path, point.params, point.scene, runtime.current().precision):
+            resume(path, progress=False)
+        else:
+            run(path, point.params, point.scene, progress=False, slab_ftol=SLAB_FTOL,
+                overwrite=True)  # an unfinished file of this point (complete ones are skipped)
         return ""
     except Exception as e:  # noqa: BLE001 - any failure is the point's, the study goes on
         return f"{type(e).__name__}: {e}"
@@ -297,43 +295,11 @@ def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> s
 def _relax(params: ModelParams, rt: RuntimeArgs) -> None:
     """Minimise and cache the slab once for all the points that start from it (else each
     worker would minimise the same slab at the same time)."""
-    from . import runtime
-    from .equilibrium import relaxed_slab
+    from .. import runtime
+    from ..simulate.equilibrium import relaxed_slab
 
     runtime.init(*rt)
     relaxed_slab(params, ftol=SLAB_FTOL)
-
-
-def _read(path: Path) -> Run | None:
-    try:
-        return open_run(path)
-    except (OSError, ValueError, KeyError):
-        return None
-
-
-def _of_point(run: Run, point: Point) -> bool:
-    """The run was made with the point's model and scene."""
-    from .runner import recorded
-
-    want = recorded(point.params, point.scene)
-    return {k: run.parameters.get(k) for k in want} == want
-
-
-def _left_unfinished(path: Path, point: Point) -> bool:
-    run = _read(path)
-    return run is not None and run.status in ("running", "interrupted") and _of_point(run, point)
-
-
-def _complete(study: Study, point: Point) -> bool:
-    """The point's run file is complete. Raises ``ValueError`` if it was run with other
-    parameters (the study file or ``--set`` changed since): it would be reused silently."""
-    run = _read(study.path(point))
-    if run is None or not run.complete:
-        return False
-    if not _of_point(run, point):
-        raise ValueError(f"{study.path(point)} is a complete run of other parameters than this "
-                         f"point's (the study changed since): delete it or choose another --out")
-    return True
 
 
 def _sequential(study: Study, todo: list[Point], rt: RuntimeArgs) -> Iterator[tuple[Point, str]]:
@@ -386,7 +352,7 @@ def run_study(study: Study, scheduler: str | None = None, workers: int | None = 
             print(f"[study] {text}", file=sys.stderr, flush=True)
 
     study.out.mkdir(parents=True, exist_ok=True)
-    todo = [p for p in study.points if not _complete(study, p)]
+    todo = [p for p in study.points if not reusable(study.path(p), p.params, p.scene)]
     log(f"{study.source}: {len(study.points)} points, {len(study.points) - len(todo)} complete "
         f"(skipped), {len(todo)} to run into {study.out}")
     errors: dict[str, str] = {}
@@ -415,7 +381,7 @@ def run_study(study: Study, scheduler: str | None = None, workers: int | None = 
 
 def summary_rows(study: Study, errors: dict[str, str] | None = None) -> list[dict[str, Any]]:
     """One row per point, from its run file (``summary.summarise`` over the final window)."""
-    from .summary import summarise
+    from ..analysis.summary import summarise
 
     rows = []
     for p in study.points:
@@ -517,21 +483,21 @@ def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
 # ----------------------------------------------------------------------------- command line
 
 def _add_arguments(p: argparse.ArgumentParser) -> None:
-    from .cli import _count, _setting
+    from ..cli.args import count, setting
 
     p.add_argument("study", metavar="STUDY.toml", help="the study file")
     p.add_argument("--out", default=None,
                    help="directory of the run files and the summary (default: the study's `out`)")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="a running Dask scheduler (default: start a LocalCluster)")
-    p.add_argument("--workers", type=_count("--workers"), default=None,
+    p.add_argument("--workers", type=count("--workers"), default=None,
                    help="LocalCluster worker processes (default: one per core)")
-    p.add_argument("--set", dest="settings", type=_setting, action="append", default=[],
+    p.add_argument("--set", dest="settings", type=setting, action="append", default=[],
                    metavar="GROUP.FIELD=VALUE", help="a fixed override on top of the file's [set]")
     p.add_argument("--plot", action="store_true", help="draw the phase diagrams (PNG)")
     p.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
     p.add_argument("--precision", default="f64", help="f64 (default) or f32")
-    p.add_argument("--threads", type=_count("--threads"), default=None,
+    p.add_argument("--threads", type=count("--threads"), default=None,
                    help="Taichi CPU threads per worker (default: cores / workers)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
@@ -548,9 +514,9 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
 def cmd_study(args: argparse.Namespace) -> int:
     """Bad input raises ``cli.UsageError`` (exit 2); failed points ``RunFailed`` (exit 3)
     after the summary is written."""
-    from .cli import UsageError, _out_dir
-    from .runner import RunFailed
-    from .runtime import ARCHS, PRECISIONS
+    from ..cli.args import UsageError, output_dir
+    from ..simulate.driver import RunFailed
+    from ..runtime import ARCHS, PRECISIONS
 
     for flag, value, allowed in (("--arch", args.arch, ARCHS), ("--precision", args.precision, PRECISIONS)):
         if value not in allowed:  # checked here, not once per point on the workers
@@ -559,7 +525,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         raise UsageError("--workers applies to the LocalCluster only, not with --scheduler")
     try:
         study = load_study(args.study, args.out, args.settings)
-        _out_dir(str(study.out))
+        output_dir(str(study.out))
         rows = run_study(study, args.scheduler, args.workers, args.arch, args.precision,
                          args.threads, progress=not args.quiet)
     except ValueError as e:
@@ -577,8 +543,8 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m taichi_adhesion.study``: the same as ``taichi-adhesion study``."""
-    from . import cli
-    return cli.main(["study", *(sys.argv[1:] if argv is None else argv)])
+    from ..cli.args import standalone
+    return standalone(register, "study", argv)
 
 
 if __name__ == "__main__":

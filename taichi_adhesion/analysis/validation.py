@@ -13,7 +13,7 @@ of the loads still scores what it ran.
 Regimes 1–5, the far field of Fig. 3 and the starting slab take the paper-scene runs of one
 parameter set, keyed by load (``evaluate``). Regime 6, the fields of Figures 3–5, reads the run
 file each figure is drawn from in the directory (``FIELD_RUNS``; ``evaluate_fields``): the same
-estimators as the figures (``figures.field_frame``) on a few snapshots of the figure's phase, put
+estimators as the figures (``analysis.runs.field_frame``) on a few snapshots of the figure's phase, put
 in the ball's frame (``FieldSnapshot``, conventions in ``FIELD_CONVENTIONS``) and tested by
 region statistics: box means, band profiles along x, a left/right mirror correlation, the
 prominence of a profile's maxima. ``evaluate_directory`` does both on a directory of run files.
@@ -30,9 +30,9 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from . import figures
-from .h5md import Run, open_run, read_checkpoint
-from .summary import RunSummary, summarise
+from . import runs as run_data
+from ..io.h5md import Run, open_run, read_checkpoint
+from .summary import summarise
 
 SOURCES = ("model text", "experiment", "ours")
 """Where a claim comes from: the paper's text about its model and its results; the experiment
@@ -137,15 +137,15 @@ def _series(run: Run, name: str) -> tuple[np.ndarray, np.ndarray]:
     return s.time, s.value
 
 
-def _phase(run: Run, name: str) -> figures.PhaseSpan:
+def _phase(run: Run, name: str) -> run_data.PhaseSpan:
     """The run's phase called ``name`` ("pull": its first pulling phase)."""
-    for p in figures.phases(run):
+    for p in run_data.phases(run):
         if p.name == name or (name == "pull" and p.ball == "pull"):
             return p
     raise KeyError(f"{run.path}: the scene has no {name} phase")
 
 
-def _pull(run: Run) -> figures.PhaseSpan:
+def _pull(run: Run) -> run_data.PhaseSpan:
     return _phase(run, "pull")
 
 
@@ -572,7 +572,7 @@ def far_speeds(run: Run) -> tuple[np.ndarray, np.ndarray] | None:
     its centre, above the automata's median height) in each snapshot of the last FAR_WINDOW
     time units of the pull; None without such snapshots. "Behind" is against the pull."""
     try:
-        ks = figures.snapshots_in(run, "pull")
+        ks = run_data.snapshots_in(run, "pull")
     except (ValueError, KeyError):
         return None
     pull = _pull(run)
@@ -580,12 +580,12 @@ def far_speeds(run: Run) -> tuple[np.ndarray, np.ndarray] | None:
     ks = ks[t[ks] >= pull.end - FAR_WINDOW - 1e-9]
     if not len(ks):
         return None
-    R, vx = figures.ball_radius(run), pull.vx
+    R, vx = run_data.ball_radius(run), pull.vx
     behind, ahead = [], []
     for k in ks:
         x = run.snapshots["position"].value[k]
         speed = np.linalg.norm(run.snapshots["velocity"].value[k], axis=1) / abs(vx)
-        u = np.sign(vx) * (x[:, 0] - figures.ball_centre(run, int(k))[0])
+        u = np.sign(vx) * (x[:, 0] - run_data.ball_centre(run, int(k))[0])
         upper = x[:, 1] > np.median(x[:, 1])
         for side, out in ((u < -FAR_DISTANCE * R, behind), (u > FAR_DISTANCE * R, ahead)):
             sel = upper & side
@@ -676,7 +676,7 @@ def evaluate(runs: dict[float, Run]) -> list[Claim]:
 # ---------------------------------------------------------------- regime 6: Figures 3–5
 
 FIELD_CONVENTIONS = (
-    "Regime 6 reads the fields as the figures draw them (figures.field_frame: least-squares "
+    "Regime 6 reads the fields as the figures draw them (analysis.runs.field_frame: least-squares "
     "gradient over 1.6 lattice spacings, velocities in units of Vx) in the ball's frame: "
     "u = (x − X)/R along the pull (u > 0 in front of the ball, u < 0 behind it; the indent and "
     "lift scenes do not pull, there u > 0 is the right), h = (y − y_c)/R with y_c = min(Y − R, "
@@ -706,7 +706,7 @@ class FieldSnapshot:
     divergence: np.ndarray
 
 
-def in_ball_frame(frame: figures.FieldFrame, surface_y: float, direction: float = 1.0) -> FieldSnapshot:
+def in_ball_frame(frame: run_data.FieldFrame, surface_y: float, direction: float = 1.0) -> FieldSnapshot:
     """``frame`` in the ball's frame; ``direction`` the sign of the pull (+1 without one)."""
     s = 1.0 if direction >= 0 else -1.0
     X, Y = frame.ball
@@ -898,23 +898,23 @@ class FieldCheck:
 
 def sliding_snapshots(run: Run) -> np.ndarray:
     """Fig. 3: the last SNAPSHOTS snapshots of the pull (the figure shows the last)."""
-    return figures.snapshots_in(run, "pull")[-SNAPSHOTS:]
+    return run_data.snapshots_in(run, "pull")[-SNAPSHOTS:]
 
 
 def loading_snapshots(run: Run) -> np.ndarray:
     """Figs. 4, 5: the fastest snapshot of the load phase (the one drawn) and its neighbours,
     SNAPSHOTS in all."""
-    inside = figures.snapshots_in(run, "load")
-    k = figures.fastest_snapshot_in(run, "load")
+    inside = run_data.snapshots_in(run, "load")
+    k = run_data.fastest_snapshot_in(run, "load")
     return inside[np.abs(inside - k) <= SNAPSHOTS // 2]
 
 
 def field_snapshots(run: Run, ks: np.ndarray) -> list[FieldSnapshot]:
     """Snapshots ``ks`` of ``run`` in the ball's frame, a pull to −x mirrored to +x."""
     surface = float(run.parameters["reference"]["surface_y"])
-    direction = next((float(np.sign(p.vx)) for p in figures.phases(run)
+    direction = next((float(np.sign(p.vx)) for p in run_data.phases(run)
                       if p.ball == "pull" and p.vx != 0.0), 1.0)
-    return [in_ball_frame(figures.field_frame(run, int(k)), surface, direction) for k in ks]
+    return [in_ball_frame(run_data.field_frame(run, int(k)), surface, direction) for k in ks]
 
 
 FIELD_RUNS: dict[str, tuple[str, Callable[[Run], np.ndarray]]] = {
@@ -922,7 +922,7 @@ FIELD_RUNS: dict[str, tuple[str, Callable[[Run], np.ndarray]]] = {
     "4": ("indent_P+100_snap20.h5", loading_snapshots),
     "5": ("lift_P-40_snap20.h5", loading_snapshots),
 }
-"""The run file each field figure is drawn from (scripts/make_figures.py) and its snapshots."""
+"""The run file each field figure is drawn from (scripts/make_runs.py) and its snapshots."""
 
 _S = f"{SIGNIFICANT:g}"
 _FIELD_UNIT = f"(statistic − threshold) / threshold (the threshold {_S} RMS"

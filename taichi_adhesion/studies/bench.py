@@ -21,13 +21,16 @@ import datetime
 import json
 import os
 import platform
-import subprocess
+import shlex
 import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any, Sequence
 
 import numpy as np
+
+from .worker import WorkerFailed, answer, launch as launch_worker
 
 OBSERVED = ("Fx", "indentation", "contact_length")
 PULL_START = 12.0  # the paper scene pulls from t = 12 on
@@ -76,7 +79,7 @@ SETTINGS = (
 
 
 def _params(setting: Setting, base_groups: dict):
-    from .params import ModelParams
+    from ..params import ModelParams
     groups = {k: dict(v) for k, v in base_groups.items()}
     for k, v in setting.groups.items():
         groups.setdefault(k, {}).update(v)
@@ -84,7 +87,7 @@ def _params(setting: Setting, base_groups: dict):
 
 
 def _scene(t_end: float):
-    from .scene import paper
+    from ..scene import paper
     scene = paper(25.0)
     return scene if t_end >= scene.duration else scene.truncated(t_end)
 
@@ -92,11 +95,11 @@ def _scene(t_end: float):
 def worker(spec: dict) -> dict:
     """In a fresh process: run one setting, return its timing (and save forces on snapshots)."""
     import taichi as ti
-    from . import runtime
-    from .engine.simulation import Simulation
-    from .equilibrium import cache_dir, cache_key, relaxed_slab
-    from .params import ModelParams
-    from .runner import run
+    from .. import runtime
+    from ..engine.simulation import Simulation
+    from ..simulate.equilibrium import cache_dir, cache_key, relaxed_slab
+    from ..params import ModelParams
+    from ..simulate.driver import run
 
     setting = Setting(**spec["setting"])
     runtime.init(arch=setting.arch, precision=setting.precision,
@@ -132,9 +135,9 @@ def worker(spec: dict) -> dict:
 def _snapshot_forces(params, x0: np.ndarray, snapshots: str) -> np.ndarray:
     """Slab forces (no ball) of this setting on the reference's snapshot states, [k, n, 2]."""
     import dataclasses
-    from .engine.simulation import Simulation
-    from .h5md import open_run
-    from .lattice import triangular
+    from ..engine.simulation import Simulation
+    from ..io.h5md import open_run
+    from ..lattice import triangular
     snap = open_run(snapshots).snapshots
     sim = Simulation(params, lattice=dataclasses.replace(triangular(params.slab), positions=x0))
     terms = [t for t in SLAB_TERMS if t in sim.available_terms]
@@ -149,7 +152,7 @@ def observable_errors(path: Path, ref_path: Path) -> dict[str, float]:
     """Errors of run ``path`` against run ``ref_path``, per OBSERVED name: ``name`` the RMS
     relative error of the series over the load and pull phases (a trajectory error), and
     ``mean name`` the relative error of its mean over the pull phase (e.g. the friction)."""
-    from .h5md import open_run
+    from ..io.h5md import open_run
     run, ref = open_run(path), open_run(ref_path)
     t_ref = ref.observables["Fx"].time
     grid = np.arange(2.0, t_ref[-1] + 1e-9, 0.2)
@@ -181,14 +184,11 @@ def launch(setting: Setting, out_dir: Path, base: dict, t_end: float,
     spec = {"setting": asdict(setting), "base": base, "t_end": t_end, "out": str(out),
             "forces": str(out_dir / f"{key}_forces.npy"), "snapshots": str(snapshots or out)}
     env = dict(os.environ, TAICHI_ADHESION_LOG="error")
-    proc = subprocess.run([sys.executable, "-m", "taichi_adhesion.bench", "--worker", json.dumps(spec)],
-                          capture_output=True, text=True, env=env)
-    if proc.returncode != 0:
-        lines = proc.stderr.strip().splitlines()
-        tail = lines[-1] if lines else f"exit {proc.returncode}"  # the exception's own line
-        return {"status": "failed", "error": tail, "out": spec["out"], "forces": spec["forces"]}
-    return {**json.loads(proc.stdout.strip().splitlines()[-1]), "out": spec["out"],
-            "forces": spec["forces"]}
+    try:
+        result = launch_worker([sys.executable, "-m", "taichi_adhesion.studies.bench"], [spec], env)
+    except WorkerFailed as e:
+        return {"status": "failed", "error": str(e), "out": spec["out"], "forces": spec["forces"]}
+    return {**result, "out": spec["out"], "forces": spec["forces"]}
 
 
 def measure(out_dir: Path, settings=SETTINGS, base: dict | None = None, t_end: float = 60.0,
@@ -323,29 +323,54 @@ def plot(results: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def main(argv: list[str] | None = None) -> int:
-    from .cli import _setting
-    ap = argparse.ArgumentParser(prog="taichi-adhesion bench", description=__doc__.splitlines()[0])
+def _add_arguments(ap: argparse.ArgumentParser) -> None:
+    from ..cli.args import setting
+
     ap.add_argument("--out", type=Path, default=Path("runs/bench"), help="run files and results.json")
     ap.add_argument("--report", type=Path, help="write the table (markdown) here")
     ap.add_argument("--plot", type=Path, help="write the Pareto plot (PNG) here")
     ap.add_argument("--t-end", type=float, default=60.0, help="shorten the protocol (default: whole, t = 60)")
     ap.add_argument("--only", nargs="+", metavar="LABEL", help="run only these settings (by label prefix)")
-    ap.add_argument("--set", dest="overrides", type=_setting, action="append", default=[],
+    ap.add_argument("--set", dest="overrides", type=setting, action="append", default=[],
                     metavar="GROUP.FIELD=VALUE",
                     help="change the base model for every setting (e.g. slab.columns=60)")
     ap.add_argument("--worker", help=argparse.SUPPRESS)
-    args = ap.parse_args(argv)
-    if args.worker:
-        print(json.dumps(worker(json.loads(args.worker))))
-        return 0
-    base: dict = {}
+
+
+def register(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``bench`` subcommand to an argparse subparsers object (handler ``cmd_bench``)."""
+    p = subparsers.add_parser("bench", description=__doc__.splitlines()[0],
+                              help="speed against error over the paper protocol "
+                                   "(taichi-adhesion bench --help)")
+    _add_arguments(p)
+    p.set_defaults(handler=cmd_bench)
+    return p
+
+
+def _command(args: argparse.Namespace) -> str:
+    """The command line of ``args``, for the report (the flags that differ from their defaults)."""
+    words = ["taichi-adhesion", "bench"]
+    for flag, value, default in (("--out", args.out, Path("runs/bench")), ("--report", args.report, None),
+                                 ("--plot", args.plot, None), ("--t-end", args.t_end, 60.0)):
+        if value != default:
+            words += [flag, str(value)]
+    words += ["--only", *args.only] if args.only else []
     for group, name, value in args.overrides:
-        base.setdefault(group, {})[name] = value
+        words += ["--set", f"{group}.{name}={value}"]
+    return shlex.join(words)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from ..cli.args import grouped
+
+    if args.worker:
+        answer(worker, args.worker)
+        return 0
+    base = grouped(args.overrides)
     settings = [s for s in SETTINGS if not args.only or any(s.label.startswith(p) for p in args.only)]
     results = measure(args.out, settings, base, args.t_end)
     text = (f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores; "
-            f"command: taichi-adhesion bench {' '.join(argv if argv is not None else sys.argv[1:])}\n\n"
+            f"command: {_command(args)}\n\n"
             f"{table(results)}\n\nPareto front (RMS error): {', '.join(pareto(results))}; "
             f"(pull-mean error): {', '.join(pareto(results, 'mean '))}\n")
     print(text)
@@ -354,6 +379,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.plot:
         plot(results, args.plot)
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m taichi_adhesion.bench``: the same as ``taichi-adhesion bench``."""
+    from ..cli.args import standalone
+    return standalone(register, "bench", argv)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,97 @@
+"""The parameter tree of a run file: what a file of given inputs records, the scene read back,
+the first difference between a file's inputs and requested ones, and whether a file is a
+complete (to reuse) or an unfinished (to resume) run of given inputs.
+
+The encoder itself is :func:`h5md.encode_tree` (the writer's, in the module that loads without
+the package) and its decoder :func:`h5md.decode`: :func:`recorded` is a tree encoded, then
+decoded, so that what is compared is what a file stores. No Taichi.
+"""
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+from ..params import ModelParams
+from ..scene import Scene
+from .h5md import NONE, decode, encode_tree, open_run
+
+
+def recorded(tree: dict[str, Any]) -> dict[str, Any]:
+    """``tree`` as a run file gives it back (encoded, then decoded leaf by leaf)."""
+    return _decoded(encode_tree(tree))
+
+
+def _decoded(tree: dict[str, Any]) -> dict[str, Any]:
+    return {k: _decoded(v) if isinstance(v, dict) else decode(v) for k, v in tree.items()}
+
+
+def recorded_inputs(params: ModelParams, scene: Scene) -> dict[str, Any]:
+    """The model and scene trees as a run file of these inputs records them."""
+    return recorded({"model": params.to_dict(), "scene": scene.to_dict()})
+
+
+def stored_scene(tree: dict[str, Any]) -> Scene:
+    """The scene of a run file's ``parameters["scene"]`` (the inverse of :func:`h5md.encode_tree`)."""
+    phases = tree["phases"]
+    phases = [phases[k] for k in sorted(phases)] if isinstance(phases, dict) else list(phases)
+    return Scene.from_dict(_none({**tree, "phases": [_none(p, "load") for p in phases]}, "ball_x"))
+
+
+def _none(d: dict, key: str) -> dict:
+    """``d`` with the NONE stored for an optional ``key`` back as None."""
+    return {**d, key: None} if d.get(key) == NONE else d
+
+
+def first_difference(parameters: dict, params: ModelParams, scene: Scene) -> str | None:
+    """The first model or scene setting in which a run file's recorded ``parameters`` differ
+    from ``params`` and ``scene``, as ``"model.bonds.K0 = 10.0 (requested 3.0)"``; None when
+    they are equal."""
+    return _difference(parameters, recorded_inputs(params, scene), "")
+
+
+def _difference(have: Any, want: Any, where: str) -> str | None:
+    if isinstance(want, dict):
+        if not isinstance(have, dict):
+            return f"{where or 'parameters'} = {have!r} (requested a group)"
+        for key, value in want.items():
+            name = f"{where}.{key}" if where else key
+            if key not in have:
+                return f"{name} missing (requested {value!r})"
+            found = _difference(have[key], value, name)
+            if found:
+                return found
+        return None
+    same = have == want or (isinstance(want, float) and isinstance(have, float)
+                            and math.isnan(want) and math.isnan(have))
+    return None if same else f"{where} = {have!r} (requested {want!r})"
+
+
+def reusable(path: str | os.PathLike, params: ModelParams, scene: Scene) -> bool:
+    """True if ``path`` is a complete run of ``params`` and ``scene`` (to reuse as it is); False
+    if it is no complete run (to run or resume). A complete run of other inputs is a
+    ValueError naming the first difference: reusing it would be silently wrong, and running
+    over it would lose it."""
+    try:
+        old = open_run(path)
+    except (OSError, ValueError, KeyError):
+        return False
+    if not old.complete:
+        return False
+    diff = first_difference(old.parameters, params, scene)
+    if diff is not None:
+        raise ValueError(f"{path} is a complete run of other parameters ({diff}): delete it or "
+                         f"choose another output directory")
+    return True
+
+
+def resumable(path: str | os.PathLike, params: ModelParams, scene: Scene, precision: str) -> bool:
+    """True if ``path`` is an unfinished run (running or interrupted) of ``params`` and
+    ``scene`` in ``precision`` (f64, f32), with a checkpoint to resume from."""
+    try:
+        old = open_run(path)
+    except (OSError, ValueError, KeyError):
+        return False
+    return (old.status in ("running", "interrupted") and old.checkpoint_step is not None
+            and old.metadata.get("precision") == precision
+            and first_difference(old.parameters, params, scene) is None)
