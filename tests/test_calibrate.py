@@ -1,4 +1,4 @@
-"""The calibration search (taichi_adhesion/calibrate.py): space files and their errors, the
+"""The calibration search (taichi_adhesion/studies/calibrate.py): space files and their errors, the
 search's resumption and table with stand-in runs (files written directly), and a real search on
 a tiny slab (in this process; through the CLI and two worker processes under -m slow)."""
 import os
@@ -17,7 +17,6 @@ from taichi_adhesion import validation as V  # noqa: E402
 from taichi_adhesion.h5md import RunWriter  # noqa: E402
 from taichi_adhesion.observables import OBSERVABLES  # noqa: E402
 from taichi_adhesion.presets import DEFAULT  # noqa: E402
-from taichi_adhesion.runner import _plain  # noqa: E402
 
 TINY = """
 [search]
@@ -166,7 +165,7 @@ class StandIn:
         self.paths.append(Path(path))
         f = params.adhesion.f_crit
         w = RunWriter(path, n_particles=4, box=np.array([[0.0, 0.0], [10.0, 10.0]]),
-                      parameters={"model": params.to_dict(), "scene": _plain(scene.to_dict())},
+                      parameters={"model": params.to_dict(), "scene": scene.to_dict()},
                       metadata={"creator_version": "t"}, observables=OBSERVABLES,
                       snapshot_fields=("position",))
         dt = 0.1

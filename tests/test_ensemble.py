@@ -9,6 +9,7 @@ import pytest
 
 from cases import small_params
 from taichi_adhesion import Simulation, runner
+from taichi_adhesion.simulate import driver
 from taichi_adhesion.engine import GridEscape, NeighbourOverflow
 from taichi_adhesion.stability import Guard
 from taichi_adhesion.h5md import open_run, read_checkpoint
@@ -166,7 +167,7 @@ def test_a_failing_member_leaves_the_others_resumable(tmp_path, monkeypatch):
                 self._fail("energy", step, time, "injected by the test")
             super().check(step, time, values, terms, drive_speed)
 
-    monkeypatch.setattr(runner, "Guard", FailingGuard)
+    monkeypatch.setattr(driver, "Guard", FailingGuard)
     paths = [runner.run_path(tmp_path, scene, v) for v in loads]
     with pytest.raises(runner.RunFailed, match=r"member P = 7 of the ensemble failed: .*injected"):
         runner.run_ensemble(paths, params, scene, loads, progress=False, checkpoint_every=20)
@@ -174,7 +175,7 @@ def test_a_failing_member_leaves_the_others_resumable(tmp_path, monkeypatch):
     assert [r.status for r in runs] == ["interrupted", "failed", "interrupted"]
     assert "member P = 7 failed" in runs[0].message and "--resume" in runs[0].message
     assert runs[1].diagnosis["kind"] == "energy" and runs[1].diagnosis["step"] == 40
-    monkeypatch.setattr(runner, "Guard", Guard)
+    monkeypatch.setattr(driver, "Guard", Guard)
     runner.sweep(loads, tmp_path, params, scene, progress=False, ensemble=True)
     assert all(open_run(p).complete for p in paths)  # the failed one was run again, alone
     single = tmp_path / "single.h5"
@@ -186,8 +187,8 @@ def test_a_failing_member_leaves_the_others_resumable(tmp_path, monkeypatch):
 def test_an_escape_is_charged_to_its_member():
     class Ensemble:
         members, per = 3, 10
-    assert runner._failed_member(GridEscape(25, "left the grid"), Ensemble) == 2
-    assert runner._failed_member(NeighbourOverflow("full"), Ensemble) is None
+    assert driver._failed_member(GridEscape(25, "left the grid"), Ensemble) == 2
+    assert driver._failed_member(NeighbourOverflow("full"), Ensemble) is None
 
 
 def test_sweep_refuses_ensemble_with_jobs(tmp_path):

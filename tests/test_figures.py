@@ -13,11 +13,11 @@ import pytest
 from matplotlib import colors as mcolors
 
 from taichi_adhesion import figures as F
+from taichi_adhesion.analysis import runs
 from taichi_adhesion.h5md import RunWriter, open_run
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.observables import OBSERVABLES
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.runner import _plain
 from taichi_adhesion.scene import paper
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ def synthetic_run(path: Path, *, load: float = 25.0, scale: float = 1.0, t_end: 
     scene = paper(load).truncated(t_end)
     centre = np.array([x0[:, 0].mean(), surface + R])
     w = RunWriter(path, n_particles=len(x0), box=np.array([[-20.0, -5.0], [60.0, 40.0]]),
-                  parameters={"model": params.to_dict(), "scene": _plain(scene.to_dict()),
+                  parameters={"model": params.to_dict(), "scene": scene.to_dict(),
                               "reference": {"surface_y": surface, "top": top.tolist()}},
                   metadata={"creator_version": "test"}, observables=OBSERVABLES,
                   snapshot_fields=("position", "velocity", "attached"))
@@ -88,7 +88,7 @@ def test_lattice_spacing_is_the_median_bond(tmp_path, scale):
     run = synthetic_run(tmp_path / "s.h5", scale=scale)
     assert F.lattice_spacing(run) == pytest.approx(scale, rel=1e-12)
     # Without usable slab parameters: the median nearest-neighbour distance.
-    assert F._nearest_neighbour_spacing(run.snapshots["position"].value[0]) == pytest.approx(scale)
+    assert runs._nearest_neighbour_spacing(run.snapshots["position"].value[0]) == pytest.approx(scale)
 
 
 def test_field_frame_of_a_rigid_rotation(run):

@@ -205,7 +205,7 @@ def test_sweep_and_pcrit_reuse_only_a_complete_run_of_the_same_inputs(tmp_path):
 
 
 def test_eta_is_whole_seconds_and_never_negative():
-    from taichi_adhesion.runner import _duration
+    from taichi_adhesion.simulate.progress import _duration
 
     assert [_duration(s) for s in (-0.4, 0.0, 59.4, 59.7, 61.0, 3599.6)] == \
         ["0m00s", "0m00s", "0m59s", "1m00s", "1m01s", "60m00s"]

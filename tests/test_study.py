@@ -199,7 +199,7 @@ def test_bad_input_through_the_command_line_is_one_line(tmp_path, capsys, flags,
         path.write_text(path.read_text().replace('window = 1.0', 'preset = "best"'))
     try:
         status = main([str(path), *flags])
-    except SystemExit as e:  # argparse's errors, as in cli.py
+    except SystemExit as e:  # argparse's errors, as in cli/args.py
         status = e.code
     assert status == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -3,7 +3,6 @@ import numpy as np
 
 from taichi_adhesion.h5md import RunWriter, open_run
 from taichi_adhesion.observables import OBSERVABLES
-from taichi_adhesion.runner import _plain
 from taichi_adhesion.scene import paper
 from taichi_adhesion.summary import summarise
 
@@ -16,7 +15,7 @@ def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1, *, Fx_of_t=None, F
     ``reference``: the parameters' groups of those names; ``ball_of_t``: t → (X, Y)."""
     scene = paper(load).truncated(t_end)
     n = 4 if slab is None else len(slab(0.0)[0])
-    parameters = {"scene": _plain(scene.to_dict())}
+    parameters = {"scene": scene.to_dict()}
     parameters.update({k: v for k, v in (("model", model), ("reference", reference)) if v is not None})
     w = RunWriter(path, n_particles=n, box=np.array([[0.0, 0.0], [10.0, 10.0]]),
                   parameters=parameters, metadata={"creator_version": "t"},

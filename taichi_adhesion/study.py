@@ -1,0 +1,9 @@
+"""Moved to :mod:`taichi_adhesion.studies.study`; this name stays for imports written before (the same
+module object, so that attributes set on it reach the code that uses them)."""
+import sys
+
+from .studies import study
+
+if __name__ == "__main__":
+    sys.exit(study.main())
+sys.modules[__name__] = study

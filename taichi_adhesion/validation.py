@@ -1,0 +1,7 @@
+"""Moved to :mod:`taichi_adhesion.analysis.validation`; this name stays for imports written before (the same
+module object, so that attributes set on it reach the code that uses them)."""
+import sys
+
+from .analysis import validation
+
+sys.modules[__name__] = validation

@@ -1,0 +1,142 @@
+"""Imports run one way (docs/architecture.md): cli → studies → simulate → engine, with io below
+them all and analysis, plot beside them reading files only. Every import of every module of the
+package is walked with ``ast``, function-local ones included."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import taichi_adhesion
+
+ROOT = Path(taichi_adhesion.__file__).parent
+PACKAGE = "taichi_adhesion"
+
+CORE = {"params", "presets", "terms", "scene", "lattice", "reference", "cli.args"}
+"""Modules every layer may import: plain data and NumPy (``cli.args`` imports nothing of the
+package, so that each subcommand's module can use the CLI's argument types and errors)."""
+
+COMPAT = {"runner", "h5md", "export_formats", "fields", "summary", "validation", "figures",
+          "video", "study", "pcrit", "bench", "calibrate", "observables", "stability",
+          "equilibrium"}
+"""The old module names, kept for imports written before the layout: no module of the package
+imports them."""
+
+MAY_IMPORT = {
+    "core": {"core"},
+    "io": {"core", "io"},
+    "analysis": {"core", "io", "analysis"},
+    "plot": {"core", "io", "analysis", "plot"},
+    "engine": {"core", "engine"},
+    "simulate": {"core", "io", "engine", "simulate"},
+    "studies": {"core", "io", "analysis", "plot", "engine", "simulate", "studies"},
+    "cli": {"core", "io", "analysis", "plot", "engine", "simulate", "studies", "cli"},
+}
+
+
+def layer(module: str) -> str:
+    """The layer of ``module`` (dotted, without the package name; '' is the package itself)."""
+    if module in CORE or module == "":
+        return "core"
+    if module in COMPAT:
+        return "compat"
+    if module == "runtime":
+        return "engine"
+    top = module.split(".")[0]
+    if top in MAY_IMPORT:
+        return top
+    raise AssertionError(f"{module} is in no layer: add it to tests/test_layering.py and "
+                         f"docs/architecture.md")
+
+
+def modules() -> dict[str, Path]:
+    """Every module of the package, dotted without the package name ('' for its __init__)."""
+    out = {}
+    for path in sorted(ROOT.rglob("*.py")):
+        parts = list(path.relative_to(ROOT).with_suffix("").parts)
+        if parts[-1] in ("__init__", "__main__"):
+            parts = parts[:-1] + ([] if path.stem == "__init__" else ["__main__"])
+        out[".".join(parts)] = path
+    return out
+
+
+def _exists(module: str) -> bool:
+    base = ROOT.joinpath(*module.split(".")) if module else ROOT
+    return base.with_suffix(".py").exists() or (base / "__init__.py").exists()
+
+
+def imports(module: str, path: Path) -> set[str]:
+    """The package's modules that ``module`` imports anywhere in its body (dotted, without the
+    package name); ``from X import name`` counts X.name when that is a module."""
+    is_package = path.stem == "__init__"
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names if a.name.split(".")[0] == PACKAGE]
+            found.update(n[len(PACKAGE) + 1:] for n in names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = module.split(".") if module else []
+                anchor = parts if is_package else parts[:-1]
+                anchor = anchor[:len(anchor) - (node.level - 1)]
+                base = ".".join(anchor + ([node.module] if node.module else []))
+            elif (node.module or "").split(".")[0] == PACKAGE:
+                base = node.module[len(PACKAGE) + 1:]
+            else:
+                continue
+            subs = [f"{base}.{a.name}" if base else a.name for a in node.names]
+            found.update(s for s in subs if _exists(s))
+            if base or not any(_exists(s) for s in subs):
+                found.add(base)
+    return {m for m in found if _exists(m)}
+
+
+ALL = modules()
+
+
+def test_every_module_is_in_a_layer():
+    for module in ALL:
+        layer(module.removesuffix(".__main__"))
+
+
+@pytest.mark.parametrize("module", sorted(m for m in ALL if layer(m.removesuffix(".__main__")) != "compat"))
+def test_no_module_imports_one_above_it(module):
+    own = layer(module.removesuffix(".__main__"))
+    bad = sorted(m for m in imports(module, ALL[module])
+                 if m != "" and layer(m) not in MAY_IMPORT[own])
+    assert not bad, f"{module} ({own}) imports {', '.join(f'{m} ({layer(m)})' for m in bad)}"
+
+
+def test_cli_args_imports_nothing_of_the_package():
+    assert imports("cli.args", ALL["cli.args"]) == set()
+
+
+def test_the_walk_sees_function_local_and_relative_imports(tmp_path):
+    """The walker itself: a function-local relative import of a higher layer is found."""
+    path = tmp_path / "probe.py"
+    path.write_text("def f():\n    from ..simulate.driver import run\n    from .. import runtime\n")
+    assert imports("io.probe", path) == {"simulate.driver", "runtime"}
+
+
+def _readme_rows() -> list[str]:
+    """The first cells of the README's module table."""
+    text = (ROOT.parent / "README.md").read_text()
+    table = text[text.index("| module | job |"):].split("\n\n")[0].splitlines()[2:]
+    return [row.split(" | ")[0].lstrip("| ") for row in table]
+
+
+def test_the_readme_module_table_covers_the_package():
+    """Every module has its row (the old names share one), and every row names a module."""
+    named = {name.strip("`") for row in _readme_rows() for name in row.split(", ")}
+    files = {str(p.relative_to(ROOT)) for p in ROOT.rglob("*.py")
+             if p.stem not in ("__init__", "__main__") or p.parent == ROOT and p.stem == "__init__"}
+    assert named == files, f"missing rows: {sorted(files - named)}; no such module: {sorted(named - files)}"
+
+
+def test_the_architecture_layout_names_every_module():
+    text = (ROOT.parent / "docs" / "architecture.md").read_text()
+    layout = text[text.index("```"):text.index("```", text.index("```") + 3)]
+    for module in ALL:
+        if module and module not in COMPAT and not module.endswith("__main__"):
+            assert module.split(".")[-1] in layout, module
