@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import os
 import sys
 import time
@@ -120,33 +119,6 @@ def figure_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> dict[str
 # ------------------------------------------------------------------------------- running
 
 
-def _flat(tree: object, prefix: str = "") -> dict[str, object]:
-    if isinstance(tree, dict):
-        out: dict[str, object] = {}
-        for k, v in tree.items():
-            out.update(_flat(v, f"{prefix}{k}."))
-        return out
-    if isinstance(tree, (list, tuple)):
-        if tree and all(isinstance(x, dict) for x in tree):  # as runner writes phase lists
-            return _flat({f"{i:02d}": x for i, x in enumerate(tree)}, prefix)
-        return {prefix[:-1]: list(tree)}
-    return {prefix[:-1]: "none" if tree is None else tree}
-
-
-def _differences(job: Job, parameters: dict) -> list[str]:
-    """Model and scene settings of an existing run file that differ from what the job asks for."""
-    want = _flat({"model": job.params.to_dict(), "scene": job.scene.to_dict()})
-    have = _flat({k: parameters.get(k, {}) for k in ("model", "scene")})
-    out = []
-    for key, value in want.items():
-        got = have.get(key, "missing")
-        same = got == value or (isinstance(value, float) and isinstance(got, (int, float))
-                                and (got == value or (math.isnan(value) and math.isnan(got))))
-        if not same:
-            out.append(f"{key} = {got!r} (wanted {value!r})")
-    return out
-
-
 def _worker(rt: tuple[str, str, int | None], job: Job) -> tuple[str, str, float]:
     """Run one job in a pool process; returns (path, status, wall seconds)."""
     from taichi_adhesion import runtime
@@ -167,6 +139,7 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
     """Simulate the jobs whose file is not complete (in ``n_jobs`` processes); never one that is.
     A run that fails is reported and left for the figures to draw as far as it got."""
     from taichi_adhesion.h5md import open_run
+    from taichi_adhesion.io.tree import differences
     from taichi_adhesion.runner import is_complete
 
     unique: dict[Path, Job] = {}
@@ -175,7 +148,7 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
     todo = []
     for path, job in unique.items():
         if is_complete(path):
-            diff = _differences(job, open_run(path).parameters)
+            diff = differences(open_run(path).parameters, job.params, job.scene)
             note = f"; WARNING: made with other settings: {', '.join(diff[:4])}" if diff else ""
             print(f"[{tag}] {path}: complete, reused{note}", flush=True)
         else:

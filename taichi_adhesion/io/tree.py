@@ -1,5 +1,5 @@
 """The parameter tree of a run file: what a file of given inputs records, the scene read back,
-the first difference between a file's inputs and requested ones, and whether a file is a
+the differences between a file's inputs and requested ones, and whether a file is a
 complete (to reuse) or an unfinished (to resume) run of given inputs.
 
 The encoder itself is :func:`h5md.encode_tree` (the writer's, in the module that loads without
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Any
+from typing import Any, Iterator
 
 from ..params import ModelParams
 from ..scene import Scene
@@ -47,24 +47,31 @@ def first_difference(parameters: dict, params: ModelParams, scene: Scene) -> str
     """The first model or scene setting in which a run file's recorded ``parameters`` differ
     from ``params`` and ``scene``, as ``"model.bonds.K0 = 10.0 (requested 3.0)"``; None when
     they are equal."""
-    return _difference(parameters, recorded_inputs(params, scene), "")
+    return next(_differences(parameters, recorded_inputs(params, scene), ""), None)
 
 
-def _difference(have: Any, want: Any, where: str) -> str | None:
+def differences(parameters: dict, params: ModelParams, scene: Scene) -> list[str]:
+    """Every setting in which ``parameters`` differ from ``params`` and ``scene`` (as
+    :func:`first_difference` names one)."""
+    return list(_differences(parameters, recorded_inputs(params, scene), ""))
+
+
+def _differences(have: Any, want: Any, where: str) -> Iterator[str]:
     if isinstance(want, dict):
         if not isinstance(have, dict):
-            return f"{where or 'parameters'} = {have!r} (requested a group)"
+            yield f"{where or 'parameters'} = {have!r} (requested a group)"
+            return
         for key, value in want.items():
             name = f"{where}.{key}" if where else key
             if key not in have:
-                return f"{name} missing (requested {value!r})"
-            found = _difference(have[key], value, name)
-            if found:
-                return found
-        return None
+                yield f"{name} missing (requested {value!r})"
+            else:
+                yield from _differences(have[key], value, name)
+        return
     same = have == want or (isinstance(want, float) and isinstance(have, float)
                             and math.isnan(want) and math.isnan(have))
-    return None if same else f"{where} = {have!r} (requested {want!r})"
+    if not same:
+        yield f"{where} = {have!r} (requested {want!r})"
 
 
 def reusable(path: str | os.PathLike, params: ModelParams, scene: Scene) -> bool:
