@@ -30,8 +30,8 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from . import runs as run_data
 from ..io.h5md import Run, open_run, read_checkpoint
+from . import runs as run_data
 from .summary import summarise
 
 SOURCES = ("model text", "experiment", "ours")

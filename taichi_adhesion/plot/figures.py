@@ -29,8 +29,9 @@ from ..analysis import fields
 from ..analysis.runs import (FieldFrame, PhaseSpan, as_run, ball_centre,
                              ball_radius, fastest_snapshot_in, field_frame, last_snapshot_in,
                              lattice_spacing, load_of, phase_at, phases, pull_speed, snapshots_in)
-# The run-data names above are re-exported: they are part of this module's API (__all__).
 from ..io.h5md import Run
+
+# The run-data names from analysis.runs are re-exported: they are part of this module's API.
 
 __all__ = ["PhaseSpan", "FieldFrame", "FieldLimits", "Window", "FieldPanels", "phases",
            "phase_at", "pull_speed", "ball_radius", "load_of", "ball_centre", "lattice_spacing",

@@ -21,8 +21,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..analysis import runs
-from . import figures as F
 from ..io.h5md import Run
+from . import figures as F
 
 __all__ = ["VideoInfo", "write_video", "frame_header", "MIN_FRAMES"]
 

@@ -13,11 +13,11 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..analysis.summary import summarise
 from ..io.h5md import open_run
 from ..params import ModelParams
-from ..simulate.sweep import reusable, run_or_resume, run_path
 from ..scene import Scene
-from ..analysis.summary import summarise
+from ..simulate.sweep import reusable, run_or_resume, run_path
 
 
 @dataclass(frozen=True)

@@ -41,12 +41,12 @@ from urllib.parse import quote
 
 import numpy as np
 
-from ..simulate.equilibrium import cache_key
 from ..io.h5md import open_run
 from ..io.tree import resumable, reusable
 from ..params import ModelParams, _is_number
 from ..presets import DEFAULT, preset
 from ..scene import BUILTIN, Scene, _line_of, resolve, tomllib
+from ..simulate.equilibrium import cache_key
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
 STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
