@@ -1,5 +1,7 @@
-"""Moved to :mod:`taichi_adhesion.studies.bench`; this name stays for imports written before (the same
-module object, so that attributes set on it reach the code that uses them)."""
+"""Moved to :mod:`taichi_adhesion.studies.bench`.
+
+This name stays for imports written before: it is the same module object, so that attributes
+set on it reach the code that uses them."""
 import sys
 
 from .studies import bench

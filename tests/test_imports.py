@@ -57,7 +57,7 @@ def test_the_old_module_names_are_the_new_modules():
         assert importlib.import_module(f"taichi_adhesion.{old}") is \
             importlib.import_module(f"taichi_adhesion.{new}"), old
     from taichi_adhesion.export_formats import export_h5md3d, export_xyz  # noqa: F401
-    from taichi_adhesion.runner import (RunFailed, first_difference, is_complete, recorded,  # noqa: F401
-                                        resume, reusable, run, run_ensemble, run_or_resume,
-                                        run_path, sweep)
+    from taichi_adhesion.runner import (  # noqa: F401
+        RunFailed, first_difference, is_complete, recorded, resume, reusable, run, run_ensemble,
+        run_or_resume, run_path, sweep)
     from taichi_adhesion.cli import main  # noqa: F401

@@ -100,7 +100,10 @@ def test_every_module_is_in_a_layer():
         layer(module.removesuffix(".__main__"))
 
 
-@pytest.mark.parametrize("module", sorted(m for m in ALL if layer(m.removesuffix(".__main__")) != "compat"))
+LAYERED = sorted(m for m in ALL if layer(m.removesuffix(".__main__")) != "compat")
+
+
+@pytest.mark.parametrize("module", LAYERED)
 def test_no_module_imports_one_above_it(module):
     own = layer(module.removesuffix(".__main__"))
     bad = sorted(m for m in imports(module, ALL[module])
@@ -131,7 +134,8 @@ def test_the_readme_module_table_covers_the_package():
     named = {name.strip("`") for row in _readme_rows() for name in row.split(", ")}
     files = {str(p.relative_to(ROOT)) for p in ROOT.rglob("*.py")
              if p.stem not in ("__init__", "__main__") or p.parent == ROOT and p.stem == "__init__"}
-    assert named == files, f"missing rows: {sorted(files - named)}; no such module: {sorted(named - files)}"
+    assert named == files, \
+        f"missing rows: {sorted(files - named)}; no such module: {sorted(named - files)}"
 
 
 def test_the_architecture_layout_names_every_module():

@@ -55,7 +55,8 @@ def test_a_user_writer_is_called_on_its_trigger_and_sees_the_state(tmp_path):
     # relax: 100 steps (t = 2), load: 20 more; the start, every 7 steps, and each phase's end
     assert steps == [*range(0, 100, 7), 100, 105, 112, 119, 120]
     assert [p for _, _, p, _, _ in probe.seen] == ["relax"] * 16 + ["load"] * 4
-    assert all(t == float(np.float64(s) * np.float64(params.numerics.dt)) for s, t, *_ in probe.seen)
+    dt = np.float64(params.numerics.dt)
+    assert all(t == float(np.float64(s) * dt) for s, t, *_ in probe.seen)
     assert all(shape == (params.slab.columns * params.slab.rows, 2) for *_, shape in probe.seen)
     run_with, run_without = open_run(tmp_path / "with.h5"), open_run(tmp_path / "without.h5")
     fx = dict(zip(run_with.observables["Fx"].step.tolist(), run_with["Fx"].tolist()))

@@ -18,7 +18,8 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .args import Parser, UsageError, count, dispatch, grouped, load_list, number, output_dir, setting, writable
+from .args import (Parser, UsageError, count, dispatch, grouped, load_list, number, output_dir,
+                   setting, writable)
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default=None,

@@ -32,7 +32,7 @@ def recorded_inputs(params: ModelParams, scene: Scene) -> dict[str, Any]:
 
 
 def stored_scene(tree: dict[str, Any]) -> Scene:
-    """The scene of a run file's ``parameters["scene"]`` (the inverse of :func:`h5md.encode_tree`)."""
+    """The scene of a run file's ``parameters["scene"]`` (encoded by :func:`h5md.encode_tree`)."""
     phases = tree["phases"]
     phases = [phases[k] for k in sorted(phases)] if isinstance(phases, dict) else list(phases)
     return Scene.from_dict(_none({**tree, "phases": [_none(p, "load") for p in phases]}, "ball_x"))

@@ -111,7 +111,9 @@ def _sweep_ensemble(todo: list[tuple[Path, float]], params: ModelParams, scene: 
                     ) -> list[tuple[Path, float]]:
     """The loads of ``todo`` that cannot be resumed, run as one ensemble; returns what is left
     to run alone (the resumable ones, and members the ensemble left interrupted)."""
-    fresh = [(path, load) for path, load in todo if not resumable(path, params, scene.with_load(load), runtime.current().precision)]
+    precision = runtime.current().precision
+    fresh = [(path, load) for path, load in todo
+             if not resumable(path, params, scene.with_load(load), precision)]
     if len(fresh) < 2:
         return todo
     try:
