@@ -77,8 +77,7 @@ def main() -> None:
     frontend = sum(t for name, t in r["spent"] if name.startswith("frontend"))
     launch = sum(t for name, t in r["spent"] if name.startswith("launch"))
     print(f"\nprocess {args.processes}, first build: frontend {frontend:.3f} s, first launches "
-          f"{launch:.3f} s (kernels compiled: "
-          f"{sum(1 for name, _ in r['spent'] if name.startswith('frontend'))}); the largest:")
+          f"{launch:.3f} s; the largest:")
     for name, t in r["spent"][:8]:
         print(f"  {name:36s} {1e3 * t:7.1f} ms")
 

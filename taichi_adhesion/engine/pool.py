@@ -76,10 +76,14 @@ class Engine:
                                      by_member=cpu and key.per <= SERIAL_LIMIT, arena=self.arena)
         self.fire = Fire(self.state, p.slab.mass, self.arena)
         self.arena.finalize()
+        self.used = False
 
     def load(self, lattice: Lattice) -> None:
-        """Every field back to its initial value, then the slab of ``lattice`` in every member."""
-        self.arena.reset()
+        """Every field back to its initial value (a new engine's are), then the slab of
+        ``lattice`` in every member."""
+        if self.used:
+            self.arena.reset()
+        self.used = True
         self.grid.builds = 0
         self.state.load(lattice)
 
