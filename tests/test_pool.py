@@ -1,5 +1,7 @@
 """Engines are reused (engine/pool.py): a Simulation built on the engine a closed one left runs
 bitwise as on a fresh engine, and never shares an engine with a live Simulation."""
+import gc
+
 import numpy as np
 import pytest
 
@@ -54,6 +56,16 @@ def test_a_collected_simulation_gives_its_engine_back():
     sim = Simulation(PARAMS)
     state = sim.state
     del sim
+    assert Simulation(PARAMS).state is state
+
+
+def test_a_simulation_in_a_reference_cycle_gives_its_engine_back_when_collected():
+    POOL.clear()
+    holder = {"sim": Simulation(PARAMS)}
+    holder["self"] = holder  # only the cycle collector frees it
+    state = holder["sim"].state
+    del holder
+    gc.collect()
     assert Simulation(PARAMS).state is state
 
 

@@ -9,6 +9,7 @@ closed or garbage-collected. Two Simulations alive at once never share an engine
 """
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Callable
@@ -99,31 +100,37 @@ class Pool:
     def __init__(self, limit: int = 1 << 20) -> None:
         self.limit = limit
         self._free: OrderedDict[int, tuple[EngineKey, Engine]] = OrderedDict()
+        # A collected Simulation gives its engine back from the garbage collector, which may
+        # run inside ``acquire`` (any allocation) or in another thread.
+        self._lock = threading.RLock()
 
     def acquire(self, key: EngineKey, build: Callable[[EngineKey], Engine] = Engine) -> Engine:
         """A free engine of ``key`` (taken out of the pool), else a new one."""
-        for token, (k, engine) in self._free.items():
-            if k == key:
-                del self._free[token]
-                return engine
+        with self._lock:
+            for token, (k, engine) in list(self._free.items()):
+                if k == key and self._free.pop(token, None) is not None:
+                    return engine
         return build(key)
 
     def release(self, engine: Engine) -> None:
         """Take ``engine`` back (its Simulation is closed or gone)."""
-        self._free[id(engine)] = (engine.key, engine)
-        while self._free and self.kept() > self.limit:
-            _, (_, oldest) = self._free.popitem(last=False)
-            oldest.free()
+        with self._lock:
+            self._free[id(engine)] = (engine.key, engine)
+            while self._free and self.kept() > self.limit:
+                _, (_, oldest) = self._free.popitem(last=False)
+                oldest.free()
 
     def kept(self) -> int:
         """Automata held by the free engines."""
-        return sum(k.per * k.members for k, _ in self._free.values())
+        with self._lock:
+            return sum(k.per * k.members for k, _ in self._free.values())
 
     def clear(self) -> None:
         """Give every free engine's memory back to Taichi."""
-        while self._free:
-            _, (_, engine) = self._free.popitem()
-            engine.free()
+        with self._lock:
+            while self._free:
+                _, (_, engine) = self._free.popitem()
+                engine.free()
 
 
 POOL = Pool()
