@@ -42,7 +42,8 @@ class Integrator:
         self.gamma = params.ball.gamma
         self.glue = params.adhesion.rule == "glue"
         self.load = arena.field(state.real, state.members)  # P of each member (Eq. 13)
-        self.kinetic = arena.field(ti.f64, state.members, scratch=True)  # each member's, by kinetic_energy
+        # Each member's kinetic energy, by kinetic_energy.
+        self.kinetic = arena.field(ti.f64, state.members, scratch=True)
         # One run's parallel loop: a 0-D accumulator, which Taichi reduces per thread (the
         # displacement's is grid.farthest).
         self.attached_sum = arena.field(ti.i32, scratch=True)

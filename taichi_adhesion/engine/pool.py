@@ -89,6 +89,7 @@ class Engine:
         self.state.load(lattice)
 
     def free(self) -> None:
+        """Give the fields back to Taichi; the engine cannot be used afterwards."""
         self.arena.free()
 
 
@@ -99,7 +100,7 @@ class Pool:
 
     def __init__(self, limit: int = 1 << 20) -> None:
         self.limit = limit
-        self._free: OrderedDict[int, tuple[EngineKey, Engine]] = OrderedDict()
+        self._free: OrderedDict[int, Engine] = OrderedDict()
         # A collected Simulation gives its engine back from the garbage collector, which may
         # run inside ``acquire`` (any allocation) or in another thread.
         self._lock = threading.RLock()
@@ -107,29 +108,29 @@ class Pool:
     def acquire(self, key: EngineKey, build: Callable[[EngineKey], Engine] = Engine) -> Engine:
         """A free engine of ``key`` (taken out of the pool), else a new one."""
         with self._lock:
-            for token, (k, engine) in list(self._free.items()):
-                if k == key and self._free.pop(token, None) is not None:
+            for token, engine in list(self._free.items()):
+                if engine.key == key and self._free.pop(token, None) is not None:
                     return engine
         return build(key)
 
     def release(self, engine: Engine) -> None:
         """Take ``engine`` back (its Simulation is closed or gone)."""
         with self._lock:
-            self._free[id(engine)] = (engine.key, engine)
+            self._free[id(engine)] = engine
             while self._free and self.kept() > self.limit:
-                _, (_, oldest) = self._free.popitem(last=False)
+                _, oldest = self._free.popitem(last=False)
                 oldest.free()
 
     def kept(self) -> int:
         """Automata held by the free engines."""
         with self._lock:
-            return sum(k.per * k.members for k, _ in self._free.values())
+            return sum(e.key.per * e.key.members for e in self._free.values())
 
     def clear(self) -> None:
         """Give every free engine's memory back to Taichi."""
         with self._lock:
             while self._free:
-                _, (_, engine) = self._free.popitem()
+                _, engine = self._free.popitem()
                 engine.free()
 
 

@@ -1,8 +1,9 @@
 """One ``ti.func`` per paper equation. Each returns (energy, force factor) where the force on
 the automaton is ``factor * separation`` for pair terms and ``factor * unit normal`` for the
 ball and plate terms; beside each, its ``*_curvature``: (U′, U″) in its own variable (r, the
-ball separation s or the height y), for the ball's contact stiffness (forces.py). Terms with a cutoff are *shifted-force*: U_sf = U(r) − U(rc) − (r − rc)·U′(rc),
-so energy and force both go continuously to zero at the cutoff; ``shifted_force`` gives the
+ball separation s or the height y), for the ball's contact stiffness (forces.py). Terms with a
+cutoff are *shifted-force*: U_sf = U(r) − U(rc) − (r − rc)·U′(rc), so energy and force both go
+continuously to zero at the cutoff; ``shifted_force`` gives the
 (U(rc), −U′(rc)) pair the callers pass in.
 """
 import math
@@ -30,7 +31,8 @@ def gaussian(r2, A, w, rc, u_c, f_c):
 
 @ti.func
 def gaussian_curvature(r2, A, w, f_c):
-    """(U′, U″) of ``gaussian`` at r²: U′ = −2r/w²·A·e^(−r²/w²) − U′(rc), U″ = (4r²/w⁴ − 2/w²)·A·e^(−r²/w²)."""
+    """(U′, U″) of ``gaussian`` at r², g = A·e^(−r²/w²): U′ = −2r/w²·g − U′(rc),
+    U″ = (4r²/w⁴ − 2/w²)·g."""
     g = A * ti.exp(-r2 / (w * w))
     r = ti.sqrt(r2)
     return -2.0 * r / (w * w) * g + f_c, (4.0 * r2 / w ** 4 - 2.0 / (w * w)) * g
@@ -72,8 +74,8 @@ def plate(y, C, c):
 @ti.func
 def plate_curvature(y, C, c):
     """(U′, U″) of Eq. 4 in y: (−C/c·e^(−y/c), C/c²·e^(−y/c))."""
-    e = C * ti.exp(-y / c)
-    return -e / c, C / (c * c) * ti.exp(-y / c)
+    x = ti.exp(-y / c)
+    return -C * x / c, C / (c * c) * x
 
 
 @ti.func
@@ -127,7 +129,8 @@ def ball_repulsion(s, U0, Rrep, cut, u_c, f_c):
 
 @ti.func
 def ball_repulsion_curvature(s, U0, Rrep, f_c):
-    """(U′, U″) of Eq. 6 (shifted-force) in s: (−U0/Rrep·e^(−s/Rrep) − U′(cut), U0/Rrep²·e^(−s/Rrep))."""
+    """(U′, U″) of Eq. 6 (shifted-force) in s, e = U0·e^(−s/Rrep):
+    (−e/Rrep − U′(cut), e/Rrep²)."""
     e = U0 * ti.exp(-s / Rrep)
     return -e / Rrep + f_c, e / (Rrep * Rrep)
 
@@ -146,4 +149,3 @@ def ball_adhesion_curvature(s, U0, Radh, f_c):
     a2 = Radh * Radh
     e = U0 * ti.exp(-s * s / a2)
     return -2.0 * s / a2 * e + f_c, (4.0 * s * s / (a2 * a2) - 2.0 / a2) * e
-

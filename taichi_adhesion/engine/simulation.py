@@ -392,6 +392,7 @@ class Simulation:
 # The engine's objects a Simulation holds until it is closed.
 _ENGINE_PARTS = ("state", "grid", "forces", "rule", "integrator", "_fire")
 
+
 def _finite(name: str, value: float) -> float:
     try:
         v = float(value)

@@ -106,9 +106,8 @@ class State:
                 field = getattr(self, name)
                 like = field.to_numpy()
                 like = like[0] if per_member else like
-                value = np.asarray(rows.get(row, OPTIONAL_ROWS.get(row)))
-                if row not in rows:
-                    value = np.full(like.shape, value)
+                value = (np.asarray(rows[row]) if row in rows
+                         else np.full(like.shape, OPTIONAL_ROWS[row]))
                 if value.shape != like.shape:
                     raise ValueError(f"checkpoint field {row} has shape {value.shape}; this "
                                      f"simulation needs {like.shape}")
