@@ -1,13 +1,17 @@
-"""Engines are reused (engine/pool.py): a Simulation built on the engine a closed one left runs
+"""Engines are reused (engine/pool.py): a Simulation built on the engine a closed one left — of
+the same parameters or of other values in the same structure — compiles nothing and runs
 bitwise as on a fresh engine, and never shares an engine with a live Simulation."""
 import gc
 
 import numpy as np
 import pytest
+from taichi.lang import kernel_impl
 
 from cases import small_params
-from taichi_adhesion import Simulation
+from taichi_adhesion import Simulation, runtime
 from taichi_adhesion.engine.pool import POOL, Engine, EngineKey, Pool
+from taichi_adhesion.engine.structure import Structure
+from taichi_adhesion.lattice import triangular
 
 # Everything the reset must restore: a tethered ball with a surface anchor that slides and
 # re-arms on leaving (rule fields factor/count/armed/made), a refractory countdown (wait), a
@@ -79,15 +83,83 @@ def test_live_simulations_never_share_an_engine():
     assert np.array_equal(b.positions, before)
 
 
+# Other values of every kind of parameter the engine reads, in the same structure as PARAMS:
+# the pair and plate potentials, bonds, ball, dissipation, mass, mobility, every threshold of
+# the rule, its seed, and the tables' and mesh's contents.
+OTHER_VALUES = PARAMS.replace(
+    pair={"C": 12.0, "c": 0.95, "D": 0.12, "repulsion_cutoff": 2.4},
+    plate={"C": 11.0, "c": 0.9}, bonds={"K0": 2.5}, dissipation={"eta": 0.3, "cv": 1.8},
+    ball={"R": 25.0, "U0rep": 1.2, "Rrep": 0.9, "U0adh": -0.2, "Radh": 0.15, "gamma": 0.12},
+    slab={"mass": 0.12},
+    adhesion={"k": 3.5, "f_crit": 2.4, "f_shear": 0.25, "dR_crit": 0.9, "dv_crit": 1.5,
+              "rest": -0.2, "refractory": 0.2, "spread": 0.3, "seed": 7})
+
+
+class Compiles:
+    """Counts the kernels Taichi compiles (``Kernel.materialize`` of a new instantiation)."""
+
+    def __init__(self, monkeypatch) -> None:
+        self.names: list[str] = []
+        original = kernel_impl.Kernel.materialize
+
+        def counted(kernel, key=None, *args, **kwargs):
+            if key is None or key not in kernel.compiled_kernels:
+                self.names.append(kernel.func.__name__)
+            return original(kernel, key, *args, **kwargs)
+
+        monkeypatch.setattr(kernel_impl.Kernel, "materialize", counted)
+
+
+def test_other_values_of_the_same_structure_compile_nothing_and_run_as_on_a_fresh_engine(
+        monkeypatch):
+    assert Structure.of(OTHER_VALUES) == Structure.of(PARAMS)
+    POOL.clear()
+    for _ in range(2):  # every kernel of the protocol compiled, and the reset's (at a reuse)
+        with Simulation(PARAMS) as first:
+            protocol(first)
+            state = first.state
+    compiles = Compiles(monkeypatch)
+    other = Simulation(OTHER_VALUES)
+    assert other.state is state  # the pool lent the closed one's engine across the values
+    reused = protocol(other)
+    assert compiles.names == []
+    alive = Simulation(PARAMS)  # `other` is alive: this one compiles an engine of its own
+    assert compiles.names
+    alive.close()
+    other.close()
+    POOL.clear()
+    assert_same(reused, protocol(Simulation(OTHER_VALUES)))
+
+
+def test_a_reused_engine_forgets_the_values_it_ran_with():
+    POOL.clear()
+    with Simulation(OTHER_VALUES) as sim:
+        protocol(sim)
+    with Simulation(PARAMS) as sim:
+        back = protocol(sim)
+    POOL.clear()
+    assert_same(back, protocol(Simulation(PARAMS)))
+
+
 def test_another_structure_gets_another_engine():
     POOL.clear()
     sim = Simulation(PARAMS)
     state = sim.state
     sim.close()
-    other = Simulation(PARAMS.replace(adhesion={"f_crit": 2.5}))
-    assert other.state is not state  # the constants are compiled in: another key
-    wider = Simulation(PARAMS.replace(slab={"columns": 16}))
-    assert wider.state is not state
+    for other in (PARAMS.replace(adhesion={"slip": "none"}),         # a reading
+                  PARAMS.replace(slab={"columns": 16}),              # automata
+                  PARAMS.replace(dissipation={"cutoff": 3.5}),       # the list's radius
+                  PARAMS.replace(pair={"pm_spacing": 1.25})):        # the mesh
+        with Simulation(other) as built:
+            assert built.state is not state
+    assert Structure.of(PARAMS.replace(adhesion={"f_crit": 2.5})) == Structure.of(PARAMS)
+
+
+def test_an_engine_refuses_values_of_another_structure():
+    engine = Engine(EngineKey.of(runtime.current(), PARAMS, triangular(PARAMS.slab), 1))
+    with pytest.raises(ValueError, match="another structure"):
+        engine.load(PARAMS.replace(adhesion={"slip": "none"}), triangular(PARAMS.slab))
+    engine.free()
 
 
 def test_a_closed_simulation_says_so():

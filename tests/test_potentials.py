@@ -9,6 +9,7 @@ from taichi_adhesion.engine import potentials as pot
 # name: (energy of x, curvature of x, sample points); constants of the paper's magnitudes.
 A, W, RC = 30.0, 0.9, 2.5
 UC, FC = pot.gaussian_cut(A, W, RC)
+SHIFT = UC + RC * FC
 U0R, RREP, U0A, RADH, CUT = 40.0, 0.5, -6.0, 1.2, 4.0
 BUC, BFC = pot.ball_repulsion_cut(U0R, RREP, CUT)
 AUC, AFC = pot.ball_adhesion_cut(U0A, RADH, CUT)
@@ -20,23 +21,23 @@ PC, PCC = 5.0, 0.7
 def energy_and_curvature(which: ti.template(), x):
     u, d1, d2 = 0.0, 0.0, 0.0
     if ti.static(which == "gaussian"):
-        u, _ = pot.gaussian(x * x, A, W, RC, UC, FC)
-        d1, d2 = pot.gaussian_curvature(x * x, A, W, FC)
+        u, _ = pot.gaussian(x * x, A, 1.0 / W ** 2, SHIFT, FC)
+        d1, d2 = pot.gaussian_curvature(x * x, A, 1.0 / W ** 2, FC)
     elif ti.static(which == "plate"):
-        u, _ = pot.plate(x, PC, PCC)
-        d1, d2 = pot.plate_curvature(x, PC, PCC)
+        u, _ = pot.plate(x, PC, 1.0 / PCC)
+        d1, d2 = pot.plate_curvature(x, PC, 1.0 / PCC)
     elif ti.static(which == "bond_harmonic"):
-        u, _ = pot.bond_harmonic(x, K, AB)
+        u, _ = pot.bond_harmonic(x, K, AB, K * AB)
         d1, d2 = pot.bond_harmonic_curvature(x, K, AB)
     elif ti.static(which == "bond_eq5"):
-        u, _ = pot.bond_eq5(x, K, AB, R0)
-        d1, d2 = pot.bond_eq5_curvature(x, K, AB, R0)
+        u, _ = pot.bond_eq5(x, K, 1.0 / AB ** 2, 1.0 / R0 ** 2)
+        d1, d2 = pot.bond_eq5_curvature(x, K, 1.0 / AB ** 2, 1.0 / R0 ** 2)
     elif ti.static(which == "ball_repulsion"):
-        u, _ = pot.ball_repulsion(x, U0R, RREP, CUT, BUC, BFC)
-        d1, d2 = pot.ball_repulsion_curvature(x, U0R, RREP, BFC)
+        u, _ = pot.ball_repulsion(x, U0R, 1.0 / RREP, CUT, BUC, BFC)
+        d1, d2 = pot.ball_repulsion_curvature(x, U0R, 1.0 / RREP, BFC)
     else:
-        u, _ = pot.ball_adhesion(x, U0A, RADH, CUT, AUC, AFC)
-        d1, d2 = pot.ball_adhesion_curvature(x, U0A, RADH, AFC)
+        u, _ = pot.ball_adhesion(x, U0A, 1.0 / RADH ** 2, 2.0 * U0A / RADH ** 2, CUT, AUC, AFC)
+        d1, d2 = pot.ball_adhesion_curvature(x, U0A, 1.0 / RADH ** 2, AFC)
     return ti.Vector([u, d1, d2])
 
 

@@ -27,37 +27,50 @@ import math
 import taichi as ti
 
 from ..params import ModelParams
+from .arena import Arena, Values
 from .state import State
+from .structure import Structure
+
+
+# The run-time values the rule reads (``AdhesionRule.v``), from ``configure``.
+VALUES = ("R", "dR", "dv2", "limit", "slip_limit", "f_crit", "f_shear", "spread", "refractory",
+          "k", "rest")
 
 
 @ti.data_oriented
 class AdhesionRule:
-    def __init__(self, params: ModelParams, state: State) -> None:
-        a = params.adhesion
+    """The readings of ``structure`` are compiled in; thresholds and the rest of Adhesion's
+    values are run-time values written by ``configure``."""
+
+    def __init__(self, structure: Structure, state: State, arena: Arena) -> None:
+        st = structure
         self.state = state
-        self.enabled = a.rule != "off"
-        self.glue = a.rule == "glue"
-        self.criterion = a.detach
-        self.R = params.ball.R
-        self.dR = a.dR_crit
-        self.dv2 = a.dv_crit ** 2 if math.isfinite(a.dv_crit) else -1.0
-        self.limit = a.f_crit / a.k  # stretch or displacement at which k·|Δr| = f_crit
-        self.f_crit = a.f_crit
-        self.f_shear = a.f_shear
-        self.spread = a.spread
-        self.salt = (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32
-        self.refractory = a.refractory
-        self.k = a.k
-        self.on_surface = a.anchor == "surface"
-        self.rest = a.rest
-        self.slip = a.slip == "tangential"
-        self.rearm_on_leaving = a.rearm == "leave"
+        self.enabled = st.rule != "off"
+        self.glue = st.rule == "glue"
+        self.criterion = st.detach
+        self.on_surface = st.anchor == "surface"
+        self.slip = st.slip == "tangential"
+        self.rearm_on_leaving = st.rearm == "leave"
+        self.v = Values(arena, state.real, VALUES)
+        self.salt = arena.value(ti.u32)  # the hash's seed
+
+    def configure(self, params: ModelParams) -> list[tuple[object, float]]:
+        """The run-time values' (field, number) pairs for ``Arena.write_values``."""
+        a = params.adhesion
+        # dv2 < 0: no velocity test (δv_crit = ∞).
+        pairs = self.v.pairs(R=params.ball.R, dR=a.dR_crit,
+                             dv2=a.dv_crit ** 2 if math.isfinite(a.dv_crit) else -1.0,
+                             limit=a.f_crit / a.k,  # stretch at which k·|Δr| = f_crit
+                             slip_limit=a.f_shear / a.k,  # tangential stretch at f_shear
+                             f_crit=a.f_crit, f_shear=a.f_shear, spread=a.spread,
+                             refractory=a.refractory, k=a.k, rest=a.rest)
+        return pairs + [(self.salt, (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32)]
 
     @ti.func
     def uniform(self, i, k):
         """A reproducible number in [0, 1) from (seed, i, k): a 32-bit integer hash."""
         h = ti.cast(i, ti.u32) * ti.u32(0x9E3779B1) ^ (ti.cast(k, ti.u32) * ti.u32(0x85EBCA77)) \
-            ^ ti.u32(self.salt)
+            ^ self.salt[None]
         h ^= h >> 15
         h *= ti.u32(0x2C1B3C6D)
         h ^= h >> 12
@@ -72,19 +85,19 @@ class AdhesionRule:
 
     @ti.func
     def should_detach(self, i, m):
-        s = self.state
+        s, v = self.state, self.v
         res = False
         q = s.factor[i]
         if ti.static(self.criterion == "stretch"):
-            res = (s.x[i] - s.ball_x[m] - s.anchor[i]).norm_sqr() > (q * self.limit) ** 2
+            res = (s.x[i] - s.ball_x[m] - s.anchor[i]).norm_sqr() > (q * v.limit[None]) ** 2
         elif ti.static(self.criterion == "displacement"):
-            res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * self.limit) ** 2
+            res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * v.limit[None]) ** 2
         elif ti.static(self.criterion == "tension"):
             # The spring's force on the automaton is −k·e, e = d − anchor: its inward pull is
             # k·(e·n), n = d/|d|; k·(e·d) > q·f_crit·|d| compares it without a division.
             d = s.x[i] - s.ball_x[m]
             e = d - s.anchor[i]
-            res = self.k * e.dot(d) > q * self.f_crit * d.norm()
+            res = v.k[None] * e.dot(d) > q * v.f_crit[None] * d.norm()
         elif ti.static(self.criterion == "shear"):
             # f = slab force, d = r − X = |d|·n: tangential |f − (f·n)n| = |f × d|/|d| and
             # normal f·n = f·d/|d|, compared as |f × d| > q·f_shear·|d| and f·d > q·f_crit·|d|
@@ -93,9 +106,9 @@ class AdhesionRule:
             d = s.x[i] - s.ball_x[m]
             r = d.norm()
             tangential = ti.abs(f[0] * d[1] - f[1] * d[0])
-            res = tangential > q * self.f_shear * r or f.dot(d) > q * self.f_crit * r
+            res = tangential > q * v.f_shear[None] * r or f.dot(d) > q * v.f_crit[None] * r
         else:  # "force": the slab's force on the automaton (ball terms excluded)
-            res = self.slab_force(i).norm_sqr() > (q * self.f_crit) ** 2
+            res = self.slab_force(i).norm_sqr() > (q * v.f_crit[None]) ** 2
         return res
 
     @ti.func
@@ -111,7 +124,7 @@ class AdhesionRule:
             n = d / r
             t = ti.Vector([-n[1], n[0]])
             along = s.anchor[i].dot(t)
-            limit = s.factor[i] * self.f_shear / self.k
+            limit = s.factor[i] * self.v.slip_limit[None]
             if ti.abs(along) > limit:
                 rho = s.anchor[i].norm()
                 sin = ti.min(limit / rho, 1.0) * (1.0 if along > 0 else -1.0)
@@ -121,42 +134,43 @@ class AdhesionRule:
     def update(self, i, m, dt):
         """Attach or detach automaton i (not fixed) of member m for the current positions and
         that member's ball, at the end of a step of length dt."""
-        s = self.state
+        s, v = self.state, self.v
         if s.attached[i] == 1:
             if ti.static(self.slip):
                 self.slide(i, m)
             if self.should_detach(i, m):
                 s.attached[i] = 0
-                if ti.static(self.refractory > 0):
-                    s.wait[i] = self.refractory
+                s.wait[i] = v.refractory[None]  # 0 (the default): free from the next step
                 if ti.static(self.rearm_on_leaving):
                     s.armed[i] = 0
-        elif ti.static(self.refractory > 0) and s.wait[i] > 0:
+        elif s.wait[i] > 0:
             s.wait[i] = s.wait[i] - dt  # plain stores (integrate.py)
         else:
             dx = s.x[i] - s.ball_x[m]
             r = dx.norm()
-            close = ti.abs(r - self.R) <= self.dR
+            close = ti.abs(r - v.R[None]) <= v.dR[None]
             armed = True
             if ti.static(self.rearm_on_leaving):
                 if not close:
                     s.armed[i] = 1
                 armed = s.armed[i] == 1
             slow = True
-            if ti.static(self.dv2 >= 0.0):
-                slow = (s.v[i] - s.ball_v[m]).norm_sqr() <= self.dv2
+            dv2 = v.dv2[None]
+            if dv2 >= 0.0:
+                slow = (s.v[i] - s.ball_v[m]).norm_sqr() <= dv2
             if close and slow and armed:
                 s.attached[i] = 1
                 s.anchor[i] = dx
                 if ti.static(self.on_surface):
-                    s.anchor[i] = dx * ((self.R + self.rest) / r)
-                    s.made[m] += 0.5 * self.k * (dx - s.anchor[i]).norm_sqr()
+                    s.anchor[i] = dx * ((v.R[None] + v.rest[None]) / r)
+                    s.made[m] += 0.5 * v.k[None] * (dx - s.anchor[i]).norm_sqr()
                 s.x_attach[i] = s.x[i]
-                if ti.static(self.spread > 0):
+                spread = v.spread[None]
+                if spread > 0:
                     # Hashed on the index within the member: an ensemble's member draws as its
                     # run alone.
                     u = self.uniform(i - m * s.per, s.captures[i])
-                    s.factor[i] = 1.0 + self.spread * (2.0 * u - 1.0)
+                    s.factor[i] = (2.0 * spread) * u + (1.0 - spread)  # 1 + spread·(2u − 1)
                 s.captures[i] = s.captures[i] + 1
                 if ti.static(self.glue):
                     s.v[i] = s.ball_v[m]

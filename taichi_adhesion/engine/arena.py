@@ -7,7 +7,9 @@ holds at most 512 trees (Taichi's limit on the CPU): a process that built ~100 S
 4–5 trees each crashed with a segmentation fault in the next one. An ``Arena`` collects the
 fields of one engine (pool.py), finalizes them as one tree, writes their initial values, writes
 them again when the engine is reused (``reset``), and frees the tree (its memory and its slot)
-in ``free``.
+in ``free``. The model's parameters are run-time values of the engine: 0-D fields declared with
+``value`` and written together by ``write_values`` (one kernel, compiled once per engine) each
+time the engine is loaded with a parameter set.
 """
 
 import numpy as np
@@ -23,6 +25,7 @@ class Arena:
         self._tree = None
         self._constant: list[tuple[object, float]] = []   # (field, value of every element)
         self._arrays: list[tuple[object, np.ndarray]] = []
+        self._values: list[object] = []
 
     def field(self, dtype, shape: int | tuple[int, ...] = (), init=None, scratch: bool = False):
         """A scalar field; ``init``: a number (every element; default 0) or an array.
@@ -35,6 +38,26 @@ class Arena:
         """A field of n-vectors; ``init`` and ``scratch`` as for ``field``."""
         self._check_open()
         return self._place(ti.Vector.field(n, dtype), shape, init, scratch)
+
+    def value(self, dtype):
+        """A 0-D field holding one run-time value of the model (a parameter or a number derived
+        from one), written by ``write_values``; ``reset`` leaves it."""
+        self._check_open()
+        f = self._place(ti.field(dtype), (), None, scratch=True)
+        self._values.append(f)
+        return f
+
+    def write_values(self, pairs) -> None:
+        """Write every field declared with ``value`` from ``pairs`` of (field, number), in one
+        kernel; a field left out is an error (no stale value from an earlier parameter set)."""
+        given = {id(f): v for f, v in pairs}
+        missing = sum(1 for f in self._values if id(f) not in given)
+        if missing or len(given) != len(self._values):
+            raise ValueError(f"{missing} of the engine's {len(self._values)} run-time values not "
+                             f"given, or values given for fields not declared with value()")
+        if self._values:
+            _write(tuple(self._values),
+                   np.array([given[id(f)] for f in self._values], dtype=np.float64))
 
     def _check_open(self) -> None:
         # Before the field exists: Taichi refuses to run anything while a field is unplaced.
@@ -80,6 +103,24 @@ class Arena:
         self._tree = None
 
 
+@ti.data_oriented
+class Values:
+    """Named run-time values of one part of the engine, each a 0-D field of ``arena``
+    (``Arena.value``) that its kernels read as ``values.name[None]``."""
+
+    def __init__(self, arena: Arena, dtype, names: tuple[str, ...]) -> None:
+        self.names = tuple(names)
+        for name in self.names:
+            setattr(self, name, arena.value(dtype))
+
+    def pairs(self, **numbers: float) -> list[tuple[object, float]]:
+        """(field, number) for ``Arena.write_values``; every name, and only those, given."""
+        if set(numbers) != set(self.names):
+            raise ValueError(f"values {sorted(set(self.names) ^ set(numbers))} missing or "
+                             f"unknown; expected {', '.join(self.names)}")
+        return [(getattr(self, name), float(numbers[name])) for name in self.names]
+
+
 # Fields per unrolled block of ``_fill`` (Taichi warns above 32 unrolled iterations).
 _BLOCK = 16
 
@@ -93,3 +134,11 @@ def _fill(fields: ti.template(), values: ti.template()):
                     fields[k][I] = ti.Vector([values[k]] * fields[k].n, dt=fields[k].dtype)
                 else:
                     fields[k][I] = ti.cast(values[k], fields[k].dtype)
+
+
+@ti.kernel
+def _write(fields: ti.template(), values: ti.types.ndarray()):
+    for _ in range(1):  # one task: a fixed order, and a kernel of its own per engine
+        for b in ti.static(range(0, len(fields), _BLOCK)):
+            for k in ti.static(range(b, min(b + _BLOCK, len(fields)))):
+                fields[k][None] = ti.cast(values[k], fields[k].dtype)

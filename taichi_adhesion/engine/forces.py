@@ -3,83 +3,111 @@ so the hot path needs no float atomics. Terms are selected by a run-time bit mas
 (see ``terms.py``); a term that is off costs one branch.
 """
 
-import math
-
 import numpy as np
 import taichi as ti
 
 from ..lattice import MAX_BONDS
 from ..params import ModelParams
 from . import potentials as pot
-from .arena import Arena
+from .arena import Arena, Values
 from .grid import CellGrid
 from .pm import ParticleMesh
 from .state import State
+from .structure import Structure
 from .tables import RadialTable
 from ..terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
 
 
+# The run-time values the force kernels read (``Forces.v``), from ``configure``.
+# Widths enter as reciprocals (potentials.py); shift = U(rc) + rc·f_c of a shifted-force term.
+VALUES = ("C", "inv_c2", "rc_rep2", "rep_shift", "rep_fc",              # Eq. 2 repulsion
+          "D", "inv_d2", "rc_att2", "att_shift", "att_fc",              # Eq. 2 attraction
+          "plate_C", "plate_inv_c",                                     # Eq. 4
+          "K0", "a", "Ka", "inv_a2", "inv_R02",                         # Eq. 5 / Hooke
+          "R", "U0rep", "inv_Rrep", "U0adh", "inv_Radh2", "adh_scale",  # Eqs. 6-7
+          "ball_cut",
+          "brep_uc", "brep_fc", "badh_uc", "badh_fc",
+          "k",                                                          # the tether
+          "eta", "inv_cv2", "rc_diss2")                                 # Eq. 9
+
+
 @ti.data_oriented
 class Forces:
-    """Evaluates Eqs. 2, 4, 5 (or Hooke), 6, 7, 9 and the tether spring on a ``State``."""
+    """Evaluates Eqs. 2, 4, 5 (or Hooke), 6, 7, 9 and the tether spring on a ``State``; the
+    readings and shapes of ``structure`` are compiled in, every parameter value is a run-time
+    value written by ``configure``."""
 
-    def __init__(self, params: ModelParams, state: State, grid: CellGrid, skin: float,
-                 arena: Arena, deterministic: bool = True) -> None:
-        p = params
+    def __init__(self, structure: Structure, state: State, grid: CellGrid, arena: Arena,
+                 deterministic: bool = True) -> None:
+        st = structure
         self.state, self.grid = state, grid
-        self.C, self.c = p.pair.C, p.pair.c
-        self.D, self.d = p.pair.D, p.pair.d
-        self.rc_rep2 = p.pair.repulsion_cutoff ** 2
-        self.rc_att2 = p.pair.attraction_cutoff ** 2
-        self.direct_attraction = p.pair.attraction == "direct"
+        self.v = Values(arena, state.real, VALUES)
+        self.direct_attraction = st.attraction == "direct"
         self.member_energy = arena.field(ti.f64, state.members, scratch=True)
         self.pm = None
-        self.pm_attraction = p.pair.attraction == "pm"
+        self.pm_attraction = st.attraction == "pm"
         if self.pm_attraction:
-            self.pm = ParticleMesh(state, grid.lo, grid.hi, p.pair.d, p.pair.pm_spacing,
+            self.pm = ParticleMesh(state, grid.lo, grid.hi, st.pm_spacing, st.pm_taps,
                                    state.real, deterministic, arena)
-        # Cells to search for the direct attraction: automata move < skin/2 since binning.
-        self.att_reach = int(math.ceil((p.pair.attraction_cutoff + skin) / grid.cell))
-        self.rc_rep, self.rc_att = p.pair.repulsion_cutoff, p.pair.attraction_cutoff
-        self.rep_uc, self.rep_fc = pot.gaussian_cut(p.pair.C, p.pair.c, self.rc_rep)
-        self.att_uc, self.att_fc = pot.gaussian_cut(-p.pair.D, p.pair.d, self.rc_att)
-        self.plate_C, self.plate_c = p.plate.C, p.plate.c
-        self.harmonic = p.bonds.model == "harmonic"
-        self.K0, self.a, self.R0 = p.bonds.K0, p.bonds.a, p.bonds.R0
-        b = p.ball
-        self.R, self.U0rep, self.Rrep, self.U0adh, self.Radh = b.R, b.U0rep, b.Rrep, b.U0adh, b.Radh
-        self.ball_cut = b.cutoff
-        self.brep_uc, self.brep_fc = pot.ball_repulsion_cut(b.U0rep, b.Rrep, b.cutoff)
-        self.badh_uc, self.badh_fc = pot.ball_adhesion_cut(b.U0adh, b.Radh, b.cutoff)
-        self.glue = p.adhesion.rule == "glue"
-        self.tether = p.adhesion.rule == "tether"
-        self.k = p.adhesion.k
+        self.att_reach = st.att_reach
+        self.harmonic = st.bonds == "harmonic"
+        self.glue = st.rule == "glue"
+        self.tether = st.rule == "tether"
         # Adhesion.contact = "replaced": a tethered automaton's bond stands in for Eqs. 6–7.
-        self.bond_replaces = self.tether and p.adhesion.contact == "replaced"
-        self.eta, self.cv = p.dissipation.eta, p.dissipation.cv
-        self.rc_diss2 = p.dissipation.cutoff ** 2
-        dissipative = p.dissipation.eta > 0
+        self.bond_replaces = self.tether and st.contact == "replaced"
         # Numerics.gaussian_table > 0: the Eq. 9 weight w = exp(−r²/cv²) and the Eq. 2
         # repulsion's shifted-force factor (the force is factor·(x_i − x_j)) from tables in r²,
         # each 0 from its cutoff on (tables.py). The factor's shift term −U′(rc)/r is read at
         # r ≥ rc/√M (0.023 at the defaults; closer pairs do not occur in a lattice of spacing 1).
-        m = p.numerics.gaussian_table
+        m = st.table
         self.weight_table = self.rep_table = None
-        if m and dissipative:
-            cv2 = p.dissipation.cv ** 2
-            self.weight_table = RadialTable(lambda u: np.exp(-u / cv2), self.rc_diss2, m,
-                                            state.real, state.np_dtype, arena)
-        if m and self.rc_rep2 > 0:
-            C, c2, fc, u1 = p.pair.C, p.pair.c ** 2, self.rep_fc, self.rc_rep2 / m
-            self.rep_table = RadialTable(
-                lambda u: 2.0 * C / c2 * np.exp(-u / c2) - fc / np.sqrt(np.maximum(u, u1)),
-                self.rc_rep2, m, state.real, state.np_dtype, arena)
+        if m and st.dissipative:
+            self.weight_table = RadialTable(m, state.real, state.np_dtype, arena)
+        if m:
+            self.rep_table = RadialTable(m, state.real, state.np_dtype, arena)
         self.weight_tabulated = self.weight_table is not None
         self.rep_tabulated = self.rep_table is not None
         # Without the tables: the repulsion exp(−r²/c²) is w^k when k = (cv/c)² is a small
         # integer and the repulsion lies inside the dissipation cutoff (one exponential per pair).
-        inside = dissipative and p.pair.repulsion_cutoff <= p.dissipation.cutoff
-        self.rep_power = pot.exp_power(p.dissipation.cv, p.pair.c) if inside else 0
+        self.rep_power = st.rep_power
+
+    def configure(self, params: ModelParams) -> list[tuple[object, float]]:
+        """Write the tables and the mesh kernel of ``params``; returns the run-time values'
+        (field, number) pairs for ``Arena.write_values``."""
+        p, b = params, params.ball
+        rc_rep, rc_att = p.pair.repulsion_cutoff, p.pair.attraction_cutoff
+        rep_uc, rep_fc = pot.gaussian_cut(p.pair.C, p.pair.c, rc_rep)
+        att_uc, att_fc = pot.gaussian_cut(-p.pair.D, p.pair.d, rc_att)
+        brep_uc, brep_fc = pot.ball_repulsion_cut(b.U0rep, b.Rrep, b.cutoff)
+        badh_uc, badh_fc = pot.ball_adhesion_cut(b.U0adh, b.Radh, b.cutoff)
+        rc_diss2 = p.dissipation.cutoff ** 2
+        K0, a = p.bonds.K0, p.bonds.a
+        inv_Radh2 = 1.0 / (b.Radh * b.Radh)
+        pairs = self.v.pairs(
+            C=p.pair.C, inv_c2=1.0 / (p.pair.c * p.pair.c), rc_rep2=rc_rep ** 2,
+            rep_shift=rep_uc + rc_rep * rep_fc, rep_fc=rep_fc,
+            D=p.pair.D, inv_d2=1.0 / (p.pair.d * p.pair.d), rc_att2=rc_att ** 2,
+            att_shift=att_uc + rc_att * att_fc, att_fc=att_fc,
+            plate_C=p.plate.C, plate_inv_c=1.0 / p.plate.c,
+            K0=K0, a=a, Ka=K0 * a, inv_a2=1.0 / (a * a), inv_R02=1.0 / (p.bonds.R0 * p.bonds.R0),
+            R=b.R, U0rep=b.U0rep, inv_Rrep=1.0 / b.Rrep, U0adh=b.U0adh,
+            inv_Radh2=inv_Radh2, adh_scale=2.0 * b.U0adh * inv_Radh2,
+            ball_cut=b.cutoff, brep_uc=brep_uc,
+            brep_fc=brep_fc, badh_uc=badh_uc, badh_fc=badh_fc, k=p.adhesion.k,
+            eta=p.dissipation.eta, inv_cv2=1.0 / (p.dissipation.cv * p.dissipation.cv),
+            rc_diss2=rc_diss2)
+        m = p.numerics.gaussian_table
+        if self.weight_table is not None:
+            cv2 = p.dissipation.cv ** 2
+            pairs.append(self.weight_table.write(lambda u: np.exp(-u / cv2), rc_diss2))
+        if self.rep_table is not None:
+            C, c2, u1 = p.pair.C, p.pair.c ** 2, rc_rep ** 2 / m
+            pairs.append(self.rep_table.write(
+                lambda u: 2.0 * C / c2 * np.exp(-u / c2) - rep_fc / np.sqrt(np.maximum(u, u1)),
+                rc_rep ** 2))
+        if self.pm is not None:
+            self.pm.configure(p.pair.d)
+        return pairs
 
     @ti.func
     def glued(self, i):
@@ -97,7 +125,7 @@ class Forces:
         if ti.static(self.weight_tabulated):
             w = self.weight_table.at(r2)
         else:
-            w = ti.exp(-r2 / (self.cv * self.cv))
+            w = ti.exp(-r2 * self.v.inv_cv2[None])
         return w
 
     @ti.func
@@ -106,7 +134,7 @@ class Forces:
         is 0 beyond the cutoff, so no branch is needed)."""
         res = True
         if ti.static(not self.weight_tabulated):
-            res = r2 < self.rc_diss2
+            res = r2 < self.v.rc_diss2[None]
         return res
 
     @ti.func
@@ -114,14 +142,14 @@ class Forces:
         """Eq. 9 force on an automaton moving at vi from automaton j at r² < rc², and the
         weight w = exp(−r²/cv²) it used."""
         w = self.weight(r2)
-        return -self.eta * w * (vi - self.state.v[j]), w
+        return -self.v.eta[None] * w * (vi - self.state.v[j]), w
 
     @ti.func
     def short_range(self, i, mask: ti.i32, energy: ti.template()):
         """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy; 0
         unless ``energy``, a compile-time flag: the force kernels skip it).
         Only the list's near part can hold pairs within the repulsion cutoff."""
-        s = self.state
+        s, v = self.state, self.v
         xi, vi = s.x[i], s.v[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
@@ -144,20 +172,20 @@ class Forces:
                 if ti.static(self.rep_tabulated):
                     fi += self.rep_table.at(r2) * dx  # 0 beyond the cutoff: no branch
                     if ti.static(energy):
-                        if r2 < self.rc_rep2:
-                            e, _ = pot.gaussian(r2, self.C, self.c, self.rc_rep, self.rep_uc,
-                                                self.rep_fc)
+                        if r2 < v.rc_rep2[None]:
+                            e, _ = pot.gaussian(r2, v.C[None], v.inv_c2[None],
+                                                v.rep_shift[None], v.rep_fc[None])
                             ei += 0.5 * e
-                elif r2 < self.rc_rep2:
+                elif r2 < v.rc_rep2[None]:
                     g = 0.0
                     if ti.static(self.rep_power > 0):
                         if not (mask & DISS):  # else the drag has computed w
                             w = self.weight(r2)
-                        g = self.C * pot.int_power(w, self.rep_power)
+                        g = v.C[None] * pot.int_power(w, self.rep_power)
                     else:
-                        g = self.C * ti.exp(-r2 / (self.c * self.c))
-                    e, gfac = pot.gaussian_from(g, r2, self.c, self.rc_rep, self.rep_uc,
-                                                self.rep_fc)
+                        g = v.C[None] * ti.exp(-r2 * v.inv_c2[None])
+                    e, gfac = pot.gaussian_from(g, r2, v.inv_c2[None], v.rep_shift[None],
+                                                v.rep_fc[None])
                     fi += gfac * dx
                     ei += 0.5 * e
         return fi, ei
@@ -179,16 +207,17 @@ class Forces:
                     j = g.sorted[q]
                     dx = xi - s.x[j]
                     r2 = dx.norm_sqr()
-                    if j != i and r2 < self.rc_att2:
-                        e, gfac = pot.gaussian(r2, -self.D, self.d, self.rc_att,
-                                               self.att_uc, self.att_fc)
+                    if j != i and r2 < self.v.rc_att2[None]:
+                        v = self.v
+                        e, gfac = pot.gaussian(r2, -v.D[None], v.inv_d2[None],
+                                               v.att_shift[None], v.att_fc[None])
                         fi += gfac * dx
                         ei += 0.5 * e
         return fi, ei
 
     @ti.func
     def bonds(self, i):
-        s = self.state
+        s, v = self.state, self.v
         xi = s.x[i]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
@@ -199,9 +228,9 @@ class Forces:
                 r = dx.norm()
                 e, gfac = 0.0, 0.0
                 if ti.static(self.harmonic):
-                    e, gfac = pot.bond_harmonic(r, self.K0, self.a)
+                    e, gfac = pot.bond_harmonic(r, v.K0[None], v.a[None], v.Ka[None])
                 else:
-                    e, gfac = pot.bond_eq5(r, self.K0, self.a, self.R0)
+                    e, gfac = pot.bond_eq5(r, v.K0[None], v.inv_a2[None], v.inv_R02[None])
                 fi += gfac * dx
                 ei += 0.5 * e
         return fi, ei
@@ -217,30 +246,32 @@ class Forces:
     @ti.func
     def ball_terms(self, i, mask: ti.i32):
         """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy)."""
-        s = self.state
+        s, v = self.state, self.v
         dx = s.x[i] - s.ball_x[s.member(i)]
         fi = ti.Vector([0.0, 0.0])
         ei = 0.0
         if (mask & (BALL_REP | BALL_ADH)) and not self.bond_holds(i):
             r = dx.norm()
-            sep = r - self.R
-            if sep < self.ball_cut:
+            sep = r - v.R[None]
+            cut = v.ball_cut[None]
+            if sep < cut:
                 n = dx / r
                 if mask & BALL_REP:
-                    e, fr = pot.ball_repulsion(sep, self.U0rep, self.Rrep, self.ball_cut,
-                                               self.brep_uc, self.brep_fc)
+                    e, fr = pot.ball_repulsion(sep, v.U0rep[None], v.inv_Rrep[None], cut,
+                                               v.brep_uc[None], v.brep_fc[None])
                     fi += fr * n
                     ei += e
                 if mask & BALL_ADH:
-                    e, fa = pot.ball_adhesion(sep, self.U0adh, self.Radh, self.ball_cut,
-                                              self.badh_uc, self.badh_fc)
+                    e, fa = pot.ball_adhesion(sep, v.U0adh[None], v.inv_Radh2[None],
+                                              v.adh_scale[None], cut, v.badh_uc[None],
+                                              v.badh_fc[None])
                     fi += fa * n
                     ei += e
         if ti.static(self.tether):
             if (mask & TETHER) and s.attached[i] == 1:
                 stretch = dx - s.anchor[i]
-                fi -= self.k * stretch
-                ei += 0.5 * self.k * stretch.norm_sqr()
+                fi -= v.k[None] * stretch
+                ei += 0.5 * v.k[None] * stretch.norm_sqr()
         return fi, ei
 
     @ti.func
@@ -262,11 +293,11 @@ class Forces:
                 e += de
         if ti.static(self.pm_attraction):
             if mask & ATT:
-                f_slab += self.D * self.pm.gradient(s.x[i], s.member(i))
+                f_slab += self.v.D[None] * self.pm.gradient(s.x[i], s.member(i))
                 if ti.static(energy):
-                    e -= 0.5 * self.D * (self.pm.potential(s.x[i], s.member(i)) - 1.0)
+                    e -= 0.5 * self.v.D[None] * (self.pm.potential(s.x[i], s.member(i)) - 1.0)
         if mask & PLATE:
-            ep, fy = pot.plate(s.x[i][1], self.plate_C, self.plate_c)
+            ep, fy = pot.plate(s.x[i][1], self.v.plate_C[None], self.v.plate_inv_c[None])
             f_slab[1] += fy
             e += ep
         if mask & BONDS:
@@ -295,7 +326,7 @@ class Forces:
     @ti.func
     def jacobian(self, mask: ti.i32, m):
         """``ball_jacobian``'s body for member m, serial (a fixed summation order)."""
-        s = self.state
+        s, v = self.state, self.v
         K = 0.0
         W = 0.0
         for i in range(m * s.per, (m + 1) * s.per):
@@ -307,11 +338,12 @@ class Forces:
                         if self.glued(j) == 0:
                             dx = xi - s.x[j]
                             r2 = dx.norm_sqr()
-                            if (mask & REP) and r2 < self.rc_rep2:
-                                d1, d2 = pot.gaussian_curvature(r2, self.C, self.c, self.rep_fc)
+                            if (mask & REP) and r2 < v.rc_rep2[None]:
+                                d1, d2 = pot.gaussian_curvature(r2, v.C[None], v.inv_c2[None],
+                                                                v.rep_fc[None])
                                 K += self.pair_hessian_yy(dx, d1, d2)
-                            if (mask & DISS) and r2 < self.rc_diss2:
-                                W += self.eta * self.weight(r2)
+                            if (mask & DISS) and r2 < v.rc_diss2[None]:
+                                W += v.eta[None] * self.weight(r2)
                 if ti.static(self.harmonic):
                     if mask & BONDS:
                         for b in ti.static(range(MAX_BONDS)):
@@ -319,32 +351,33 @@ class Forces:
                             if j >= 0:
                                 if self.glued(j) == 0:
                                     dx = xi - s.x[j]
-                                    d1, d2 = pot.bond_harmonic_curvature(dx.norm(), self.K0, self.a)
+                                    d1, d2 = pot.bond_harmonic_curvature(dx.norm(), v.K0[None],
+                                                                         v.a[None])
                                     K += self.pair_hessian_yy(dx, d1, d2)
                 if mask & PLATE:
-                    _, d2 = pot.plate_curvature(xi[1], self.plate_C, self.plate_c)
+                    _, d2 = pot.plate_curvature(xi[1], v.plate_C[None], v.plate_inv_c[None])
                     K += d2
             else:
                 dx = s.x[i] - s.ball_x[m]
                 r = dx.norm()
-                sep = r - self.R
-                if sep < self.ball_cut and not self.bond_holds(i):
+                sep = r - v.R[None]
+                if sep < v.ball_cut[None] and not self.bond_holds(i):
                     ny2 = dx[1] * dx[1] / (r * r)
                     d1, d2 = 0.0, 0.0
                     if mask & BALL_REP:
-                        u1, u2 = pot.ball_repulsion_curvature(sep, self.U0rep, self.Rrep,
-                                                              self.brep_fc)
+                        u1, u2 = pot.ball_repulsion_curvature(sep, v.U0rep[None],
+                                                              v.inv_Rrep[None], v.brep_fc[None])
                         d1 += u1
                         d2 += u2
                     if mask & BALL_ADH:
-                        u1, u2 = pot.ball_adhesion_curvature(sep, self.U0adh, self.Radh,
-                                                             self.badh_fc)
+                        u1, u2 = pot.ball_adhesion_curvature(sep, v.U0adh[None],
+                                                             v.inv_Radh2[None], v.badh_fc[None])
                         d1 += u1
                         d2 += u2
                     K += d2 * ny2 + d1 / r * (1.0 - ny2)
                 if ti.static(self.tether):
                     if (mask & TETHER) and s.attached[i] == 1:
-                        K += self.k
+                        K += v.k[None]
         s.ball_k[m] = K
         s.ball_w[m] = W
 

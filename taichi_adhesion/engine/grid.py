@@ -37,18 +37,20 @@ class CellGrid:
     positions in cell order, so that the candidates' positions are read contiguously.
     Each automaton's list holds first the ``nbr_near[i]`` pairs closer than ``near`` at the
     build, then the others (so a loop over pairs that only a shorter-ranged term needs stops
-    early, with no per-pair branch); near = cutoff puts every pair first.
+    early, with no per-pair branch); near = cutoff puts every pair first. ``near`` is a
+    run-time value (``configure``); the cutoff, which sets the cells, is compiled in.
     """
 
     def __init__(self, x, lo: np.ndarray, hi: np.ndarray, cutoff: float, capacity: int, real,
-                 arena: Arena, near: float | None = None, members: int = 1) -> None:
+                 arena: Arena, members: int = 1) -> None:
         self.x = x
         self.n = x.shape[0]
         self.members = members
         self.per = self.n // members
         self.cutoff = float(cutoff)
         self.cell = self.cutoff / STENCIL
-        self.near = float(cutoff if near is None else min(near, cutoff))
+        self.near = self.cutoff  # until configure
+        self.near2 = arena.value(real)
         self.lo = np.asarray(lo, float)
         self.nc = np.maximum(1, np.ceil((np.asarray(hi) - self.lo) / self.cell).astype(int))
         self.hi = self.lo + self.nc * self.cell
@@ -82,6 +84,12 @@ class CellGrid:
         self.farthest = a.field(real, scratch=True)
         self.stale = a.field(ti.i32, members, scratch=True)  # per member: rebuild it now
         self.builds = 0
+
+    def configure(self, near: float) -> list[tuple[object, float]]:
+        """Pairs closer than ``near`` (at most the cutoff) first in each list; returns the
+        run-time value's (field, number) pair for ``Arena.write_values``."""
+        self.near = min(float(near), self.cutoff)
+        return [(self.near2, self.near * self.near)]
 
     @ti.func
     def member(self, i):
@@ -165,7 +173,7 @@ class CellGrid:
                     r2 = (self.x_sorted[k] - p).norm_sqr()
                     if j != i and r2 < self.cutoff * self.cutoff:
                         if cnt < cap:  # near pairs from the front, far ones from the back
-                            if r2 < self.near * self.near:
+                            if r2 < self.near2[None]:
                                 self.nbr[i, near] = j
                                 near += 1
                             else:

@@ -20,9 +20,10 @@ import taichi as ti
 
 from ..params import ModelParams
 from .adhesion import AdhesionRule
-from .arena import Arena
+from .arena import Arena, Values
 from .grid import CellGrid
 from .state import State
+from .structure import Structure
 
 
 @ti.data_oriented
@@ -31,22 +32,26 @@ class Integrator:
     CPU: for a small slab cheaper than a parallel launch, bitwise reproducible, and it spreads
     an ensemble's members over the threads); else one parallel loop over all automata."""
 
-    def __init__(self, params: ModelParams, state: State, rule: AdhesionRule, grid: CellGrid,
+    def __init__(self, structure: Structure, state: State, rule: AdhesionRule, grid: CellGrid,
                  by_member: bool, arena: Arena) -> None:
         self.state = state
         self.rule, self.grid = rule, grid
         self.use_rule = rule.enabled
         self.by_member = by_member
-        self.inv_m = 1.0 / params.slab.mass
-        self.mass = params.slab.mass
-        self.gamma = params.ball.gamma
-        self.glue = params.adhesion.rule == "glue"
+        self.glue = structure.rule == "glue"
+        # The automata's mass (Eq. 8) and the ball's mobility (Eq. 13): run-time values.
+        self.v = Values(arena, state.real, ("mass", "inv_m", "gamma"))
         self.load = arena.field(state.real, state.members)  # P of each member (Eq. 13)
         # Each member's kinetic energy, by kinetic_energy.
         self.kinetic = arena.field(ti.f64, state.members, scratch=True)
         # One run's parallel loop: a 0-D accumulator, which Taichi reduces per thread (the
         # displacement's is grid.farthest).
         self.attached_sum = arena.field(ti.i32, scratch=True)
+
+    def configure(self, params: ModelParams) -> list[tuple[object, float]]:
+        """The run-time values' (field, number) pairs for ``Arena.write_values``."""
+        m = params.slab.mass
+        return self.v.pairs(mass=m, inv_m=1.0 / m, gamma=params.ball.gamma)
 
     @ti.func
     def moves_freely(self, i):
@@ -59,7 +64,7 @@ class Integrator:
     # would make them atomic adds.
     @ti.func
     def half_kick(self, i, h):
-        self.state.v[i] = self.state.v[i] + h * (self.inv_m * self.state.f[i])
+        self.state.v[i] = self.state.v[i] + h * (self.v.inv_m[None] * self.state.f[i])
 
     @ti.func
     def move(self, i, m, dt, kick0):
@@ -94,7 +99,8 @@ class Integrator:
                 k = ti.max(s.ball_k[m], 0.0)
                 w = s.ball_w[m]
                 f0 = s.ball_f[m][1] + w * s.ball_v[m][1]
-                vy = self.gamma * (f0 - self.load[m]) / (1.0 + self.gamma * w + self.gamma * dt * k)
+                g = self.v.gamma[None]
+                vy = g * (f0 - self.load[m]) / (1.0 + g * (dt * k + w))
             s.ball_v[m] = ti.Vector([vx, vy])
             s.ball_x[m] += dt * s.ball_v[m]
         if ti.static(self.by_member):
@@ -148,7 +154,7 @@ class Integrator:
         for m in range(s.members):
             total = 0.0
             for i in range(m * s.per, (m + 1) * s.per):
-                total += 0.5 * self.mass * s.v[i].norm_sqr()
+                total += 0.5 * self.v.mass[None] * s.v[i].norm_sqr()
             self.kinetic[m] = total
 
     @ti.kernel
@@ -157,5 +163,5 @@ class Integrator:
         total = ti.Vector([0.0, 0.0])
         ti.loop_config(serialize=True)
         for i in range(s.n):
-            total += self.mass * s.v[i]
+            total += self.v.mass[None] * s.v[i]
         return total

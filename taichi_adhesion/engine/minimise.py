@@ -24,9 +24,10 @@ class MinimiseResult:
 class Fire:
     N_MIN, F_INC, F_DEC, ALPHA0, F_ALPHA = 5, 1.1, 0.5, 0.1, 0.99
 
-    def __init__(self, state: State, mass: float, arena: Arena) -> None:
+    def __init__(self, state: State, inv_mass, arena: Arena) -> None:
+        """inv_mass: the 0-D field of 1/m (the integrator's run-time value)."""
         self.state = state
-        self.mass = mass
+        self.inv_mass = inv_mass
         self.sums = arena.field(ti.f64, 4, scratch=True)  # [F·v, |v|², |F|², max |F|²]
 
     @ti.kernel
@@ -62,7 +63,7 @@ class Fire:
         s = self.state
         for i in range(s.n):
             if s.fixed[i] == 0:
-                s.v[i] += dt / self.mass * s.f[i]
+                s.v[i] += dt * self.inv_mass[None] * s.f[i]
                 s.x[i] += dt * s.v[i]
 
     def run(self, evaluate, energy, dt0: float, ftol: float, max_steps: int,

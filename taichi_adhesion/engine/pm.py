@@ -13,6 +13,7 @@ of an automaton and the sum of all forces vanish exactly. The grid is zero outsi
 (no periodic wrap-around). An ensemble (state.py) has one grid per member, indexed first.
 Tested against the uncut direct sum (tests/test_pm.py).
 """
+import functools
 import math
 
 import numpy as np
@@ -25,10 +26,12 @@ ORDER = 4  # cubic B-spline
 KERNEL_TOLERANCE = 1e-13  # taps below this fraction of the peak are dropped
 
 
+@functools.lru_cache(maxsize=64)
 def corrected_kernels(d: float, h: float, order: int = ORDER, samples: int = 4096):
     """1-D taps (k, k′) at offsets m·h, m = −M…M, of the corrected Gaussian kernel.
 
-    Returns (offsets, k, k_prime) as float64 arrays of length 2M + 1.
+    Returns (offsets, k, k_prime) as float64 arrays of length 2M + 1 (cached: not to be
+    modified).
     """
     kappa = np.linspace(0.0, math.pi / h, samples)
     g_hat = math.sqrt(math.pi) * d * np.exp(-(kappa * d) ** 2 / 4.0)
@@ -58,9 +61,11 @@ def bspline_weights(t):
 @ti.data_oriented
 class ParticleMesh:
     """Grid fields and kernels for the attraction; covers the rectangle [lo, hi] of the cell
-    grid (automata outside it are already an error there)."""
+    grid (automata outside it are already an error there). The grid's spacing h and the
+    kernel's half-width ``taps`` (in nodes) are compiled in; the kernel's taps, which depend on
+    the attraction's width d, are written by ``configure``."""
 
-    def __init__(self, state: State, lo: np.ndarray, hi: np.ndarray, d: float, h: float,
+    def __init__(self, state: State, lo: np.ndarray, hi: np.ndarray, h: float, taps: int,
                  real, deterministic: bool, arena: Arena) -> None:
         self.state = state
         self.h = float(h)
@@ -69,10 +74,9 @@ class ParticleMesh:
         self.oy = float(lo[1] - pad * h)
         self.gx = int(math.ceil((hi[0] - lo[0]) / h)) + 2 * pad + 1
         self.gy = int(math.ceil((hi[1] - lo[1]) / h)) + 2 * pad + 1
-        _, k, kp = corrected_kernels(d, h)
-        self.m = (len(k) - 1) // 2
-        self.k = arena.field(real, len(k), init=k.astype(state.np_dtype))
-        self.kp = arena.field(real, len(k), init=kp.astype(state.np_dtype))
+        self.m = int(taps)
+        self.k = arena.field(real, 2 * self.m + 1, scratch=True)   # written by configure
+        self.kp = arena.field(real, 2 * self.m + 1, scratch=True)
         self.members, self.per = state.members, state.per
         shape = (state.members, self.gx, self.gy)
         self.rho = arena.field(real, shape, scratch=True)
@@ -88,6 +92,15 @@ class ParticleMesh:
         whole = np.array([0, self.gx - 1, 0, self.gy - 1], dtype=np.int32)
         self.box = arena.field(ti.i32, (state.members, 4), init=np.tile(whole, (state.members, 1)))
         self.union = arena.field(ti.i32, 4, init=whole)
+
+    def configure(self, d: float) -> None:
+        """The kernel's taps for the attraction's width d (its half-width must be ``taps``)."""
+        _, k, kp = corrected_kernels(float(d), self.h)
+        if len(k) != 2 * self.m + 1:
+            raise ValueError(f"Pair.d = {d!r} needs a particle-mesh kernel of {len(k)} taps; "
+                             f"this engine was built for {2 * self.m + 1}")
+        self.k.from_numpy(k.astype(self.state.np_dtype))
+        self.kp.from_numpy(kp.astype(self.state.np_dtype))
 
     @ti.func
     def stencil(self, p):

@@ -3,9 +3,11 @@
 Taichi compiles a data-oriented object's kernels for that object: its fields and the constants
 its kernels read at compile time. A Simulation that built its own objects compiled every kernel
 again (1–3 s; docs/performance.md). An ``Engine`` holds those objects; it is built once per
-``EngineKey`` — everything its kernels bake in — and the ``POOL`` lends a free engine of the key
-to the next Simulation, which resets its fields (``Engine.load``) and gives it back when it is
-closed or garbage-collected. Two Simulations alive at once never share an engine.
+``EngineKey`` — everything its kernels bake in: the structure of the parameters
+(structure.py), not their values — and the ``POOL`` lends a free engine of the key to the next
+Simulation, which resets its fields and writes its parameter values (``Engine.load``) and gives
+it back when it is closed or garbage-collected. Two Simulations alive at once never share an
+engine.
 """
 from __future__ import annotations
 
@@ -26,6 +28,7 @@ from .grid import CellGrid
 from .integrate import Integrator
 from .minimise import Fire
 from .state import State
+from .structure import Structure
 
 # Slabs (members) up to this many automata run the per-automaton integrator loop serially on
 # the CPU, one thread per member.
@@ -34,12 +37,13 @@ SERIAL_LIMIT = 1 << 16
 
 @dataclass(frozen=True)
 class EngineKey:
-    """What an engine's kernels are compiled for: the runtime, the parameters (their constants
-    are compile-time constants of the kernels), the automata per member, the members, and the
-    cell grid's rectangle [lo, hi] (from the slab's extent and Numerics.margin)."""
+    """What an engine's kernels are compiled for: the runtime, the parameters' structure (the
+    readings and shapes, structure.py; their values are run-time values), the automata per
+    member, the members, and the cell grid's rectangle [lo, hi] (from the slab's extent and
+    Numerics.margin)."""
 
     runtime: Runtime
-    params: ModelParams
+    structure: Structure
     per: int
     members: int
     lo: tuple[float, float]
@@ -51,7 +55,7 @@ class EngineKey:
         margin = params.numerics.margin
         lo = lattice.positions.min(axis=0) - margin
         hi = lattice.positions.max(axis=0) + margin
-        return cls(runtime, params, lattice.n, members, (float(lo[0]), float(lo[1])),
+        return cls(runtime, Structure.of(params), lattice.n, members, (float(lo[0]), float(lo[1])),
                    (float(hi[0]), float(hi[1])))
 
 
@@ -60,32 +64,36 @@ class Engine:
     ``forces``, ``rule``, ``integrator``, ``fire``."""
 
     def __init__(self, key: EngineKey) -> None:
-        p, rt = key.params, key.runtime
+        st, rt = key.structure, key.runtime
         self.key = key
         self.arena = Arena()
         self.state = State(key.per, rt.real, self.arena, key.members)
-        list_cut = p.short_cutoff + p.numerics.skin
-        # Pairs that can come within the repulsion cutoff before the next rebuild come first.
-        self.grid = CellGrid(self.state.x, np.array(key.lo), np.array(key.hi), list_cut,
-                             p.neighbour_slots, rt.real, self.arena,
-                             near=p.pair.repulsion_cutoff + p.numerics.skin, members=key.members)
+        self.grid = CellGrid(self.state.x, np.array(key.lo), np.array(key.hi), st.list_cutoff,
+                             st.neighbour_slots, rt.real, self.arena, members=key.members)
         cpu = rt.backend in ("x64", "arm64")
-        self.forces = Forces(p, self.state, self.grid, p.numerics.skin, self.arena,
-                             deterministic=cpu)
-        self.rule = AdhesionRule(p, self.state)
-        self.integrator = Integrator(p, self.state, self.rule, self.grid,
+        self.forces = Forces(st, self.state, self.grid, self.arena, deterministic=cpu)
+        self.rule = AdhesionRule(st, self.state, self.arena)
+        self.integrator = Integrator(st, self.state, self.rule, self.grid,
                                      by_member=cpu and key.per <= SERIAL_LIMIT, arena=self.arena)
-        self.fire = Fire(self.state, p.slab.mass, self.arena)
+        self.fire = Fire(self.state, self.integrator.v.inv_m, self.arena)
         self.arena.finalize()
         self.used = False
 
-    def load(self, lattice: Lattice) -> None:
-        """Every field back to its initial value (a new engine's are), then the slab of
-        ``lattice`` in every member."""
+    def load(self, params: ModelParams, lattice: Lattice) -> None:
+        """Every field back to its initial value (a new engine's are), the values of
+        ``params`` (of this engine's structure) written, then the slab of ``lattice`` in every
+        member."""
+        if Structure.of(params) != self.key.structure:
+            raise ValueError("these parameters are of another structure than this engine's")
         if self.used:
             self.arena.reset()
         self.used = True
         self.grid.builds = 0
+        p = params
+        # Pairs that can come within the repulsion cutoff before the next rebuild come first.
+        self.arena.write_values([*self.grid.configure(p.pair.repulsion_cutoff + p.numerics.skin),
+                                 *self.forces.configure(p), *self.rule.configure(p),
+                                 *self.integrator.configure(p)])
         self.state.load(lattice)
 
     def free(self) -> None:

@@ -70,7 +70,7 @@ class Simulation:
         engine = POOL.acquire(EngineKey.of(self.runtime, p, lat, members))
         self._release = weakref.finalize(self, POOL.release, engine)
         self._release.atexit = False
-        engine.load(lat)
+        engine.load(p, lat)
         self.state, self.grid = engine.state, engine.grid
         self.forces, self.rule, self.integrator = engine.forces, engine.rule, engine.integrator
         self._fire = engine.fire

@@ -16,20 +16,28 @@ from .arena import Arena
 class RadialTable:
     """f(r²) for r² < reach², linear in r² between M + 1 nodes r²_k = k·reach²/M, and 0 from
     reach² on. Entry k holds (f_k, f_{k+1} − f_k); entry M holds (0, 0) and serves every r²
-    beyond. The error of f is at most h²·max|f″|/8 over an interval (h = reach²/M)."""
+    beyond. The error of f is at most h²·max|f″|/8 over an interval (h = reach²/M).
+    M is compiled in; f and reach are written by ``write`` (run-time values)."""
 
-    def __init__(self, f: Callable[[np.ndarray], np.ndarray], reach2: float, intervals: int,
-                 real, np_dtype, arena: Arena) -> None:
-        self.scale = intervals / reach2  # intervals per unit of r²
+    def __init__(self, intervals: int, real, np_dtype, arena: Arena) -> None:
         self.last = intervals
-        values = f(np.arange(intervals + 1) / self.scale)
-        entries = np.zeros((intervals + 1, 2))
+        self.np_dtype = np_dtype
+        self.scale = arena.value(real)  # intervals per unit of r²
+        self.entries = arena.vector(2, real, intervals + 1, scratch=True)
+
+    def write(self, f: Callable[[np.ndarray], np.ndarray], reach2: float):
+        """Tabulate f up to reach²; returns the (field, value) pair of the scale for
+        ``Arena.write_values``."""
+        scale = self.last / reach2
+        values = f(np.arange(self.last + 1) / scale)
+        entries = np.zeros((self.last + 1, 2))
         entries[:-1, 0], entries[:-1, 1] = values[:-1], values[1:] - values[:-1]
-        self.entries = arena.vector(2, real, intervals + 1, init=entries.astype(np_dtype))
+        self.entries.from_numpy(entries.astype(self.np_dtype))
+        return self.scale, scale
 
     @ti.func
     def at(self, r2):
-        t = r2 * self.scale
+        t = r2 * self.scale[None]
         k = ti.min(ti.cast(t, ti.i32), self.last)
         e = self.entries[k]
         return e[0] + (t - k) * e[1]
