@@ -114,45 +114,37 @@ def test_other_values_of_the_same_structure_compile_nothing_and_run_as_on_a_fres
         monkeypatch):
     assert Structure.of(OTHER_VALUES) == Structure.of(PARAMS)
     POOL.clear()
-    for _ in range(2):  # every kernel of the protocol compiled, and the reset's (at a reuse)
-        with Simulation(PARAMS) as first:
-            protocol(first)
-            state = first.state
+    with Simulation(PARAMS) as first:  # every kernel of the protocol compiled
+        fresh = protocol(first)
+        state = first.state
+    Simulation(PARAMS).close()  # a reuse compiles the reset kernel, once per engine
     compiles = Compiles(monkeypatch)
-    other = Simulation(OTHER_VALUES)
-    assert other.state is state  # the pool lent the closed one's engine across the values
-    reused = protocol(other)
+    with Simulation(OTHER_VALUES) as other:
+        assert other.state is state  # the pool lent the closed one's engine across the values
+        reused = protocol(other)
     assert compiles.names == []
-    alive = Simulation(PARAMS)  # `other` is alive: this one compiles an engine of its own
-    assert compiles.names
-    alive.close()
-    other.close()
-    POOL.clear()
-    assert_same(reused, protocol(Simulation(OTHER_VALUES)))
-
-
-def test_a_reused_engine_forgets_the_values_it_ran_with():
-    POOL.clear()
-    with Simulation(OTHER_VALUES) as sim:
-        protocol(sim)
-    with Simulation(PARAMS) as sim:
-        back = protocol(sim)
-    POOL.clear()
-    assert_same(back, protocol(Simulation(PARAMS)))
+    back = Simulation(PARAMS)  # the same engine again: it forgets the values it ran with
+    assert back.state is state
+    assert_same(protocol(back), fresh)
+    with Simulation(OTHER_VALUES) as alive:  # `back` is alive: an engine of its own, compiled
+        assert compiles.names
+        assert_same(protocol(alive), reused)  # a fresh engine runs as the reused one did
+    back.close()
 
 
 def test_another_structure_gets_another_engine():
-    POOL.clear()
-    sim = Simulation(PARAMS)
-    state = sim.state
-    sim.close()
     for other in (PARAMS.replace(adhesion={"slip": "none"}),         # a reading
                   PARAMS.replace(slab={"columns": 16}),              # automata
                   PARAMS.replace(dissipation={"cutoff": 3.5}),       # the list's radius
                   PARAMS.replace(pair={"pm_spacing": 1.25})):        # the mesh
-        with Simulation(other) as built:
-            assert built.state is not state
+        assert EngineKey.of(runtime.current(), other, triangular(other.slab), 1) != \
+            EngineKey.of(runtime.current(), PARAMS, triangular(PARAMS.slab), 1)
     assert Structure.of(PARAMS.replace(adhesion={"f_crit": 2.5})) == Structure.of(PARAMS)
+    POOL.clear()
+    with Simulation(PARAMS) as sim:
+        state = sim.state
+    with Simulation(PARAMS.replace(adhesion={"slip": "none"})) as built:
+        assert built.state is not state
 
 
 def test_an_engine_refuses_values_of_another_structure():
