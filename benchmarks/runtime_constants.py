@@ -6,8 +6,9 @@ Taichi compiles with fast math: a division by a compile-time constant becomes a 
 by its folded reciprocal, and constants are re-associated; a constant loaded from a field at run
 time is divided exactly. This evaluates the same expressions (the shapes of Eq. 2's Gaussian and
 its shifted force) both ways on 10^5 random arguments (f64, CPU) and prints, per expression, how
-many results differ in their bits — what moving the engine's constants into a field would do to
-every trajectory (docs/performance.md, "Kernels compiled once").
+many results differ in their bits: why the engine, whose parameters are run-time values,
+multiplies by the reciprocals fast math folded instead of dividing (docs/performance.md,
+"Parameters as run-time values").
 """
 import numpy as np
 import taichi as ti
