@@ -31,7 +31,8 @@ FIG3_LOAD, FIG4_LOAD, FIG5_LOAD, FIG6_LOAD = 25.0, 100.0, -40.0, 75.0
 DENSE_FRAMES = 150
 """Snapshots per dense run (Figure 6, the videos): at least 100 frames after rounding."""
 FIELD_SNAPSHOTS = 40
-"""Snapshots of the indent and lift runs (Figures 4, 5 pick the fastest one while loading)."""
+"""Snapshots of the indent and lift runs (Figure 4 picks the fastest one while loading, Figure 5
+the fastest one while the ball still holds bonded automata)."""
 
 QUICK_SLAB = {"columns": 80, "rows": 16}
 QUICK_BALL = {"R": 15.0}
@@ -198,8 +199,11 @@ def draw(name: str, jobs: list[Job], out: Path, cmap: str) -> list[Path]:
                               title="Figure 3, sliding (paper scene)")
     elif name in ("fig4", "fig5"):
         run = open_run(jobs[0].path)
-        what = "Figure 4, indentation" if name == "fig4" else "Figure 5, negative load (lift scene)"
-        fig = F.figure_fields(run, F.fastest_snapshot_in(run, "load"), cmap=cmap, title=what)
+        lifting = name == "fig5"  # while the ball still holds bonded automata (lifting)
+        what = ("Figure 5, negative load, lifting (lift scene)" if lifting
+                else "Figure 4, indentation")
+        fig = F.figure_fields(run, F.fastest_snapshot_in(run, "load", in_contact=lifting),
+                              cmap=cmap, title=what)
     elif name == "fig6":
         fig = F.figure6(jobs[0].path, cmap=cmap)
     else:

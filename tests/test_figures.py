@@ -13,7 +13,7 @@ import pytest
 from matplotlib import colors as mcolors
 
 from taichi_adhesion import figures as F
-from taichi_adhesion.analysis import runs
+from taichi_adhesion.analysis import runs, validation
 from taichi_adhesion.h5md import RunWriter, open_run
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.observables import OBSERVABLES
@@ -27,10 +27,11 @@ OMEGA = 0.05
 
 def synthetic_run(path: Path, *, load: float = 25.0, scale: float = 1.0, t_end: float = 12.0,
                   n_snapshots: int = 13, columns: int = 24, rows: int = 8, R: float = 6.0,
-                  status: str = "complete"):
+                  status: str = "complete", bonded_until: float = -1.0):
     """A run file shaped like the runner's, for the paper scene cut at ``t_end``: a triangular
     slab of spacing ``scale`` in rigid rotation at OMEGA·exp(−((t − 6)/3)²) about the ball,
-    which sits on it and moves at Vx = 1 after t = 12; a snapshot every 4th record."""
+    which sits on it and moves at Vx = 1 after t = 12; a snapshot every 4th record; the top
+    row bonded to the ball in the snapshots up to t = ``bonded_until``."""
     params = ModelParams().replace(slab={"columns": columns, "rows": rows}, ball={"R": R})
     lattice = triangular(params.slab)
     x0 = lattice.positions * scale
@@ -55,8 +56,9 @@ def synthetic_run(path: Path, *, load: float = 25.0, scale: float = 1.0, t_end: 
             a = math.exp(-((t - 6.0) / 3.0) ** 2)
             r = x0 - centre
             v = OMEGA * a * np.stack([-r[:, 1], r[:, 0]], axis=1)
-            w.write_snapshot(k, float(t), position=x0, velocity=v,
-                             attached=np.zeros(len(x0), dtype=np.int8))
+            attached = np.zeros(len(x0), dtype=np.int8)
+            attached[top] = t <= bonded_until
+            w.write_snapshot(k, float(t), position=x0, velocity=v, attached=attached)
     w.set_status(status)
     w.close()
     return open_run(path)
@@ -81,6 +83,22 @@ def test_phases_and_selection(run):
     assert t[F.fastest_snapshot_in(run, "load")] == 6.0  # the rotation peaks at t = 6
     with pytest.raises(ValueError, match="no phase 'lift'"):
         F.last_snapshot_in(run, "lift")
+
+
+def test_figure5_snapshot_is_the_fastest_while_the_ball_still_holds_the_slab(tmp_path):
+    # The rotation peaks at t = 6; the ball lets go after t = 4: Fig. 5 shows t = 4 (lifting),
+    # not the faster t = 6 after release.
+    run = synthetic_run(tmp_path / "lift_P-40.h5", load=-40.0, n_snapshots=13, bonded_until=4.0)
+    t = run.snapshots["position"].time
+    assert list(t[runs.contact_snapshots_in(run, "load")]) == [3.0, 4.0]
+    assert t[F.fastest_snapshot_in(run, "load", in_contact=True)] == 4.0
+    assert t[F.fastest_snapshot_in(run, "load")] == 6.0
+    # Fig. 5's claims read the same lifting stage (the old selection took t = 4…8).
+    assert list(t[validation.lifting_snapshots(run)]) == [3.0, 4.0]
+    assert list(t[validation.loading_snapshots(run)]) == [4.0, 5.0, 6.0, 7.0, 8.0]
+    gone = synthetic_run(tmp_path / "gone.h5", load=-40.0, bonded_until=1.0)
+    with pytest.raises(ValueError, match="no snapshot of the 'load' phase has a bonded"):
+        F.fastest_snapshot_in(gone, "load", in_contact=True)
 
 
 @pytest.mark.parametrize("scale", [1.0, 1.25])

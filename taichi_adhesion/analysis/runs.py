@@ -143,10 +143,27 @@ def last_snapshot_in(run: Run, phase: str) -> int:
     return int(snapshots_in(run, phase)[-1])
 
 
-def fastest_snapshot_in(run: Run, phase: str) -> int:
-    """Index of the snapshot of the named phase where the automata move fastest (RMS speed):
-    Figure 4 mid-indentation, Figure 5 shortly after the negative load is applied."""
+def contact_snapshots_in(run: Run, phase: str) -> np.ndarray:
+    """Indices of the snapshots of the named phase in which the ball holds at least one bonded
+    automaton (the snapshots' ``attached`` flags): Figure 5's lifting stage, "calculated in a
+    stage of vertical lifting of the ball". Raises ``ValueError`` if there is none."""
     inside = snapshots_in(run, phase)
+    if "attached" not in run.snapshots:
+        raise ValueError(f"{run.path}: the snapshots record no attached flags")
+    attached = run.snapshots["attached"].value
+    bonded = np.array([k for k in inside if np.count_nonzero(attached[k]) > 0], dtype=int)
+    if bonded.size == 0:
+        raise ValueError(f"{run.path}: no snapshot of the {phase!r} phase has a bonded automaton "
+                         f"(the ball left the slab before the first one): record denser")
+    return bonded
+
+
+def fastest_snapshot_in(run: Run, phase: str, in_contact: bool = False) -> int:
+    """Index of the snapshot of the named phase where the automata move fastest (RMS speed):
+    Figure 4 mid-indentation; with ``in_contact``, among the phase's snapshots in which the ball
+    still holds bonded automata (``contact_snapshots_in``: Figure 5 while the ball lifts the
+    slab, not its spring-back after release)."""
+    inside = contact_snapshots_in(run, phase) if in_contact else snapshots_in(run, phase)
     v = run.snapshots["velocity"].value
     rms = [float(np.sqrt(np.mean(np.sum(v[k] ** 2, axis=1)))) for k in inside]
     return int(inside[int(np.argmax(rms))])

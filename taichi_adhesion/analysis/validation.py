@@ -902,11 +902,21 @@ def sliding_snapshots(run: Run) -> np.ndarray:
 
 
 def loading_snapshots(run: Run) -> np.ndarray:
-    """Figs. 4, 5: the fastest snapshot of the load phase (the one drawn) and its neighbours,
+    """Fig. 4: the fastest snapshot of the load phase (the one drawn) and its neighbours,
     SNAPSHOTS in all."""
     inside = run_data.snapshots_in(run, "load")
     k = run_data.fastest_snapshot_in(run, "load")
     return inside[np.abs(inside - k) <= SNAPSHOTS // 2]
+
+
+def lifting_snapshots(run: Run) -> np.ndarray:
+    """Fig. 5: the snapshots of the load phase in which the ball still holds bonded automata
+    (the lifting stage), the fastest of them (the one drawn) and its neighbours among them,
+    SNAPSHOTS at most."""
+    bonded = run_data.contact_snapshots_in(run, "load")
+    k = run_data.fastest_snapshot_in(run, "load", in_contact=True)
+    order = np.argsort(np.abs(bonded - k), kind="stable")
+    return np.sort(bonded[order[:SNAPSHOTS]])
 
 
 def field_snapshots(run: Run, ks: np.ndarray) -> list[FieldSnapshot]:
@@ -920,7 +930,7 @@ def field_snapshots(run: Run, ks: np.ndarray) -> list[FieldSnapshot]:
 FIELD_RUNS: dict[str, tuple[str, Callable[[Run], np.ndarray]]] = {
     "3": ("paper_P+25.h5", sliding_snapshots),
     "4": ("indent_P+100_snap20.h5", loading_snapshots),
-    "5": ("lift_P-40_snap20.h5", loading_snapshots),
+    "5": ("lift_P-40_snap20.h5", lifting_snapshots),
 }
 """The run file each field figure is drawn from (scripts/make_runs.py) and its snapshots."""
 
@@ -961,8 +971,10 @@ FIELD_CHECKS = (
     FieldCheck(Spec("fig4_compression", "6 (Fig. 4)", "Fig. 4: compression under the ball: mean "
                     f"∇·v ≤ −{_S} in the column under the ball (|u| < 0.5, the slab's whole "
                     "depth)", f"{_FIELD_UNIT})", "model text", _FIG4), indentation_compression),
-    FieldCheck(Spec("fig5_pairs", "6 (Fig. 5)", "Fig. 5, P = −40 while lifting (snapshots chosen "
-                    "as for Fig. 4): a vortex–antivortex pair on each side of the ball: on each "
+    FieldCheck(Spec("fig5_pairs", "6 (Fig. 5)", "Fig. 5, P = −40 while lifting (the snapshots "
+                    "of the load phase in which the ball still holds bonded automata: the "
+                    f"fastest and its neighbours among them, {SNAPSHOTS} at most): a "
+                    "vortex–antivortex pair on each side of the ball: on each "
                     f"side the band's ω profile in R/4 cells over 0 < |u| < 2 has a cell ≥ +{_S} "
                     f"and one ≤ −{_S}", f"{_FIELD_UNIT}), the weakest lobe", "model text",
                     ("On each side of the ball in subplot (b), one can see a couple of "
@@ -1081,5 +1093,11 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
      "for a claim of the checked preset that is not evaluated"),
     ("—", "—", "new: `far_field` (Fig. 3a's caption), `slab_size` and `slab_flat` (the starting "
      "slab)"),
+    ("regime 6 (Fig. 5)", "`fig5_pairs`, `fig5_maxima` on the fastest snapshot of the lift "
+     "scene's load phase and its neighbours — the slab's spring-back after the ball had left it "
+     "(sliding: t = 5.2–6.8, no automaton bonded)",
+     "on the snapshots in which the ball still holds bonded automata (the lifting stage: "
+     "sliding t = 2.4–4.0), the fastest of them and its neighbours among them; the tests "
+     "unchanged"),
 )
 """Every change to the claims of the previous validation.py: (where, old form, new form)."""
