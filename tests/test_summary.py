@@ -8,10 +8,12 @@ from taichi_adhesion.summary import summarise
 
 
 def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1, *, Fx_of_t=None, Fz_of_t=None,
-              slab=None, snapshot_dt=5.0, model=None, reference=None, ball_of_t=None):
+              slab=None, snapshot_dt=5.0, model=None, reference=None, ball_of_t=None,
+              bonded_of_t=None):
     """A run file of the paper scene at ``load`` cut at ``t_end``, recorded every ``dt``:
-    D_ind, A given, Fx = −A/2 and Fz = P unless given (functions of t). ``slab``: t → (positions,
-    velocities) [n, 2] each, snapshots every ``snapshot_dt`` from t = 0 (step 0); ``model``,
+    D_ind, A given, Fx = −A/2 and Fz = P unless given, the bonded count ``n_attached`` 1 while
+    A > 0 unless given (functions of t). ``slab``: t → (positions, velocities[, attached
+    flags]) [n, 2] each ([n]), snapshots every ``snapshot_dt`` from t = 0 (step 0); ``model``,
     ``reference``: the parameters' groups of those names; ``ball_of_t``: t → (X, Y)."""
     scene = paper(load).truncated(t_end)
     n = 4 if slab is None else len(slab(0.0)[0])
@@ -19,19 +21,21 @@ def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1, *, Fx_of_t=None, F
     parameters.update({k: v for k, v in (("model", model), ("reference", reference)) if v is not None})
     w = RunWriter(path, n_particles=n, box=np.array([[0.0, 0.0], [10.0, 10.0]]),
                   parameters=parameters, metadata={"creator_version": "t"},
-                  observables=OBSERVABLES, snapshot_fields=("position", "velocity"))
+                  observables=OBSERVABLES, snapshot_fields=("position", "velocity", "attached"))
     every = int(round(snapshot_dt / dt))
     for k, t in enumerate(np.arange(0.0, t_end + 1e-9, dt)):
         values = {name: (np.zeros(shape) if shape else 0.0) for name, shape in OBSERVABLES.items()}
         values.update(indentation=D_of_t(t), contact_length=A_of_t(t),
                       Fx=-0.5 * A_of_t(t) if Fx_of_t is None else Fx_of_t(t),
-                      Fz=float(load) if Fz_of_t is None else Fz_of_t(t))
+                      Fz=float(load) if Fz_of_t is None else Fz_of_t(t),
+                      n_attached=float(A_of_t(t) > 0 if bonded_of_t is None else bonded_of_t(t)))
         if ball_of_t is not None:
             values["ball_position"] = np.asarray(ball_of_t(t), dtype=float)
         w.write_observables(k, float(t), values)
         if slab is not None and k % every == 0:
-            x, v = slab(float(t))
-            w.write_snapshot(k, float(t), position=x, velocity=v)
+            x, v, *attached = slab(float(t))
+            w.write_snapshot(k, float(t), position=x, velocity=v,
+                             attached=(attached[0] if attached else np.zeros(len(x))).astype(np.int8))
     w.set_status("complete")
     w.close()
     return open_run(path)

@@ -112,22 +112,29 @@ def test_shear_stress_and_steady_friction(tmp_path):
     assert V.steady_friction(short).status == "not evaluated"  # 13 units of pull < 2 windows
 
 
-def negative(tmp_path, name, load, A, Fx=None, D=1.0):
-    return synthetic(tmp_path / f"{name}{load}.h5", load, lambda t: D, A, Fx_of_t=Fx)
+def negative(tmp_path, name, load, A, Fx=None, D=1.0, bonded=None):
+    return synthetic(tmp_path / f"{name}{load}.h5", load, lambda t: D, A, Fx_of_t=Fx,
+                     bonded_of_t=bonded)
 
 
 def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
     runs = {p: negative(tmp_path, "n", p, lambda t: 20.0) for p in (-10.0, -5.0)}
     runs[25.0] = negative(tmp_path, "n", 25.0, lambda t: 30.0)
     claims = by_key(V.evaluate(runs))
-    assert claims["hold"].margin == pytest.approx(1.0)  # kept (min A = mean A), Fz = P
+    assert claims["hold"].margin == pytest.approx(1.0)  # bonded at every record, Fz = P
     assert claims["small_contact"].margin == pytest.approx(1 - 20 / 30)
     # |Fx| 10 against 15 at P = 25: 67 % > 50 %: ours fails by (0.667 − 0.5)/0.5
     assert claims["friction_small"].margin == pytest.approx(1 - (10 / 15) / 0.5)
     assert "−10, −5" in claims["hold"].claim
     lost = {**runs, -10.0: negative(tmp_path, "l", -10.0, lambda t: 20.0 if t < 20 else 0.0)}
-    # no contact from t = 20 to 30: 101 of the pull's 181 records
-    assert V.sliding_under_negative_load(lost).margin == pytest.approx(-101 / 181)
+    # nothing bonded from t = 20 to 30: 101 of the pull's 181 records, 80/181 bonded
+    assert V.sliding_under_negative_load(lost).margin == pytest.approx((80 / 181 - 0.95) / 0.05)
+    # the capture belt in reach (A > 0) but nothing bonded in 10 % of the records: not kept
+    belt = {**runs, -5.0: negative(tmp_path, "b", -5.0, lambda t: 20.0,
+                                   bonded=lambda t: 0.0 if 20.0 <= t < 21.8 else 3.0)}
+    assert V.keeps_contact(belt[-5.0]) and not V.keeps_bonded(belt[-5.0])
+    assert V.sliding_under_negative_load(belt).margin == pytest.approx((163 / 181 - 0.95) / 0.05)
+    assert not V.small_contact(belt).passed  # small, but not non-zero
     only = V.sliding_under_negative_load({-5.0: runs[-5.0]})
     assert only.passed and "not run: P = -10" in only.measured
     assert V.negative_load_friction({-5.0: runs[-5.0]}).status == "not evaluated"  # no P = 25
@@ -197,6 +204,57 @@ def test_far_field_margin_is_the_fastest_side(tmp_path):
     assert dragged.margin == pytest.approx(1 - 0.4 / 0.1) and "behind [0.4, 0.4, 0.4]" in dragged.measured
     bare = {25.0: synthetic(tmp_path / "bare.h5", 25.0, lambda t: 1.0, lambda t: 20.0)}
     assert V.far_field(bare).status == "not evaluated"  # no snapshots
+
+
+def test_far_field_ratio_needs_the_contact_to_move_more_than_the_far_slab(tmp_path):
+    # field_run's automata near the ball (|x − 50| ≤ 15) are at rest: a far field moving at
+    # all is a ratio far above 0.1 — a slab at rest everywhere but far off does not pass
+    still = V.far_field_ratio({25.0: field_run(tmp_path, "still", 0.02, 0.05)})
+    assert not still.passed
+    moving = carried_run(tmp_path, "moving", belt_speed=1.0, far_speed=0.05, near_speed=0.8)
+    claim = V.far_field_ratio({25.0: moving})
+    # the band within 0.5 R of the surface at 0.8–1 Vx, the far slab at 0.05: ratio ≈ 0.06
+    assert claim.passed and 0 < claim.margin < 0.5
+    dragged = carried_run(tmp_path, "dragged", belt_speed=1.0, far_speed=0.5, near_speed=0.8)
+    assert not V.far_field_ratio({25.0: dragged}).passed
+
+
+def carried_run(tmp_path, name, belt_speed, far_speed=0.0, bonded=1.0, near_speed=None):
+    """P = 25 on GRID with the ball (R = 10) at (50, 29.5) from the pull on: automata within
+    δR_crit = 1 of its surface bonded (a fraction ``bonded`` of them) and moving along x at
+    ``belt_speed``, with the top row inside the contact; the others within 0.5 R of the surface
+    at ``near_speed`` (default ``far_speed``), the rest at ``far_speed``."""
+    x0 = GRID
+    centre = np.array([50.0, 29.5])
+    gap = np.abs(np.linalg.norm(x0 - centre, axis=1) - R_FAR)
+    belt = gap <= 1.0
+    chosen = belt & (np.cumsum(belt) <= bonded * belt.sum())
+
+    def state(t):
+        v = np.zeros_like(x0)
+        v[:, 0] = far_speed
+        v[gap <= 0.5 * R_FAR, 0] = far_speed if near_speed is None else near_speed
+        v[belt, 0] = belt_speed
+        return x0, v, chosen.astype(np.int8)
+
+    return synthetic(tmp_path / f"{name}.h5", 25.0, lambda t: 1.0, lambda t: 20.0, slab=state,
+                     model={"ball": {"R": R_FAR, "gamma": 0.1},
+                            "slab": {"columns": 100, "rows": 20, "spacing": 1.0},
+                            "adhesion": {"dR_crit": 1.0}},
+                     reference={"surface_y": 19.0, "top": list(range(1900, 2000))},
+                     ball_of_t=lambda t: tuple(centre))
+
+
+def test_carried_needs_the_belt_bonded_and_moving_with_the_ball(tmp_path):
+    claim = V.carried({25.0: carried_run(tmp_path, "with", 0.8)})
+    assert claim.margin == pytest.approx((0.8 - 0.5) / 0.5)  # all bonded, all at 0.8 Vx
+    lagging = V.carried({25.0: carried_run(tmp_path, "lag", 0.1)})  # bonded segments that slip
+    assert lagging.margin == pytest.approx((0.1 - 0.5) / 0.5)
+    few = V.carried({25.0: carried_run(tmp_path, "few", 1.0, bonded=0.3)})  # a few attached
+    assert few.margin == pytest.approx((0.3 - 0.5) / 0.5, abs=0.05)
+    nothing = synthetic(tmp_path / "none.h5", 25.0, lambda t: 1.0, lambda t: 20.0,
+                        bonded_of_t=lambda t: 0.0)
+    assert V.carried({25.0: nothing}).status == "not evaluated"
 
 
 def lattice_slab(columns=40, rows=8):

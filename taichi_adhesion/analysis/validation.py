@@ -18,8 +18,11 @@ in the ball's frame (``FieldSnapshot``, conventions in ``FIELD_CONVENTIONS``) an
 region statistics: box means, band profiles along x, a left/right mirror correlation, the
 prominence of a profile's maxima. ``evaluate_directory`` does both on a directory of run files.
 
-"Keeps contact" means, everywhere below: an automaton in contact (``contact_length`` A > 0) at
-every record of the pull; "detaches": no contact at any record of the final window.
+"Keeps contact" means below: an automaton in contact (``contact_length`` A > 0) at every record
+of the pull; "keeps a bonded contact" (`hold`, `small_contact`, `levitation`, `carried`): at
+least one automaton bonded (``n_attached`` ≥ 1) in ≥ 95 % of the pull's records — the capture
+belt holds ~16 automata with no load at all, so A > 0 cannot fail; "detaches": no contact at
+any record of the final window.
 """
 from __future__ import annotations
 
@@ -57,6 +60,11 @@ TAU_SPREAD = 0.25   # one τ0: every Fx/A within ±25 % of their mean
 FAR_SPEED = 0.1     # far field at rest: mean |v| below 0.1 Vx …
 FAR_DISTANCE = 1.5  # … farther than 1.5 R horizontally from the ball's centre, in the upper half
 FAR_WINDOW = 10.0   # … in the snapshots of the last 10 time units of the pull
+FAR_RATIO = 0.1     # … and at most 0.1 × the mean |v| of the band within 0.5 R of the contact
+NEAR_BAND = 0.5     # that band: automata within 0.5 R of the ball's surface
+BONDED = 0.95       # contact kept: at least one automaton bonded in ≥ 95 % of the pull's records
+CARRIED = 0.5       # carried: ≥ half of the capture belt bonded, moving at ≥ 0.5 Vx, and so the
+#                     top row inside the contact
 SLAB_SIZE = 0.15    # the starting slab's width and thickness within 15 % of the paper's
 FLAT = 2.0          # its top row's height range over the middle 80 % within 2 lattice spacings
 MIDDLE = 0.8
@@ -168,6 +176,22 @@ def keeps_contact(run: Run) -> bool:
     return contact_margin(run.observables["contact_length"].value[_pull_mask(run)]) > 0
 
 
+def bonded_fraction(run: Run) -> float:
+    """The fraction of the pull's records with at least one bonded automaton."""
+    n = run.observables["n_attached"].value[_pull_mask(run)]
+    return float(np.mean(np.asarray(n) >= 1)) if len(n) else math.nan
+
+
+def bonded_margin(run: Run) -> float:
+    """A bonded contact kept through the pull as a margin: (fraction − BONDED) / (1 − BONDED),
+    +1 when bonded at every record, 0 at the threshold."""
+    return (bonded_fraction(run) - BONDED) / (1.0 - BONDED)
+
+
+def keeps_bonded(run: Run) -> bool:
+    return bonded_margin(run) > 0
+
+
 def band_margin(x: float, lo: float, hi: float) -> float:
     """lo < x < hi (0 < lo < hi) as a margin: the nearer edge's distance in units of that edge."""
     return min((x - lo) / lo, (hi - x) / hi)
@@ -250,21 +274,37 @@ SADDLE_SPEC = Spec(
      "friction regime with a relatively deep indentation under a sufficiently strong positive "
      "normal load changes into \"levitation\" or even to detachment regimes.", _SADDLE))
 HOLD = Spec(
-    "hold", "3", "P = −10, −5: contact kept through the whole pull, with mean Fz < 0 over the pull",
-    "the smallest over the loads of: the contact margin over the pull (min A / mean A when kept, "
-    "−(fraction of the pull without contact) when not) and −(mean Fz)/|P|", "model text",
+    "hold", "3", f"P = −10, −5: a bonded contact kept through the whole pull (≥ 1 automaton "
+    f"bonded in ≥ {BONDED:.0%} of its records), with mean Fz < 0 over the pull",
+    f"the smallest over the loads of: the bonded margin ((fraction of records bonded − "
+    f"{BONDED:g}) / {1 - BONDED:g}) and −(mean Fz)/|P|", "model text",
     (_VIDEO_S3, _NEGATIVE_FZ))
 SMALL_CONTACT = Spec(
-    "small_contact", "3", "P = −10, −5: the contact is small: mean A over the pull below P = 25's",
-    "the smallest over the loads of 1 − A / A(P = 25)", "model text", (_SADDLE_AREA, _SMALL_AREA))
+    "small_contact", "3", f"P = −10, −5: the contact is small but non-zero: mean A over the pull "
+    f"below P = 25's, with a bonded contact kept (≥ 1 automaton bonded in ≥ {BONDED:.0%} of the "
+    "pull's records)", "the smallest over the loads of 1 − A / A(P = 25) and the bonded margin",
+    "model text", (_SADDLE_AREA, _SMALL_AREA))
+CARRIED_SPEC = Spec(
+    "carried", "3 (contact)", f"while the ball slides the slab at the contact moves with it: at "
+    f"every load that keeps a bonded contact, in each snapshot of the last {FAR_WINDOW:g} time "
+    f"units of the pull, at least {CARRIED:.0%} of the automata in the capture belt "
+    f"(|r − R| ≤ δR_crit) bonded, their mean x-velocity ≥ {CARRIED:g} Vx, and the mean "
+    f"x-velocity of the top-row automata inside the contact (|x − X| < half the bonded "
+    f"automata's x-extent) ≥ {CARRIED:g} Vx",
+    f"the smallest over loads and snapshots of (value − {CARRIED:g}) / {CARRIED:g} of the three",
+    "model text",
+    ("The corresponding numerical procedure either solves a set of the dynamic equations for the "
+     "particular segment, if these threshold conditions are not satisfied, or shifts this "
+     "elastic segment together with the contacting ball surface, moving according to its own "
+     "motion.",))
 FRICTION_SMALL = Spec(
     "friction_small", "3", f"P = −10, −5: friction non-zero but small: mean |Fx| over the pull "
     f"between {NONZERO:.0%} and {SMALL_FRICTION:.0%} of P = 25's",
     f"the smallest over the loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
     f"1 − f/({SMALL_FRICTION:g}·f25)), f the mean |Fx|", "ours", _LEVITATION)
 LEVITATION = Spec(
-    "levitation", "3", "levitation (D_ind < 0 at the end of the load, contact kept through the "
-    f"pull; between the saddle and the detachment threshold): friction very small but non-zero: "
+    "levitation", "3", "levitation (D_ind < 0 at the end of the load, a bonded contact kept "
+    f"through the pull; between the saddle and the detachment threshold): friction very small but non-zero: "
     f"mean |Fx| over the pull between {NONZERO:.0%} and {LEVITATION_FRICTION:.0%} of P = 25's",
     f"the smallest over the levitating loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
     f"1 − f/({LEVITATION_FRICTION:g}·f25))", "model text", _LEVITATION)
@@ -299,6 +339,15 @@ FAR_FIELD = Spec(
     f"separately, mean |v| < {FAR_SPEED:g} Vx in every snapshot of the last {FAR_WINDOW:g} time "
     "units of the pull, at P = 25 and every other load that keeps contact",
     f"1 − (largest mean |v|/Vx) / {FAR_SPEED:g}", "model text",
+    ("It can be seen directly that the elastic substrate is involved in the motion of the ball "
+     "mainly near a region of the contact.",))
+FAR_RATIO_SPEC = Spec(
+    "far_field_ratio", "6 (Fig. 3)", f"the far field at rest relative to the contact: the far "
+    f"upper slab's mean |v| (as in `far_field`, behind and ahead) at most {FAR_RATIO:g} × the "
+    f"mean |v| of the automata within {NEAR_BAND:g} R of the ball's surface, in every snapshot "
+    f"of the last {FAR_WINDOW:g} time units of the pull, at P = 25 and every other load that "
+    "keeps contact (a slab that barely moves anywhere does not pass)",
+    f"1 − (largest far/near ratio) / {FAR_RATIO:g}", "model text",
     ("It can be seen directly that the elastic substrate is involved in the motion of the ball "
      "mainly near a region of the contact.",))
 SLAB_SIZE_SPEC = Spec(
@@ -426,13 +475,12 @@ def sliding_under_negative_load(runs: dict[float, Run], loads=(-10.0, -5.0)) -> 
     for p in present:
         run = runs[p]
         pull = _pull_mask(run)
-        _, A = _series(run, "contact_length")
         _, Fz = _series(run, "Fz")
-        contact = contact_margin(A[pull])
+        bonded = bonded_margin(run)
         fz = float(Fz[pull].mean())
-        margins.append(min(contact, -fz / abs(p)))
-        parts.append(f"P = {p:g}: contact kept through the pull: {'yes' if contact > 0 else 'no'} "
-                     f"(min A = {A[pull].min():.0f}, margin {contact:+.2f}), mean Fz = {fz:.1f}")
+        margins.append(min(bonded, -fz / abs(p)))
+        parts.append(f"P = {p:g}: bonded in {bonded_fraction(run):.0%} of the pull's records "
+                     f"(margin {bonded:+.2f}), mean Fz = {fz:.1f}")
     return HOLD.result("; ".join(parts) + _missing(missing), min(margins))
 
 
@@ -448,8 +496,12 @@ def small_contact(runs: dict[float, Run], loads=(-10.0, -5.0), reference: float 
     a_ref = float(runs[reference].observables["contact_length"].value[_pull_mask(runs[reference])].mean())
     a = {p: float(runs[p].observables["contact_length"].value[_pull_mask(runs[p])].mean())
          for p in present}
-    margin = min(1.0 - v / a_ref for v in a.values()) if a_ref > 0 else -math.inf
-    return SMALL_CONTACT.result("; ".join(f"P = {p:g}: mean A = {v:.1f}" for p, v in a.items())
+    bonded = {p: bonded_margin(runs[p]) for p in present}
+    margin = min(min(1.0 - v / a_ref, bonded[p]) for p, v in a.items()) if a_ref > 0 \
+        else -math.inf
+    return SMALL_CONTACT.result("; ".join(f"P = {p:g}: mean A = {v:.1f}, bonded in "
+                                          f"{bonded_fraction(runs[p]):.0%} of the records"
+                                          for p, v in a.items())
                                 + f"; P = {reference:g}: {a_ref:.1f}" + _missing(missing), margin)
 
 
@@ -477,12 +529,12 @@ def negative_load_friction(runs: dict[float, Run], loads=(-10.0, -5.0),
 
 def levitation_friction(runs: dict[float, Run], reference: float = 25.0) -> Claim:
     levitating = sorted(p for p in runs if p < 0 and summarise(runs[p], WINDOW).D_load < 0
-                        and keeps_contact(runs[p]))
+                        and keeps_bonded(runs[p]))
     if reference not in runs:
         return LEVITATION.not_evaluated(f"needs P = {reference:g}")
     if not levitating:
         return LEVITATION.not_evaluated("no load run levitates (D_ind < 0 at the end of the load "
-                                        "with contact kept through the pull)")
+                                        "with a bonded contact kept through the pull)")
     return _friction_band(LEVITATION, runs, levitating, LEVITATION_FRICTION, reference, "")
 
 
@@ -593,6 +645,90 @@ def far_speeds(run: Run) -> tuple[np.ndarray, np.ndarray] | None:
     return np.array(behind), np.array(ahead)
 
 
+def _last_pull_snapshots(run: Run) -> np.ndarray:
+    """The snapshots of the last FAR_WINDOW time units of the pull (empty without any)."""
+    try:
+        ks = run_data.snapshots_in(run, "pull")
+    except (ValueError, KeyError):
+        return np.zeros(0, dtype=int)
+    t = run.snapshots["position"].time
+    return ks[t[ks] >= _pull(run).end - FAR_WINDOW - 1e-9]
+
+
+def near_speeds(run: Run) -> np.ndarray:
+    """Mean |v|/Vx of the automata within NEAR_BAND·R of the ball's surface (|r − R| ≤ 0.5 R)
+    in each snapshot of ``_last_pull_snapshots``."""
+    R, vx = run_data.ball_radius(run), _pull(run).vx
+    out = []
+    for k in _last_pull_snapshots(run):
+        x = run.snapshots["position"].value[k]
+        speed = np.linalg.norm(run.snapshots["velocity"].value[k], axis=1) / abs(vx)
+        near = np.abs(np.linalg.norm(x - run_data.ball_centre(run, int(k)), axis=1) - R) \
+            <= NEAR_BAND * R
+        out.append(float(speed[near].mean()) if near.any() else 0.0)
+    return np.array(out)
+
+
+def far_field_ratio(runs: dict[float, Run], reference: float = 25.0) -> Claim:
+    loads = sorted(p for p in runs if p == reference or keeps_contact(runs[p]))
+    parts, worst = [], []
+    for p in loads:
+        far, near = far_speeds(runs[p]), near_speeds(runs[p])
+        if far is None or not len(near):
+            continue
+        ratio = np.maximum(far[0], far[1]) / np.maximum(near, 1e-300)
+        worst.append(float(ratio.max()))
+        parts.append(f"P = {p:g}: near {_r(near)}, far/near {_r(ratio, 3)}")
+    if not worst:
+        return FAR_RATIO_SPEC.not_evaluated(f"no snapshot in the last {FAR_WINDOW:g} time units "
+                                            "of the pull at a load that keeps contact")
+    return FAR_RATIO_SPEC.result("; ".join(parts), 1.0 - max(worst) / FAR_RATIO)
+
+
+def carried_measures(run: Run) -> list[tuple[float, float, float]]:
+    """Per snapshot of ``_last_pull_snapshots``: (fraction of the capture belt bonded, mean
+    x-velocity/Vx of the bonded belt automata, mean x-velocity/Vx of the top-row automata within
+    half the bonded automata's x-extent of the ball's centre), velocities along the pull."""
+    R, vx = run_data.ball_radius(run), _pull(run).vx
+    belt_width = float(run.parameters["model"]["adhesion"]["dR_crit"])
+    top = np.asarray(run.parameters["reference"]["top"], dtype=np.int64)
+    out = []
+    for k in _last_pull_snapshots(run):
+        x = run.snapshots["position"].value[k]
+        u = run.snapshots["velocity"].value[k][:, 0] * np.sign(vx) / abs(vx)
+        bonded = np.asarray(run.snapshots["attached"].value[k]) != 0
+        centre = run_data.ball_centre(run, int(k))
+        belt = np.abs(np.linalg.norm(x - centre, axis=1) - R) <= belt_width
+        held = belt & bonded
+        fraction = float(held.sum() / belt.sum()) if belt.any() else 0.0
+        u_held = float(u[held].mean()) if held.any() else 0.0
+        u_top = 0.0
+        if bonded.any():
+            half = 0.5 * float(np.ptp(x[bonded, 0]))
+            inside = top[np.abs(x[top, 0] - centre[0]) < half]
+            u_top = float(u[inside].mean()) if len(inside) else 0.0
+        out.append((fraction, u_held, u_top))
+    return out
+
+
+def carried(runs: dict[float, Run]) -> Claim:
+    loads = sorted(p for p in runs if keeps_bonded(runs[p]))
+    if not loads:
+        return CARRIED_SPEC.not_evaluated("no load keeps a bonded contact through the pull")
+    parts, margins = [], []
+    for p in loads:
+        m = carried_measures(runs[p])
+        if not m:
+            continue
+        f, a, b = (np.array(v) for v in zip(*m))
+        margins.append(float(min(f.min(), a.min(), b.min()) - CARRIED) / CARRIED)
+        parts.append(f"P = {p:g}: belt bonded {_r(f)}, its u/Vx {_r(a)}, top row's u/Vx {_r(b)}")
+    if not margins:
+        return CARRIED_SPEC.not_evaluated(f"no snapshot in the last {FAR_WINDOW:g} time units of "
+                                          "the pull")
+    return CARRIED_SPEC.result("; ".join(parts), min(margins))
+
+
 def starting_slab(run: Run) -> np.ndarray | None:
     """The slab at t = 0 (the minimised one every run starts from): the snapshot at step 0, or
     the checkpoint's copy of it; None if the file holds neither."""
@@ -657,7 +793,8 @@ CHECKS: tuple[tuple[Spec, Callable[[dict[float, Run]], Claim]], ...] = (
     (SADDLE_SPEC, saddle), (HOLD, sliding_under_negative_load), (SMALL_CONTACT, small_contact),
     (FRICTION_SMALL, negative_load_friction), (LEVITATION, levitation_friction),
     (DETACH, detachment), (STEADY_SPEC, steady_friction), (TAU, shear_stress),
-    (FAR_FIELD, far_field), (SLAB_SIZE_SPEC, slab_size), (SLAB_FLAT, slab_flat))
+    (CARRIED_SPEC, carried), (FAR_FIELD, far_field), (FAR_RATIO_SPEC, far_field_ratio),
+    (SLAB_SIZE_SPEC, slab_size), (SLAB_FLAT, slab_flat))
 
 
 def evaluate(runs: dict[float, Run]) -> list[Claim]:
@@ -1032,8 +1169,9 @@ def evaluate_fields(directory: str | Path) -> list[Claim]:
 
 
 SPECS: tuple[Spec, ...] = (GROW, SETTLED, SADDLE_DEPTH_SPEC, SADDLE_SPEC, HOLD, SMALL_CONTACT,
-                           FRICTION_SMALL, LEVITATION, DETACH, STEADY_SPEC, TAU, FAR_FIELD,
-                           SLAB_SIZE_SPEC, SLAB_FLAT, *(c.spec for c in FIELD_CHECKS))
+                           FRICTION_SMALL, LEVITATION, DETACH, STEADY_SPEC, TAU, CARRIED_SPEC,
+                           FAR_FIELD, FAR_RATIO_SPEC, SLAB_SIZE_SPEC, SLAB_FLAT,
+                           *(c.spec for c in FIELD_CHECKS))
 """Every claim, in report order (``evaluate`` then ``evaluate_fields``)."""
 
 
@@ -1093,6 +1231,17 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
      "for a claim of the checked preset that is not evaluated"),
     ("—", "—", "new: `far_field` (Fig. 3a's caption), `slab_size` and `slab_flat` (the starting "
      "slab)"),
+    ("regime 3", "`hold`: contact kept = A > 0 at every record of the pull (the δR_crit belt "
+     "holds ~16 automata with no load, so it cannot fail); `small_contact`: mean A below P = "
+     "25's; `levitation`: loads that keep A > 0",
+     "contact kept = bonded: at least one automaton bonded in ≥ 95 % of the pull's records, in "
+     "`hold` (its contact margin replaced by the bonded margin), `small_contact` (now also "
+     "requires it: \"small but nonzero\") and `levitation` (which loads levitate)"),
+    ("regime 3 (contact)", "—", "new: `carried`, the paper's rule that bonded segments move "
+     "with the ball: ≥ half the capture belt bonded and moving at ≥ 0.5 Vx, and the top row "
+     "inside the contact at ≥ 0.5 Vx"),
+    ("regime 6 (Fig. 3)", "—", "new: `far_field_ratio`, the far field at most 0.1 × the speed "
+     "of the band within 0.5 R of the ball (a slab at rest everywhere does not pass)"),
     ("regime 6 (Fig. 5)", "`fig5_pairs`, `fig5_maxima` on the fastest snapshot of the lift "
      "scene's load phase and its neighbours — the slab's spring-back after the ball had left it "
      "(sliding: t = 5.2–6.8, no automaton bonded)",
