@@ -40,8 +40,8 @@ def test_claims_section_lists_every_claim_its_source_words_and_the_changes():
     lines = load().claims_section()
     rows = [line for line in lines if line.startswith("| `")]
     assert [r.split("`")[1] for r in rows] == [s.key for s in SPECS]
-    friction = next(r for r in rows if r.startswith("| `friction_small`"))
-    assert "| ours |" in friction and "It is very small, but it still exists." in friction
+    friction = next(r for r in rows if r.startswith("| `levitation`"))
+    assert "| model text |" in friction and "It is very small, but it still exists." in friction
     assert "\\|Fx\\|" in friction  # a bar inside a cell is escaped
     assert sum(line.startswith("| regime") or line.startswith("| —") for line in lines) >= len(CHANGES)
 

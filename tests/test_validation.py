@@ -33,7 +33,7 @@ def test_specs_are_unique_sourced_and_all_reported():
     keys = [s.key for s in V.SPECS]
     assert len(set(keys)) == len(keys)
     assert {s.source for s in V.SPECS} <= set(V.SOURCES)
-    assert by_key(V.SPECS)["friction_small"].source == "ours"  # the paper's "very small" is levitation's
+    assert "friction_small" not in keys  # the looser twin of levitation, dropped
     assert {by_key(V.SPECS)[k].source for k in ("steady", "tau", "grow")} == {"experiment"}
     with pytest.raises(ValueError, match="source = 'paper' is invalid"):
         V.Spec("x", "1", "claim", "unit", "paper", ("q",))
@@ -64,18 +64,18 @@ def detaching(tmp_path, name, load, rate, Fz=0.0, gamma=0.1):
                      model={"ball": {"gamma": gamma}})
 
 
-def test_detachment_margin_is_the_weakest_of_rate_contact_and_force(tmp_path):
+def test_detachment_scores_the_contact_lost_and_reports_rate_and_force(tmp_path):
     good = {p: detaching(tmp_path, "g", p, 0.1) for p in (-45.0, -50.0)}
     claim = V.detachment(good)
     # contact last at t = 12.9, the final window starts at 20: (20 − 12.9)/10
     assert claim.passed and claim.margin == pytest.approx(0.71, abs=0.011)
-    slow = {p: detaching(tmp_path, "s", p, 0.05) for p in (-45.0, -50.0)}
-    assert V.detachment(slow).margin == pytest.approx(1 - 0.05 / 0.01, rel=1e-6)  # −4
-    pulling = {p: detaching(tmp_path, "f", p, 0.1, Fz=-1e-3) for p in (-45.0, -50.0)}
-    assert V.detachment(pulling).margin == -1.0  # 1 − 1e-3/1e-6, floored at −1
-    # γ is the run's: a ball of γ = 0.2 rising at 0.1·|P| is too slow
-    stiff = {-45.0: detaching(tmp_path, "y", -45.0, 0.1, gamma=0.2)}
-    assert V.detachment(stiff).margin == pytest.approx(1 - 0.5 / 0.1, rel=1e-6)
+    assert "dD/dt = -4.500 (−γ|P| = -4.5)" in claim.measured
+    # the rate and Fz are identities of Eq. 13 for a free ball: reported, not scored
+    slow = {p: detaching(tmp_path, "s", p, 0.05, Fz=-1e-3) for p in (-45.0, -50.0)}
+    assert V.detachment(slow).margin == pytest.approx(claim.margin)
+    held = {p: synthetic(tmp_path / f"h{p}.h5", p, lambda t: 1.0, lambda t: 20.0,
+                         model={"ball": {"gamma": 0.1}}) for p in (-45.0, -50.0)}
+    assert V.detachment(held).margin == -1.0  # contact to the end
     assert V.detachment({}).status == "not evaluated"
 
 
@@ -123,8 +123,9 @@ def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
     claims = by_key(V.evaluate(runs))
     assert claims["hold"].margin == pytest.approx(1.0)  # bonded at every record, Fz = P
     assert claims["small_contact"].margin == pytest.approx(1 - 20 / 30)
-    # |Fx| 10 against 15 at P = 25: 67 % > 50 %: ours fails by (0.667 − 0.5)/0.5
-    assert claims["friction_small"].margin == pytest.approx(1 - (10 / 15) / 0.5)
+    fz_positive = {**runs, -5.0: synthetic(tmp_path / "fz.h5", -5.0, lambda t: 1.0,
+                                           lambda t: 20.0, Fz_of_t=lambda t: 3.0)}
+    assert V.sliding_under_negative_load(fz_positive).margin == pytest.approx(1.0)  # not scored
     assert "−10, −5" in claims["hold"].claim
     lost = {**runs, -10.0: negative(tmp_path, "l", -10.0, lambda t: 20.0 if t < 20 else 0.0)}
     # nothing bonded from t = 20 to 30: 101 of the pull's 181 records, 80/181 bonded
@@ -137,7 +138,6 @@ def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
     assert not V.small_contact(belt).passed  # small, but not non-zero
     only = V.sliding_under_negative_load({-5.0: runs[-5.0]})
     assert only.passed and "not run: P = -10" in only.measured
-    assert V.negative_load_friction({-5.0: runs[-5.0]}).status == "not evaluated"  # no P = 25
 
 
 def test_levitation_friction_needs_very_small_non_zero_friction(tmp_path):

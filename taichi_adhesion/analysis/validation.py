@@ -46,12 +46,9 @@ CLIP = 1.0
 than its tolerance counts as one full failure, not more."""
 
 WINDOW = 10.0       # the final window of the summaries (time units)
-GAMMA_TOL = 0.1     # detaching ball: dD/dt within 10 % of −γ·|P|
-FZ_ZERO = 1e-6      # detached: |mean Fz| over the final window below this
 SETTLE_RATE = 0.05  # "settled": |dD_ind/dt| below this over the last 2 units of loading
 SADDLE_DEPTH = 1.0  # P = −10: |D_ind| at the end of the load below this
 SADDLE = (-15.0, -5.0)  # the zero-depth load P0 lies in this interval (the paper: ≈ −10)
-SMALL_FRICTION = 0.5    # regime 3: friction at −10, −5 below half of P = 25's (ours)
 LEVITATION_FRICTION = 0.25  # levitation: "very small": below a quarter of P = 25's (ours)
 NONZERO = 0.01      # "non-zero" friction: at least 1 % of P = 25's (ours)
 STEADY = 0.1        # steady: mean |Fx| over the last window within 10 % of the window before
@@ -275,10 +272,10 @@ SADDLE_SPEC = Spec(
      "normal load changes into \"levitation\" or even to detachment regimes.", _SADDLE))
 HOLD = Spec(
     "hold", "3", f"P = −10, −5: a bonded contact kept through the whole pull (≥ 1 automaton "
-    f"bonded in ≥ {BONDED:.0%} of its records), with mean Fz < 0 over the pull",
-    f"the smallest over the loads of: the bonded margin ((fraction of records bonded − "
-    f"{BONDED:g}) / {1 - BONDED:g}) and −(mean Fz)/|P|", "model text",
-    (_VIDEO_S3, _NEGATIVE_FZ))
+    f"bonded in ≥ {BONDED:.0%} of its records); mean Fz over the pull reported (it equals P once "
+    "the ball rests, Eq. 13: an identity, not scored)",
+    f"the smallest over the loads of the bonded margin ((fraction of records bonded − "
+    f"{BONDED:g}) / {1 - BONDED:g})", "model text", (_VIDEO_S3, _NEGATIVE_FZ))
 SMALL_CONTACT = Spec(
     "small_contact", "3", f"P = −10, −5: the contact is small but non-zero: mean A over the pull "
     f"below P = 25's, with a bonded contact kept (≥ 1 automaton bonded in ≥ {BONDED:.0%} of the "
@@ -297,11 +294,6 @@ CARRIED_SPEC = Spec(
      "particular segment, if these threshold conditions are not satisfied, or shifts this "
      "elastic segment together with the contacting ball surface, moving according to its own "
      "motion.",))
-FRICTION_SMALL = Spec(
-    "friction_small", "3", f"P = −10, −5: friction non-zero but small: mean |Fx| over the pull "
-    f"between {NONZERO:.0%} and {SMALL_FRICTION:.0%} of P = 25's",
-    f"the smallest over the loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
-    f"1 − f/({SMALL_FRICTION:g}·f25)), f the mean |Fx|", "ours", _LEVITATION)
 LEVITATION = Spec(
     "levitation", "3", "levitation (D_ind < 0 at the end of the load, a bonded contact kept "
     f"through the pull; between the saddle and the detachment threshold): friction very small but non-zero: "
@@ -309,12 +301,11 @@ LEVITATION = Spec(
     f"the smallest over the levitating loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
     f"1 − f/({LEVITATION_FRICTION:g}·f25))", "model text", _LEVITATION)
 DETACH = Spec(
-    "detach", "4", f"P = −45, −50: the ball detaches: D_ind falls at −γ|P| (the rate over the "
-    f"last {WINDOW:g} time units within {GAMMA_TOL:.0%}), no contact over that window (A → 0), "
-    f"|mean Fz| there < {FZ_ZERO:g} (Fz → 0)",
-    f"the smallest over the loads of: 1 − |rate + γ|P|| / ({GAMMA_TOL:g}·γ|P|); (start of the "
-    f"window − last time with contact) / {WINDOW:g}, within ±1; 1 − |Fz| / {FZ_ZERO:g}",
-    "model text",
+    "detach", "4", f"P = −45, −50: the ball detaches: no contact over the last {WINDOW:g} time "
+    "units (A → 0); the rate of D_ind and Fz there reported (a free ball rises at −γ|P| with "
+    "Fz = 0, Eq. 13: identities, not scored)",
+    f"the smallest over the loads of (start of the window − last time with contact) / "
+    f"{WINDOW:g}, within ±1", "model text",
     ("This fact is especially clear from the subplot (d), where red and yellow curves, after a "
      "short transient process, diverge to infinity.",
      "Simultaneously with the deviation of the ball from the surface, the contact area quickly "
@@ -478,7 +469,7 @@ def sliding_under_negative_load(runs: dict[float, Run], loads=(-10.0, -5.0)) -> 
         _, Fz = _series(run, "Fz")
         bonded = bonded_margin(run)
         fz = float(Fz[pull].mean())
-        margins.append(min(bonded, -fz / abs(p)))
+        margins.append(bonded)
         parts.append(f"P = {p:g}: bonded in {bonded_fraction(run):.0%} of the pull's records "
                      f"(margin {bonded:+.2f}), mean Fz = {fz:.1f}")
     return HOLD.result("; ".join(parts) + _missing(missing), min(margins))
@@ -518,15 +509,6 @@ def _friction_band(spec: Spec, runs: dict[float, Run], loads: Sequence[float], h
                        margin)
 
 
-def negative_load_friction(runs: dict[float, Run], loads=(-10.0, -5.0),
-                           reference: float = 25.0) -> Claim:
-    present, missing = _loads(runs, loads)
-    if not present or reference not in runs:
-        return FRICTION_SMALL.not_evaluated(f"needs P = {reference:g} and one of "
-                                            f"{', '.join(f'{p:g}' for p in loads)}")
-    return _friction_band(FRICTION_SMALL, runs, present, SMALL_FRICTION, reference, _missing(missing))
-
-
 def levitation_friction(runs: dict[float, Run], reference: float = 25.0) -> Claim:
     levitating = sorted(p for p in runs if p < 0 and summarise(runs[p], WINDOW).D_load < 0
                         and keeps_bonded(runs[p]))
@@ -548,14 +530,11 @@ def detachment(runs: dict[float, Run], loads=(-45.0, -50.0)) -> Claim:
         s = summarise(run, WINDOW)
         gamma = float(run.parameters["model"]["ball"]["gamma"])
         expected = -gamma * abs(p)
-        rate = 1.0 - abs(s.D_rate_slide - expected) / (GAMMA_TOL * abs(expected))
         t, A = _series(run, "contact_length")
         start = t[-1] - WINDOW
         with_contact = t[A > 0]
         last = float(with_contact[-1]) if len(with_contact) else -math.inf
-        gone = float(np.clip((start - last) / WINDOW, -1.0, 1.0))
-        fz = max(1.0 - abs(s.Fz_slide) / FZ_ZERO, -1.0)  # floored: a held ball misses by ~1e5
-        margins.append(min(rate, gone, fz))
+        margins.append(float(np.clip((start - last) / WINDOW, -1.0, 1.0)))
         parts.append(f"P = {p:g}: last contact at t = {last:.1f}, dD/dt = {s.D_rate_slide:.3f} "
                      f"(−γ|P| = {expected:g}), final Fz = {s.Fz_slide:.2g}")
     return DETACH.result("; ".join(parts) + _missing(missing), min(margins))
@@ -791,7 +770,7 @@ def slab_flat(runs: dict[float, Run]) -> Claim:
 CHECKS: tuple[tuple[Spec, Callable[[dict[float, Run]], Claim]], ...] = (
     (GROW, positive_loads), (SETTLED, settled), (SADDLE_DEPTH_SPEC, saddle_depth),
     (SADDLE_SPEC, saddle), (HOLD, sliding_under_negative_load), (SMALL_CONTACT, small_contact),
-    (FRICTION_SMALL, negative_load_friction), (LEVITATION, levitation_friction),
+    (LEVITATION, levitation_friction),
     (DETACH, detachment), (STEADY_SPEC, steady_friction), (TAU, shear_stress),
     (CARRIED_SPEC, carried), (FAR_FIELD, far_field), (FAR_RATIO_SPEC, far_field_ratio),
     (SLAB_SIZE_SPEC, slab_size), (SLAB_FLAT, slab_flat))
@@ -1169,7 +1148,7 @@ def evaluate_fields(directory: str | Path) -> list[Claim]:
 
 
 SPECS: tuple[Spec, ...] = (GROW, SETTLED, SADDLE_DEPTH_SPEC, SADDLE_SPEC, HOLD, SMALL_CONTACT,
-                           FRICTION_SMALL, LEVITATION, DETACH, STEADY_SPEC, TAU, CARRIED_SPEC,
+                           LEVITATION, DETACH, STEADY_SPEC, TAU, CARRIED_SPEC,
                            FAR_FIELD, FAR_RATIO_SPEC, SLAB_SIZE_SPEC, SLAB_FLAT,
                            *(c.spec for c in FIELD_CHECKS))
 """Every claim, in report order (``evaluate`` then ``evaluate_fields``)."""
@@ -1240,6 +1219,13 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
     ("regime 3 (contact)", "—", "new: `carried`, the paper's rule that bonded segments move "
      "with the ball: ≥ half the capture belt bonded and moving at ≥ 0.5 Vx, and the top row "
      "inside the contact at ≥ 0.5 Vx"),
+    ("regime 3", "`friction_small`: P = −10, −5: mean |Fx| between 1 % and 50 % of P = 25's "
+     "(ours; the same sentence as `levitation`, looser)", "dropped: the stricter `levitation` "
+     "stands"),
+    ("regime 3, 4", "`hold` scored mean Fz < 0; `detach` scored the rate −γ|P| and |Fz| < 1e-6",
+     "reported, not scored: identities of Eq. 13 once the ball is at rest or free (they stay as "
+     "sanity tests: tests/test_stability.py, a detached ball rises at γ|P|); `hold` scores the bonded contact, `detach` the "
+     "contact lost"),
     ("regime 6 (Fig. 3)", "—", "new: `far_field_ratio`, the far field at most 0.1 × the speed "
      "of the band within 0.5 R of the ball (a slab at rest everywhere does not pass)"),
     ("regime 6 (Fig. 5)", "`fig5_pairs`, `fig5_maxima` on the fastest snapshot of the lift "
