@@ -38,7 +38,8 @@ def front_positions(space_time: np.ndarray, x: np.ndarray, level: float = 0.5,
     m = np.asarray(space_time, dtype=np.float64)
     x = np.asarray(x, dtype=np.float64)
     if m.ndim != 2 or x.shape != (m.shape[1],) or len(x) < 2:
-        raise ValueError(f"the map must be [T, X] with x of shape [X >= 2], got {m.shape}, {x.shape}")
+        raise ValueError(f"the map must be [T, X] with x of shape [X >= 2], got {m.shape}, "
+                         f"{x.shape}")
     if edge not in EDGES:
         raise ValueError(f"edge = {edge!r} is invalid: one of {', '.join(EDGES)}")
     if np.any(np.diff(x) <= 0):

@@ -224,7 +224,8 @@ def _washboard(t: np.ndarray, f: np.ndarray, v: float, spacing: float) -> tuple[
 def _uniform(t: np.ndarray, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     t, force = np.asarray(t, dtype=np.float64), np.asarray(force, dtype=np.float64)
     if t.ndim != 1 or t.shape != force.shape or len(t) < 8:
-        raise ValueError(f"t and force must be 1-D of one length >= 8, got {t.shape}, {force.shape}")
+        raise ValueError(f"t and force must be 1-D of one length >= 8, got {t.shape}, "
+                         f"{force.shape}")
     dt = np.diff(t)
     if not (np.all(dt > 0) and np.ptp(dt) <= 1e-6 * np.median(dt)):
         raise ValueError("t must be uniformly sampled (one record interval)")
