@@ -132,6 +132,13 @@ class Scene:
     def with_load(self, load: float) -> "Scene":
         return dataclasses.replace(self, load=load)
 
+    def with_vx(self, vx: float) -> "Scene":
+        """The scene with every pull phase at speed ``vx`` (SceneError if it has none)."""
+        if not any(p.ball == "pull" for p in self.phases):
+            _fail(f"scene {self.name!r}", "vx", vx, "the scene has no pull phase")
+        return dataclasses.replace(self, phases=tuple(
+            dataclasses.replace(p, vx=vx) if p.ball == "pull" else p for p in self.phases))
+
     def truncated(self, t_end: float) -> "Scene":
         """The scene cut at t_end (the last phase shortened, later ones dropped)."""
         if not (_number(t_end) and t_end > 0):

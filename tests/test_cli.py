@@ -206,8 +206,34 @@ def test_sweep_skips_complete_runs(env, tmp_path):
                for f in files)
 
 
+def test_run_vx_sets_the_pull_speed_and_records_it(env, tmp_path):
+    """`run --vx V`: every pull phase at V, in the file's scene tree and in the ball's motion;
+    friction_signal reads the speed back; a resumed run refuses it."""
+    toml = tmp_path / "v.toml"
+    toml.write_text('[scene]\nname = "v"\nrecord_every = 2\n[[phase]]\nname = "relax"\n'
+                    'duration = 0.2\n[[phase]]\nname = "pull"\nduration = 0.4\nball = "pull"\n'
+                    'vx = 1.0\n')
+    out = tmp_path / "v.h5"
+    res = cli(env, "run", "--scene", str(toml), "--vx", "2.5", "--out", str(out), *SMALL)
+    assert res.returncode == 0, res.stderr
+    run = open_run(out)
+    assert run.parameters["scene"]["phases"]["01"]["vx"] == 2.5
+    assert run.parameters["scene"]["phases"]["00"]["vx"] == 0.0
+    assert run.observables["ball_velocity"].value[-1, 0] == pytest.approx(2.5)
+    from taichi_adhesion.analysis.stickslip import friction_signal
+    t, friction, v, spacing = friction_signal(run)
+    assert v == 2.5 and spacing == 1.0 and len(t) == 11 and t[0] == pytest.approx(0.2)
+    res = cli(env, "run", "--resume", str(out), "--vx", "1", timeout=120)
+    assert res.returncode == 2 and "--vx cannot change a resumed run" in res.stderr, res.stderr
+
+
 @pytest.mark.parametrize("args,match", [
     (["run", "--load", "heavy", "--out", "x.h5"], "--load must be a number"),
+    (["run", "--vx", "fast", "--out", "x.h5"], "--vx must be a number, got 'fast'"),
+    (["run", "--vx", "0", "--out", "{tmp}/x.h5"],
+     "vx = 0.0 is invalid: a 'pull' phase needs vx != 0"),
+    (["run", "--scene", "indent", "--vx", "2", "--out", "{tmp}/x.h5"],
+     "scene 'indent': vx = 2.0 is invalid: the scene has no pull phase"),
     (["run", "--dt", "-0.01", "--out", "{tmp}/x.h5"], "Numerics.dt = -0.01"),
     (["run", "--arch", "tpu", "--out", "{tmp}/x.h5"], "arch = 'tpu' is invalid"),
     (["run", "--scene", "moon", "--out", "{tmp}/x.h5"], "unknown scene 'moon'"),
@@ -289,7 +315,8 @@ def test_export_xdmf_and_xyz(env, tmp_path):
 
 def test_help_documents_every_flag(env):
     res = cli(env, "run", "--help")
-    for flag in ("--load", "--scene", "--t-end", "--dt", "--arch", "--precision", "--out", "--set"):
+    for flag in ("--load", "--vx", "--scene", "--t-end", "--dt", "--arch", "--precision", "--out",
+                 "--set"):
         assert flag in res.stdout
 
 

@@ -24,6 +24,15 @@ def test_truncated_cuts_and_extends():
     assert s.duration == pytest.approx(100.0)
 
 
+def test_with_vx_sets_every_pull_phase():
+    s = paper().with_vx(-2.5)
+    assert [p.vx for p in s.phases] == [0.0, 0.0, -2.5] and s.to_dict()["phases"][2]["vx"] == -2.5
+    with pytest.raises(SceneError, match="scene 'indent': vx = 2.0 is invalid: .*no pull phase"):
+        builtin("indent").with_vx(2.0)
+    with pytest.raises(SceneError, match="vx = 0.0 is invalid: a 'pull' phase needs vx != 0"):
+        paper().with_vx(0.0)
+
+
 @pytest.mark.parametrize("kw,match", [
     (dict(name="a", duration=0.0), "duration = 0.0"),
     (dict(name="a", duration=1.0, ball="fly"), "ball = 'fly'"),

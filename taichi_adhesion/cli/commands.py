@@ -28,6 +28,9 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default=None,
                    help=f"parameter set: {', '.join(PRESETS)} (default: {DEFAULT}, presets.DEFAULT; "
                         f"paper: the published values; docs/model.md)")
+    p.add_argument("--vx", type=number("--vx"), default=None,
+                   help="pull speed of every pull phase (non-zero; default: the scene's, "
+                        "1 in paper)")
     p.add_argument("--t-end", type=number("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
     p.add_argument("--dt", type=number("--dt"), default=None, help="time step (default 0.02)")
@@ -41,8 +44,8 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output")
 
 
-_MODEL_FLAGS = {"scene": "--scene", "preset": "--preset", "t_end": "--t-end", "dt": "--dt",
-                "settings": "--set", "load": "--load"}
+_MODEL_FLAGS = {"scene": "--scene", "preset": "--preset", "vx": "--vx", "t_end": "--t-end",
+                "dt": "--dt", "settings": "--set", "load": "--load"}
 """Flags that define a run (which ``run --resume`` takes from the file instead)."""
 
 
@@ -139,6 +142,8 @@ def _model(args) -> tuple:
     load = getattr(args, "load", None)
     try:
         scene, overrides = resolve(args.scene or "paper", load)
+        if args.vx is not None:
+            scene = scene.with_vx(args.vx)
     except SceneError as e:
         raise UsageError(str(e)) from None
     groups = grouped(args.settings, overrides)

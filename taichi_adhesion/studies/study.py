@@ -254,10 +254,7 @@ def _apply(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> tuple
             raise ValueError(f"{key} = {value!r} is invalid: scene keys are {', '.join(SCENE_KEYS)}")
         (changes if group == "scene" else groups.setdefault(group, {}))[name] = value
     if "vx" in changes:
-        if not any(p.ball == "pull" for p in scene.phases):
-            raise ValueError(f"scene.vx = {changes['vx']!r} is invalid: scene {scene.name!r} has no pull phase")
-        scene = dataclasses.replace(scene, phases=tuple(
-            dataclasses.replace(p, vx=changes["vx"]) if p.ball == "pull" else p for p in scene.phases))
+        scene = scene.with_vx(changes["vx"])
     scene = dataclasses.replace(scene, **{k: v for k, v in changes.items() if k not in ("vx", "t_end")})
     if "t_end" in changes:
         scene = scene.truncated(changes["t_end"])
