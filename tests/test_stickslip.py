@@ -87,6 +87,21 @@ def test_the_washboard_is_reported_apart_and_is_not_stick_slip():
     assert other.washboard[0].amplitude < 1e-3
 
 
+def test_a_washboard_of_two_falls_per_spacing_is_not_stick_slip():
+    """Two falls per spacing (0.46 a and 0.54 a, adding up to a): the lattice's; the must-fail
+    case: the same shape stretched to 1.5 a is stick–slip."""
+    def shape(length):
+        x = T / length
+        return np.sin(2 * np.pi * x) + 2.0 * np.sin(4 * np.pi * x + 0.5) + noise(0.002)
+
+    r = ss.analyse(T, shape(A), V, A)
+    assert r.classification == "steady" and len(r.intervals) > 350 and r.lattice.all()
+    assert np.allclose(np.sort(np.unique(np.round(r.slips, 2))), [0.46, 0.54], atol=0.02)
+    stretched = ss.analyse(T, shape(1.5 * A), V, A)
+    assert stretched.classification == "periodic" and not stretched.lattice.any()
+    assert stretched.period == pytest.approx(0.75 * A / V, rel=1e-3)
+
+
 def test_bad_input_is_refused():
     with pytest.raises(ValueError, match="uniformly sampled"):
         ss.analyse(np.r_[T[:10], T[11:]], np.r_[CLEAN[:10], CLEAN[11:]], V, A)

@@ -6,9 +6,12 @@ apart, and a classification steady / periodic / irregular, also at ×0.5 and ×2
 An event is a fall of the force by more than ``h`` from a running maximum, ended when the force
 rises by more than ``h`` again (a zigzag with hysteresis ``h``: noise smaller than ``h`` neither
 makes an event nor splits one); its time is the maximum's, refined by a parabola through the
-three samples there. The interval before an event times the speed is its slip b = V·Δt; a slip
-within ``lattice_tolerance``·a of n·a, n = 1 … LATTICE_MULTIPLES, is the lattice's washboard,
-not stick–slip. Classes: *steady* — fewer than ``min_events`` stick–slip intervals; *periodic*
+three samples there. The interval before an event times the speed is its slip b = V·Δt. The
+lattice's washboard repeats every spacing a, with one fall or several in it: an interval is the
+lattice's when its slip is within ``lattice_tolerance``·a of n·a, n = 1 … LATTICE_MULTIPLES (a
+fall every n spacings), or when it lies in a run of 2 … LATTICE_EVENTS consecutive slips that
+add up to a within that tolerance (several falls per spacing); the other intervals are
+stick–slip. Classes: *steady* — fewer than ``min_events`` stick–slip intervals; *periodic*
 — their coefficient of variation below ``cv_periodic``; *irregular* — otherwise.
 """
 from __future__ import annotations
@@ -48,6 +51,11 @@ shifts its spacing by a few per cent."""
 LATTICE_MULTIPLES = 3
 """Slips of 1 … 3 spacings can be the washboard's; beyond that any slip lies within ±0.1 a of
 some multiple one time in five, so a multiple says nothing of the lattice."""
+
+LATTICE_EVENTS = 4
+"""Up to 4 falls in one spacing are the washboard's: the default preset's Fx at P = 25,
+Vx = 1 (a slab of 80 × 14, docs/friction.md) falls 3–4 times per spacing, slips of 0.08–0.6 a
+adding up to a. A periodic stick–slip of b = 1.5 a is no run of slips adding up to a."""
 
 PEAK_BINS = 2
 """Half-width in bins of a spectral line: the Hann window's main lobe spans ±2 bins."""
@@ -91,7 +99,7 @@ class WashboardLine:
 @dataclass(frozen=True)
 class StickSlip:
     """What :func:`analyse` finds. Arrays: ``times`` and ``drops`` per event; ``intervals``,
-    ``slips`` (V·interval) and ``lattice`` (a lattice multiple) per interval before events 1…."""
+    ``slips`` (V·interval) and ``lattice`` (the lattice's) per interval before events 1…."""
 
     classification: str
     noise: float
@@ -112,7 +120,7 @@ class StickSlip:
 
     @property
     def stick_slip_drops(self) -> np.ndarray:
-        """The drops of the events whose slip is no lattice multiple."""
+        """The drops of the events whose slip is not the lattice's."""
         return self.drops[1:][~self.lattice]
 
     @property
@@ -150,11 +158,12 @@ def _cv(x: np.ndarray) -> float:
 
 
 def noise_level(force: np.ndarray) -> float:
-    """The white noise's standard deviation, from the median absolute deviation of the first
-    differences (a difference of two samples has √2 σ): rare large falls, a ramp and a slow
-    drift do not count. Correlated noise is underestimated: pass a steady run's σ instead."""
-    d = np.diff(np.asarray(force, dtype=np.float64))
-    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(2.0))
+    """The white noise's standard deviation, from the median absolute deviation of the second
+    differences (f[i−1] − 2f[i] + f[i+1] has √6 σ): rare large falls, ramps and a signal smooth
+    over a few samples do not count. Correlated noise is underestimated: pass a steady run's σ
+    instead."""
+    d = np.diff(np.asarray(force, dtype=np.float64), 2)
+    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0))
 
 
 def _detrended(force: np.ndarray) -> np.ndarray:
@@ -191,6 +200,18 @@ def _peak_time(t: np.ndarray, f: np.ndarray, i: int) -> float:
     curvature = y0 - 2.0 * y1 + y2
     shift = 0.5 * (y0 - y2) / curvature if curvature < 0 else 0.0
     return float(t[i] + np.clip(shift, -0.5, 0.5) * (t[1] - t[0]))
+
+
+def _lattice(slips: np.ndarray, tolerance: float) -> np.ndarray:
+    """Which slips (in spacings) are the lattice's: n = 1 … LATTICE_MULTIPLES spacings, or one
+    of a run of up to LATTICE_EVENTS consecutive slips adding up to one spacing."""
+    n = np.rint(slips)
+    out = (n >= 1) & (n <= LATTICE_MULTIPLES) & (np.abs(slips - n) <= tolerance)
+    ends = np.concatenate([[0.0], np.cumsum(slips)])
+    for m in range(2, LATTICE_EVENTS + 1):
+        for j in np.flatnonzero(np.abs(ends[m:] - ends[:-m] - 1.0) <= tolerance):
+            out[j:j + m] = True
+    return out
 
 
 def _spectrum(f: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -250,9 +271,7 @@ def analyse(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
     drops = np.array([f[i] - f[j] for i, j in falls])
     intervals = np.diff(times)
     slips = abs(v) * intervals
-    n = np.rint(slips / spacing)
-    lattice = (n >= 1) & (n <= LATTICE_MULTIPLES) & \
-        (np.abs(slips / spacing - n) <= thresholds.lattice_tolerance)
+    lattice = _lattice(slips / spacing, thresholds.lattice_tolerance)
     freqs, power, _ = _spectrum(f, t[1] - t[0])
     peak = float(freqs[np.argmax(power)])
     counted = intervals[~lattice]
