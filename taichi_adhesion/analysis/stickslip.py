@@ -228,9 +228,10 @@ def _line_fraction(freqs: np.ndarray, power: np.ndarray, f0: float) -> float:
     return float(power[max(0, k - PEAK_BINS):k + PEAK_BINS + 1].sum() / total) if total else 0.0
 
 
-def _washboard(t: np.ndarray, f: np.ndarray, v: float, spacing: float) -> tuple[WashboardLine, ...]:
+def _washboard(t: np.ndarray, f: np.ndarray, v: float, spacing: float,
+               spectrum: tuple[np.ndarray, np.ndarray, np.ndarray]) -> tuple[WashboardLine, ...]:
     dt = t[1] - t[0]
-    freqs, power, window = _spectrum(f, dt)
+    freqs, power, window = spectrum
     lines = []
     for k in range(1, WASHBOARD_HARMONICS + 1):
         fk = k * abs(v) / spacing
@@ -272,7 +273,8 @@ def analyse(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
     intervals = np.diff(times)
     slips = abs(v) * intervals
     lattice = _lattice(slips / spacing, thresholds.lattice_tolerance)
-    freqs, power, _ = _spectrum(f, t[1] - t[0])
+    spectrum = _spectrum(f, t[1] - t[0])
+    freqs, power, _ = spectrum
     peak = float(freqs[np.argmax(power)])
     counted = intervals[~lattice]
     if len(counted) < thresholds.min_events:
@@ -280,7 +282,7 @@ def analyse(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
     else:
         kind = "periodic" if _cv(counted) < thresholds.cv_periodic else "irregular"
     return StickSlip(kind, sigma, h, times, drops, intervals, slips, lattice, peak,
-                     _line_fraction(freqs, power, peak), _washboard(t, f, v, spacing),
+                     _line_fraction(freqs, power, peak), _washboard(t, f, v, spacing, spectrum),
                      spacing / (abs(v) * (t[1] - t[0])))
 
 
