@@ -1,0 +1,96 @@
+"""The slab's elastic constants (taichi_adhesion/analysis/mechanics.py, issue 22 item 1)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from taichi_adhesion import reference
+from taichi_adhesion.analysis import mechanics as m
+from taichi_adhesion.params import ModelParams
+from taichi_adhesion.presets import preset
+
+EXACT = 1e-12
+"""The Born sum of first-shell springs: a few terms in double precision."""
+
+DIFFERENCE = 1e-6
+"""Second differences at STRAIN = 1e-4: truncation ~ STRAIN² ~ 1e-8 relative, round-off of the
+energy sums ~ 1e-16·|e|/(STRAIN²·C·A0) ≲ 1e-7 (measured: 3e-7 on paper, 5e-9 on sliding)."""
+
+
+def springs(k: float, a: float = 1.0) -> ModelParams:
+    """Only first-neighbour harmonic bonds: no Eq. 2 repulsion (C = 0), no attraction."""
+    return ModelParams().replace(pair={"C": 0.0, "attraction": "off"}, bonds={"K0": k, "a": a})
+
+
+@pytest.mark.parametrize("method", [m.born, m.strained])
+def test_central_springs_match_the_analytic_lattice(method):
+    k, a = 3.0, 1.3
+    got = method(springs(k, a), a)
+    want = m.central_springs(k, a, 0.1)
+    tol = EXACT if method is m.born else DIFFERENCE
+    assert got.lam == pytest.approx(math.sqrt(3) * k / 4, rel=tol)
+    assert got.mu == pytest.approx(math.sqrt(3) * k / 4, rel=tol)
+    assert got.contact_modulus == pytest.approx(2 * k / math.sqrt(3), rel=tol)
+    assert got.poisson_2d == pytest.approx(1 / 3, rel=tol)
+    assert got.poisson == pytest.approx(1 / 4, rel=tol)
+    assert got.density == pytest.approx(0.1 / (math.sqrt(3) / 2 * a**2), rel=EXACT)
+    assert got.shear_speed == pytest.approx(want.shear_speed, rel=tol)
+    assert got.longitudinal_speed == pytest.approx(math.sqrt(3) * got.shear_speed, rel=tol)
+
+
+def test_a_wrong_spring_constant_is_caught():
+    """The analytic check fails, by the expected factor, when the lattice has twice the spring."""
+    got = m.born(springs(2.0), 1.0)
+    want = m.central_springs(1.0, 1.0, 0.1)
+    assert got.contact_modulus / want.contact_modulus == pytest.approx(2.0, rel=EXACT)
+    assert got.shear_speed / want.shear_speed == pytest.approx(math.sqrt(2.0), rel=EXACT)
+    assert not math.isclose(got.mu, want.mu, rel_tol=0.1)
+
+
+def test_springs_alone_are_at_rest_at_their_length():
+    assert m.equilibrium_spacing(springs(1.0, 1.3)) == pytest.approx(1.3, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["paper", "sliding"])
+def test_the_two_methods_agree_on_a_preset(name):
+    p = preset(name)
+    s = m.equilibrium_spacing(p)
+    assert abs(m.pressure(p, s)) < 1e-10 * p.pair.C
+    a, b = m.born(p, s), m.strained(p, s)
+    assert b.lam == pytest.approx(a.lam, rel=DIFFERENCE)
+    assert b.mu == pytest.approx(a.mu, rel=DIFFERENCE)
+    assert a.poisson_2d == pytest.approx(1 / 3, rel=EXACT)  # the Cauchy relation λ = μ
+
+
+def test_a_prestressed_spacing_is_seen_by_the_strained_patch_only():
+    """Off the zero-pressure spacing the energy's second difference carries the prestress:
+    W'' = σ0:(ε·ε) + C:εε, so the simple shear reads μ − P/2 where the Born sum reads μ."""
+    p = preset("sliding")
+    s = 1.02 * m.equilibrium_spacing(p)
+    pressure = m.pressure(p, s)
+    assert pressure < -0.1  # stretched: in tension
+    a, b = m.born(p, s), m.strained(p, s)
+    assert b.mu - a.mu == pytest.approx(-pressure / 2, rel=1e-4)
+    assert b.lam == pytest.approx(a.lam, rel=DIFFERENCE)
+
+
+def test_the_pair_potential_is_the_reference_oracle_s():
+    """φ and φ' against reference.py's shifted-force Gaussians; φ'' against a difference of φ'."""
+    p = ModelParams().replace(pair={"attraction": "direct"})
+    r = np.linspace(0.5, 35.0, 2000)
+    rep = reference._gaussian_sf(r, p.pair.C, p.pair.c, p.pair.repulsion_cutoff)
+    att = reference._gaussian_sf(r, -p.pair.D, p.pair.d, p.pair.attraction_cutoff)
+    u, du, d2u = m.radial(p, r, np.zeros(len(r), bool))
+    np.testing.assert_allclose(u, rep[0] + att[0], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(-du, rep[1] + att[1], rtol=1e-12, atol=1e-15)
+    h = 1e-5
+    inside = np.abs(r - p.pair.repulsion_cutoff) > h  # φ'' jumps at the cutoff
+    fd = (m.radial(p, r + h, r < 0)[1] - m.radial(p, r - h, r < 0)[1]) / (2 * h)
+    np.testing.assert_allclose(d2u[inside], fd[inside], rtol=1e-6, atol=1e-9)
+
+
+def test_eq5_bonds_are_refused():
+    with pytest.raises(ValueError, match="harmonic"):
+        m.born(ModelParams().replace(bonds={"model": "eq5"}), 1.0)
