@@ -8,6 +8,7 @@ import pytest
 
 from taichi_adhesion import reference
 from taichi_adhesion.analysis import mechanics as m
+from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.presets import preset
 
@@ -94,3 +95,10 @@ def test_the_pair_potential_is_the_reference_oracle_s():
 def test_eq5_bonds_are_refused():
     with pytest.raises(ValueError, match="harmonic"):
         m.born(ModelParams().replace(bonds={"model": "eq5"}), 1.0)
+
+
+def test_the_bulk_spacing_of_a_uniformly_stretched_slab_is_its_spacing():
+    lat = triangular(ModelParams().slab)
+    x = 1.25 * lat.positions
+    x[lat.row == lat.row.max()] *= 1.5  # a distorted top row lies outside the bulk
+    assert m.bulk_spacing(x, lat.bond_pairs()) == pytest.approx(1.25, rel=1e-12)

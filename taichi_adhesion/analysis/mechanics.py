@@ -215,3 +215,14 @@ def central_springs(k: float, spacing: float, mass: float) -> Elastic:
     λ = μ = √3·k/4, so E* = 2k/√3, ν_2D = 1/3, ν = 1/4."""
     return Elastic(spacing=spacing, mass=mass, lam=math.sqrt(3.0) * k / 4.0,
                    mu=math.sqrt(3.0) * k / 4.0)
+
+
+def bulk_spacing(positions: np.ndarray, pairs: np.ndarray, inner: float = 0.5) -> float:
+    """The median bond length of a slab's bulk: bonds (``pairs``, shape [n, 2]) with both ends in
+    the middle ``inner`` fraction of its width and of its height."""
+    lo, hi = positions.min(axis=0), positions.max(axis=0)
+    margin = 0.5 * (1.0 - inner) * (hi - lo)
+    inside = np.all((positions > lo + margin) & (positions < hi - margin), axis=1)
+    keep = inside[pairs[:, 0]] & inside[pairs[:, 1]]
+    d = positions[pairs[keep, 0]] - positions[pairs[keep, 1]]
+    return float(np.median(np.hypot(d[:, 0], d[:, 1])))
