@@ -6,12 +6,15 @@ Per distinct slab (presets sharing slab, Eq. 2 and bonds share a row): the zero-
 s0 of the infinite triangular lattice, λ, μ by the Born sum and by the strained patch
 (taichi_adhesion/analysis/mechanics.py), their relative difference, and the derived E*, ν, ν_2D,
 ρ, c_s, c_l. Unless --no-slab, also the bulk spacing of the minimised slab (the engine's FIRE,
-cached by simulate/equilibrium.py) and the lattice's pressure at that spacing.
+cached by simulate/equilibrium.py) and the lattice's pressure at that spacing, and the wave
+speeds of a central-spring lattice measured from a pulse in the engine (pulse_speeds).
 """
 from __future__ import annotations
 
 import argparse
 import datetime
+import math
+import os
 import platform
 import time
 from pathlib import Path
@@ -42,35 +45,99 @@ def slab_spacing(params: ModelParams, threads: int) -> float:
     return m.bulk_spacing(relaxed_slab(params), triangular(params.slab).bond_pairs())
 
 
+PULSE_SLAB = {"columns": 100, "rows": 116, "anchor": "free"}
+"""The pulse's slab: its edges' reflections reach the probes after the pulse's peak."""
+RADII = (12.0, 24.0)
+"""The probes' distances from the source."""
+WIDTH = 3.0
+"""The source's Gaussian width."""
+
+
+def pulse_speeds(k: float, eta: float = 0.0, steps: int = 900,
+                 threads: int = 2) -> tuple[float, float]:
+    """(c_l, c_s) of a central-spring lattice (bonds K0 = k only, on PULSE_SLAB) from a pulse:
+    v_x = 1e-3·exp(−|x − x0|²/WIDTH²) at its centre at t = 0, c_l from v_x's arrival at RADII
+    along x, c_s along y (front_speed). ``eta`` > 0 adds the Eq. 9–10 dissipation."""
+    import numpy as np
+
+    import taichi_adhesion as ta
+
+    ta.runtime.init(threads=threads)
+    p = ModelParams().replace(pair={"C": 0.0, "attraction": "off"}, bonds={"K0": k},
+                              slab=PULSE_SLAB,
+                              dissipation={"eta": eta})
+    with ta.Simulation(p) as sim:
+        sim.set_terms(["bonds"] + (["dissipation"] if eta > 0 else []))
+        x = sim.positions
+        x0 = x[np.argmin(np.hypot(*(x - x.mean(axis=0)).T))]
+        v = np.zeros_like(x)
+        v[:, 0] = 1e-3 * np.exp(-np.sum((x - x0) ** 2, axis=1) / WIDTH**2)
+        sim.set_state(x, v)
+        probes = [[int(np.argmin(np.hypot(*(x - x0 - r * e).T))) for r in RADII]
+                  for e in (np.array([1.0, 0.0]), np.array([0.0, 1.0]))]
+        times, record = np.empty(steps), np.empty((steps, 2, len(RADII)))
+        for n in range(steps):
+            sim.step(1)
+            times[n], record[n] = sim.time, sim.velocities[probes, 0]
+    return tuple(m.front_speed(times, np.hypot(*(x[q] - x0).T), record[:, axis])
+                 for axis, q in enumerate(probes))
+
+
+def preset_rows(names: str, p: ModelParams, slab: bool, threads: int) -> tuple[str, str, str]:
+    """The presets' rows of the constants, damping and minimised-slab tables."""
+    s0 = m.equilibrium_spacing(p)
+    a, b = m.born(p, s0), m.strained(p, s0)
+    diff = max(abs(b.lam / a.lam - 1), abs(b.mu / a.mu - 1))
+    constants = (f"| {names} | {p.bonds.K0:g} | {s0:.6f} | {a.lam:.6g} | {a.mu:.6g} | "
+                 f"{diff:.1e} | {a.contact_modulus:.6g} | {a.poisson:.4f} | {a.poisson_2d:.4f} | "
+                 f"{a.density:.6g} | {a.shear_speed:.5g} | {a.longitudinal_speed:.5g} |")
+    dv = m.viscosity(p, s0)
+    damping = (f"| {names} | {p.dissipation.eta:g} | {p.dissipation.cv:g} | {dv:.4g} | "
+               f"{math.pi * dv / a.longitudinal_speed:.3g} | {math.pi * dv / a.shear_speed:.3g} |")
+    if not slab:
+        return constants, damping, "| (not measured: --no-slab) | | | | |"
+    s = slab_spacing(p, threads)
+    return constants, damping, (f"| {names} | {s0:.4f} | {s:.4f} ({100 * (s / s0 - 1):+.1f} %) | "
+                                f"{m.pressure(p, s):.4g} | {m.born(p, s).mu:.4g} |")
+
+
+def wave_rows(default: ModelParams, threads: int) -> list[str]:
+    """The pulse's speeds without and with the default dissipation, against the Born speeds."""
+    springs = m.central_springs(1.0, 1.0, default.slab.mass)
+    rows = []
+    for eta in (0.0, default.dissipation.eta):
+        cl, cs = pulse_speeds(1.0, eta, threads=threads)
+        rows.append(f"| {eta:g} | {cl:.4f} ({100 * (cl / springs.longitudinal_speed - 1):+.2f} %) "
+                    f"| {cs:.4f} ({100 * (cs / springs.shear_speed - 1):+.2f} %) |")
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "mechanics.md")
-    ap.add_argument("--no-slab", action="store_true", help="skip the minimised slabs (Taichi)")
+    ap.add_argument("--no-slab", action="store_true",
+                    help="skip what needs Taichi: the minimised slabs and the pulse")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     t0 = time.time()
-    constants, slabs = [], []
-    for names, p in groups().items():
-        s0 = m.equilibrium_spacing(p)
-        a, b = m.born(p, s0), m.strained(p, s0)
-        diff = max(abs(b.lam / a.lam - 1), abs(b.mu / a.mu - 1))
-        constants.append(
-            f"| {names} | {p.bonds.K0:g} | {s0:.6f} | {a.lam:.6g} | {a.mu:.6g} | {diff:.1e} | "
-            f"{a.contact_modulus:.6g} | {a.poisson:.4f} | {a.poisson_2d:.4f} | {a.density:.6g} | "
-            f"{a.shear_speed:.5g} | {a.longitudinal_speed:.5g} |")
-        if not args.no_slab:
-            s = slab_spacing(p, args.threads)
-            slabs.append(f"| {names} | {s0:.4f} | {s:.4f} ({100 * (s / s0 - 1):+.1f} %) | "
-                         f"{m.pressure(p, s):.4g} | {m.born(p, s).mu:.4g} |")
-        print(constants[-1], *slabs[-1:], sep="\n", flush=True)
-    command = "python scripts/mechanics.py" + (" --no-slab" if args.no_slab else "")
+    rows = [preset_rows(names, p, not args.no_slab, args.threads)
+            for names, p in groups().items()]
+    default = ModelParams()
+    waves = ["| (not measured: --no-slab) | | |"] if args.no_slab else wave_rows(default,
+                                                                               args.threads)
+    springs = m.central_springs(1.0, 1.0, default.slab.mass)
     text = TEMPLATE.format(
-        command=command, date=datetime.date.today(), machine=platform.machine(),
-        cores=len(__import__("os").sched_getaffinity(0)), wall=time.time() - t0,
-        strain=m.STRAIN, reach=m.UNCUT_REACH, constants="\n".join(constants),
-        slabs="\n".join(slabs) if slabs else "| (not measured: --no-slab) | | | | |")
+        command="python scripts/mechanics.py" + (" --no-slab" if args.no_slab else ""),
+        date=datetime.date.today(), machine=platform.machine(), cores=os.cpu_count(),
+        wall=time.time() - t0, strain=m.STRAIN, reach=m.UNCUT_REACH,
+        constants="\n".join(r[0] for r in rows), damping="\n".join(r[1] for r in rows),
+        slabs="\n".join(r[2] for r in rows), waves="\n".join(waves),
+        cl=springs.longitudinal_speed, cs=springs.shear_speed,
+        springs_dv=m.viscosity(default, 1.0), mass=default.slab.mass, dt=default.numerics.dt,
+        eta=default.dissipation.eta, cv=default.dissipation.cv, width=WIDTH,
+        radii=" and ".join(f"{r:g}" for r in RADII), **PULSE_SLAB)
     args.out.write_text(text)
-    print(f"wrote {args.out}")
+    print(text)
 
 
 TEMPLATE = """\
@@ -106,6 +173,19 @@ c_s = √(μ/ρ), c_l = √((λ + 2μ)/ρ). Model units throughout.
 |---|---|---|---|---|---|---|---|---|---|---|---|
 {constants}
 
+## Damping (Eqs. 9–10)
+
+The pairwise dissipation f_i = −η·Σ_j (v_i − v_j)·exp(−(r_ij/cv)²) slows a plane wave of
+wavenumber q at the rate D_v·q², D_v = η/(4m)·Σ_j exp(−(r_j/cv)²)·r_j² over the lattice (its
+long-wave limit: `mechanics.viscosity`, tested against reference.py's force), while it oscillates
+at c·q: a wave of speed c is overdamped (rate above 2cq) at wavelengths below π·D_v/c.
+
+| presets | η | cv | D_v | overdamped below (longitudinal) | overdamped below (shear) |
+|---|---|---|---|---|---|
+{damping}
+
+With each preset's η, no wave shorter than these wavelengths propagates: it diffuses.
+
 ## The minimised slab is not the bulk lattice
 
 The constants above are those of an infinite lattice at zero stress. The preset's slab (its own
@@ -117,11 +197,31 @@ width and height. At that spacing the infinite lattice would be under the pressu
 (which carries the prestress and the slab's inhomogeneity). A likely cause, not measured here:
 the attraction's range d = 10 is a third of the slab's thickness, so an automaton of the slab
 feels less cohesion than one of the infinite lattice. Until the slab's own response is measured
-(issue 22, items 1's wave speeds and 2), read the table above as the bulk material's constants.
+(a pulse in the slab itself, issue 22 item 2's indentation), read the table above as the bulk
+material's constants.
 
 | presets | s0 (lattice, P = 0) | minimised slab's bulk spacing | lattice P there | Born μ there |
 |---|---|---|---|---|
 {slabs}
+
+## Wave speeds from a pulse (central-spring lattice)
+
+The engine against the elastic speeds, on the test lattice of the method: first-neighbour springs
+K0 = 1 only (no Eq. 2, no plate), m = {mass:g}, a free {columns} × {rows} slab, dt = {dt:g}. At
+t = 0 a Gaussian velocity pulse v_x ∝ exp(−|x − x0|²/{width:g}²) at the slab's centre; the speed
+is the slope of distance against the arrival time of v_x's peak at {radii} from it: along x
+(longitudinal), along y (shear). Reflections from the edges arrive after the record's peaks.
+Expected (Born):
+c_l = {cl:.4f}, c_s = {cs:.4f}. Without dissipation (η = 0) the residual is that of the 2D
+pulse's changing shape between the two distances (and of lattice dispersion, ~(q·s)²/24 at the
+pulse's width). With the paper's η = {eta:g} (cv = {cv:g}; D_v = {springs_dv:.4g} on this lattice)
+the
+pulse, a few spacings wide, lies far below the overdamped wavelength π·D_v/c: its peak spreads
+by diffusion, and the "speed" read from it, listed as measured, is not a wave speed.
+
+| η | c_l measured | c_s measured |
+|---|---|---|
+{waves}
 """
 
 

@@ -1,7 +1,9 @@
 """The slab's elastic constants (taichi_adhesion/analysis/mechanics.py, issue 22 item 1)."""
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +13,8 @@ from taichi_adhesion.analysis import mechanics as m
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.presets import preset
+
+SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "mechanics.py"
 
 EXACT = 1e-12
 """The Born sum of first-shell springs: a few terms in double precision."""
@@ -102,3 +106,49 @@ def test_the_bulk_spacing_of_a_uniformly_stretched_slab_is_its_spacing():
     x = 1.25 * lat.positions
     x[lat.row == lat.row.max()] *= 1.5  # a distorted top row lies outside the bulk
     assert m.bulk_spacing(x, lat.bond_pairs()) == pytest.approx(1.25, rel=1e-12)
+
+
+def test_a_synthetic_pulse_s_speed_is_read_back():
+    """Gaussian pulses arriving at r/c + a common lag: the slope cancels the lag exactly up to
+    the parabola's interpolation (~1e-4 at 20 samples per pulse width)."""
+    t = np.arange(0.0, 20.0, 0.02)
+    radii = np.array([10.0, 20.0, 30.0])
+    signals = np.exp(-((t[:, None] - radii / 2.5 - 0.7) / 0.4) ** 2)
+    assert m.front_speed(t, radii, signals) == pytest.approx(2.5, rel=1e-4)
+    with pytest.raises(ValueError, match="end"):
+        m.arrival_time(t[:400], signals[:400, 2])  # still rising
+
+
+def test_the_viscosity_is_the_reference_dissipation_s_long_wave_rate():
+    """reference.py's Eq. 9–10 force on an automaton of a plane wave v = cos(q·x)·ŷ, at small
+    q, is −m·D_v·q² (the q⁴ term: ~(q·cv)²/12 ≈ 3e-5 relative at q = 0.01, cv = 2)."""
+    p = preset("sliding")
+    R, _ = m.shells(1.0, p.dissipation.cutoff + 1.0)
+    x = np.vstack([[0.0, 0.0], R])
+    q = 0.01 * np.array([np.cos(0.3), np.sin(0.3)])
+    v = np.zeros_like(x)
+    v[:, 1] = np.cos(x @ q)
+    no_ball = np.zeros(len(x), bool)
+    f = reference.term_forces(p, np.full((len(x), 6), -1), x, v, np.array([0.0, 1e6]), no_ball,
+                              np.zeros_like(x), "dissipation")
+    want = -p.slab.mass * m.viscosity(p, 1.0) * (q @ q)
+    assert f[0, 1] == pytest.approx(want, rel=1e-4)
+    assert abs(f[0, 0]) < 1e-12 * abs(want)
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("mechanics_script", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.slow
+def test_a_pulse_in_the_engine_travels_at_the_born_speeds():
+    """The engine's central-spring lattice (Taichi, ~10 s): c_l and c_s from a pulse's arrival
+    (scripts/mechanics.py). 3 %: the 2D pulse's peak changes shape between the probes (measured
+    −1.1 % and −0.2 %); a wrong modulus (K0 × 2: speeds × √2 = +41 %) is far outside it."""
+    springs = m.central_springs(1.0, 1.0, ModelParams().slab.mass)
+    cl, cs = _script().pulse_speeds(1.0)
+    assert cl == pytest.approx(springs.longitudinal_speed, rel=0.03)
+    assert cs == pytest.approx(springs.shear_speed, rel=0.03)

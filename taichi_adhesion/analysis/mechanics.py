@@ -226,3 +226,33 @@ def bulk_spacing(positions: np.ndarray, pairs: np.ndarray, inner: float = 0.5) -
     keep = inside[pairs[:, 0]] & inside[pairs[:, 1]]
     d = positions[pairs[keep, 0]] - positions[pairs[keep, 1]]
     return float(np.median(np.hypot(d[:, 0], d[:, 1])))
+
+
+def viscosity(params: ModelParams, spacing: float) -> float:
+    """D_v = η/(4m)·Σ_j exp(−(r_j/cv)²)·r_j²: a plane wave of wavenumber q loses velocity at the
+    rate D_v·q² under the Eq. 9–10 dissipation (its long-wave limit, averaged over directions),
+    so a wave of speed c is overdamped at wavelengths below π·D_v/c."""
+    d = params.dissipation
+    R, _ = shells(spacing, d.cutoff)
+    r2 = np.sum(R * R, axis=1)
+    w = np.where(r2 < d.cutoff**2, np.exp(-r2 / d.cv**2), 0.0)  # strictly inside, as Eq. 9's cut
+    return float(d.eta / (4.0 * params.slab.mass) * np.sum(w * r2))
+
+
+def arrival_time(times: np.ndarray, signal: np.ndarray) -> float:
+    """The time of a recorded pulse's peak: the largest sample and a parabola through it and its
+    neighbours (uniform ``times``; a peak at either end is refused)."""
+    j = int(np.argmax(signal))
+    if not 0 < j < len(signal) - 1:
+        raise ValueError(f"the pulse peaks at the record's {'start' if j == 0 else 'end'}: "
+                         f"record longer or from farther away")
+    a, b, c = signal[j - 1:j + 2]
+    return float(times[j] + 0.5 * (a - c) / (a - 2.0 * b + c) * (times[j + 1] - times[j]))
+
+
+def front_speed(times: np.ndarray, radii: np.ndarray, signals: np.ndarray) -> float:
+    """The speed of a pulse from its arrival at several distances from the source: the slope of
+    distance against arrival time (least squares; ``signals`` shape [len(times), len(radii)]).
+    Slopes, not r/t, so that the source's width and the 2D wave's lagging peak cancel."""
+    arrivals = [arrival_time(times, signals[:, q]) for q in range(len(radii))]
+    return float(np.polyfit(arrivals, radii, 1)[0])
