@@ -136,6 +136,36 @@ def test_the_viscosity_is_the_reference_dissipation_s_long_wave_rate():
     assert abs(f[0, 0]) < 1e-12 * abs(want)
 
 
+@pytest.mark.parametrize("name", ["paper", "sliding"])
+def test_long_waves_travel_at_the_born_speeds_short_ones_miss_the_attraction(name):
+    """q → 0 at zero pressure: the dynamical matrix gives √((λ + 2μ)/ρ), √(μ/ρ) (q = 1e-5:
+    (q·d)² ~ 1e-8); off it the shear speed carries the prestress, ρc_s² = μ − P; at q·d ≫ 1
+    the attraction (d = 10) stiffens the longitudinal wave by far more than 3 %."""
+    p = preset(name)
+    s = m.equilibrium_spacing(p)
+    e = m.born(p, s)
+    cl, cs = m.phase_speeds(p, s, 1e-5)
+    assert cl == pytest.approx(e.longitudinal_speed, rel=DIFFERENCE)
+    assert cs == pytest.approx(e.shear_speed, rel=DIFFERENCE)
+    assert m.phase_speeds(p, s, 1.0 / 3.0)[0] > 1.3 * cl
+    stretched = m.born(p, 1.02 * s)
+    cs = m.phase_speeds(p, 1.02 * s, 1e-5)[1]
+    want = (stretched.mu - m.pressure(p, 1.02 * s)) / stretched.density
+    assert cs**2 == pytest.approx(want, rel=DIFFERENCE)
+
+
+def test_the_spring_lattice_s_dispersion():
+    """First-neighbour springs along x: ω² = (k/m)·[2(1 − cos qs) + (1 − cos(qs/2))] for the
+    longitudinal branch (two neighbours at n_x = ±1, four at n_x² = 1/4) and 3(k/m)(1 − cos(qs/2))
+    for the shear branch (the four at n_y² = 3/4)."""
+    k, s, q = 2.0, 1.0, 0.7
+    cl, cs = m.phase_speeds(springs(k), s, q)
+    mass = ModelParams().slab.mass
+    assert (cl * q) ** 2 == pytest.approx(k / mass * (2 * (1 - math.cos(q)) + 1 - math.cos(q / 2)),
+                                          rel=EXACT)
+    assert (cs * q) ** 2 == pytest.approx(3 * k / mass * (1 - math.cos(q / 2)), rel=EXACT)
+
+
 def _script():
     spec = importlib.util.spec_from_file_location("mechanics_script", SCRIPT)
     module = importlib.util.module_from_spec(spec)

@@ -228,6 +228,22 @@ def bulk_spacing(positions: np.ndarray, pairs: np.ndarray, inner: float = 0.5) -
     return float(np.median(np.hypot(d[:, 0], d[:, 1])))
 
 
+def phase_speeds(params: ModelParams, spacing: float, q: float) -> tuple[float, float]:
+    """(c_l, c_s) = ω/q of the lattice's plane waves of wavenumber q along x: ω² the eigenvalues
+    of the dynamical matrix (1/m)·Σ_j (1 − cos q·x_j)·[φ''·n n + φ'/r·(I − n n)] (diagonal along
+    x by the lattice's mirror symmetry). q → 0 at zero pressure gives the Born speeds; where
+    q·d ≳ 1 the Eq. 2 attraction no longer acts as a local modulus. NaN where ω² < 0."""
+    R, first = shells(spacing, reach(params))
+    r = np.hypot(R[:, 0], R[:, 1])
+    _, d1, d2 = radial(params, r, first)
+    nx2, ny2 = (R[:, 0] / r) ** 2, (R[:, 1] / r) ** 2
+    w = 2.0 * np.sin(0.5 * q * R[:, 0]) ** 2 / params.slab.mass  # 1 − cos, without cancellation
+    omega2 = [np.sum(w * (d2 * nx2 + d1 / r * ny2)), np.sum(w * (d2 * ny2 + d1 / r * nx2))]
+    with np.errstate(invalid="ignore"):
+        c = np.sqrt(omega2) / q
+    return float(c[0]), float(c[1])
+
+
 def viscosity(params: ModelParams, spacing: float) -> float:
     """D_v = η/(4m)·Σ_j exp(−(r_j/cv)²)·r_j²: a plane wave of wavenumber q loses velocity at the
     rate D_v·q² under the Eq. 9–10 dissipation (its long-wave limit, averaged over directions),
