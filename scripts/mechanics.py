@@ -36,79 +36,116 @@ def groups() -> dict[str, ModelParams]:
     return {", ".join(names): p for names, p in out.values()}
 
 
-def slab_spacing(params: ModelParams, threads: int) -> float:
-    """The bulk spacing of the preset's minimised slab (Taichi: imported here only)."""
+def relaxed(params: ModelParams, threads: int):
+    """The preset's minimised slab (simulate/equilibrium.py; Taichi: imported here only)."""
     import taichi_adhesion as ta
     from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
     ta.runtime.init(threads=threads)
-    return m.bulk_spacing(relaxed_slab(params), triangular(params.slab).bond_pairs())
+    return relaxed_slab(params)
 
 
 PULSE_SLAB = {"columns": 100, "rows": 116, "anchor": "free"}
-"""The pulse's slab: its edges' reflections reach the probes after the pulse's peak."""
+"""The central-spring lattice's slab: its edges' reflections reach the probes after the peaks."""
 RADII = (12.0, 24.0)
-"""The probes' distances from the source."""
+"""The probes' distances from the source, along x, on the central-spring lattice."""
+SLAB_RADII = (8.0, 16.0)
+"""The same in a preset's slab: a P wave reflected at the sliding slab's top (18.6 above the
+source) reaches 16 after the S peak there; nearer the source the S wave's near field shifts its
+peak (+3 % on the central-spring lattice at these radii, −0.2 % at RADII)."""
 WIDTH = 3.0
 """The source's Gaussian width."""
+AMPLITUDE = 1e-2
+"""The source's speed: its displacements, ~AMPLITUDE·WIDTH/c ≲ 0.02, stay linear."""
 
 
-def pulse_speeds(k: float, eta: float = 0.0, steps: int = 900,
+def springs(k: float, eta: float = 0.0) -> ModelParams:
+    """The central-spring lattice of the method's test: bonds K0 = k on PULSE_SLAB, no Eq. 2."""
+    return ModelParams().replace(pair={"C": 0.0, "attraction": "off"}, bonds={"K0": k},
+                                 slab=PULSE_SLAB, dissipation={"eta": eta})
+
+
+def pulse_speeds(params: ModelParams, terms: tuple[str, ...], positions=None,
+                 radii: tuple[float, ...] = RADII, duration: float = 18.0,
                  threads: int = 2) -> tuple[float, float]:
-    """(c_l, c_s) of a central-spring lattice (bonds K0 = k only, on PULSE_SLAB) from a pulse:
-    v_x = 1e-3·exp(−|x − x0|²/WIDTH²) at its centre at t = 0, c_l from v_x's arrival at RADII
-    along x, c_s along y (front_speed). ``eta`` > 0 adds the Eq. 9–10 dissipation."""
+    """(c_l, c_s) from a pulse in the engine: at t = 0 the automata near the slab's middle x0
+    move at v = AMPLITUDE·exp(−|x − x0|²/WIDTH²)·(1, 1); along +x the v_x part arrives as the
+    longitudinal wave and the v_y part as the shear wave (front_speed over ``radii``). The slab
+    starts at ``positions`` (default: as built) and feels ``terms`` only; the same run without
+    the pulse is subtracted (a minimised slab's residual forces move it too)."""
     import numpy as np
 
     import taichi_adhesion as ta
 
     ta.runtime.init(threads=threads)
-    p = ModelParams().replace(pair={"C": 0.0, "attraction": "off"}, bonds={"K0": k},
-                              slab=PULSE_SLAB,
-                              dissipation={"eta": eta})
-    with ta.Simulation(p) as sim:
-        sim.set_terms(["bonds"] + (["dissipation"] if eta > 0 else []))
-        x = sim.positions
-        x0 = x[np.argmin(np.hypot(*(x - x.mean(axis=0)).T))]
-        v = np.zeros_like(x)
-        v[:, 0] = 1e-3 * np.exp(-np.sum((x - x0) ** 2, axis=1) / WIDTH**2)
-        sim.set_state(x, v)
-        probes = [[int(np.argmin(np.hypot(*(x - x0 - r * e).T))) for r in RADII]
-                  for e in (np.array([1.0, 0.0]), np.array([0.0, 1.0]))]
-        times, record = np.empty(steps), np.empty((steps, 2, len(RADII)))
-        for n in range(steps):
-            sim.step(1)
-            times[n], record[n] = sim.time, sim.velocities[probes, 0]
-    return tuple(m.front_speed(times, np.hypot(*(x[q] - x0).T), record[:, axis])
-                 for axis, q in enumerate(probes))
+    with ta.Simulation(params) as sim:
+        sim.set_terms(terms)
+        x = sim.positions if positions is None else positions
+        middle = 0.5 * (x.min(axis=0) + x.max(axis=0))
+        x0 = x[np.argmin(np.hypot(*(x - middle).T))]
+        pulse = AMPLITUDE * np.exp(-np.sum((x - x0) ** 2, axis=1) / WIDTH**2)[:, None] * np.ones(2)
+        probes = [int(np.argmin(np.hypot(*(x - x0 - (r, 0.0)).T))) for r in radii]
+        steps = int(duration / sim.dt)
+        times, record = sim.dt * np.arange(1, steps + 1), np.zeros((steps, len(radii), 2))
+        for sign, v in ((1.0, pulse), (-1.0, 0.0 * pulse)):
+            sim.set_state(x, v)
+            for n in range(steps):
+                sim.step(1)
+                record[n] += sign * sim.velocities[probes]
+    at = np.hypot(*(x[probes] - x0).T)
+    return tuple(m.front_speed(times, at, record[:, :, axis]) for axis in (0, 1))
 
 
-def preset_rows(names: str, p: ModelParams, slab: bool, threads: int) -> tuple[str, str, str]:
-    """The presets' rows of the constants, damping and minimised-slab tables."""
+WAVELENGTHS = (math.inf, 100.0, 30.0, 10.0)
+"""The plane waves' wavelengths of the dispersion table."""
+
+
+def speeds(p: ModelParams, spacing: float, wavelength: float) -> tuple[float, float]:
+    """(c_l, c_s) of plane waves of ``wavelength`` (inf: the long-wave limit, q = 1e-5)."""
+    return m.phase_speeds(p, spacing, 1e-5 if math.isinf(wavelength) else 2 * math.pi / wavelength)
+
+
+def preset_rows(names: str, p: ModelParams, slab: bool, threads: int) -> list[str]:
+    """The presets' rows of the constants, dispersion, damping, minimised-slab and pulse tables."""
     s0 = m.equilibrium_spacing(p)
     a, b = m.born(p, s0), m.strained(p, s0)
     diff = max(abs(b.lam / a.lam - 1), abs(b.mu / a.mu - 1))
     constants = (f"| {names} | {p.bonds.K0:g} | {s0:.6f} | {a.lam:.6g} | {a.mu:.6g} | "
                  f"{diff:.1e} | {a.contact_modulus:.6g} | {a.poisson:.4f} | {a.poisson_2d:.4f} | "
                  f"{a.density:.6g} | {a.shear_speed:.5g} | {a.longitudinal_speed:.5g} |")
+    dispersion = f"| {names} | " + " | ".join(
+        "{:.4g} / {:.4g}".format(*speeds(p, s0, w)) for w in WAVELENGTHS) + " |"
     dv = m.viscosity(p, s0)
     damping = (f"| {names} | {p.dissipation.eta:g} | {p.dissipation.cv:g} | {dv:.4g} | "
                f"{math.pi * dv / a.longitudinal_speed:.3g} | {math.pi * dv / a.shear_speed:.3g} |")
     if not slab:
-        return constants, damping, "| (not measured: --no-slab) | | | | |"
-    s = slab_spacing(p, threads)
-    return constants, damping, (f"| {names} | {s0:.4f} | {s:.4f} ({100 * (s / s0 - 1):+.1f} %) | "
-                                f"{m.pressure(p, s):.4g} | {m.born(p, s).mu:.4g} |")
+        return [constants, dispersion, damping, "| (not measured: --no-slab) | | | | |",
+                "| (not measured: --no-slab) | | | |"]
+    x = relaxed(p, threads)
+    s = m.bulk_spacing(x, triangular(p.slab).bond_pairs())
+    spacing = (f"| {names} | {s0:.4f} | {s:.4f} ({100 * (s / s0 - 1):+.1f} %) | "
+               f"{m.pressure(p, s):.4g} | {m.born(p, s).mu:.4g} |")
+    from taichi_adhesion.simulate.equilibrium import SLAB_TERMS
+    try:
+        measured = "{:.4g} / {:.4g}".format(*pulse_speeds(
+            p, SLAB_TERMS, x, SLAB_RADII, 2.0 * SLAB_RADII[-1] / a.shear_speed, threads))
+    except ValueError as e:  # a probe's record without an inner peak
+        measured = f"no arrival ({e})"
+    pulse = (f"| {names} | {measured} | " + "{:.4g} / {:.4g}".format(*speeds(p, s0, math.inf))
+             + " | " + "{:.4g} / {:.4g}".format(*m.phase_speeds(p, s, 1.0 / WIDTH)) + " |")
+    return [constants, dispersion, damping, spacing, pulse]
 
 
 def wave_rows(default: ModelParams, threads: int) -> list[str]:
-    """The pulse's speeds without and with the default dissipation, against the Born speeds."""
-    springs = m.central_springs(1.0, 1.0, default.slab.mass)
+    """The pulse's speeds on the central-spring lattice without and with the default
+    dissipation, against the Born speeds."""
+    want = m.central_springs(1.0, 1.0, default.slab.mass)
     rows = []
     for eta in (0.0, default.dissipation.eta):
-        cl, cs = pulse_speeds(1.0, eta, threads=threads)
-        rows.append(f"| {eta:g} | {cl:.4f} ({100 * (cl / springs.longitudinal_speed - 1):+.2f} %) "
-                    f"| {cs:.4f} ({100 * (cs / springs.shear_speed - 1):+.2f} %) |")
+        terms = ("bonds", "dissipation") if eta else ("bonds",)
+        cl, cs = pulse_speeds(springs(1.0, eta), terms, threads=threads)
+        rows.append(f"| {eta:g} | {cl:.4f} ({100 * (cl / want.longitudinal_speed - 1):+.2f} %) "
+                    f"| {cs:.4f} ({100 * (cs / want.shear_speed - 1):+.2f} %) |")
     return rows
 
 
@@ -130,8 +167,12 @@ def main() -> None:
         command="python scripts/mechanics.py" + (" --no-slab" if args.no_slab else ""),
         date=datetime.date.today(), machine=platform.machine(), cores=os.cpu_count(),
         wall=time.time() - t0, strain=m.STRAIN, reach=m.UNCUT_REACH,
-        constants="\n".join(r[0] for r in rows), damping="\n".join(r[1] for r in rows),
-        slabs="\n".join(r[2] for r in rows), waves="\n".join(waves),
+        constants="\n".join(r[0] for r in rows), dispersion="\n".join(r[1] for r in rows),
+        damping="\n".join(r[2] for r in rows), slabs="\n".join(r[3] for r in rows),
+        pulses="\n".join(r[4] for r in rows), waves="\n".join(waves),
+        slab_radii=" and ".join(f"{r:g}" for r in SLAB_RADII),
+        wavelengths=" | ".join(f"λ = {'∞' if math.isinf(w) else f'{w:g}'}" for w in WAVELENGTHS),
+        wave_dashes="|---" * len(WAVELENGTHS),
         cl=springs.longitudinal_speed, cs=springs.shear_speed,
         springs_dv=m.viscosity(default, 1.0), mass=default.slab.mass, dt=default.numerics.dt,
         eta=default.dissipation.eta, cv=default.dissipation.cv, width=WIDTH,
@@ -173,6 +214,20 @@ c_s = √(μ/ρ), c_l = √((λ + 2μ)/ρ). Model units throughout.
 |---|---|---|---|---|---|---|---|---|---|---|---|
 {constants}
 
+## Plane waves: the attraction is not a local modulus
+
+The Born constants are the long-wave limit. The lattice's dynamical matrix
+(1/m)·Σ_j (1 − cos q·x_j)·[φ''·n n + φ'/r·(I − n n)] (`mechanics.phase_speeds`) gives the
+speeds c_l / c_s of plane waves of wavelength λ along x at s0. The Eq. 2 attraction (d = 10)
+softens the longitudinal wave only where λ ≫ d: a deformation on a shorter scale (a contact a
+few spacings wide, the pulse below) meets the longitudinal stiffness of the short-wave columns,
+not λ + 2μ above — so E* holds for indentation only on scales ≫ d (issue 22 item 2 must test
+which). The shear speed hardly changes.
+
+| presets | {wavelengths} |
+|---{wave_dashes}|
+{dispersion}
+
 ## Damping (Eqs. 9–10)
 
 The pairwise dissipation f_i = −η·Σ_j (v_i − v_j)·exp(−(r_ij/cv)²) slows a plane wave of
@@ -203,6 +258,18 @@ material's constants.
 | presets | s0 (lattice, P = 0) | minimised slab's bulk spacing | lattice P there | Born μ there |
 |---|---|---|---|---|
 {slabs}
+
+A pulse in the minimised slab itself (the same pulse as below, dissipation off; the slab's
+Eq. 2, plate and bonds; probes at {slab_radii} along x, within the reach of the surfaces'
+reflections) against the lattice's speeds: its long-wave limit at s0, and its plane waves of
+q = 1/{width:g} (the pulse's width) at the slab's bulk spacing. The longitudinal arrival follows
+the short-wave speed, not the long-wave one. The shear reading in the slab is not understood
+yet (the y-push's near field and the surfaces both shift the v_y peak at these short radii):
+take it as unmeasured.
+
+| presets | c_l / c_s, pulse | lattice, λ = ∞, s0 | lattice, q = 1/{width:g}, slab spacing |
+|---|---|---|---|
+{pulses}
 
 ## Wave speeds from a pulse (central-spring lattice)
 

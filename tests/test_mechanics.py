@@ -177,8 +177,9 @@ def _script():
 def test_a_pulse_in_the_engine_travels_at_the_born_speeds():
     """The engine's central-spring lattice (Taichi, ~10 s): c_l and c_s from a pulse's arrival
     (scripts/mechanics.py). 3 %: the 2D pulse's peak changes shape between the probes (measured
-    −1.1 % and −0.2 %); a wrong modulus (K0 × 2: speeds × √2 = +41 %) is far outside it."""
-    springs = m.central_springs(1.0, 1.0, ModelParams().slab.mass)
-    cl, cs = _script().pulse_speeds(1.0)
-    assert cl == pytest.approx(springs.longitudinal_speed, rel=0.03)
-    assert cs == pytest.approx(springs.shear_speed, rel=0.03)
+    −1.1 % and +0.4 %); a wrong modulus (K0 × 2: speeds × √2 = +41 %) is far outside it."""
+    want = m.central_springs(1.0, 1.0, ModelParams().slab.mass)
+    script = _script()
+    cl, cs = script.pulse_speeds(script.springs(1.0), ("bonds",))
+    assert cl == pytest.approx(want.longitudinal_speed, rel=0.03)
+    assert cs == pytest.approx(want.shear_speed, rel=0.03)
