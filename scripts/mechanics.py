@@ -171,7 +171,7 @@ def main() -> None:
         damping="\n".join(r[2] for r in rows), slabs="\n".join(r[3] for r in rows),
         pulses="\n".join(r[4] for r in rows), waves="\n".join(waves),
         slab_radii=" and ".join(f"{r:g}" for r in SLAB_RADII),
-        wavelengths=" | ".join(f"λ = {'∞' if math.isinf(w) else f'{w:g}'}" for w in WAVELENGTHS),
+        wavelengths=" | ".join(f"ℓ = {'∞' if math.isinf(w) else f'{w:g}'}" for w in WAVELENGTHS),
         wave_dashes="|---" * len(WAVELENGTHS),
         cl=springs.longitudinal_speed, cs=springs.shear_speed,
         springs_dv=m.viscosity(default, 1.0), mass=default.slab.mass, dt=default.numerics.dt,
@@ -218,8 +218,8 @@ c_s = √(μ/ρ), c_l = √((λ + 2μ)/ρ). Model units throughout.
 
 The Born constants are the long-wave limit. The lattice's dynamical matrix
 (1/m)·Σ_j (1 − cos q·x_j)·[φ''·n n + φ'/r·(I − n n)] (`mechanics.phase_speeds`) gives the
-speeds c_l / c_s of plane waves of wavelength λ along x at s0. The Eq. 2 attraction (d = 10)
-softens the longitudinal wave only where λ ≫ d: a deformation on a shorter scale (a contact a
+speeds c_l / c_s of plane waves of wavelength ℓ along x at s0. The Eq. 2 attraction (d = 10)
+softens the longitudinal wave only where ℓ ≫ d: a deformation on a shorter scale (a contact a
 few spacings wide, the pulse below) meets the longitudinal stiffness of the short-wave columns,
 not λ + 2μ above — so E* holds for indentation only on scales ≫ d (issue 22 item 2 must test
 which). The shear speed hardly changes.
@@ -244,16 +244,15 @@ With each preset's η, no wave shorter than these wavelengths propagates: it dif
 ## The minimised slab is not the bulk lattice
 
 The constants above are those of an infinite lattice at zero stress. The preset's slab (its own
-columns × rows, bottom row glued, minimised by FIRE with the engine: `simulate/equilibrium.py`,
-read from its cache where a run has made it)
-settles at another spacing: its bulk spacing is the median bond length of the middle half of its
-width and height. At that spacing the infinite lattice would be under the pressure P below
+columns × rows, bottom row glued, minimised by FIRE with the engine:
+`simulate/equilibrium.py`, read from its cache where a run has made it) settles at another
+spacing: its bulk spacing is the median bond length of the middle half of its width and height. At that spacing the infinite lattice would be under the pressure P below
 (< 0: tension), and its Born μ is as listed — a reading only, not the slab's tangent modulus
 (which carries the prestress and the slab's inhomogeneity). A likely cause, not measured here:
 the attraction's range d = 10 is a third of the slab's thickness, so an automaton of the slab
-feels less cohesion than one of the infinite lattice. Until the slab's own response is measured
-(a pulse in the slab itself, issue 22 item 2's indentation), read the table above as the bulk
-material's constants.
+feels less cohesion than one of the infinite lattice. Read the first table as the bulk
+material's constants; the pulse below is a first reading of the slab's own response, issue 22
+item 2's indentation the test of it.
 
 | presets | s0 (lattice, P = 0) | minimised slab's bulk spacing | lattice P there | Born μ there |
 |---|---|---|---|---|
@@ -267,7 +266,7 @@ the short-wave speed, not the long-wave one. The shear reading in the slab is no
 yet (the y-push's near field and the surfaces both shift the v_y peak at these short radii):
 take it as unmeasured.
 
-| presets | c_l / c_s, pulse | lattice, λ = ∞, s0 | lattice, q = 1/{width:g}, slab spacing |
+| presets | c_l / c_s, pulse | lattice, ℓ = ∞, s0 | lattice, q = 1/{width:g}, slab spacing |
 |---|---|---|---|
 {pulses}
 
@@ -275,15 +274,14 @@ take it as unmeasured.
 
 The engine against the elastic speeds, on the test lattice of the method: first-neighbour springs
 K0 = 1 only (no Eq. 2, no plate), m = {mass:g}, a free {columns} × {rows} slab, dt = {dt:g}. At
-t = 0 a Gaussian velocity pulse v_x ∝ exp(−|x − x0|²/{width:g}²) at the slab's centre; the speed
-is the slope of distance against the arrival time of v_x's peak at {radii} from it: along x
-(longitudinal), along y (shear). Reflections from the edges arrive after the record's peaks.
-Expected (Born):
-c_l = {cl:.4f}, c_s = {cs:.4f}. Without dissipation (η = 0) the residual is that of the 2D
-pulse's changing shape between the two distances (and of lattice dispersion, ~(q·s)²/24 at the
-pulse's width). With the paper's η = {eta:g} (cv = {cv:g}; D_v = {springs_dv:.4g} on this lattice)
-the
-pulse, a few spacings wide, lies far below the overdamped wavelength π·D_v/c: its peak spreads
+t = 0 a Gaussian velocity pulse v ∝ exp(−|x − x0|²/{width:g}²)·(1, 1) at the slab's centre; the
+speed is the slope of distance against the arrival time of the peak at {radii} from it along x:
+of v_x (longitudinal) and of v_y (shear); the same run without the pulse is subtracted.
+Reflections from the edges arrive after the record's peaks. Expected (Born): c_l = {cl:.4f},
+c_s = {cs:.4f}. Without dissipation (η = 0) the residual is that of the 2D pulse's changing
+shape between the two distances (and of lattice dispersion, ~(q·s)²/24 at the pulse's width).
+With the paper's η = {eta:g} (cv = {cv:g}; D_v = {springs_dv:.4g} on this lattice) the pulse, a few
+spacings wide, lies far below the overdamped wavelength π·D_v/c: its peak spreads
 by diffusion, and the "speed" read from it, listed as measured, is not a wave speed.
 
 | η | c_l measured | c_s measured |
