@@ -13,7 +13,10 @@ vanishes:
   from that table, under small uniaxial and pure-shear strains, C from its second differences.
 
 Central forces obey the Cauchy relation λ = μ at zero stress, so every preset has ν_2D = 1/3:
-the presets differ in the modulus only.
+the presets differ in the modulus only. Beyond the long-wave limit: ``phase_speeds`` (plane
+waves of any wavenumber, from the dynamical matrix), ``viscosity`` (the Eq. 9–10 damping's
+long-wave rate), ``front_speed`` (a pulse's speed from its recorded arrivals) and
+``bulk_spacing`` (a minimised slab's spacing).
 """
 from __future__ import annotations
 
@@ -93,7 +96,8 @@ def _gaussian(r: np.ndarray, amp: float, w: float, cut: float | None) -> np.ndar
     out = terms(r)
     if cut is not None:
         uc, duc, _ = terms(np.asarray(cut, dtype=np.float64))
-        out = np.where(r < cut, out - np.stack([uc + (r - cut) * duc, duc + 0 * r, 0 * r]), 0.0)
+        shift = np.stack([uc + (r - cut) * duc, np.full_like(r, duc), np.zeros_like(r)])
+        out = np.where(r < cut, out - shift, 0.0)
     return out
 
 
@@ -115,7 +119,7 @@ def radial(params: ModelParams, r: np.ndarray, bonded: np.ndarray) -> np.ndarray
     if p.attraction != "off":
         out = out + _gaussian(r, -p.D, p.d, p.attraction_cutoff if p.attraction == "direct"
                               else None)
-    bond = np.stack([0.5 * b.K0 * (r - b.a) ** 2, b.K0 * (r - b.a), b.K0 + 0 * r])
+    bond = np.stack([0.5 * b.K0 * (r - b.a) ** 2, b.K0 * (r - b.a), np.full_like(r, b.K0)])
     return out + np.where(bonded, bond, 0.0)
 
 
