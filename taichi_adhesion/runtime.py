@@ -30,6 +30,8 @@ class Runtime:
 
 
 _current: Runtime | None = None
+_generation = 0
+"""How many times ``restart`` has reset Taichi: an engine built in another generation is gone."""
 
 
 def _taichi_arch(arch: str):
@@ -76,6 +78,27 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None) 
             raise RuntimeError(f"precision = 'f64' is not supported on backend {backend}; use precision='f32'")
     _current = Runtime(arch=arch, precision=precision, threads=threads, backend=backend)
     return _current
+
+
+def restart() -> Runtime:
+    """Reset Taichi and initialise it again with the same settings. Every field and compiled
+    kernel of the process is gone: the pool drops the engines built before (engine/pool.py),
+    and a Simulation built before must not be used again. Taichi numbers its fields (SNodes)
+    from 0 again, and its disk cache finds a kernel by those numbers, so engines built in the
+    same order after a restart load their kernels from the cache whatever ran before it."""
+    global _current, _generation
+    if _current is None:
+        return init()
+    settings = (_current.arch, _current.precision, _current.threads)
+    ti.reset()
+    _current = None
+    _generation += 1
+    return init(*settings)
+
+
+def generation() -> int:
+    """The number of ``restart`` calls so far."""
+    return _generation
 
 
 def current() -> Runtime:

@@ -1,5 +1,7 @@
 """Taichi is initialised once per test session, on the CPU in f64 (fields cannot survive a
-reset); tests that need another precision run in a subprocess."""
+reset), and restarted with the same settings before each test module; tests that need another
+precision run in a subprocess."""
+import gc
 import os
 import sys
 
@@ -13,3 +15,15 @@ def taichi_runtime():
     from taichi_adhesion import runtime
 
     return runtime.init(arch="cpu", precision="f64", threads=2)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fresh_taichi(taichi_runtime):
+    """Each test module on a fresh Taichi program (runtime.restart): its fields are numbered from
+    0 whatever ran before, so its engines' kernels are found in Taichi's disk cache on a later
+    run, in the whole suite as in the module run alone (the cache key holds the numbers), and
+    modules whose first engines are alike share their compiled kernels."""
+    from taichi_adhesion import runtime
+
+    gc.collect()  # Simulations left by the last module give their engines back first
+    return runtime.restart()

@@ -175,3 +175,19 @@ def test_the_pool_frees_the_oldest_beyond_its_limit():
     assert pool.acquire(key) is engines[1]
     pool.clear()
     assert engines[2].arena._tree is None
+
+
+def test_a_restart_drops_the_engines_built_before_it():
+    POOL.clear()
+    kept = Simulation(PARAMS)          # alive across the restart, collected after it
+    with Simulation(PARAMS) as closed:  # in the pool when Taichi restarts
+        closed.step(1)
+        old = closed.state
+    runtime.restart()
+    with Simulation(PARAMS) as new:    # the pool never lends it: a new engine, and it runs
+        assert new.state is not old
+        new.step(5)
+        assert np.isfinite(new.positions).all()
+    del kept
+    gc.collect()                       # its engine is not taken back
+    assert all(e.alive for e in POOL._free.values())

@@ -8,7 +8,14 @@ from taichi_adhesion import runtime
 
 
 def test_same_init_again_is_a_no_op(taichi_runtime):
-    assert runtime.init(arch="cpu", precision="f64", threads=2) is taichi_runtime
+    same = runtime.init(arch="cpu", precision="f64", threads=2)
+    assert same is runtime.current() and same == taichi_runtime  # (restarted per module)
+
+
+def test_restart_keeps_the_settings_and_counts():
+    before, generation = runtime.current(), runtime.generation()
+    again = runtime.restart()
+    assert again == before and runtime.generation() == generation + 1
 
 
 def test_different_init_raises(taichi_runtime):

@@ -18,6 +18,7 @@ from typing import Callable
 
 import numpy as np
 
+from .. import runtime
 from ..lattice import Lattice
 from ..params import ModelParams
 from ..runtime import Runtime
@@ -78,6 +79,12 @@ class Engine:
         self.fire = Fire(self.state, self.integrator.v.inv_m, self.arena)
         self.arena.finalize()
         self.used = False
+        self.generation = runtime.generation()
+
+    @property
+    def alive(self) -> bool:
+        """False once Taichi has been restarted (runtime.restart) since it was built."""
+        return self.generation == runtime.generation()
 
     def load(self, params: ModelParams, lattice: Lattice) -> None:
         """Every field back to its initial value (a new engine's are), the values of
@@ -97,8 +104,10 @@ class Engine:
         self.state.load(lattice)
 
     def free(self) -> None:
-        """Give the fields back to Taichi; the engine cannot be used afterwards."""
-        self.arena.free()
+        """Give the fields back to Taichi (a restart took them already); the engine cannot be
+        used afterwards."""
+        if self.alive:
+            self.arena.free()
 
 
 class Pool:
@@ -117,12 +126,16 @@ class Pool:
         """A free engine of ``key`` (taken out of the pool), else a new one."""
         with self._lock:
             for token, engine in list(self._free.items()):
-                if engine.key == key and self._free.pop(token, None) is not None:
+                if not engine.alive:
+                    self._free.pop(token, None)  # its fields went with a restart
+                elif engine.key == key and self._free.pop(token, None) is not None:
                     return engine
         return build(key)
 
     def release(self, engine: Engine) -> None:
         """Take ``engine`` back (its Simulation is closed or gone)."""
+        if not engine.alive:
+            return
         with self._lock:
             self._free[id(engine)] = engine
             while self._free and self.kept() > self.limit:
