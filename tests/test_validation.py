@@ -112,9 +112,21 @@ def test_shear_stress_and_steady_friction(tmp_path):
     assert V.steady_friction(short).status == "not evaluated"  # 13 units of pull < 2 windows
 
 
-def negative(tmp_path, name, load, A, Fx=None, D=1.0, bonded=None):
+def negative(tmp_path, name, load, A, Fx=None, D=1.0, bonded=None, raise_by=1.0, rough=0.1):
+    """The paper scene at ``load`` on GRID (top row at y = 19) with the ball (R = 10) over
+    x = 50: the top row within R of it raised by ``raise_by``, the rest of the top row
+    alternating by ±``rough`` (its RMS beyond 2 R)."""
+    x0 = GRID.copy()
+    top = np.arange(1900, 2000)
+    x0[top[np.abs(x0[top, 0] - 50.0) <= R_FAR], 1] += raise_by
+    far = top[np.abs(x0[top, 0] - 50.0) > 2 * R_FAR]
+    x0[far, 1] += rough * (-1.0) ** np.arange(len(far))
     return synthetic(tmp_path / f"{name}{load}.h5", load, lambda t: D, A, Fx_of_t=Fx,
-                     bonded_of_t=bonded)
+                     bonded_of_t=bonded, slab=lambda t: (x0, np.zeros_like(x0)),
+                     model={"ball": {"R": R_FAR, "gamma": 0.1},
+                            "slab": {"columns": 100, "rows": 20, "spacing": 1.0}},
+                     reference={"surface_y": 19.0, "top": top.tolist()},
+                     ball_of_t=lambda t: (50.0, 29.5))
 
 
 def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
@@ -123,9 +135,10 @@ def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
     claims = by_key(V.evaluate(runs))
     assert claims["hold"].margin == pytest.approx(1.0)  # bonded at every record, Fz = P
     assert claims["small_contact"].margin == pytest.approx(1 - 20 / 30)
-    fz_positive = {**runs, -5.0: synthetic(tmp_path / "fz.h5", -5.0, lambda t: 1.0,
-                                           lambda t: 20.0, Fz_of_t=lambda t: 3.0)}
-    assert V.sliding_under_negative_load(fz_positive).margin == pytest.approx(1.0)  # not scored
+    # raised by 1 against 3 × 0.1: passes by 2.33, the bonded margin (1) is the smaller; by 0.2
+    # it fails (the far row's RMS about its own mean: 0.1 to 1e-3 for an odd count of ±0.1)
+    flat = {**runs, -5.0: negative(tmp_path, "f", -5.0, lambda t: 20.0, raise_by=0.2)}
+    assert V.sliding_under_negative_load(flat).margin == pytest.approx((0.2 - 0.3) / 0.3, rel=1e-3)
     assert "−10, −5" in claims["hold"].claim
     lost = {**runs, -10.0: negative(tmp_path, "l", -10.0, lambda t: 20.0 if t < 20 else 0.0)}
     # nothing bonded from t = 20 to 30: 101 of the pull's 181 records, 80/181 bonded

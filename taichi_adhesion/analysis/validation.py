@@ -60,6 +60,7 @@ FAR_WINDOW = 10.0   # … in the snapshots of the last 10 time units of the pull
 FAR_RATIO = 0.1     # … and at most 0.1 × the mean |v| of the band within 0.5 R of the contact
 NEAR_BAND = 0.5     # that band: automata within 0.5 R of the ball's surface
 BONDED = 0.95       # contact kept: at least one automaton bonded in ≥ 95 % of the pull's records
+RAISED = 3.0        # hold: the surface next to the contact raised by ≥ 3× the far top row's RMS
 CARRIED = 0.5       # carried: ≥ half of the capture belt bonded, moving at ≥ 0.5 Vx, and so the
 #                     top row inside the contact
 SLAB_SIZE = 0.15    # the starting slab's width and thickness within 15 % of the paper's
@@ -272,10 +273,14 @@ SADDLE_SPEC = Spec(
      "normal load changes into \"levitation\" or even to detachment regimes.", _SADDLE))
 HOLD = Spec(
     "hold", "3", f"P = −10, −5: a bonded contact kept through the whole pull (≥ 1 automaton "
-    f"bonded in ≥ {BONDED:.0%} of its records); mean Fz over the pull reported (it equals P once "
-    "the ball rests, Eq. 13: an identity, not scored)",
+    f"bonded in ≥ {BONDED:.0%} of its records), and the ball moving along a deformed surface: "
+    f"in each snapshot of the last {FAR_WINDOW:g} time units of the pull the top row within R of "
+    f"the ball's centre raised above the undeformed level by ≥ {RAISED:g}× the RMS of the top "
+    "row's height beyond 2 R; mean Fz over the pull reported (it equals P once the ball rests, "
+    "Eq. 13: an identity, not scored)",
     f"the smallest over the loads of the bonded margin ((fraction of records bonded − "
-    f"{BONDED:g}) / {1 - BONDED:g})", "model text", (_VIDEO_S3, _NEGATIVE_FZ))
+    f"{BONDED:g}) / {1 - BONDED:g}) and (raise − {RAISED:g}·RMS) / ({RAISED:g}·RMS) of the "
+    "lowest snapshot", "model text", (_VIDEO_S3, _NEGATIVE_FZ))
 SMALL_CONTACT = Spec(
     "small_contact", "3", f"P = −10, −5: the contact is small but non-zero: mean A over the pull "
     f"below P = 25's, with a bonded contact kept (≥ 1 automaton bonded in ≥ {BONDED:.0%} of the "
@@ -469,10 +474,32 @@ def sliding_under_negative_load(runs: dict[float, Run], loads=(-10.0, -5.0)) -> 
         _, Fz = _series(run, "Fz")
         bonded = bonded_margin(run)
         fz = float(Fz[pull].mean())
-        margins.append(bonded)
+        raised = surface_raise(run)
+        lifted = min((r - RAISED * q) / (RAISED * q) for r, q in raised) if raised else -math.inf
+        margins.append(min(bonded, lifted))
         parts.append(f"P = {p:g}: bonded in {bonded_fraction(run):.0%} of the pull's records "
-                     f"(margin {bonded:+.2f}), mean Fz = {fz:.1f}")
+                     f"(margin {bonded:+.2f}), surface raised {_r(r for r, _ in raised)} against "
+                     f"the far RMS {_r(q for _, q in raised)} (margin {lifted:+.2f}), mean Fz = "
+                     f"{fz:.1f}")
     return HOLD.result("; ".join(parts) + _missing(missing), min(margins))
+
+
+def surface_raise(run: Run) -> list[tuple[float, float]]:
+    """Per snapshot of the last FAR_WINDOW time units of the pull: (the largest height above the
+    undeformed level, ``reference.surface_y``, of the top row within R of the ball's centre; the
+    RMS about its mean of the top row's height beyond 2 R)."""
+    top = np.asarray(run.parameters["reference"]["top"], dtype=np.int64)
+    level = float(run.parameters["reference"]["surface_y"])
+    R = run_data.ball_radius(run)
+    out = []
+    for k in _last_pull_snapshots(run):
+        x = run.snapshots["position"].value[k][top]
+        u = np.abs(x[:, 0] - run_data.ball_centre(run, int(k))[0])
+        h = x[:, 1] - level
+        near, far = h[u <= R], h[u > 2.0 * R]
+        if len(near) and len(far):
+            out.append((float(near.max()), float(np.sqrt(np.mean((far - far.mean()) ** 2)))))
+    return out
 
 
 def _reference_friction(runs: dict[float, Run], reference: float) -> float:
@@ -1219,6 +1246,10 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
     ("regime 3 (contact)", "—", "new: `carried`, the paper's rule that bonded segments move "
      "with the ball: ≥ half the capture belt bonded and moving at ≥ 0.5 Vx, and the top row "
      "inside the contact at ≥ 0.5 Vx"),
+    ("regime 3", "`hold`: contact kept and mean Fz < 0", "also the ball moving along a "
+     "deformed surface (Video S3): the top row within R of the ball raised above the undeformed "
+     "level by ≥ 3× the far top row's height RMS, in each snapshot of the pull's last 10 time "
+     "units"),
     ("regime 3", "`friction_small`: P = −10, −5: mean |Fx| between 1 % and 50 % of P = 25's "
      "(ours; the same sentence as `levitation`, looser)", "dropped: the stricter `levitation` "
      "stands"),
