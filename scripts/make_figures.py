@@ -215,7 +215,8 @@ def make_parser(what: str = "figures", doc: str | None = None) -> argparse.Argum
     """The options shared by make_figures and make_videos."""
     ap = argparse.ArgumentParser(description=(doc or __doc__).splitlines()[0])
     ap.add_argument("--preset", default=DEFAULT, choices=PRESETS,
-                    help="parameter set (default calibrated; paper = the published values, docs/model.md)")
+                    help=f"parameter set (default {DEFAULT}; paper = the published values, "
+                         "docs/model.md)")
     ap.add_argument("--runs", default="runs", help="directory of the run files (default runs/; "
                                                    "runs go to <runs>/<preset>[/quick])")
     ap.add_argument("--out", default=None, help=f"output directory (default {what}/, "
