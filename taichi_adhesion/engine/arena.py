@@ -51,8 +51,8 @@ class Arena:
         """Write every field declared with ``value`` from ``pairs`` of (field, number), in one
         kernel; a field left out is an error (no stale value from an earlier parameter set)."""
         given = {id(f): v for f, v in pairs}
-        missing = sum(1 for f in self._values if id(f) not in given)
-        if missing or len(given) != len(self._values):
+        if set(given) != {id(f) for f in self._values}:
+            missing = sum(1 for f in self._values if id(f) not in given)
             raise ValueError(f"{missing} of the engine's {len(self._values)} run-time values not "
                              f"given, or values given for fields not declared with value()")
         if self._values:
@@ -121,7 +121,8 @@ class Values:
         return [(getattr(self, name), float(numbers[name])) for name in self.names]
 
 
-# Fields per unrolled block of ``_fill`` (Taichi warns above 32 unrolled iterations).
+# Fields per unrolled block of ``_fill`` and ``_write`` (Taichi warns above 32 unrolled
+# iterations).
 _BLOCK = 16
 
 
@@ -138,7 +139,6 @@ def _fill(fields: ti.template(), values: ti.template()):
 
 @ti.kernel
 def _write(fields: ti.template(), values: ti.types.ndarray()):
-    for _ in range(1):  # one task: a fixed order, and a kernel of its own per engine
-        for b in ti.static(range(0, len(fields), _BLOCK)):
-            for k in ti.static(range(b, min(b + _BLOCK, len(fields)))):
-                fields[k][None] = ti.cast(values[k], fields[k].dtype)
+    for b in ti.static(range(0, len(fields), _BLOCK)):  # top-level stores: one serial task
+        for k in ti.static(range(b, min(b + _BLOCK, len(fields)))):
+            fields[k][None] = ti.cast(values[k], fields[k].dtype)
