@@ -629,16 +629,10 @@ def far_speeds(run: Run) -> tuple[np.ndarray, np.ndarray] | None:
     """Mean |v|/Vx behind and ahead of the ball (farther than FAR_DISTANCE·R horizontally from
     its centre, above the automata's median height) in each snapshot of the last FAR_WINDOW
     time units of the pull; None without such snapshots. "Behind" is against the pull."""
-    try:
-        ks = run_data.snapshots_in(run, "pull")
-    except (ValueError, KeyError):
-        return None
-    pull = _pull(run)
-    t = run.snapshots["position"].time
-    ks = ks[t[ks] >= pull.end - FAR_WINDOW - 1e-9]
+    ks = _last_pull_snapshots(run)
     if not len(ks):
         return None
-    R, vx = run_data.ball_radius(run), pull.vx
+    R, vx = run_data.ball_radius(run), _pull(run).vx
     behind, ahead = [], []
     for k in ks:
         x = run.snapshots["position"].value[k]
