@@ -18,7 +18,7 @@ BOND_MODELS = ("harmonic", "eq5")
 ANCHORS = ("glued", "free")
 ATTRACTION_METHODS = ("direct", "pm", "off")
 ADHESION_RULES = ("tether", "glue", "off")
-DETACH_CRITERIA = ("stretch", "force", "displacement", "shear", "tension")
+DETACH_CRITERIA = ("stretch", "force", "displacement", "origin", "shear", "tension")
 ANCHOR_PLACES = ("attach", "surface")
 SLIP_RULES = ("none", "tangential")
 REARM_RULES = ("immediate", "leave")
@@ -237,7 +237,9 @@ class Adhesion:
 
     Detachment (``detach``): ``"stretch"``: k·|r − anchor| > f_crit (tether only);
     ``"force"``: |slab force on the automaton| > f_crit; ``"displacement"``:
-    k·|r − r_attach| > f_crit, r_attach the lab-frame position at attachment; ``"shear"``
+    k·|r − r_attach| > f_crit, r_attach the lab-frame position at attachment; ``"origin"``:
+    k·|r − r0| > f_crit, r0 the automaton's own starting place (the slab the run began from:
+    Section 3's "displacements from the equilibrium (original) distances"); ``"shear"``
     (glue only): with f the slab force on the automaton and n = (r − X_ball)/|r − X_ball| the
     outward normal, the tangential part |f − (f·n)·n| > ``f_shear`` or the outward (tensile)
     normal part f·n > f_crit — glue that holds in tension up to f_crit but slips in shear at

@@ -264,3 +264,59 @@ def test_spread_staggers_the_release():
     counts = [c for _, c in released_at]
     assert counts[0] < counts[1] < counts[2] < counts[3] or counts[0] < counts[-1]
     assert counts[0] == int((held & (q < 0.6)).sum())
+
+
+@pytest.mark.parametrize("rule", ["glue", "tether"])
+def test_origin_criterion_releases_at_f_crit_over_k_from_the_starting_place(rule):
+    """detach = "origin" (Eq. 11 with r0 the automaton's starting place): the ball carries the
+    captured automata; no automaton is ever held farther than f_crit/k = 1 from where the run
+    began (from where it was captured, "displacement", a re-captured one is carried on); put
+    back at its starting place it is captured again. K0 = 30: the paper's K0 = 1 slab, not minimised here, swells by ~3 in 0.4 time units
+    and would carry the automata away itself; the tether stiff (k = f_crit = 300, the limit
+    still 1) so that it holds them to the ball against what is left of that swelling."""
+    k = 300.0 if rule == "tether" else 3.0
+    params = small_params(adhesion={"rule": rule, "detach": "origin", "dv_crit": np.inf,
+                                    "k": k, "f_crit": k},
+                          bonds={"K0": 30.0}, numerics={"dt": 0.01})
+    sim = ball_over_surface(params, gap=0.3)
+    start = sim.positions.copy()
+    sim.step()
+    held = np.flatnonzero(sim.attached)
+    assert len(held) >= 3
+    sim.drive(vx=1.0)
+    released = np.zeros(len(held), dtype=bool)
+    farthest = np.zeros(len(held))
+    for n in range(200):  # 2 units of sliding at dt = 0.01
+        sim.step()
+        attached = sim.attached
+        away = np.linalg.norm(sim.positions - start, axis=1)
+        assert np.all(away[attached] <= 1.0 + 1e-9), away[attached].max()
+        farthest = np.maximum(farthest, np.where(attached[held], away[held], 0.0))
+        released |= ~attached[held]
+        if n == 39:  # 0.4 of sliding: still held, carried with the ball
+            assert attached[held].all()
+            assert np.all(sim.positions[held, 0] - start[held, 0] > 0.3)
+    assert released.all()
+    assert np.all(farthest > 0.9), farthest  # each was carried to near the limit first
+    # Back at the starting places, at rest, the ball back over them: captured again.
+    sim.drive(vx=0.0)
+    sim.set_state(start, np.zeros_like(start))
+    sim.set_ball(sim.ball.position - [2.0, 0.0])
+    sim.step()
+    assert sim.attached[held].sum() >= len(held) // 2
+
+
+def test_origin_criterion_refuses_a_capture_beyond_the_limit():
+    """An automaton within δR_crit of the surface but already f_crit/k from its starting place
+    (the slab moved under a resting ball) is not captured: Eq. 11's product is one condition."""
+    params = small_params(adhesion={"rule": "glue", "detach": "origin", "dv_crit": np.inf},
+                          numerics={"dt": TINY})
+    sim = ball_over_surface(params, gap=0.3)
+    sim.set_state(sim.positions + [1.2, 0.0], np.zeros((sim.n, 2)))
+    sim.set_ball(sim.ball.position + [1.2, 0.0])
+    sim.step()
+    assert not sim.attached.any()
+    sim.set_state(sim.positions - [0.5, 0.0], np.zeros((sim.n, 2)))  # 0.7 from the start
+    sim.set_ball(sim.ball.position - [0.5, 0.0])
+    sim.step()
+    assert sim.attached.sum() >= 3

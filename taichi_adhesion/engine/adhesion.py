@@ -7,12 +7,15 @@ An automaton that detaches in a step cannot re-attach in the same step, nor for
 ``Adhesion.spread`` > 0 each attachment draws its own threshold factor from a counter-based hash
 (reproducible, independent of thread scheduling).
 
-Detachment criteria (``Adhesion.detach``; Eq. 11's second factor θ(f_crit − …) read in four
-ways): ``stretch`` (tether: k·|r − anchor|), ``displacement`` (glue: k·|r − r_attach|),
-``force`` (glue: |f|, f the slab's force on the automaton, the ball's Eqs. 6–7 excluded) and
+Detachment criteria (``Adhesion.detach``; Eq. 11's second factor θ(f_crit − …) read in six
+ways): ``stretch`` (tether: k·|r − anchor|), ``displacement`` (k·|r − r_attach|, r_attach
+the place at capture), ``origin`` (k·|r − r0|, r0 the automaton's starting place),
+``force`` (|f|, f the slab's force on the automaton, the ball's Eqs. 6–7 excluded),
 ``shear`` (glue: f split along the outward normal n = (r − X)/|r − X| of the ball: released when
 the tangential part exceeds f_shear or the tensile normal part f·n exceeds f_crit; compression
 holds it) and ``tension`` (tether: the spring's outward normal force k·(r − X − anchor)·n).
+With ``origin`` Eq. 11's product is read as one condition: a free automaton is captured only
+where k·|r − r0| ≤ f_crit too, so that none is captured and released in alternate steps.
 
 A tether's anchor may slide (``Adhesion.slip = "tangential"``): each step, before the detachment
 test, the anchor moves along the ball so that the spring's tangential force is at most
@@ -92,6 +95,8 @@ class AdhesionRule:
             res = (s.x[i] - s.ball_x[m] - s.anchor[i]).norm_sqr() > (q * v.limit[None]) ** 2
         elif ti.static(self.criterion == "displacement"):
             res = (s.x[i] - s.x_attach[i]).norm_sqr() > (q * v.limit[None]) ** 2
+        elif ti.static(self.criterion == "origin"):
+            res = (s.x[i] - s.x_origin[i]).norm_sqr() > (q * v.limit[None]) ** 2
         elif ti.static(self.criterion == "tension"):
             # The spring's force on the automaton is −k·e, e = d − anchor: its inward pull is
             # k·(e·n), n = d/|d|; k·(e·d) > q·f_crit·|d| compares it without a division.
@@ -158,7 +163,11 @@ class AdhesionRule:
             dv2 = v.dv2[None]
             if dv2 >= 0.0:
                 slow = (s.v[i] - s.ball_v[m]).norm_sqr() <= dv2
-            if close and slow and armed:
+            near_origin = True
+            if ti.static(self.criterion == "origin"):
+                # Eq. 11 as one condition: both of its factors hold for a captured automaton.
+                near_origin = (s.x[i] - s.x_origin[i]).norm_sqr() <= v.limit[None] ** 2
+            if close and slow and armed and near_origin:
                 s.attached[i] = 1
                 s.anchor[i] = dx
                 if ti.static(self.on_surface):

@@ -31,6 +31,8 @@ class State:
     attached: 1 for automata attached to the ball by the adhesion rule (Eq. 11).
     anchor: ball-frame offset of an attached automaton (tether anchor or glue position).
     x_attach: lab-frame position at attachment (for the displacement criterion).
+    x_origin: the starting place, the loaded slab's position (for the origin criterion; not a
+    checkpoint row: a resumed run loads the same slab).
     bonds: [n, 6] neighbour table, −1 padded.
     factor, captures, wait, armed: the adhesion rule's bookkeeping (adhesion.py): this
     attachment's threshold factor, the attachments so far (the hash counter), the time left
@@ -57,6 +59,7 @@ class State:
         self.attached = a.field(ti.i32, n)
         self.anchor = a.vector(2, real, n)
         self.x_attach = a.vector(2, real, n)
+        self.x_origin = a.vector(2, real, n)
         self.bonds = a.field(ti.i32, (n, MAX_BONDS))
         self.factor = a.field(real, n, init=1.0)
         self.captures = a.field(ti.i32, n)
@@ -77,7 +80,9 @@ class State:
         members = self.members
         offset = np.repeat(np.arange(members) * self.per, self.per)[:, None]
         bonds = np.tile(lattice.bonds, (members, 1))
-        self.x.from_numpy(np.tile(lattice.positions, (members, 1)).astype(self.np_dtype))
+        start = np.tile(lattice.positions, (members, 1)).astype(self.np_dtype)
+        self.x.from_numpy(start)
+        self.x_origin.from_numpy(start)
         self.fixed.from_numpy(np.tile(lattice.fixed, members).astype(np.int32))
         self.bonds.from_numpy(np.where(bonds >= 0, bonds + offset, -1).astype(np.int32))
 
