@@ -22,12 +22,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
+from taichi_adhesion.analysis.validation import LEVITATION_LOADS
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.presets import DEFAULT, PRESETS, preset
 from taichi_adhesion.scene import Scene, indent, lift, paper
 
 FIG2_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 FIG3_LOAD, FIG4_LOAD, FIG5_LOAD, FIG6_LOAD = 25.0, 100.0, -40.0, 75.0
+VALIDATION_LOADS = LEVITATION_LOADS
+"""Paper-scene loads run with Figure 2's sweep for docs/validation.md but not drawn (the
+levitating loads between the saddle and the detachment threshold, issue 21)."""
 DENSE_FRAMES = 150
 """Snapshots per dense run (Figure 6, the videos): at least 100 frames after rounding."""
 FIELD_SNAPSHOTS = 40
@@ -115,6 +119,13 @@ def figure_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> dict[str
     scene = dense(scenes["paper"], params, DENSE_FRAMES).with_load(FIG6_LOAD)
     jobs["fig6"] = [Job(run_file(runs, scene, FIG6_LOAD, True), params, scene, f"fig6 P={FIG6_LOAD:g}")]
     return jobs
+
+
+def validation_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> list[Job]:
+    """The runs docs/validation.md reads besides the figures' (``VALIDATION_LOADS``)."""
+    params, scenes = protocol(quick, preset_name)
+    return [Job(run_file(runs, scenes["paper"], p), params, scenes["paper"].with_load(p),
+                f"validation P={p:g}") for p in VALIDATION_LOADS]
 
 
 # ------------------------------------------------------------------------------- running
@@ -267,7 +278,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"[figures] {'quick' if args.quick else 'full'} protocol, preset {args.preset}: runs in {runs}, "
           f"figures into {out}",
           flush=True)
-    ensure_runs([j for n in names for j in jobs[n]], n_jobs=args.jobs, arch=args.arch,
+    extra = validation_jobs(runs, args.quick, args.preset) if "fig2" in names else []
+    ensure_runs([j for n in names for j in jobs[n]] + extra, n_jobs=args.jobs, arch=args.arch,
                 precision=args.precision, threads=args.threads)
     failed = []
     for name in names:

@@ -22,10 +22,10 @@ from pathlib import Path
 
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.presets import DEFAULT
-from taichi_adhesion.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, SPECS, Claim, evaluate,
+from taichi_adhesion.validation import (CHANGES, LEVITATION_LOADS, CLIP, FIELD_CONVENTIONS, SPECS, Claim, evaluate,
                                         evaluate_fields, paper_runs, thresholds, total_margin)
 
-LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
+LOADS = (-50.0, -45.0, *LEVITATION_LOADS, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 
 
 def load_runs(directory: Path) -> dict[float, object]:

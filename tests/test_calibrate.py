@@ -240,6 +240,73 @@ def test_a_killed_search_asks_the_interrupted_trial_again_and_reuses_its_runs(tm
     assert table.count("interrupted (asked again)") == 2
 
 
+READINGS = TINY.format(t_end=13.0, jobs=1, threads=2).replace('"adhesion.detach" = "displacement"\n', "").replace(
+    '"adhesion.rule" = ["tether", "glue"]\n', "") + """
+[readings.glue_origin]
+"adhesion.rule" = "glue"
+"adhesion.detach" = "origin"
+
+[readings.tether_stretch]
+adhesion.rule = "tether"
+adhesion.detach = "stretch"
+
+[[points]]
+name = "paper values"
+reading = "tether_stretch"
+"adhesion.f_crit" = 3.0
+"""
+
+
+def test_readings_are_one_choice_and_listed_points_are_screened_and_confirmed(tmp_path, stand_in):
+    text = READINGS.replace("confirm = 1", 'confirm = 1\nconfirm_each = "reading"')
+    space = space_file(tmp_path, text, trials=3)
+    assert space.keys == ("reading", "adhesion.f_crit")
+    assert space.dimensions[0].choices == ("glue_origin", "tether_stretch")
+    params = space.params({"reading": "glue_origin", "adhesion.f_crit": 2.0}, space.screen)
+    assert (params.adhesion.rule, params.adhesion.detach, params.adhesion.f_crit) == ("glue", "origin", 2.0)
+    assert space.points == (("paper values", {"reading": "tether_stretch", "adhesion.f_crit": 3.0}),)
+    confirmed = C.search(space, progress=False)
+    trials = C._study(space).get_trials()
+    assert len(trials) == 3 and trials[0].params == space.points[0][1]  # the listed point first
+    assert trials[0].user_attrs["listed"] == "paper values"
+    whys = [p.values["why"] for p in confirmed]
+    assert whys[0].startswith("top 1") and any("listed: paper values" in w for w in whys)
+    for reading in {t.params["reading"] for t in trials}:  # the best of each reading screened
+        assert any(f"best reading = {reading}" in w for w in whys)
+    assert len({p.directory for p in confirmed}) == len(confirmed)  # no point twice
+    table = space.table.read_text()
+    assert "| 0 (paper values) |" in table and "## How many of the screened points pass" in table
+    assert "| `saddle_depth` |" in table
+    # listed points are screened even when the trials are used up, and only once
+    C.search(space_file(tmp_path, text.replace('name = "paper values"', 'name = "again"'),
+                        name="again.toml", out=tmp_path / "out2", trials=1), progress=False)
+    again = C._study(space_file(tmp_path, text, name="again.toml", out=tmp_path / "out2")).get_trials()
+    assert len(again) == 1 and again[0].user_attrs["listed"] == "again"
+
+
+def test_pass_counts_name_a_claim_every_point_passes():
+    lines = C.pass_counts("x", [{"grow": 0.5, "tau": -0.1}, {"grow": 0.2, "tau": 0.3, "hold": None}])
+    assert "| `grow` | 2 | 2 | **passes everywhere** |" in lines
+    assert "| `tau` | 1 | 2 |  |" in lines and "| `hold` | 0 | 0 |  |" in lines
+    assert C.pass_counts("x", []) == []
+
+
+@pytest.mark.parametrize("edit,message", [
+    ('\n[[points]]\nname = "far"\nreading = "glue_origin"\n"adhesion.f_crit" = 9.0\n',
+     "point 'far': outside the searched log-uniform in [1, 6]"),
+    ('\n[[points]]\nname = "short"\nreading = "glue_origin"\n', "point 'short' lacks a value for adhesion.f_crit"),
+    ('\n[[points]]\nname = "paper values"\nreading = "glue_origin"\n"adhesion.f_crit" = 2.0\n',
+     "each [[points]] needs its own name"),
+    ('\n[readings.bad]\n"adhesion.f_crit" = 2.0\n', "this key is searched in [space]; reading 'bad' sets it too"),
+    ('\n[readings.bad]\n"adhesion.rule" = "glue"\n"adhesion.detach" = "stretch"\n',
+     "'stretch' needs rule='tether'"),
+])
+def test_bad_readings_and_points_are_refused(tmp_path, edit, message):
+    with pytest.raises(ValueError) as e:
+        space_file(tmp_path, READINGS + edit)
+    assert message in str(e.value)
+
+
 def test_combinations_the_model_refuses_are_invalid_points(tmp_path):
     text = TINY.format(t_end=13.0, jobs=1, threads=2).replace(
         '"adhesion.detach" = "displacement"\n', "").replace(

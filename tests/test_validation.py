@@ -114,14 +114,15 @@ def test_shear_stress_and_steady_friction(tmp_path):
 
 def negative(tmp_path, name, load, A, Fx=None, D=1.0, bonded=None, raise_by=1.0, rough=0.1):
     """The paper scene at ``load`` on GRID (top row at y = 19) with the ball (R = 10) over
-    x = 50: the top row within R of it raised by ``raise_by``, the rest of the top row
+    x = 50, D_ind = ``D`` (a number or a function of t): the top row within R of it raised by
+    ``raise_by``, the rest of the top row
     alternating by ±``rough`` (its RMS beyond 2 R)."""
     x0 = GRID.copy()
     top = np.arange(1900, 2000)
     x0[top[np.abs(x0[top, 0] - 50.0) <= R_FAR], 1] += raise_by
     far = top[np.abs(x0[top, 0] - 50.0) > 2 * R_FAR]
     x0[far, 1] += rough * (-1.0) ** np.arange(len(far))
-    return synthetic(tmp_path / f"{name}{load}.h5", load, lambda t: D, A, Fx_of_t=Fx,
+    return synthetic(tmp_path / f"{name}{load}.h5", load, D if callable(D) else lambda t: D, A, Fx_of_t=Fx,
                      bonded_of_t=bonded, slab=lambda t: (x0, np.zeros_like(x0)),
                      model={"ball": {"R": R_FAR, "gamma": 0.1},
                             "slab": {"columns": 100, "rows": 20, "spacing": 1.0}},
@@ -160,7 +161,16 @@ def test_levitation_friction_needs_very_small_non_zero_friction(tmp_path):
     none = negative(tmp_path, "z", -20.0, lambda t: 20.0, Fx=lambda t: 0.0, D=-1.0)
     assert V.levitation_friction({25.0: ref, -20.0: none}).margin == pytest.approx(-1.0)
     pressed = negative(tmp_path, "w", -20.0, lambda t: 20.0, D=1.0)  # D > 0: not levitating
-    assert V.levitation_friction({25.0: ref, -20.0: pressed}).status == "not evaluated"
+    claim = V.levitation_friction({25.0: ref, -20.0: pressed})
+    assert claim.margin == -1.0 and "no load levitates" in claim.measured  # none levitates: fails
+    assert "not run: P = -30" in claim.measured
+    # D < 0 at the end of the load but not through the pull: not levitating either
+    rising = negative(tmp_path, "u", -30.0, lambda t: 20.0, Fx=lambda t: -0.75,
+                      D=lambda t: -1.0 if t < 20 else 0.5)
+    assert V.levitation_friction({25.0: ref, -30.0: rising}).margin == -1.0
+    # levitating at -10 (not a levitation load) counts once -20 or -30 was run
+    assert V.levitation_friction({25.0: ref, -30.0: rising, -10.0: low}).passed
+    assert V.levitation_friction({25.0: ref, -10.0: low}).status == "not evaluated"
 
 
 def test_saddle_is_interpolated_and_bounded(tmp_path):

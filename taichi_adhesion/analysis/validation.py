@@ -50,6 +50,7 @@ SETTLE_RATE = 0.05  # "settled": |dD_ind/dt| below this over the last 2 units of
 SADDLE_DEPTH = 1.0  # P = −10: |D_ind| at the end of the load below this
 SADDLE = (-15.0, -5.0)  # the zero-depth load P0 lies in this interval (the paper: ≈ −10)
 LEVITATION_FRICTION = 0.25  # levitation: "very small": below a quarter of P = 25's (ours)
+LEVITATION_LOADS = (-30.0, -20.0)  # run between the saddle (≈ −10) and detachment (−45)
 NONZERO = 0.01      # "non-zero" friction: at least 1 % of P = 25's (ours)
 STEADY = 0.1        # steady: mean |Fx| over the last window within 10 % of the window before
 DRIFT = 0.2         # and the fitted change of |Fx| over the last window below 20 % of its mean
@@ -300,11 +301,13 @@ CARRIED_SPEC = Spec(
      "elastic segment together with the contacting ball surface, moving according to its own "
      "motion.",))
 LEVITATION = Spec(
-    "levitation", "3", "levitation (D_ind < 0 at the end of the load, a bonded contact kept "
-    f"through the pull; between the saddle and the detachment threshold): friction very small but non-zero: "
-    f"mean |Fx| over the pull between {NONZERO:.0%} and {LEVITATION_FRICTION:.0%} of P = 25's",
+    "levitation", "3", "levitation between the saddle and the detachment threshold (P = "
+    f"{', '.join(f'{p:g}' for p in LEVITATION_LOADS)} run, and any other negative load): a load "
+    "levitates when D_ind < 0 at every record of the pull with a bonded contact kept; at each "
+    f"such load friction very small but non-zero: mean |Fx| over the pull between {NONZERO:.0%} "
+    f"and {LEVITATION_FRICTION:.0%} of P = 25's; no load levitating fails",
     f"the smallest over the levitating loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
-    f"1 − f/({LEVITATION_FRICTION:g}·f25))", "model text", _LEVITATION)
+    f"1 − f/({LEVITATION_FRICTION:g}·f25)); −1 if none levitates", "model text", _LEVITATION)
 DETACH = Spec(
     "detach", "4", f"P = −45, −50: the ball detaches: no contact over the last {WINDOW:g} time "
     "units (A → 0); the rate of D_ind and Fz there reported (a free ball rises at −γ|P| with "
@@ -536,15 +539,32 @@ def _friction_band(spec: Spec, runs: dict[float, Run], loads: Sequence[float], h
                        margin)
 
 
+def levitates(run: Run) -> bool:
+    """D_ind < 0 at every record of the pull, with a bonded contact kept."""
+    t, D = _series(run, "indentation")
+    pull = _pull_mask(run)
+    return bool(pull.any() and D[pull].max() < 0 and keeps_bonded(run))
+
+
 def levitation_friction(runs: dict[float, Run], reference: float = 25.0) -> Claim:
-    levitating = sorted(p for p in runs if p < 0 and summarise(runs[p], WINDOW).D_load < 0
-                        and keeps_bonded(runs[p]))
     if reference not in runs:
         return LEVITATION.not_evaluated(f"needs P = {reference:g}")
+    present, missing = _loads(runs, LEVITATION_LOADS)
+    if not present:
+        return LEVITATION.not_evaluated(f"needs P = {_listed(LEVITATION_LOADS)}")
+    tried = sorted(set(present) | {p for p in runs if p < 0})
+    levitating = [p for p in tried if levitates(runs[p])]
     if not levitating:
-        return LEVITATION.not_evaluated("no load run levitates (D_ind < 0 at the end of the load "
-                                        "with a bonded contact kept through the pull)")
-    return _friction_band(LEVITATION, runs, levitating, LEVITATION_FRICTION, reference, "")
+        parts = []
+        for p in tried:
+            t, D = _series(runs[p], "indentation")
+            pull = _pull_mask(runs[p])
+            parts.append(f"P = {p:g}: max D over the pull {D[pull].max():.2f}, bonded in "
+                         f"{bonded_fraction(runs[p]):.0%} of the records")
+        return LEVITATION.result("no load levitates: " + "; ".join(parts) + _missing(missing),
+                                 -CLIP)
+    return _friction_band(LEVITATION, runs, levitating, LEVITATION_FRICTION, reference,
+                          _missing(missing))
 
 
 def detachment(runs: dict[float, Run], loads=(-45.0, -50.0)) -> Claim:
@@ -1259,5 +1279,10 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
      "on the snapshots in which the ball still holds bonded automata (the lifting stage: "
      "sliding t = 2.4–4.0), the fastest of them and its neighbours among them; the tests "
      "unchanged"),
+    ("regime 3", "`levitation`: the loads run (−10, −5 in the sweep) with D_ind < 0 at the end "
+     "of the load and a bonded contact; none levitating: not evaluated",
+     "P = −30, −20 run too (between the saddle and the detachment threshold); a load levitates "
+     "when D_ind < 0 at every record of the pull with a bonded contact kept; none levitating "
+     "fails (−1) and reports each load's largest D and bonded fraction"),
 )
 """Every change to the claims of the previous validation.py: (where, old form, new form)."""

@@ -44,11 +44,27 @@ A space file::
 
     [confirm]                   # every key optional (defaults: CONFIRM); fields = the Fig. 4–5 runs
     t_end = 60.0
-    loads = [-50, -45, -10, -5, 0, 25, 50, 75, 100]
+    loads = [-50, -45, -30, -20, -10, -5, 0, 25, 50, 75, 100]
     precision = "f64"
     fields = true
 
-Resumable: the optuna study lives in ``<out>/optuna.journal``; each point's runs in
+    [readings.glue_origin]      # optional: named readings, a searched choice "reading"
+    "adhesion.rule" = "glue"
+    "adhesion.detach" = "origin"
+
+    [[points]]                  # optional: points screened first and always confirmed
+    name = "paper values"
+    reading = "glue_origin"
+    "adhesion.f_shear" = 1.0    # a value for every [space] key, inside its range
+
+With ``[readings]`` the space has one more choice, ``reading`` (every reading, in file order,
+unless [space] lists some as ``reading = [...]``): each a set of GROUP.FIELD values that go
+together (a rule and the keys it needs), so that the search draws no invalid combination of
+them. ``[search] confirm_each = KEY`` also confirms the best screened point of each choice of
+that searched key (``"reading"``: of each reading).
+
+Resumable: the optuna study lives in ``<out>/optuna.journal`` (or ``[search] journal``, a path
+that can be committed so that a fresh clone resumes the search); each point's runs in
 ``<out>/<screen|confirm>/<id>/`` (id: a hash of the point's model parameters, scene and
 precision), complete runs reused and interrupted ones resumed from their checkpoints. A search
 killed and started again with the same file and out directory continues: finished trials are
@@ -82,11 +98,15 @@ from ..scene import Scene, indent, lift, paper
 from .study import _flat, _Source
 
 SAMPLERS = ("tpe", "random")
-SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "batch", "out", "table")
-TABLES = ("search", "set", "space", "screen", "confirm")
+SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "confirm_each", "batch", "out",
+               "journal", "table")
+TABLES = ("search", "set", "readings", "space", "screen", "confirm", "points")
+READING = "reading"
+"""The searched choice among the space file's [readings]."""
 PROTOCOL_KEYS = ("t_end", "loads", "precision", "arch", "jobs", "threads", "set", "fields")
 RANGE_KEYS = ("low", "high", "log", "step")
-PAPER_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
+PAPER_LOADS = (-50.0, -45.0, *validation.LEVITATION_LOADS, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0,
+               100.0)
 SCREEN = {"t_end": 40.0, "loads": [-45.0, -10.0, -5.0, 25.0, 100.0], "precision": "f32",
           "arch": "cpu", "jobs": 2, "threads": 1, "set": {"dissipation.cutoff": 4.0},
           "fields": False}
@@ -183,6 +203,10 @@ class Space:
     batch: int
     out: Path
     table: Path
+    readings: dict[str, dict[str, Any]] = field(default_factory=dict)
+    points: tuple[tuple[str, dict[str, Any]], ...] = ()  # [[points]]: (name, values)
+    confirm_each: str | None = None
+    journal: Path | None = None  # default <out>/optuna.journal
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -196,6 +220,7 @@ class Space:
         have the same (the number of trials, the confirmation, the table and the processes
         may change)."""
         blob = json.dumps({"preset": self.preset, "fixed": self.fixed, "sampler": self.sampler,
+                           **({"readings": self.readings} if self.readings else {}),
                            "seed": self.seed, "space": [dataclasses.asdict(d) for d in self.dimensions],
                            "screen": {k: v for k, v in dataclasses.asdict(self.screen).items()
                                       if k not in ("jobs", "threads")}},
@@ -204,7 +229,16 @@ class Space:
 
     def params(self, values: dict[str, Any], protocol: Protocol) -> ModelParams:
         """The point's model parameters: the preset, [set], the values, the protocol's settings."""
-        return apply(preset(self.preset), {**self.fixed, **values, **protocol.settings})
+        return apply(preset(self.preset),
+                     {**self.fixed, **expand(self.readings, values), **protocol.settings})
+
+
+def expand(readings: dict[str, dict[str, Any]], values: dict[str, Any]) -> dict[str, Any]:
+    """``values`` with a ``reading`` replaced by that reading's GROUP.FIELD settings."""
+    out = {k: v for k, v in values.items() if k not in (READING, "trial")}
+    if READING in values:
+        out.update(readings[values[READING]])
+    return out
 
 
 def apply(params: ModelParams, settings: dict[str, Any]) -> ModelParams:
@@ -255,7 +289,7 @@ MAX_COMBINATIONS = 1000
 
 
 def _possible(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequence[Dimension],
-              dim: Dimension, value: Any) -> None:
+              dim: Dimension, value: Any, readings: dict[str, dict[str, Any]]) -> None:
     """Refuse a searched value (a choice, a range's bound) that the model refuses together with
     every combination of the other dimensions' choices (the other ranges left at the preset's
     value): no trial could use it. One valid only with some choices of another (adhesion.rule = 'glue' needs a
@@ -267,11 +301,12 @@ def _possible(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequ
     combos = itertools.islice(itertools.product(*[d.choices for d in others]), MAX_COMBINATIONS)
     for combo in combos:
         try:
-            apply(base, {**fixed, **dict(zip((d.key for d in others), combo)), dim.key: value})
+            values = {**dict(zip((d.key for d in others), combo)), dim.key: value}
+            apply(base, {**fixed, **expand(readings, values)})
             return
         except (ValueError, TypeError):
             continue
-    _try(src, dim.key, base, {**fixed, dim.key: value})  # raises, naming the line
+    _try(src, dim.key, base, {**fixed, **expand(readings, {dim.key: value})})  # raises, naming the line
     raise ValueError(f"{src.where(dim.key)}: {dim.key} = {value!r} is invalid with every "
                      f"combination of the other searched choices")
 
@@ -365,7 +400,7 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
     sampler = head.get("sampler", "tpe")
     if sampler not in SAMPLERS:
         src.fail("sampler", sampler, f"allowed values are {', '.join(SAMPLERS)}")
-    for key in ("out", "table"):
+    for key in ("out", "journal", "table"):
         if key in head and not isinstance(head[key], str):
             src.fail(key, head[key], "must be a string (a path)")
     seed = _count(src, head, "seed", 0, 0)
@@ -374,12 +409,30 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
     batch = _count(src, head, "batch", 2, 1)
     fixed = _flat(src.table("set"))
     raw = _entries(src, "space")
-    if not raw:
-        raise ValueError(f"{src.path}: [space] names no parameter to search")
     base = preset(name)
-    for key, value in {**fixed, **raw}.items():
+    for key, value in fixed.items():
         _check_key(src, key, value)
     _try(src, next(iter(fixed), "set"), base, fixed)
+    readings = _readings(src, base, fixed)
+    if READING in raw:
+        if not readings:
+            src.fail(READING, raw[READING], "a searched reading needs [readings.NAME] tables")
+        if not (isinstance(raw[READING], list) and raw[READING]
+                and all(r in readings for r in raw[READING])):
+            src.fail(READING, raw[READING], f"must be a list of readings among "
+                                            f"{', '.join(readings)}")
+    elif readings:
+        raw = {READING: list(readings), **raw}
+    if not raw:
+        raise ValueError(f"{src.path}: [space] names no parameter to search")
+    for key, value in raw.items():
+        if key == READING:
+            continue
+        _check_key(src, key, value)
+        for reading, settings in readings.items():
+            if key in settings:
+                src.fail(key, value, f"this key is searched in [space]; reading {reading!r} "
+                                     "sets it too")
     dims = []
     for key, value in raw.items():
         if key in fixed:
@@ -388,7 +441,12 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
         dims.append(_dimension(src, key, value))
     for dim in dims:
         for v in dim.choices or (dim.low, dim.high):
-            _possible(src, base, fixed, dims, dim, v)
+            _possible(src, base, fixed, dims, dim, v, readings)
+    each = head.get("confirm_each")
+    if each is not None and each not in [d.key for d in dims if d.choices]:
+        src.fail("confirm_each", each, "must name a searched key with choices: "
+                                       + ", ".join(d.key for d in dims if d.choices))
+    points = _points(src, base, fixed, dims, readings)
     screen, confirm = _protocol(src, "screen", SCREEN), _protocol(src, "confirm", CONFIRM)
     for protocol in (screen, confirm):
         for key in protocol.settings:
@@ -400,7 +458,63 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
                  screen=screen, confirm=confirm, sampler=sampler, seed=seed,
                  trials=n_trials if trials is None else trials, top=n_top if top is None else top,
                  batch=batch, out=Path(out if out is not None else head.get("out", f"runs/calibrate/{path.stem}")),
-                 table=Path(table if table is not None else head.get("table", "docs/calibration.md")))
+                 table=Path(table if table is not None else head.get("table", "docs/calibration.md")),
+                 readings=readings, points=points, confirm_each=each,
+                 journal=Path(head["journal"]) if "journal" in head else None)
+
+
+def _readings(src: _Source, base: ModelParams, fixed: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """[readings.NAME] tables: each a non-empty set of GROUP.FIELD values the model accepts
+    on top of the preset and [set], none of them a key [set] fixes."""
+    out = {}
+    for name, entries in src.table("readings").items():
+        if not isinstance(entries, dict) or not entries:
+            src.fail(name, entries, "a reading is a table [readings.NAME] of GROUP.FIELD = value")
+        settings = _flat(entries)
+        for key, value in settings.items():
+            _check_key(src, key, value)
+            if key in fixed:
+                src.fail(key, value, f"reading {name!r} sets a key that [set] fixes")
+        _try(src, name, base, {**fixed, **settings})
+        out[name] = settings
+    return out
+
+
+def _inside(dim: Dimension, value: Any) -> bool:
+    if dim.choices:
+        return any(value == c and isinstance(value, bool) == isinstance(c, bool)
+                   for c in dim.choices)
+    return _is_number(value) and dim.low <= value <= dim.high and \
+        (not dim.integer or isinstance(value, int))
+
+
+def _points(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequence[Dimension],
+            readings: dict[str, dict[str, Any]]) -> tuple[tuple[str, dict[str, Any]], ...]:
+    """[[points]]: each a ``name`` and a value inside its dimension for every searched key."""
+    table = src.doc.get("points", [])
+    if not isinstance(table, list) or not all(isinstance(p, dict) for p in table):
+        src.fail("points", table, "write each listed point as a [[points]] table")
+    out, names = [], set()
+    for k, entry in enumerate(table):
+        name = entry.get("name")
+        if not isinstance(name, str) or not name or name in names:
+            src.fail("name", name, "each [[points]] needs its own name (a non-empty string)", k)
+        names.add(name)
+        values = _flat({key: v for key, v in entry.items() if key != "name"})
+        keys = [d.key for d in dims]
+        for key, value in values.items():
+            if key not in keys:
+                src.fail(key, value, f"point {name!r}: not a searched key; keys are "
+                                     f"{', '.join(keys)}")
+        for d in dims:
+            if d.key not in values:
+                src.fail("name", name, f"point {name!r} lacks a value for {d.key}", k)
+            if not _inside(d, values[d.key]):
+                src.fail(d.key, values[d.key], f"point {name!r}: outside the searched "
+                                               f"{d.describe()}")
+        _try(src, "name", base, {**fixed, **expand(readings, values)})
+        out.append((name, {d.key: values[d.key] for d in dims}))
+    return tuple(out)
 
 
 # ------------------------------------------------------------------------------- points
@@ -626,7 +740,9 @@ def _study(space: Space):
         raise ValueError("the search needs optuna >= 4: pip install 'taichi_adhesion[calibrate]'") from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     space.out.mkdir(parents=True, exist_ok=True)
-    storage = JournalStorage(JournalFileBackend(str(space.out / "optuna.journal")))
+    journal = space.journal or space.out / "optuna.journal"
+    journal.parent.mkdir(parents=True, exist_ok=True)
+    storage = JournalStorage(JournalFileBackend(str(journal)))
     study = optuna.create_study(study_name="calibrate", storage=storage, direction="maximize",
                                 load_if_exists=True)
     mark = study.user_attrs.get("fingerprint")
@@ -651,9 +767,23 @@ def _requeue_stale(study, log: Callable[[str], None]) -> None:
     from optuna.trial import TrialState
 
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        study.enqueue_trial(t.params)
+        study.enqueue_trial(t.params, user_attrs={k: v for k, v in t.user_attrs.items()
+                                                  if k == LISTED})
         study.tell(t.number, state=TrialState.FAIL)
         log(f"trial {t.number} was interrupted: asked again with the same values")
+
+
+LISTED = "listed"
+"""The user attribute naming a [[points]] point's trial."""
+
+
+def _enqueue_points(space: Space, study, log: Callable[[str], None]) -> None:
+    """Queue each [[points]] point not queued before (they are screened first)."""
+    queued = {t.user_attrs.get(LISTED) for t in study.get_trials(deepcopy=False)}
+    for name, values in space.points:
+        if name not in queued:
+            study.enqueue_trial(values, user_attrs={LISTED: name})
+            log(f"listed point {name!r} queued")
 
 
 def _record(trial, point: Point) -> None:
@@ -665,6 +795,15 @@ def _record(trial, point: Point) -> None:
     if point.claims:
         trial.set_user_attr("thresholds", validation.thresholds(
             validation.paper_runs(point.directory, point.protocol.loads)))
+
+
+def _listed_waiting(study) -> int:
+    """Listed points still queued: they count among ``trials``, but each is screened even
+    where that makes more than ``trials``."""
+    from optuna.trial import TrialState
+
+    return sum(LISTED in t.user_attrs
+               for t in study.get_trials(deepcopy=False, states=(TrialState.WAITING,)))
 
 
 def _done(study) -> int:
@@ -685,6 +824,7 @@ def search(space: Space, *, command: str = "", progress: bool = True) -> list[Po
 
     study = _study(space)
     _requeue_stale(study, log)
+    _enqueue_points(space, study, log)
     old_term = signal.signal(signal.SIGTERM, on_term) \
         if threading.current_thread() is threading.main_thread() else None
     log(f"{space.source}: {_done(study)} of {space.trials} screening trials done; runs in "
@@ -693,10 +833,10 @@ def search(space: Space, *, command: str = "", progress: bool = True) -> list[Po
     try:
         runner = Runner(space.screen)
         try:
-            while (done := _done(study)) < space.trials:
+            while (done := _done(study)) < space.trials or _listed_waiting(study):
                 t0 = time.monotonic()
-                trials = [study.ask(space.distributions())
-                          for _ in range(min(space.batch, space.trials - done))]
+                left = max(space.trials - done, _listed_waiting(study))
+                trials = [study.ask(space.distributions()) for _ in range(min(space.batch, left))]
                 points = [make_point(space, t.params, space.screen) for t in trials]
                 runner.run(points)
                 for t, p in zip(trials, points):
@@ -737,11 +877,43 @@ def best_values(study, k: int) -> list[tuple[int, dict[str, Any]]]:
     return out[:k]
 
 
+def chosen_values(space: Space, study) -> list[tuple[int, dict[str, Any]]]:
+    """What is confirmed: the ``space.top`` best screened points, then each [[points]] point
+    (whatever its rank) and the best of each ``confirm_each`` choice, without repeats; each
+    value set carries ``why`` (for the table)."""
+    from optuna.trial import TrialState
+
+    chosen = [(n, {**v, "why": f"top {k + 1}"}) for k, (n, v) in enumerate(best_values(study, space.top))]
+    trials = [t for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
+              if str(t.user_attrs.get("status", "")).startswith("complete")]
+    for name, _ in space.points:
+        mine = [t for t in trials if t.user_attrs.get(LISTED) == name]
+        if mine:
+            chosen.append((mine[0].number, {**mine[0].params, "why": f"listed: {name}"}))
+    if space.confirm_each:
+        for choice in next(d.choices for d in space.dimensions if d.key == space.confirm_each):
+            mine = sorted((t for t in trials if t.params.get(space.confirm_each) == choice),
+                          key=lambda t: -t.value)
+            if mine:
+                chosen.append((mine[0].number, {**mine[0].params,
+                                                "why": f"best {space.confirm_each} = {choice}"}))
+    out, seen = [], {}
+    for number, values in chosen:
+        key = json.dumps({k: v for k, v in values.items() if k != "why"}, sort_keys=True)
+        if key in seen:
+            seen[key]["why"] += f"; {values['why']}"
+            continue
+        seen[key] = values
+        out.append((number, values))
+    return out
+
+
 def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -> list[Point]:
-    """The best screened points on the confirmation protocol (runs reused when complete);
-    ``run`` False: only those whose runs are all complete, nothing run."""
-    chosen = best_values(study, space.top)
-    points = [make_point(space, values, space.confirm) for _, values in chosen]
+    """The chosen points (``chosen_values``) on the confirmation protocol (runs reused when
+    complete); ``run`` False: only those whose runs are all complete, nothing run."""
+    chosen = chosen_values(space, study)
+    points = [make_point(space, {k: v for k, v in values.items() if k != "why"}, space.confirm)
+              for _, values in chosen]
     if not run:
         def complete(p: Point) -> bool:
             try:
@@ -760,8 +932,8 @@ def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -
             runner.run(points)
         finally:
             runner.close()
-    for (number, _), p in zip(chosen, points):
-        p.values = {**p.values, "trial": number}
+    for (number, values), p in zip(chosen, points):
+        p.values = {**p.values, "trial": number, "why": values["why"]}
         if run:
             log(f"confirmed trial {number} {_values(p.values)}: total {p.total:+.2f}, {p.status}")
     return list(points)
@@ -770,7 +942,7 @@ def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -
 # -------------------------------------------------------------------------------- table
 
 def _values(values: dict[str, Any]) -> str:
-    return ", ".join(f"{k} = {_value(v)}" for k, v in values.items() if k != "trial")
+    return ", ".join(f"{k} = {_value(v)}" for k, v in values.items() if k not in ("trial", "why"))
 
 
 def _value(v: Any) -> str:
@@ -832,16 +1004,23 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
              "\"run s\", \"cpu s\": the wall and CPU time of the point's runs, added up (0: "
              "its runs were reused).", ""]
     if confirmed:
-        lines += ["## Confirmed (the best screened points on the confirmation protocol)", "",
-                  head.replace("| trial |", "| screened trial |"), rule]
+        lines += ["## Confirmed (the best screened points, the listed points and the best of "
+                  "each choice named by confirm_each, on the confirmation protocol)", "",
+                  head.replace("| trial |", "| screened trial | why |"), rule + "---|"]
         for p in confirmed:
             margins = {c.key: c.margin for c in p.claims}
-            lines.append("| " + " | ".join((str(p.values["trial"]), *(_value(p.values.get(k)) for k in dims),
+            lines.append("| " + " | ".join((str(p.values["trial"]), _cell(p.values.get("why", "")),
+                                            *(_value(p.values.get(k)) for k in dims),
                                             f"{p.total:+.2f}", *(_margin(margins.get(k)) for k in keys),
                                             _cell(p.status, STATUS_CHARS), f"{p.run_s:.0f}",
                                             f"{p.cpu_s:.0f}")) + " |")
         lines += [""] + [f"- trial {p.values['trial']}: {_cell(validation.thresholds(validation.paper_runs(p.directory, p.protocol.loads)))}"
                          for p in confirmed if p.ok] + [""]
+        lines += pass_counts("the confirmed points", [{c.key: c.margin for c in p.claims}
+                                                      for p in confirmed if p.ok])
+    screened = [t.user_attrs.get("margins", {}) for t in trials
+                if str(t.user_attrs.get("status", "")).startswith("complete")]
+    lines += pass_counts("the screened points", screened)
     lines += ["## Screening (every trial, best first)", "", head, rule]
     for t in trials:
         margins = t.user_attrs.get("margins", {})
@@ -849,7 +1028,9 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
             else f"{t.value:+.2f}"
         status = t.user_attrs.get("status", "interrupted (asked again)" if t.state.name == "FAIL"
                                   else t.state.name.lower())
-        lines.append("| " + " | ".join((str(t.number), *(_value(t.params.get(k)) for k in dims), total,
+        name = t.user_attrs.get(LISTED)
+        number = f"{t.number} ({name})" if name else str(t.number)
+        lines.append("| " + " | ".join((_cell(number), *(_value(t.params.get(k)) for k in dims), total,
                                         *(_margin(margins.get(k)) for k in keys),
                                         _cell(status, STATUS_CHARS),
                                         str(t.user_attrs.get("run_s", "")),
@@ -858,6 +1039,24 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
     space.table.parent.mkdir(parents=True, exist_ok=True)
     space.table.write_text("\n".join(lines))
     return space.table
+
+
+def pass_counts(what: str, margins: Sequence[dict[str, float | None]]) -> list[str]:
+    """A section: how many of the points pass each claim, of those that evaluate it; a claim
+    every point passes is named (it tests nothing over this search)."""
+    if not margins:
+        return []
+    lines = [f"## How many of {what} pass each claim", "",
+             f"Of {len(margins)} points (complete runs). A claim that every point evaluating it "
+             "passes cannot fail over this search: it is marked **passes everywhere**.", "",
+             "| claim | pass | evaluated | |", "|---|---|---|---|"]
+    for spec in validation.SPECS:
+        got = [m.get(spec.key) for m in margins if m.get(spec.key) is not None]
+        passed = sum(v > 0 for v in got)
+        note = "**passes everywhere**" if got and passed == len(got) else \
+            ("never passes" if got and not passed else "")
+        lines.append(f"| `{spec.key}` | {passed} | {len(got)} | {note} |")
+    return lines + [""]
 
 
 # ----------------------------------------------------------------------------- command line
