@@ -22,16 +22,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
-from taichi_adhesion.analysis.validation import LEVITATION_LOADS
+from taichi_adhesion.analysis.validation import HOLD_LOADS, LEVITATION_LOADS
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.presets import DEFAULT, PRESETS, preset
-from taichi_adhesion.scene import Scene, indent, lift, paper
+from taichi_adhesion.scene import Scene, hold, indent, lift, paper
 
 FIG2_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 FIG3_LOAD, FIG4_LOAD, FIG5_LOAD, FIG6_LOAD = 25.0, 100.0, -40.0, 75.0
 VALIDATION_LOADS = LEVITATION_LOADS
 """Paper-scene loads run with Figure 2's sweep for docs/validation.md but not drawn (the
-levitating loads between the saddle and the detachment threshold, issue 21)."""
+levitating loads between the saddle and the detachment threshold, issue 21); and the hold
+scene at HOLD_LOADS (`settled`'s equilibrium indentation)."""
 DENSE_FRAMES = 150
 """Snapshots per dense run (Figure 6, the videos): at least 100 frames after rounding."""
 FIELD_SNAPSHOTS = 40
@@ -60,10 +61,10 @@ class Job:
 
 
 def protocol(quick: bool, preset_name: str = DEFAULT) -> tuple[ModelParams, dict[str, Scene]]:
-    """The model parameters (a named preset) and the base scenes (paper, indent, lift) of a full
-    or quick run."""
+    """The model parameters (a named preset) and the base scenes (paper, indent, lift, hold) of
+    a full or quick run."""
     params = preset(preset_name)
-    scenes = {"paper": paper(), "indent": indent(), "lift": lift()}
+    scenes = {"paper": paper(), "indent": indent(), "lift": lift(), "hold": hold()}
     if quick:
         params = params.replace(slab=QUICK_SLAB, ball=QUICK_BALL)
         scenes = {name: _shortened(s) for name, s in scenes.items()}
@@ -125,7 +126,9 @@ def validation_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> list
     """The runs docs/validation.md reads besides the figures' (``VALIDATION_LOADS``)."""
     params, scenes = protocol(quick, preset_name)
     return [Job(run_file(runs, scenes["paper"], p), params, scenes["paper"].with_load(p),
-                f"validation P={p:g}") for p in VALIDATION_LOADS]
+                f"validation P={p:g}") for p in VALIDATION_LOADS] + \
+        [Job(run_file(runs, scenes["hold"], p), params, scenes["hold"].with_load(p),
+             f"validation hold P={p:g}") for p in HOLD_LOADS]
 
 
 # ------------------------------------------------------------------------------- running

@@ -22,8 +22,9 @@ from pathlib import Path
 
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.presets import DEFAULT
-from taichi_adhesion.validation import (CHANGES, LEVITATION_LOADS, CLIP, FIELD_CONVENTIONS, SPECS, Claim, evaluate,
-                                        evaluate_fields, paper_runs, thresholds, total_margin)
+from taichi_adhesion.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, LEVITATION_LOADS, SPECS,
+                                        Claim, evaluate, evaluate_fields, hold_runs, paper_runs,
+                                        thresholds, total_margin)
 
 LOADS = (-50.0, -45.0, *LEVITATION_LOADS, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 
@@ -146,7 +147,7 @@ def main() -> int:
         except FileNotFoundError as e:
             print(f"validate: {e}", file=sys.stderr)
             return 2
-        claims = evaluate(runs) + evaluate_fields(directory)
+        claims = evaluate(runs, hold_runs(directory)) + evaluate_fields(directory)
         lines += preset_section(name, claims, directory)
         failed = [c.key for c in claims if not c.passed]
         print(f"[validate] {name}: {sum(c.passed for c in claims)}/{len(claims)} claims pass, "

@@ -9,13 +9,14 @@ from taichi_adhesion.summary import summarise
 
 def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1, *, Fx_of_t=None, Fz_of_t=None,
               slab=None, snapshot_dt=5.0, model=None, reference=None, ball_of_t=None,
-              bonded_of_t=None):
+              bonded_of_t=None, scene=None):
     """A run file of the paper scene at ``load`` cut at ``t_end``, recorded every ``dt``:
     D_ind, A given, Fx = −A/2 and Fz = P unless given, the bonded count ``n_attached`` 1 while
     A > 0 unless given (functions of t). ``slab``: t → (positions, velocities[, attached
     flags]) [n, 2] each ([n]), snapshots every ``snapshot_dt`` from t = 0 (step 0); ``model``,
-    ``reference``: the parameters' groups of those names; ``ball_of_t``: t → (X, Y)."""
-    scene = paper(load).truncated(t_end)
+    ``reference``: the parameters' groups of those names; ``ball_of_t``: t → (X, Y); ``scene``
+    another scene (cut at ``t_end`` too)."""
+    scene = (paper(load) if scene is None else scene.with_load(load)).truncated(t_end)
     n = 4 if slab is None else len(slab(0.0)[0])
     parameters = {"scene": scene.to_dict()}
     parameters.update({k: v for k, v in (("model", model), ("reference", reference)) if v is not None})

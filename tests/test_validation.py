@@ -93,6 +93,31 @@ def test_positive_loads_grow_and_settle(tmp_path):
     assert V.positive_loads({25.0: runs[25.0]}).status == "not evaluated"
 
 
+def test_settled_also_needs_the_equilibrium_indentation_of_a_hold_run(tmp_path):
+    """D(12) and D's peak-to-peak over t = 10-12 within 5 % of D_eq, the mean D over the last 10
+    time units of a run holding the load to t = 40 (scene.hold)."""
+    from taichi_adhesion.scene import hold
+
+    pressed = {25.0: synthetic(tmp_path / "p.h5", 25.0, lambda t: min(t, 4.0) / 2, lambda t: 30.0)}
+    def held(name, D):
+        return {25.0: synthetic(tmp_path / f"{name}.h5", 25.0, D, lambda t: 30.0, t_end=40.0,
+                                scene=hold())}
+    assert V.equilibrium_depth(held("h0", lambda t: 2.0 if t < 30 else 2.02)[25.0]) == pytest.approx(2.02)
+    near = V.settled(pressed, held("h1", lambda t: min(t, 4.0) / 2 + (0.02 if t > 20 else 0.0)))
+    assert near.margin == pytest.approx(1 - 0.02 / (0.05 * 2.02))  # D(12) 1 % off D_eq
+    assert "D_eq = 2.020" in near.measured
+    deeper = V.settled(pressed, held("h2", lambda t: min(t, 4.0) / 2 + (0.3 if t > 20 else 0.0)))
+    assert deeper.margin == pytest.approx(1 - 0.3 / (0.05 * 2.3)) and not deeper.passed
+    ringing = {25.0: synthetic(tmp_path / "r.h5", 25.0,
+                               lambda t: 2.0 + 0.3 * math.sin(2 * math.pi * t / 7.0), lambda t: 30.0)}
+    rings = V.settled(ringing, held("h3", lambda t: 2.0 + 0.3 * math.sin(2 * math.pi * t / 7.0)))
+    t = np.arange(10.0, 12.0 + 1e-9, 0.1)
+    ptp = np.ptp(2.0 + 0.3 * np.sin(2 * np.pi * t / 7.0))
+    assert rings.margin <= 1 - ptp / (0.05 * 2.0) + 0.1 and not rings.passed
+    alone = V.settled(pressed)  # no hold run: the rate alone, and it says so
+    assert alone.margin == pytest.approx(1.0) and "not evaluated at P = 25 (no hold run)" in alone.measured
+
+
 def test_shear_stress_and_steady_friction(tmp_path):
     # synthetic(): Fx = −0.5·A, so Fx/A = 0.5 at every load and constant in time
     runs = {p: synthetic(tmp_path / f"t{p}.h5", p, lambda t: 1.0, lambda t, p=p: 10.0 + p, t_end=35.0)

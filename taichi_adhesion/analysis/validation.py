@@ -47,6 +47,8 @@ than its tolerance counts as one full failure, not more."""
 
 WINDOW = 10.0       # the final window of the summaries (time units)
 SETTLE_RATE = 0.05  # "settled": |dD_ind/dt| below this over the last 2 units of loading
+SETTLE_DEPTH = 0.05  # … and D(12) within 5 % of D_eq, D's peak-to-peak over t = 10–12 too
+HOLD_LOADS = (0.0, 25.0, 50.0, 75.0, 100.0)  # the hold runs (scene.hold) that measure D_eq
 SADDLE_DEPTH = 1.0  # P = −10: |D_ind| at the end of the load below this
 SADDLE = (-15.0, -5.0)  # the zero-depth load P0 lies in this interval (the paper: ≈ −10)
 LEVITATION_FRICTION = 0.25  # levitation: "very small": below a quarter of P = 25's (ours)
@@ -255,7 +257,12 @@ GROW = Spec(
     "decrease", "experiment", (_AREAS, _TAU0))
 SETTLED = Spec(
     "settled", "1", f"P ≥ 0: the ball has settled before the pull starts: |dD_ind/dt| < "
-    f"{SETTLE_RATE:g} over the last 2 time units of the load", f"1 − max |dD/dt| / {SETTLE_RATE:g}",
+    f"{SETTLE_RATE:g} over the last 2 time units of the load, and at the equilibrium "
+    f"indentation: with D_eq the mean D_ind over the last 10 time units of a run that holds the "
+    f"load to t = 40 with no pull (scene `hold`), |D(12) − D_eq| and D's peak-to-peak over the "
+    f"last 2 time units of the load each ≤ {SETTLE_DEPTH:.0%} of |D_eq|",
+    f"the smallest over the loads of 1 − max |dD/dt| / {SETTLE_RATE:g}, 1 − |D(12) − D_eq| / "
+    f"({SETTLE_DEPTH:g}·|D_eq|) and 1 − peak-to-peak / ({SETTLE_DEPTH:g}·|D_eq|)",
     "model text", ("During this time, as was found in the previous numerical experiments, the "
                    "system practically stabilizes at the equilibrium indentation.",))
 SADDLE_DEPTH_SPEC = Spec(
@@ -387,13 +394,41 @@ def positive_loads(runs: dict[float, Run]) -> Claim:
         min(margins.values()))
 
 
-def settled(runs: dict[float, Run]) -> Claim:
+def settled(runs: dict[float, Run], holds: dict[float, Run] | None = None) -> Claim:
     loads = sorted(p for p in runs if p >= 0)
     if not loads:
         return SETTLED.not_evaluated("needs a load P ≥ 0")
     rates = [summarise(runs[p], WINDOW).D_rate_load for p in loads]
-    return SETTLED.result(f"dD/dt at the end of the load: {_r(rates, 3)} at P = {_r(loads, 1)}",
-                          1.0 - max(abs(r) for r in rates) / SETTLE_RATE)
+    margins = [1.0 - max(abs(r) for r in rates) / SETTLE_RATE]
+    parts = [f"dD/dt at the end of the load: {_r(rates, 3)} at P = {_r(loads, 1)}"]
+    held = [p for p in loads if p in (holds or {})]
+    for p in held:
+        d_eq, d12, ptp = equilibrium_depth(holds[p]), *load_end_depth(runs[p])
+        scale = SETTLE_DEPTH * abs(d_eq)
+        margins += [1.0 - abs(d12 - d_eq) / scale, 1.0 - ptp / scale] if scale > 0 else [-math.inf]
+        parts.append(f"P = {p:g}: D(12) = {d12:.3f}, D_eq = {d_eq:.3f} ({(d12 - d_eq) / d_eq:+.1%}), "
+                     f"peak-to-peak {ptp:.3f} ({ptp / abs(d_eq):.1%})" if d_eq else
+                     f"P = {p:g}: D_eq = 0")
+    missing = [p for p in loads if p not in held]
+    if missing:
+        parts.append(f"the equilibrium part not evaluated at P = {_listed(missing)} (no hold run)")
+    return SETTLED.result("; ".join(parts), min(margins))
+
+
+def equilibrium_depth(hold: Run) -> float:
+    """D_eq: the mean D_ind over the last WINDOW time units of a hold run (scene.hold)."""
+    t, D = _series(hold, "indentation")
+    return float(D[t >= t[-1] - WINDOW - 1e-9].mean())
+
+
+def load_end_depth(run: Run) -> tuple[float, float]:
+    """D_ind at the end of the load phase and its peak-to-peak over the last 2 time units of
+    the load."""
+    t, D = _series(run, "indentation")
+    end = _phase(run, "load").end
+    k = int(np.argmin(np.abs(t - end)))
+    last = (t >= end - 2.0 - 1e-9) & (t <= end + 1e-9)
+    return float(D[k]), float(np.ptp(D[last]))
 
 
 def saddle_depth(runs: dict[float, Run], load: float = -10.0) -> Claim:
@@ -817,14 +852,15 @@ CHECKS: tuple[tuple[Spec, Callable[[dict[float, Run]], Claim]], ...] = (
     (SLAB_SIZE_SPEC, slab_size), (SLAB_FLAT, slab_flat))
 
 
-def evaluate(runs: dict[float, Run]) -> list[Claim]:
+def evaluate(runs: dict[float, Run], holds: dict[float, Run] | None = None) -> list[Claim]:
     """Every claim on one parameter set's paper-scene runs (regimes 1–5, the far field, the
-    starting slab), keyed by load; a claim whose loads are not among them, or whose runs lack
-    the phase or record it reads (a scene cut before the pull), is not evaluated."""
+    starting slab), keyed by load, and its hold runs (``settled``'s D_eq); a claim whose loads
+    are not among them, or whose runs lack the phase or record it reads (a scene cut before
+    the pull), is not evaluated."""
     claims = []
     for spec, check in CHECKS:
         try:
-            claims.append(check(runs))
+            claims.append(settled(runs, holds) if spec is SETTLED else check(runs))
         except KeyError as e:
             claims.append(spec.not_evaluated(str(e).strip("'\"")))
     return claims
@@ -1217,7 +1253,20 @@ def paper_runs(directory: str | Path, loads: Iterable[float] | None = None) -> d
 def evaluate_directory(directory: str | Path, loads: Iterable[float] | None = None) -> list[Claim]:
     """Every claim (``SPECS``) on the run files in a directory: ``evaluate`` on its paper-scene
     runs (``paper_runs``), ``evaluate_fields`` on its field runs."""
-    return evaluate(paper_runs(directory, loads)) + evaluate_fields(directory)
+    return evaluate(paper_runs(directory, loads), hold_runs(directory)) + evaluate_fields(directory)
+
+
+def hold_runs(directory: str | Path) -> dict[float, Run]:
+    """The complete hold-scene runs ``hold_P<load>.h5`` in a directory, keyed by load."""
+    runs = {}
+    for path in Path(directory).glob("hold_P*.h5"):
+        try:
+            run = open_run(path)
+        except (OSError, ValueError):
+            continue
+        if run.complete:
+            runs[float(run.parameters["scene"]["load"])] = run
+    return runs
 
 
 CHANGES: tuple[tuple[str, str, str], ...] = (
@@ -1284,5 +1333,9 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
      "P = −30, −20 run too (between the saddle and the detachment threshold); a load levitates "
      "when D_ind < 0 at every record of the pull with a bonded contact kept; none levitating "
      "fails (−1) and reports each load's largest D and bonded fraction"),
+    ("regime 1", "`settled`: |dD/dt| < 0.05 over the last 2 time units of the load",
+     "also the quote's other half, \"practically stabilizes at the equilibrium indentation\": "
+     "D(12) and D's peak-to-peak over t = 10–12 within 5 % of D_eq, the mean D over t = 30–40 "
+     "of a run that holds the load with no pull (scene `hold`, P = 0, 25, 50, 75, 100)"),
 )
 """Every change to the claims of the previous validation.py: (where, old form, new form)."""

@@ -42,7 +42,7 @@ A space file::
     threads = 1
     set = { "dissipation.cutoff" = 4.0 }
 
-    [confirm]                   # every key optional (defaults: CONFIRM); fields = the Fig. 4–5 runs
+    [confirm]                   # every key optional (defaults: CONFIRM); fields = the Fig. 4–5 and hold runs
     t_end = 60.0
     loads = [-50, -45, -30, -20, -10, -5, 0, 25, 50, 75, 100]
     precision = "f64"
@@ -95,6 +95,7 @@ from ..analysis import validation
 from ..params import ModelParams, _is_number
 from ..presets import DEFAULT, PRESETS, preset
 from ..scene import Scene, indent, lift, paper
+from ..scene import hold as scene_hold
 from .study import _flat, _Source
 
 SAMPLERS = ("tpe", "random")
@@ -165,7 +166,8 @@ class Dimension:
 class Protocol:
     """How a point is run: the paper scene cut at ``t_end`` at ``loads``, in ``precision`` on
     ``arch``, ``jobs`` processes of ``threads`` threads, with ``settings`` (GROUP.FIELD = value)
-    on top of the point; ``fields``: also the indent and lift runs of Figures 4–5."""
+    on top of the point; ``fields``: also the indent and lift runs of Figures 4–5 and the hold
+    runs (`settled`'s D_eq)."""
 
     name: str
     t_end: float
@@ -183,7 +185,7 @@ class Protocol:
     def describe(self) -> str:
         sets = ", ".join(f"{k} = {v!r}" for k, v in self.settings.items()) or "none"
         return (f"the paper scene to t = {self.t_end:g} at P = {', '.join(f'{p:g}' for p in self.loads)}"
-                f"{' and the field runs of Figs. 4–5' if self.fields else ''}; {self.precision} on "
+                f"{' and the field runs of Figs. 4–5 and the hold runs' if self.fields else ''}; {self.precision} on "
                 f"{self.arch}, {self.jobs} processes × {self.threads} threads; overrides: {sets}")
 
 
@@ -598,6 +600,8 @@ def _jobs(point: Point) -> list[tuple[Path, Scene]]:
     runs = [(run_path(point.directory, scene, p), scene.with_load(p)) for p in point.protocol.loads]
     if point.protocol.fields:
         runs += field_runs(point.directory)
+        runs += [(run_path(point.directory, scene_hold(), p), scene_hold(p))
+                 for p in validation.HOLD_LOADS]
     return runs
 
 
