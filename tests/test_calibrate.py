@@ -129,6 +129,23 @@ def test_the_example_space_file_is_valid():
     assert "adhesion.detach" in space.keys and space.trials >= 100
 
 
+def test_the_paper_rule_space_file_lists_the_points_issue_21_asks_for():
+    from taichi_adhesion.presets import preset
+
+    space = C.load_space(Path(__file__).resolve().parents[1] / "examples" / "calibrate_paper_rule.toml")
+    assert space.confirm_each == "reading" and space.trials >= 100 and space.top >= 5
+    assert {"glue_origin", "tether_origin", "glue_force", "tether_force", "glue_capture",
+            "tether_capture", "tether_stretch", "sliding"} == set(space.readings)
+    assert -30.0 in space.screen.loads and -20.0 in space.screen.loads
+    assert {-30.0, -20.0} <= set(space.confirm.loads) and space.confirm.fields
+    points = dict(space.points)
+    assert space.params(points["sliding (the default)"], space.confirm) == preset("sliding")
+    paper = space.params(points["paper (the preset)"], space.confirm)
+    assert paper.replace(adhesion={"f_shear": 1.0}) == preset("paper")  # f_shear unread there
+    assert sum(name.startswith("paper values") for name in points) == 6
+    assert space.journal is not None and space.journal.suffix == ".journal"
+
+
 def test_empty_space_and_missing_file_are_refused(tmp_path):
     path = tmp_path / "none.toml"
     path.write_text('[search]\ntrials = 2\n')

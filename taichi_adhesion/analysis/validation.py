@@ -1239,6 +1239,11 @@ def paper_runs(directory: str | Path, loads: Iterable[float] | None = None) -> d
         paths = [p for p in directory.glob("paper_P*.h5") if "_snap" not in p.name]
     else:
         paths = [directory / f"paper_P{float(p):+g}.h5" for p in loads]
+    return _complete_by_load(paths)
+
+
+def _complete_by_load(paths: Iterable[Path]) -> dict[float, Run]:
+    """The complete runs among ``paths`` (unreadable ones left out), keyed by load."""
     runs = {}
     for path in paths:
         try:
@@ -1258,15 +1263,7 @@ def evaluate_directory(directory: str | Path, loads: Iterable[float] | None = No
 
 def hold_runs(directory: str | Path) -> dict[float, Run]:
     """The complete hold-scene runs ``hold_P<load>.h5`` in a directory, keyed by load."""
-    runs = {}
-    for path in Path(directory).glob("hold_P*.h5"):
-        try:
-            run = open_run(path)
-        except (OSError, ValueError):
-            continue
-        if run.complete:
-            runs[float(run.parameters["scene"]["load"])] = run
-    return runs
+    return _complete_by_load(Path(directory).glob("hold_P*.h5"))
 
 
 CHANGES: tuple[tuple[str, str, str], ...] = (
