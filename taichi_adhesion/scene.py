@@ -201,12 +201,14 @@ def lift(load: float = -40.0) -> Scene:
 
 def hold(load: float = 25.0) -> Scene:
     """The paper scene's relax and load, then the load held to t = 40 with no pull: the
-    equilibrium indentation D_eq that `settled` compares D(12) with (docs/validation.md)."""
-    return Scene(name="hold", load=load, description="the load held, no pull", phases=(
-        Phase("relax", 2.0, "rest"),
-        Phase("load", 10.0, "load"),
-        Phase("hold", 28.0, "load"),
-    ))
+    equilibrium indentation D_eq that `settled` compares D(12) with, and (a snapshot every 2
+    time units) the still fields of the field claims' null set (docs/validation.md)."""
+    return Scene(name="hold", load=load, description="the load held, no pull",
+                 snapshot_every=100, phases=(
+                     Phase("relax", 2.0, "rest"),
+                     Phase("load", 10.0, "load"),
+                     Phase("hold", 28.0, "load"),
+                 ))
 
 
 BUILTIN = {"paper": paper, "indent": indent, "lift": lift, "hold": hold}

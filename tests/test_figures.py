@@ -231,11 +231,11 @@ def test_make_figures_quick(tmp_path_factory):
         assert pdf.stat().st_size > 20_000, pdf
     from taichi_adhesion.presets import DEFAULT
     made = runs / DEFAULT / "quick"
-    assert len(list(made.glob("*.h5"))) == 19  # 12 for the figures, 7 for validation:
+    assert len(list(made.glob("*.h5"))) == 20  # 12 for the figures, 8 for validation:
     assert (made / "paper_P-30.h5").exists() and (made / "paper_P-20.h5").exists()  # levitation
-    assert len(list(made.glob("hold_P*.h5"))) == 5  # settled's D_eq
+    assert len(list(made.glob("hold_P*.h5"))) == 6  # settled's D_eq, the null set
     assert "runs to simulate" in first.stdout
     # A second call re-simulates nothing.
     again = run_script("make_figures.py", "--quick", "--runs", str(runs), "--out", str(out),
                        "--only", "2", env=env)
-    assert "to simulate" not in again.stdout and again.stdout.count("complete, reused") == 16
+    assert "to simulate" not in again.stdout and again.stdout.count("complete, reused") == 17

@@ -491,3 +491,36 @@ def test_missing_field_runs_are_not_evaluated(tmp_path):
     assert [c.key for c in claims] == [c.spec.key for c in V.FIELD_CHECKS]
     assert all(c.status == "not evaluated" and "indent_P+100_snap20.h5" in c.measured
                for c in claims if c.regime == "6 (Fig. 4)")
+
+
+def test_field_thresholds_rise_to_the_null_sets_quantile():
+    """The null set (still runs) sets each field threshold: the critical threshold of a snapshot
+    is the largest at which the test holds (for fig3_wake the weaker lobe); the threshold is the
+    larger of the written 0.1 and the null's 95 % quantile: white noise, which passes the written
+    test, then fails, and a clear wave still passes."""
+    check = next(c for c in V.FIELD_CHECKS if c.spec.key == "fig3_wake")
+    k = 2 * np.pi / R
+    wave = np.stack([0.1 * np.sin(k * (SLAB[:, 0] - BALL[0])), np.zeros(len(SLAB))], axis=1)
+    values, _ = V.wake_waves(snap(wave))
+    weaker = min(values["strongest extension"], -values["strongest compression"])
+    assert V.critical_threshold(check, snap(wave)) == pytest.approx(weaker, rel=1e-6)
+    assert V.critical_threshold(check, snap(radial(0.1))) == 0.0  # extension only: never holds
+    rng = np.random.default_rng(1)
+    nulls = [snap(rng.normal(0.0, 1.0, SLAB.shape)) for _ in range(20)]
+    critical = np.array([V.critical_threshold(check, s) for s in nulls])
+    at, rate, quantile = V.null_threshold(check, nulls)
+    assert quantile == pytest.approx(np.quantile(critical, 0.95)) and at == max(0.1, quantile)
+    assert rate == pytest.approx(np.mean(critical > 0.1))
+    assert rate > 0.5 and at > 0.1  # white noise passes the written test: the threshold rises
+    noise = nulls[int(np.flatnonzero((critical > 0.1) & (critical < at))[0])]
+    assert V.field_claim(check, [noise] * 3, "t").passed  # noise passes the written 0.1 …
+    claim = V.field_claim(check, [noise] * 3, "t", at, " (null)")
+    assert not claim.passed and f"at threshold {at:.3g} (null)" in claim.measured  # … not this
+    assert V.field_claim(check, [snap(wave)] * 3, "t", at).passed  # the wave (0.93) still does
+    # a threshold never falls below the written one
+    calm = [snap(np.zeros_like(SLAB) + [1.0, 0.0])] * 20  # uniform flow: no gradients at all
+    assert V.null_threshold(check, calm)[0] == 0.1
+
+
+def test_null_snapshots_need_the_hold_runs(tmp_path):
+    assert V.null_snapshots(tmp_path) == ([], "")

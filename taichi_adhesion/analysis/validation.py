@@ -49,6 +49,10 @@ WINDOW = 10.0       # the final window of the summaries (time units)
 SETTLE_RATE = 0.05  # "settled": |dD_ind/dt| below this over the last 2 units of loading
 SETTLE_DEPTH = 0.05  # … and D(12) within 5 % of D_eq, D's peak-to-peak over t = 10–12 too
 HOLD_LOADS = (0.0, 25.0, 50.0, 75.0, 100.0)  # the hold runs (scene.hold) that measure D_eq
+NULL_LOADS = (25.0, -50.0)  # the still runs of the field claims' null set: the ball at rest, gone
+NULL_FROM = 20.0    # their snapshots from this time on (the load settled, or the ball far away)
+NULL_QUANTILE = 0.95  # a field threshold is raised to this quantile of its statistic on the null
+HOLD_RUNS = tuple(sorted(set(HOLD_LOADS) | set(NULL_LOADS)))  # every hold run made
 SADDLE_DEPTH = 1.0  # P = −10: |D_ind| at the end of the load below this
 SADDLE = (-15.0, -5.0)  # the zero-depth load P0 lies in this interval (the paper: ≈ −10)
 LEVITATION_FRICTION = 0.25  # levitation: "very small": below a quarter of P = 25's (ours)
@@ -881,7 +885,15 @@ FIELD_CONVENTIONS = (
     "value is the mean over the automata in it. Each claim is tested on each of its "
     f"{SNAPSHOTS} snapshots and passes when it holds in more than half of them; its margin is "
     "the margin of the snapshot ranked just past half from the best (the weakest of a "
-    "majority); the numbers listed are per snapshot, in time order."
+    "majority); the numbers listed are per snapshot, in time order. "
+    f"The null set: the snapshots from t = {NULL_FROM:g} on of the still runs (scene `hold`, no "
+    f"pull) at P = {NULL_LOADS[0]:g} (the ball at rest on the slab) and P = {NULL_LOADS[1]:g} (the "
+    "ball lifted off and gone), in the same frame; each field claim's threshold (written below "
+    f"as {SIGNIFICANT:g} RMS, or fig5_maxima's prominence {PROMINENCE:.0%}) is raised to the "
+    f"{NULL_QUANTILE:.0%} quantile over the null set of the threshold at which the claim's test "
+    "would just hold, where that is larger, before any run is scored; each claim reports its "
+    "threshold and its null rate (the share of null snapshots on which its test holds at the "
+    "written threshold). Without null runs the written thresholds stand and the claim says so."
 )
 
 
@@ -992,34 +1004,34 @@ def _at_least(x: float, threshold: float) -> float:
     return (x - threshold) / threshold
 
 
-def sliding_vortices(snap: FieldSnapshot) -> Measure:
+def sliding_vortices(snap: FieldSnapshot, significant: float = SIGNIFICANT) -> Measure:
     """Fig. 3: a clockwise vortex under the ball (band mean ω ≤ −SIGNIFICANT over |u| < 1/2)
     and a counter-clockwise one behind it (≥ +SIGNIFICANT over −3/2 < u < −1/2)."""
     under = box_mean(snap, "vorticity", -0.5, 0.5)
     behind = box_mean(snap, "vorticity", -1.5, -0.5)
     return ({"ω under": under, "ω behind": behind},
-            min(_at_least(-under, SIGNIFICANT), _at_least(behind, SIGNIFICANT)))
+            min(_at_least(-under, significant), _at_least(behind, significant)))
 
 
-def front_compression(snap: FieldSnapshot) -> Measure:
+def front_compression(snap: FieldSnapshot, significant: float = SIGNIFICANT) -> Measure:
     """Fig. 3: compression in front of the ball (band mean ∇·v ≤ −SIGNIFICANT, 1/2 < u < 3/2)."""
     front = box_mean(snap, "divergence", 0.5, 1.5)
-    return {"∇·v in front": front}, _at_least(-front, SIGNIFICANT)
+    return {"∇·v in front": front}, _at_least(-front, significant)
 
 
 WAKE_EDGES = np.arange(-3.0, -0.5 + 1e-9, 0.25)
 """Fig. 3: cells of R/4 behind the ball, from u = −3 to −1/2."""
 
 
-def wake_waves(snap: FieldSnapshot) -> Measure:
+def wake_waves(snap: FieldSnapshot, significant: float = SIGNIFICANT) -> Measure:
     """Fig. 3: extension and compression behind the ball: the band's ∇·v profile over
     WAKE_EDGES has a cell ≥ +SIGNIFICANT and a cell ≤ −SIGNIFICANT."""
     ext, comp = lobes(profile(snap, "divergence", WAKE_EDGES))
     return ({"strongest extension": ext, "strongest compression": -comp},
-            _at_least(min(ext, comp), SIGNIFICANT))
+            _at_least(min(ext, comp), significant))
 
 
-def indentation_pair(snap: FieldSnapshot) -> Measure:
+def indentation_pair(snap: FieldSnapshot, significant: float = SIGNIFICANT) -> Measure:
     """Fig. 4: band mean ω left (−3/2 < u < −1/2) and right (1/2 < u < 3/2) of the ball of
     opposite signs, each at least SIGNIFICANT in size, and ``mirror_correlation`` ≥ MIRROR.
     Of the same sign, the weaker has to change sign and reach SIGNIFICANT: margin
@@ -1028,31 +1040,31 @@ def indentation_pair(snap: FieldSnapshot) -> Measure:
     right = box_mean(snap, "vorticity", 0.5, 1.5)
     corr = mirror_correlation(snap, "vorticity")
     weaker = min(abs(left), abs(right))
-    pair = _at_least(weaker, SIGNIFICANT) if left * right < 0 else -(weaker + SIGNIFICANT) / SIGNIFICANT
+    pair = _at_least(weaker, significant) if left * right < 0 else -(weaker + significant) / significant
     return ({"ω left": left, "ω right": right, "antisymmetry": corr},
             min(pair, _at_least(corr, MIRROR)))
 
 
-def indentation_compression(snap: FieldSnapshot) -> Measure:
+def indentation_compression(snap: FieldSnapshot, significant: float = SIGNIFICANT) -> Measure:
     """Fig. 4: compression under the ball: mean ∇·v ≤ −SIGNIFICANT in the column |u| < 1/2
     through the slab's whole depth (its top R/2, the band, is reported too)."""
     column = box_mean(snap, "divergence", -0.5, 0.5, depth=np.inf)
     band = box_mean(snap, "divergence", -0.5, 0.5)
-    return {"∇·v column": column, "∇·v top R/2": band}, _at_least(-column, SIGNIFICANT)
+    return {"∇·v column": column, "∇·v top R/2": band}, _at_least(-column, significant)
 
 
 SIDE_EDGES = np.arange(0.0, 2.0 + 1e-9, 0.25)
 """Fig. 5: cells of R/4 on one side of the ball, from its axis out to |u| = 2."""
 
 
-def lift_pairs(snap: FieldSnapshot) -> Measure:
+def lift_pairs(snap: FieldSnapshot, significant: float = SIGNIFICANT) -> Measure:
     """Fig. 5: on each side of the ball the band's ω profile over SIDE_EDGES (mirrored for the
     left) has a cell ≥ +SIGNIFICANT and a cell ≤ −SIGNIFICANT (a vortex and an antivortex)."""
     values, margin = {}, math.inf
     for side, edges in (("left", -SIDE_EDGES[::-1]), ("right", SIDE_EDGES)):
         ccw, cw = lobes(profile(snap, "vorticity", edges))
         values.update({f"{side} ω max": ccw, f"{side} ω min": -cw})
-        margin = min(margin, _at_least(min(ccw, cw), SIGNIFICANT))
+        margin = min(margin, _at_least(min(ccw, cw), significant))
     return values, margin
 
 
@@ -1060,14 +1072,14 @@ SPEED_EDGES = np.arange(-2.0, 2.0 + 1e-9, 0.125)
 """Fig. 5: cells of R/8 over |u| ≤ 2 for the |v| profile."""
 
 
-def lift_speed_maxima(snap: FieldSnapshot) -> Measure:
+def lift_speed_maxima(snap: FieldSnapshot, prominence: float = PROMINENCE) -> Measure:
     """Fig. 5: the band's |v| profile over SPEED_EDGES has ``maxima`` (prominence PROMINENCE of
     its largest value) under the ball (|u| < 1/2) and on both sides (u ≤ −1/2 and u ≥ 1/2).
     Margin: the weakest region's most prominent maximum in units of that prominence (−1 where
     a region has no local maximum)."""
     p = profile(snap, "speed", SPEED_EDGES)
     centres = 0.5 * (SPEED_EDGES[1:] + SPEED_EDGES[:-1])
-    threshold = PROMINENCE * float(np.nanmax(p))
+    threshold = prominence * float(np.nanmax(p))
     idx, prom = prominences(p)
     at = centres[idx]
     regions = {"under": np.abs(at) < 0.5, "left": at <= -0.5, "right": at >= 0.5}
@@ -1082,7 +1094,8 @@ class FieldCheck:
     """One field claim of Figures 3–5: its spec and the statistic that tests one snapshot."""
 
     spec: Spec
-    measure: Callable[[FieldSnapshot], Measure]
+    measure: Callable[[FieldSnapshot, float], Measure]
+    default: float = SIGNIFICANT  # the written threshold (the null set may raise it)
 
     @property
     def figure(self) -> str:
@@ -1182,7 +1195,7 @@ FIELD_CHECKS = (
                     "profile's largest value) of the weakest region's most prominent maximum, −1 "
                     "where a region has none", "model text",
                     ("It has a maximum directly under the ball and two maximums on both its "
-                     "sides.",)), lift_speed_maxima),
+                     "sides.",)), lift_speed_maxima, PROMINENCE),
 )
 
 
@@ -1190,16 +1203,56 @@ def _number(v: float | int) -> str:
     return str(v) if isinstance(v, int) else f"{v:+.2f}"
 
 
-def field_claim(check: FieldCheck, snaps: Sequence[FieldSnapshot], when: str) -> Claim:
-    """``check`` on each snapshot: passes when it holds in more than half of them; the margin is
-    the (n//2 + 1)-th best snapshot's (> 0 exactly when more than half hold)."""
-    results = [check.measure(s) for s in snaps]
+def field_claim(check: FieldCheck, snaps: Sequence[FieldSnapshot], when: str,
+                threshold: float | None = None, null: str = "") -> Claim:
+    """``check`` on each snapshot at ``threshold`` (default: the written one): passes when it
+    holds in more than half of them; the margin is the (n//2 + 1)-th best snapshot's (> 0
+    exactly when more than half hold). ``null``: what the null set said, reported."""
+    at = check.default if threshold is None else threshold
+    results = [check.measure(s, at) for s in snaps]
     margins = sorted((m for _, m in results), reverse=True)
     held = sum(m > 0 for m in margins)
     numbers = "; ".join(f"{name} " + ", ".join(_number(values[name]) for values, _ in results)
                         for name in results[0][0])
-    return check.spec.result(f"holds in {held} of {len(snaps)} snapshots ({when}); {numbers}",
-                             margins[len(margins) // 2])
+    return check.spec.result(f"holds in {held} of {len(snaps)} snapshots ({when}) at threshold "
+                             f"{at:.3g}{null}; {numbers}", margins[len(margins) // 2])
+
+
+def critical_threshold(check: FieldCheck, snap: FieldSnapshot) -> float:
+    """The largest threshold at which ``check`` holds on ``snap`` (0 if it holds at none): its
+    margin falls as the threshold grows, so bisection in [0, 100 × the written one]."""
+    lo, hi = 0.0, 100.0 * check.default
+    if check.measure(snap, hi)[1] > 0:
+        return hi
+    if check.measure(snap, 1e-6 * check.default)[1] <= 0:
+        return 0.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if check.measure(snap, max(mid, 1e-12))[1] > 0 else (lo, mid)
+    return lo
+
+
+def null_threshold(check: FieldCheck, nulls: Sequence[FieldSnapshot]) -> tuple[float, float, float]:
+    """(threshold, null rate at the written threshold, the null's NULL_QUANTILE quantile) over
+    the null snapshots: the threshold is the larger of the written one and that quantile."""
+    critical = np.array([critical_threshold(check, s) for s in nulls])
+    quantile = float(np.quantile(critical, NULL_QUANTILE))
+    return max(check.default, quantile), float(np.mean(critical > check.default)), quantile
+
+
+def null_snapshots(directory: str | Path) -> tuple[list[FieldSnapshot], str]:
+    """The null set (``FIELD_CONVENTIONS``): the snapshots from NULL_FROM on of the hold runs
+    at NULL_LOADS in ``directory``, and which runs gave them ('' and [] without them)."""
+    holds = hold_runs(directory)
+    snaps, used = [], []
+    for p in NULL_LOADS:
+        if p not in holds:
+            continue
+        t = holds[p].snapshots["position"].time
+        ks = np.flatnonzero(t >= NULL_FROM - 1e-9)
+        snaps += field_snapshots(holds[p], ks)
+        used.append(f"P = {p:g}")
+    return snaps, " and ".join(used)
 
 
 def _times(run: Run, ks: np.ndarray) -> str:
@@ -1211,6 +1264,7 @@ def evaluate_fields(directory: str | Path) -> list[Claim]:
     """Every regime-6 claim (Figures 3–5) on the run files in a directory; a claim whose run
     file is missing or unusable is not evaluated and says why."""
     claims = []
+    nulls, source = null_snapshots(directory)
     for fig, (name, select) in FIELD_RUNS.items():
         checks = [c for c in FIELD_CHECKS if c.figure == fig]
         try:
@@ -1220,7 +1274,15 @@ def evaluate_fields(directory: str | Path) -> list[Claim]:
         except (OSError, ValueError, KeyError) as e:
             claims += [c.spec.not_evaluated(f"{name}: {e}") for c in checks]
             continue
-        claims += [field_claim(c, snaps, _times(run, ks)) for c in checks]
+        for c in checks:
+            if nulls:
+                at, rate, quantile = null_threshold(c, nulls)
+                note = (f" (the null set, {len(nulls)} snapshots of the hold runs at {source}: "
+                        f"its {NULL_QUANTILE:.0%} quantile {quantile:.3g}, null rate {rate:.0%} at "
+                        f"the written {c.default:g})")
+            else:
+                at, note = c.default, " (written; no null runs to calibrate it)"
+            claims.append(field_claim(c, snaps, _times(run, ks), at, note))
     return claims
 
 
@@ -1334,5 +1396,10 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
      "also the quote's other half, \"practically stabilizes at the equilibrium indentation\": "
      "D(12) and D's peak-to-peak over t = 10–12 within 5 % of D_eq, the mean D over t = 30–40 "
      "of a run that holds the load with no pull (scene `hold`, P = 0, 25, 50, 75, 100)"),
+    ("regime 6", "each field threshold fixed: 0.1 RMS (fig5_maxima: a prominence of 10 %); "
+     "`fig3_wake` needs one cell ≥ +0.1 and one ≤ −0.1 among ten, which noise gives",
+     "each threshold raised to the 95 % quantile, over a null set of ≥ 20 snapshots of two still "
+     "runs (the ball at rest at P = 25; the ball gone at P = −50), of the threshold at which the "
+     "claim's test just holds; each claim reports its threshold and its null rate"),
 )
 """Every change to the claims of the previous validation.py: (where, old form, new form)."""

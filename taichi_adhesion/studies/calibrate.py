@@ -167,7 +167,7 @@ class Protocol:
     """How a point is run: the paper scene cut at ``t_end`` at ``loads``, in ``precision`` on
     ``arch``, ``jobs`` processes of ``threads`` threads, with ``settings`` (GROUP.FIELD = value)
     on top of the point; ``fields``: also the indent and lift runs of Figures 4–5 and the hold
-    runs (`settled`'s D_eq)."""
+    runs (`settled`'s D_eq, the field claims' null set)."""
 
     name: str
     t_end: float
@@ -601,7 +601,7 @@ def _jobs(point: Point) -> list[tuple[Path, Scene]]:
     if point.protocol.fields:
         runs += field_runs(point.directory)
         runs += [(run_path(point.directory, scene_hold(), p), scene_hold(p))
-                 for p in validation.HOLD_LOADS]
+                 for p in validation.HOLD_RUNS]
     return runs
 
 
