@@ -123,6 +123,57 @@ def convergence_section(results: Path) -> list[str]:
     return out + [""]
 
 
+def robustness_section(directory: Path, name: str) -> list[str]:
+    """The preset at Vx = 0.5 and 2 and at twice the size (scripts/robustness.py's runs in
+    ``directory/robustness``), reported, not scored."""
+    from taichi_adhesion.validation import (WINDOW, bonded_fraction, carried, far_field,
+                                            far_field_ratio, mean_abs_fx, steady_friction,
+                                            summarise)
+
+    where = directory / "robustness"
+    head = [f"## Robustness of `{name}` (reported, not scored)", ""]
+    speeds = {}
+    for path in sorted(where.glob("paper_vx*_P*.h5")):
+        run = open_run(path)
+        if run.complete:
+            vx = float(path.name.split("_vx")[1].split("_P")[0])
+            speeds.setdefault(vx, {})[float(run.parameters["scene"]["load"])] = run
+    large = {float(r.parameters["scene"]["load"]): r for r in
+             (open_run(p) for p in sorted(where.glob("paper_x2_P*.h5"))) if r.complete}
+    if not speeds and not large:
+        return head + [f"No runs in {where}: `python scripts/robustness.py --preset {name}` "
+                       "makes them (~15 min on 2 cores).", ""]
+    dv = open_run(next(iter(where.glob("*.h5")))).parameters["model"]["adhesion"]["dv_crit"]
+    lines = head + [f"From `python scripts/robustness.py --preset {name}` (runs in {where}). "
+                    "Velocities in units of each run's own Vx; δv_crit is the preset's "
+                    f"{dv:g} at every speed (a parameter, not tied to the scene's Vx; the paper "
+                    "sets δv_crit = |Vx| = 1).", ""]
+    if speeds:
+        base = paper_runs(directory, (25.0, -5.0))
+        lines += ["| Vx | mean \\|Fx\\| at P = 25 | steady | far field | far/near | carried | "
+                  "bonded at P = −5 |", "|---|---|---|---|---|---|---|"]
+        for vx, runs in sorted({1.0: base, **speeds}.items()):
+            def status(claim):
+                return f"{claim.status} ({claim.margin:+.2g})" if claim.evaluated else claim.status
+            fx = f"{mean_abs_fx(runs[25.0]):.2f}" if 25.0 in runs else "—"
+            bonded = f"{bonded_fraction(runs[-5.0]):.0%}" if -5.0 in runs else "—"
+            lines.append(f"| {vx:g} | {fx} | {status(steady_friction(runs))} | "
+                         f"{status(far_field(runs))} | {status(far_field_ratio(runs))} | "
+                         f"{status(carried(runs))} | {bonded} |")
+        lines.append("")
+    if large:
+        small = paper_runs(directory, (25.0, 100.0))
+        lines += ["| size | P | A | mean Fx | τ0 = \\|Fx\\|/A |", "|---|---|---|---|---|"]
+        for label, runs in (("paper (R = 30, N = 8000)", small), ("twice (R = 60, N = 32000)", large)):
+            for p, run in sorted(runs.items()):
+                s = summarise(run, WINDOW)
+                tau = abs(s.Fx_slide) / s.A_slide if s.A_slide > 0 else float("nan")
+                lines.append(f"| {label} | {p:g} | {s.A_slide:.1f} | {s.Fx_slide:.2f} | {tau:.3f} |")
+        lines += ["", "Negative loads at twice the size are not run: scaling them needs that "
+                  "slab's own pull-off force (a bisection of its own).", ""]
+    return lines
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", default="runs")
@@ -158,6 +209,7 @@ def main() -> int:
               + (f"; failing or not evaluated: {', '.join(failed)}" if failed else ""))
         if k == 0 and failed:
             status = 1
+    lines += robustness_section(Path(args.runs) / presets[0], presets[0])
     lines += convergence_section(Path(args.bench))
     lines += soak_section(Path(args.out).parent / "soak.md")
     Path(args.out).write_text("\n".join(lines) + "\n")

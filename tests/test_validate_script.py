@@ -55,3 +55,20 @@ def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):
     body = [line for line in lines if line.startswith("| `")]
     assert body[0].endswith("| +0.25 | pass |") and body[1].endswith("| -3 | **fail** |")
     assert body[2].endswith("| — | not evaluated |")
+
+
+def test_robustness_section_says_how_to_make_its_runs_and_tabulates_tau(tmp_path):
+    from test_summary import synthetic
+
+    assert any("python scripts/robustness.py --preset sliding" in line
+               for line in load().robustness_section(tmp_path, "sliding"))
+    model = {"adhesion": {"dv_crit": float("inf")}, "ball": {"R": 30.0, "gamma": 0.1}}
+    (tmp_path / "robustness").mkdir()
+    for p, area in ((25.0, 20.0), (100.0, 40.0)):  # Fx = -A/2: τ0 = 0.5
+        synthetic(tmp_path / f"paper_P{p:+g}.h5", p, lambda t: 1.0, lambda t, a=area: a, model=model)
+    synthetic(tmp_path / "robustness" / "paper_x2_P+50.h5", 50.0, lambda t: 1.0, lambda t: 30.0,
+              Fx_of_t=lambda t: -30.0, model=model)  # τ0 = 1
+    lines = load().robustness_section(tmp_path, "sliding")
+    assert "| paper (R = 30, N = 8000) | 25 | 20.0 | -10.00 | 0.500 |" in lines
+    assert "| twice (R = 60, N = 32000) | 50 | 30.0 | -30.00 | 1.000 |" in lines
+    assert any("δv_crit is the preset's inf" in line for line in lines)
