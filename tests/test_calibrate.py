@@ -294,11 +294,24 @@ def test_readings_are_one_choice_and_listed_points_are_screened_and_confirmed(tm
     table = space.table.read_text()
     assert "| 0 (paper values) |" in table and "## How many of the screened points pass" in table
     assert "| `saddle_depth` |" in table
+    assert "no held-out loads" in table  # screening and confirmation both ran P = -10, 25
     # listed points are screened even when the trials are used up, and only once
     C.search(space_file(tmp_path, text.replace('name = "paper values"', 'name = "again"'),
                         name="again.toml", out=tmp_path / "out2", trials=1), progress=False)
     again = C._study(space_file(tmp_path, text, name="again.toml", out=tmp_path / "out2")).get_trials()
     assert len(again) == 1 and again[0].user_attrs["listed"] == "again"
+
+
+def test_confirmed_points_are_also_scored_on_the_held_out_loads_alone(tmp_path, stand_in):
+    text = READINGS.replace("loads = [-10, 25]\nprecision = \"f64\"\njobs = 1\nthreads = 2\nfields = false",
+                            "loads = [-10, 25, 0, 50]\nprecision = \"f64\"\njobs = 1\nthreads = 2\nfields = false")
+    space = space_file(tmp_path, text, trials=1, top=1)
+    assert space.confirm.loads == (-10.0, 25.0, 0.0, 50.0)
+    confirmed = C.search(space, progress=False)
+    line = C.held_out(space, confirmed[0])
+    assert line.startswith("on the held-out loads alone (P = 0, 50): ")
+    # grow needs three loads P >= 0, tau two: tau is evaluated on 0 and 50 alone
+    assert "claims evaluated pass" in line and line in space.table.read_text()
 
 
 def test_pass_counts_name_a_claim_every_point_passes():

@@ -1019,7 +1019,7 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
                                             _cell(p.status, STATUS_CHARS), f"{p.run_s:.0f}",
                                             f"{p.cpu_s:.0f}")) + " |")
         lines += [""] + [f"- trial {p.values['trial']}: {_cell(validation.thresholds(validation.paper_runs(p.directory, p.protocol.loads)))}"
-                         for p in confirmed if p.ok] + [""]
+                         f"; {held_out(space, p)}" for p in confirmed if p.ok] + [""]
         lines += pass_counts("the confirmed points", [{c.key: c.margin for c in p.claims}
                                                       for p in confirmed if p.ok])
     screened = [t.user_attrs.get("margins", {}) for t in trials
@@ -1043,6 +1043,20 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
     space.table.parent.mkdir(parents=True, exist_ok=True)
     space.table.write_text("\n".join(lines))
     return space.table
+
+
+def held_out(space: Space, point: Point) -> str:
+    """The point's claims on the confirmation's loads that the screening never ran alone (an
+    out-of-sample score: the search chose on the others)."""
+    loads = [p for p in space.confirm.loads if p not in space.screen.loads]
+    if not loads:
+        return "no held-out loads"
+    claims = validation.evaluate(validation.paper_runs(point.directory, loads))
+    evaluated = [c for c in claims if c.evaluated]
+    passed = [c.key for c in evaluated if c.passed]
+    return (f"on the held-out loads alone (P = {', '.join(f'{p:g}' for p in loads)}): "
+            f"{len(passed)}/{len(evaluated)} claims evaluated pass, total "
+            f"{validation.total_margin(claims):+.2f}" + (f" ({', '.join(passed)})" if passed else ""))
 
 
 def pass_counts(what: str, margins: Sequence[dict[str, float | None]]) -> list[str]:
