@@ -22,17 +22,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
-from taichi_adhesion.analysis.validation import HOLD_RUNS, LEVITATION_LOADS
+from taichi_adhesion.analysis.validation import HOLD_LOADS, LEVITATION_LOADS
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.presets import DEFAULT, PRESETS, preset
-from taichi_adhesion.scene import Scene, hold, indent, lift, paper
+from taichi_adhesion.scene import Scene, hold, indent, lift, paper, still
 
 FIG2_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 FIG3_LOAD, FIG4_LOAD, FIG5_LOAD, FIG6_LOAD = 25.0, 100.0, -40.0, 75.0
 VALIDATION_LOADS = LEVITATION_LOADS
 """Paper-scene loads run with Figure 2's sweep for docs/validation.md but not drawn (the
 levitating loads between the saddle and the detachment threshold, issue 21); and the hold
-scene at HOLD_RUNS (`settled`'s equilibrium indentation, the field claims' null set)."""
+scene at HOLD_LOADS (`settled`'s equilibrium indentation; P = 25 and the still scene: the
+field claims' null set)."""
 DENSE_FRAMES = 150
 """Snapshots per dense run (Figure 6, the videos): at least 100 frames after rounding."""
 FIELD_SNAPSHOTS = 40
@@ -64,7 +65,7 @@ def protocol(quick: bool, preset_name: str = DEFAULT) -> tuple[ModelParams, dict
     """The model parameters (a named preset) and the base scenes (paper, indent, lift, hold) of
     a full or quick run."""
     params = preset(preset_name)
-    scenes = {"paper": paper(), "indent": indent(), "lift": lift(), "hold": hold()}
+    scenes = {"paper": paper(), "indent": indent(), "lift": lift(), "hold": hold(), "still": still()}
     if quick:
         params = params.replace(slab=QUICK_SLAB, ball=QUICK_BALL)
         scenes = {name: _shortened(s) for name, s in scenes.items()}
@@ -128,7 +129,8 @@ def validation_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> list
     return [Job(run_file(runs, scenes["paper"], p), params, scenes["paper"].with_load(p),
                 f"validation P={p:g}") for p in VALIDATION_LOADS] + \
         [Job(run_file(runs, scenes["hold"], p), params, scenes["hold"].with_load(p),
-             f"validation hold P={p:g}") for p in HOLD_RUNS]
+             f"validation hold P={p:g}") for p in HOLD_LOADS] + \
+        [Job(run_file(runs, scenes["still"], 0.0), params, scenes["still"], "validation still")]
 
 
 # ------------------------------------------------------------------------------- running

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.presets import DEFAULT
-from taichi_adhesion.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, HOLD_RUNS,
+from taichi_adhesion.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, HOLD_LOADS,
                                         LEVITATION_LOADS, SPECS,
                                         Claim, evaluate, evaluate_fields, hold_runs, paper_runs,
                                         thresholds, total_margin)
@@ -189,7 +189,8 @@ def main() -> int:
              f"({platform.machine()}) from the runs of `python scripts/make_figures.py --preset NAME` "
              "(N = 8000, f64, dt = 0.02, the paper scene to t = 60 at Figure 2's loads and at "
              f"P = {', '.join(f'{p:g}' for p in LEVITATION_LOADS)}; the hold scene to t = 40 at "
-             f"P = {', '.join(f'{p:g}' for p in HOLD_RUNS)}; the indent and lift scenes of "
+             f"P = {', '.join(f'{p:g}' for p in HOLD_LOADS)}; the still scene (no ball) to t = 40; the "
+             "indent and lift scenes of "
              "Figures 4–5 to t = 20). Regime 6 checks the field claims of Figures 3–5 on the run "
              "files the figures are drawn from.", "", FIELD_CONVENTIONS, ""]
     lines += claims_section()

@@ -211,7 +211,15 @@ def hold(load: float = 25.0) -> Scene:
                  ))
 
 
-BUILTIN = {"paper": paper, "indent": indent, "lift": lift, "hold": hold}
+def still(load: float = 0.0) -> Scene:
+    """No ball: the starting slab left alone to t = 40 with the ball 20 above it (beyond every
+    ball term's reach), a snapshot every 2 time units: the field claims' null set without a
+    ball (docs/validation.md). The load is unused (the ball is held at rest)."""
+    return Scene(name="still", load=load, description="the slab alone", ball_gap=20.0,
+                 snapshot_every=100, phases=(Phase("relax", 40.0, "rest"),))
+
+
+BUILTIN = {"paper": paper, "indent": indent, "lift": lift, "hold": hold, "still": still}
 
 
 def builtin(name: str, load: float | None = None) -> Scene:

@@ -233,7 +233,7 @@ def test_make_figures_quick(tmp_path_factory):
     made = runs / DEFAULT / "quick"
     assert len(list(made.glob("*.h5"))) == 20  # 12 for the figures, 8 for validation:
     assert (made / "paper_P-30.h5").exists() and (made / "paper_P-20.h5").exists()  # levitation
-    assert len(list(made.glob("hold_P*.h5"))) == 6  # settled's D_eq, the null set
+    assert len(list(made.glob("hold_P*.h5"))) == 5 and (made / "still_P+0.h5").exists()
     assert "runs to simulate" in first.stdout
     # A second call re-simulates nothing.
     again = run_script("make_figures.py", "--quick", "--runs", str(runs), "--out", str(out),

@@ -110,3 +110,15 @@ def test_toml_errors_name_key_and_line(tmp_path, old, new, match):
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(SceneError, match="cannot read scene file"):
         load_toml(tmp_path / "none.toml")
+
+
+def test_hold_and_still_scenes_for_the_validation_runs():
+    from taichi_adhesion.params import ModelParams
+
+    hold, still = builtin("hold", 25.0), builtin("still")
+    assert hold.duration == 40.0 and all(p.ball != "pull" for p in hold.phases)
+    assert [p.name for p in hold.phases][:2] == ["relax", "load"]  # the paper scene's, to t = 12
+    assert sum(p.duration for p in hold.phases[:2]) == 12.0
+    # no ball term reaches the slab: the ball starts beyond Eqs. 6-7's cutoff and stays at rest
+    assert still.ball_gap > ModelParams().ball.cutoff and all(p.ball == "rest" for p in still.phases)
+    assert still.duration == 40.0 and hold.snapshot_every == still.snapshot_every == 100

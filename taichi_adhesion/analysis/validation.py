@@ -49,10 +49,10 @@ WINDOW = 10.0       # the final window of the summaries (time units)
 SETTLE_RATE = 0.05  # "settled": |dD_ind/dt| below this over the last 2 units of loading
 SETTLE_DEPTH = 0.05  # … and D(12) within 5 % of D_eq, D's peak-to-peak over t = 10–12 too
 HOLD_LOADS = (0.0, 25.0, 50.0, 75.0, 100.0)  # the hold runs (scene.hold) that measure D_eq
-NULL_LOADS = (25.0, -50.0)  # the still runs of the field claims' null set: the ball at rest, gone
-NULL_FROM = 20.0    # their snapshots from this time on (the load settled, or the ball far away)
+NULL_RUNS = {"hold_P+25.h5": "the ball at rest at P = 25", "still_P+0.h5": "no ball"}
+"""The still runs of the field claims' null set (scene.hold at P = 25, scene.still)."""
+NULL_FROM = 20.0    # their snapshots from this time on (the load held for 8 time units)
 NULL_QUANTILE = 0.95  # a field threshold is raised to this quantile of its statistic on the null
-HOLD_RUNS = tuple(sorted(set(HOLD_LOADS) | set(NULL_LOADS)))  # every hold run made
 SADDLE_DEPTH = 1.0  # P = −10: |D_ind| at the end of the load below this
 SADDLE = (-15.0, -5.0)  # the zero-depth load P0 lies in this interval (the paper: ≈ −10)
 LEVITATION_FRICTION = 0.25  # levitation: "very small": below a quarter of P = 25's (ours)
@@ -886,9 +886,10 @@ FIELD_CONVENTIONS = (
     f"{SNAPSHOTS} snapshots and passes when it holds in more than half of them; its margin is "
     "the margin of the snapshot ranked just past half from the best (the weakest of a "
     "majority); the numbers listed are per snapshot, in time order. "
-    f"The null set: the snapshots from t = {NULL_FROM:g} on of the still runs (scene `hold`, no "
-    f"pull) at P = {NULL_LOADS[0]:g} (the ball at rest on the slab) and P = {NULL_LOADS[1]:g} (the "
-    "ball lifted off and gone), in the same frame; each field claim's threshold (written below "
+    f"The null set: the snapshots from t = {NULL_FROM:g} on of two still runs, the ball at rest "
+    "at P = 25 (scene `hold`: the load held, no pull; it still rings, period ≈ 7, so its "
+    "snapshots hold the breathing of an indentation) and no ball (scene `still`: the starting "
+    "slab alone), in the same frame; each field claim's threshold (written below "
     f"as {SIGNIFICANT:g} RMS, or fig5_maxima's prominence {PROMINENCE:.0%}) is raised to the "
     f"{NULL_QUANTILE:.0%} quantile over the null set of the threshold at which the claim's test "
     "would just hold, where that is larger, before any run is scored; each claim reports its "
@@ -1241,17 +1242,17 @@ def null_threshold(check: FieldCheck, nulls: Sequence[FieldSnapshot]) -> tuple[f
 
 
 def null_snapshots(directory: str | Path) -> tuple[list[FieldSnapshot], str]:
-    """The null set (``FIELD_CONVENTIONS``): the snapshots from NULL_FROM on of the hold runs
-    at NULL_LOADS in ``directory``, and which runs gave them ('' and [] without them)."""
-    holds = hold_runs(directory)
+    """The null set (``FIELD_CONVENTIONS``): the snapshots from NULL_FROM on of the NULL_RUNS
+    in ``directory``, and which runs gave them ('' and [] without them)."""
     snaps, used = [], []
-    for p in NULL_LOADS:
-        if p not in holds:
+    for name, what in NULL_RUNS.items():
+        run = _complete_by_load([Path(directory) / name])
+        if not run:
             continue
-        t = holds[p].snapshots["position"].time
-        ks = np.flatnonzero(t >= NULL_FROM - 1e-9)
-        snaps += field_snapshots(holds[p], ks)
-        used.append(f"P = {p:g}")
+        run = next(iter(run.values()))
+        t = run.snapshots["position"].time
+        snaps += field_snapshots(run, np.flatnonzero(t >= NULL_FROM - 1e-9))
+        used.append(what)
     return snaps, " and ".join(used)
 
 
@@ -1277,7 +1278,7 @@ def evaluate_fields(directory: str | Path) -> list[Claim]:
         for c in checks:
             if nulls:
                 at, rate, quantile = null_threshold(c, nulls)
-                note = (f" (the null set, {len(nulls)} snapshots of the hold runs at {source}: "
+                note = (f" (the null set, {len(nulls)} snapshots of {source}: "
                         f"its {NULL_QUANTILE:.0%} quantile {quantile:.3g}, null rate {rate:.0%} at "
                         f"the written {c.default:g})")
             else:
@@ -1399,7 +1400,7 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
     ("regime 6", "each field threshold fixed: 0.1 RMS (fig5_maxima: a prominence of 10 %); "
      "`fig3_wake` needs one cell ≥ +0.1 and one ≤ −0.1 among ten, which noise gives",
      "each threshold raised to the 95 % quantile, over a null set of ≥ 20 snapshots of two still "
-     "runs (the ball at rest at P = 25; the ball gone at P = −50), of the threshold at which the "
-     "claim's test just holds; each claim reports its threshold and its null rate"),
+     "runs (the ball at rest at P = 25; no ball), of the threshold at which the claim's test "
+     "just holds; each claim reports its threshold and its null rate"),
 )
 """Every change to the claims of the previous validation.py: (where, old form, new form)."""

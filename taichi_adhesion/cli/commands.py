@@ -23,7 +23,7 @@ from .args import (Parser, UsageError, count, dispatch, grouped, load_list, numb
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default=None,
-                   help="built-in scene (paper, indent, lift, hold) or a scene .toml file (default: paper)")
+                   help="built-in scene (paper, indent, lift, hold, still) or a scene .toml file (default: paper)")
     from ..presets import DEFAULT, PRESETS
     p.add_argument("--preset", default=None,
                    help=f"parameter set: {', '.join(PRESETS)} (default: {DEFAULT}, presets.DEFAULT; "

@@ -96,6 +96,7 @@ from ..params import ModelParams, _is_number
 from ..presets import DEFAULT, PRESETS, preset
 from ..scene import Scene, indent, lift, paper
 from ..scene import hold as scene_hold
+from ..scene import still as scene_still
 from .study import _flat, _Source
 
 SAMPLERS = ("tpe", "random")
@@ -601,7 +602,8 @@ def _jobs(point: Point) -> list[tuple[Path, Scene]]:
     if point.protocol.fields:
         runs += field_runs(point.directory)
         runs += [(run_path(point.directory, scene_hold(), p), scene_hold(p))
-                 for p in validation.HOLD_RUNS]
+                 for p in validation.HOLD_LOADS]
+        runs.append((run_path(point.directory, scene_still(), 0.0), scene_still()))
     return runs
 
 
