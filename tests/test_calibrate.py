@@ -315,6 +315,10 @@ def test_confirmed_points_are_also_scored_on_the_held_out_loads_alone(tmp_path, 
 
 
 def test_pass_counts_name_a_claim_every_point_passes():
+    points = [{"grow": 0.5, "tau": -0.1}, {"grow": 0.2, "tau": 0.3, "hold": None}]
+    lines = C.pass_counts("x", points, [("grow", "tau"), ("grow", "hold")])
+    assert "| `grow` + `tau` | 1 | 2 | +0.20 |" in lines  # both pass at the second point
+    assert "| `grow` + `hold` | 0 | 0 | — |" in lines
     lines = C.pass_counts("x", [{"grow": 0.5, "tau": -0.1}, {"grow": 0.2, "tau": 0.3, "hold": None}])
     assert "| `grow` | 2 | 2 | **passes everywhere** |" in lines
     assert "| `tau` | 1 | 2 |  |" in lines and "| `hold` | 0 | 0 |  |" in lines
@@ -328,12 +332,14 @@ def test_pass_counts_name_a_claim_every_point_passes():
     ('\n[[points]]\nname = "paper values"\nreading = "glue_origin"\n"adhesion.f_crit" = 2.0\n',
      "each [[points]] needs its own name"),
     ('\n[readings.bad]\n"adhesion.f_crit" = 2.0\n', "this key is searched in [space]; reading 'bad' sets it too"),
+    ('', "joint = [['carried']] is invalid: must be a list of lists of two or more claims"),
     ('\n[readings.bad]\n"adhesion.rule" = "glue"\n"adhesion.detach" = "stretch"\n',
      "'stretch' needs rule='tether'"),
 ])
 def test_bad_readings_and_points_are_refused(tmp_path, edit, message):
+    text = READINGS + edit if edit else READINGS.replace("seed = 3", 'seed = 3\njoint = [["carried"]]')
     with pytest.raises(ValueError) as e:
-        space_file(tmp_path, READINGS + edit)
+        space_file(tmp_path, text)
     assert message in str(e.value)
 
 

@@ -61,7 +61,8 @@ With ``[readings]`` the space has one more choice, ``reading`` (every reading, i
 unless [space] lists some as ``reading = [...]``): each a set of GROUP.FIELD values that go
 together (a rule and the keys it needs), so that the search draws no invalid combination of
 them. ``[search] confirm_each = KEY`` also confirms the best screened point of each choice of
-that searched key (``"reading"``: of each reading).
+that searched key (``"reading"``: of each reading); ``[search] joint = [["carried",
+"far_field"], …]`` reports for each set of claims how many points pass them all.
 
 Resumable: the optuna study lives in ``<out>/optuna.journal`` (or ``[search] journal``, a path
 that can be committed so that a fresh clone resumes the search); each point's runs in
@@ -100,8 +101,8 @@ from ..scene import still as scene_still
 from .study import _flat, _Source
 
 SAMPLERS = ("tpe", "random")
-SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "confirm_each", "batch", "out",
-               "journal", "table")
+SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "confirm_each", "joint", "batch",
+               "out", "journal", "table")
 TABLES = ("search", "set", "readings", "space", "screen", "confirm", "points")
 READING = "reading"
 """The searched choice among the space file's [readings]."""
@@ -210,6 +211,7 @@ class Space:
     points: tuple[tuple[str, dict[str, Any]], ...] = ()  # [[points]]: (name, values)
     confirm_each: str | None = None
     journal: Path | None = None  # default <out>/optuna.journal
+    joint: tuple[tuple[str, ...], ...] = ()  # claim sets whose joint pass counts are reported
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -450,6 +452,12 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
         src.fail("confirm_each", each, "must name a searched key with choices: "
                                        + ", ".join(d.key for d in dims if d.choices))
     points = _points(src, base, fixed, dims, readings)
+    keys = [spec.key for spec in validation.SPECS]
+    joint = head.get("joint", [])
+    if not (isinstance(joint, list) and all(isinstance(j, list) and len(j) >= 2 and
+                                            all(k in keys for k in j) for j in joint)):
+        src.fail("joint", joint, f"must be a list of lists of two or more claims among "
+                                 f"{', '.join(keys)}")
     screen, confirm = _protocol(src, "screen", SCREEN), _protocol(src, "confirm", CONFIRM)
     for protocol in (screen, confirm):
         for key in protocol.settings:
@@ -463,7 +471,8 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
                  batch=batch, out=Path(out if out is not None else head.get("out", f"runs/calibrate/{path.stem}")),
                  table=Path(table if table is not None else head.get("table", "docs/calibration.md")),
                  readings=readings, points=points, confirm_each=each,
-                 journal=Path(head["journal"]) if "journal" in head else None)
+                 journal=Path(head["journal"]) if "journal" in head else None,
+                 joint=tuple(tuple(j) for j in joint))
 
 
 def _readings(src: _Source, base: ModelParams, fixed: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -1023,10 +1032,10 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
         lines += [""] + [f"- trial {p.values['trial']}: {_cell(validation.thresholds(validation.paper_runs(p.directory, p.protocol.loads)))}"
                          f"; {held_out(space, p)}" for p in confirmed if p.ok] + [""]
         lines += pass_counts("the confirmed points", [{c.key: c.margin for c in p.claims}
-                                                      for p in confirmed if p.ok])
+                                                      for p in confirmed if p.ok], space.joint)
     screened = [t.user_attrs.get("margins", {}) for t in trials
                 if str(t.user_attrs.get("status", "")).startswith("complete")]
-    lines += pass_counts("the screened points", screened)
+    lines += pass_counts("the screened points", screened, space.joint)
     lines += ["## Screening (every trial, best first)", "", head, rule]
     for t in trials:
         margins = t.user_attrs.get("margins", {})
@@ -1061,9 +1070,12 @@ def held_out(space: Space, point: Point) -> str:
             f"{validation.total_margin(claims):+.2f}" + (f" ({', '.join(passed)})" if passed else ""))
 
 
-def pass_counts(what: str, margins: Sequence[dict[str, float | None]]) -> list[str]:
+def pass_counts(what: str, margins: Sequence[dict[str, float | None]],
+                joint: Sequence[Sequence[str]] = ()) -> list[str]:
     """A section: how many of the points pass each claim, of those that evaluate it; a claim
-    every point passes is named (it tests nothing over this search)."""
+    every point passes is named (it tests nothing over this search); then for each set of
+    ``joint`` claims how many points pass all of them and the best joint margin (the
+    smallest of the set's margins, maximised over the points)."""
     if not margins:
         return []
     lines = [f"## How many of {what} pass each claim", "",
@@ -1076,6 +1088,14 @@ def pass_counts(what: str, margins: Sequence[dict[str, float | None]]) -> list[s
         note = "**passes everywhere**" if got and passed == len(got) else \
             ("never passes" if got and not passed else "")
         lines.append(f"| `{spec.key}` | {passed} | {len(got)} | {note} |")
+    if joint:
+        lines += ["", "| claims together | pass all | evaluate all | best joint margin |",
+                  "|---|---|---|---|"]
+    for keys in joint:
+        both = [[m[k] for k in keys] for m in margins if all(m.get(k) is not None for k in keys)]
+        best = max((min(v) for v in both), default=None)
+        lines.append(f"| {' + '.join(f'`{k}`' for k in keys)} | "
+                     f"{sum(min(v) > 0 for v in both)} | {len(both)} | {_margin(best)} |")
     return lines + [""]
 
 
