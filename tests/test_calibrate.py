@@ -144,6 +144,12 @@ def test_the_paper_rule_space_file_lists_the_points_issue_21_asks_for():
     assert paper.replace(adhesion={"f_shear": 1.0}) == preset("paper")  # f_shear unread there
     assert sum(name.startswith("paper values") for name in points) == 6
     assert space.journal is not None and space.journal.suffix == ".journal"
+    # part 2 samples the same readings (but the sliding bond) uniformly, on the same protocols
+    part2 = C.load_space(Path(__file__).resolve().parents[1] / "examples" / "calibrate_paper_rule_carried.toml")
+    assert part2.sampler == "random" and part2.trials >= 50 and part2.points == ()
+    assert part2.readings == {k: v for k, v in space.readings.items() if k != "sliding"}
+    assert part2.dimensions[1:] == space.dimensions[1:]
+    assert (part2.screen, part2.confirm) == (space.screen, space.confirm)
 
 
 def test_empty_space_and_missing_file_are_refused(tmp_path):
