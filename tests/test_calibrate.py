@@ -458,3 +458,18 @@ def test_a_dead_worker_fails_its_point_and_the_pool_is_renewed(tmp_path, monkeyp
     assert runner.pool is None and not runner.broken
     with pytest.raises(RuntimeError, match="after shutdown"):  # the dead pool was closed
         closed.submit(print)
+
+
+def test_an_interrupted_runner_stops_its_workers_at_once(tmp_path):
+    """SIGTERM to the search (kill PID) interrupts only its main process; ``Runner.stop`` ends
+    the workers' tasks then (each run marks its file interrupted) instead of waiting for them."""
+    import time
+
+    space = space_file(tmp_path, jobs=2, threads=1)
+    runner = C.Runner(space.screen)
+    futures = [runner._submit(time.sleep, 120.0) for _ in range(2)]
+    time.sleep(3.0)  # the workers started (Taichi initialised) and sleep
+    t0 = time.monotonic()
+    runner.stop()
+    assert time.monotonic() - t0 < 30.0 and runner.pool is None
+    assert all(f.done() for f in futures)

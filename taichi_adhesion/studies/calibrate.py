@@ -700,6 +700,15 @@ class Runner:
             self.pool.shutdown(cancel_futures=True)
             self.pool = None
 
+    def stop(self) -> None:
+        """End the worker processes now (an interrupted search), where ``close`` would wait for
+        their runs: each run marks its file interrupted and resumes from its checkpoint."""
+        if self.pool is not None:
+            for process in list((getattr(self.pool, "_processes", None) or {}).values()):
+                process.terminate()
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            self.pool = None
+
     def run(self, points: Sequence[Point]) -> None:
         """Run every valid point's missing runs (first each new starting slab, once), then
         score it; a failure is the point's ``error``."""
@@ -865,6 +874,9 @@ def search(space: Space, *, command: str = "", progress: bool = True) -> list[Po
                         f"{p.total:+.2f}, {p.status} ({wall:.0f} s for the batch); best so far "
                         f"#{best.number} {best.value:+.2f}")
                 write_table(space, study, [], command, time.monotonic() - started)
+        except KeyboardInterrupt:
+            runner.stop()
+            raise
         finally:
             runner.close()
         confirmed = confirm(space, study, log)
@@ -945,6 +957,9 @@ def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -
         runner = Runner(space.confirm)
         try:
             runner.run(points)
+        except KeyboardInterrupt:
+            runner.stop()
+            raise
         finally:
             runner.close()
     for (number, values), p in zip(chosen, points):
