@@ -473,3 +473,22 @@ def test_an_interrupted_runner_stops_its_workers_at_once(tmp_path):
     runner.stop()
     assert time.monotonic() - t0 < 30.0 and runner.pool is None
     assert all(f.done() for f in futures)
+
+
+def test_carried_report_lists_every_screened_point(tmp_path, stand_in):
+    """scripts/carried_report.py: one row per screened point; a point whose P = 25 run has no
+    pull snapshots (the stand-in runs have none) is listed as such, not left out."""
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "carried_report.py"
+    spec = importlib.util.spec_from_file_location("carried_report", path)
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    text = READINGS.replace("loads = [-10, 25]", "loads = [25, -10]")
+    space_path = tmp_path / "space.toml"
+    space_path.write_text(text.replace("[search]", f'[search]\nout = "{tmp_path / "out"}"'))
+    C.search(C.load_space(space_path), progress=False)
+    out = tmp_path / "carried.md"
+    assert report.main([str(space_path), "--out", str(out)]) == 0
+    rows = [line for line in out.read_text().splitlines() if line.startswith("| space #")]
+    assert len(rows) == 3 and all("no P = 25 run with pull snapshots here" in r for r in rows)
