@@ -62,8 +62,8 @@ class Job:
 
 
 def protocol(quick: bool, preset_name: str = DEFAULT) -> tuple[ModelParams, dict[str, Scene]]:
-    """The model parameters (a named preset) and the base scenes (paper, indent, lift, hold) of
-    a full or quick run."""
+    """The model parameters (a named preset) and the base scenes (paper, indent, lift, hold,
+    still) of a full or quick run."""
     params = preset(preset_name)
     scenes = {"paper": paper(), "indent": indent(), "lift": lift(), "hold": hold(), "still": still()}
     if quick:
