@@ -486,7 +486,8 @@ def test_carried_report_lists_every_screened_point(tmp_path, stand_in):
     spec.loader.exec_module(report)
     text = READINGS.replace("loads = [-10, 25]", "loads = [25, -10]")
     space_path = tmp_path / "space.toml"
-    space_path.write_text(text.replace("[search]", f'[search]\nout = "{tmp_path / "out"}"'))
+    space_path.write_text(text.replace("[search]", f'[search]\nout = "{tmp_path / "out"}"\n'
+                                                   f'table = "{tmp_path / "calibration.md"}"'))
     C.search(C.load_space(space_path), progress=False)
     out = tmp_path / "carried.md"
     assert report.main([str(space_path), "--out", str(out)]) == 0
