@@ -320,6 +320,28 @@ def test_confirmed_points_are_also_scored_on_the_held_out_loads_alone(tmp_path, 
     assert "claims evaluated pass" in line and line in space.table.read_text()
 
 
+def test_a_reference_point_lists_the_claims_that_flip_against_it(tmp_path, stand_in):
+    # the stand-in's D at P = -10 is f_crit - 3: saddle_depth passes at f_crit = 3, fails at 4.5
+    text = READINGS.replace("confirm = 1", 'confirm = 0\nreference = "paper values"') + """
+[[points]]
+name = "f_crit up"
+reading = "tether_stretch"
+"adhesion.f_crit" = 4.5
+"""
+    space = space_file(tmp_path, text, trials=2)
+    assert space.reference == "paper values"
+    C.search(space, progress=False)
+    table = space.table.read_text()
+    section = table.split("## Against the reference point `paper values`")[1].split("\n## ")[0]
+    assert "passes " in section and "`saddle_depth`" in section.split("| trial |")[0]
+    row = next(line for line in section.splitlines() if line.startswith("| 1 |"))
+    assert "adhesion.f_crit = 4.5" in row and "reading" not in row.split("|")[3]
+    assert row.split("|")[5].count("`saddle_depth`") == 1  # fails here, passed at the reference
+    assert "Claims that flip at one or more of these points: `saddle_depth` (trials 1" in section
+    with pytest.raises(ValueError, match="reference = 'nobody' is invalid: must name one of the"):
+        space_file(tmp_path, text.replace('reference = "paper values"', 'reference = "nobody"'))
+
+
 def test_pass_counts_name_a_claim_every_point_passes():
     points = [{"grow": 0.5, "tau": -0.1}, {"grow": 0.2, "tau": 0.3, "hold": None}]
     lines = C.pass_counts("x", points, [("grow", "tau"), ("grow", "hold")])

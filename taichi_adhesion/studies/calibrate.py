@@ -25,6 +25,7 @@ A space file::
     batch = 2                   # trials run at once (their loads share the processes)
     out = "runs/calibrate/x"    # default runs/calibrate/<file stem> (relative to the cwd)
     table = "docs/calibration.md"
+    reference = "paper values"  # optional: a [[points]] name; the table lists what flips against it
 
     [set]                       # fixed overrides of the preset: GROUP.FIELD = value
     "adhesion.rule" = "glue"
@@ -62,7 +63,10 @@ unless [space] lists some as ``reading = [...]``): each a set of GROUP.FIELD val
 together (a rule and the keys it needs), so that the search draws no invalid combination of
 them. ``[search] confirm_each = KEY`` also confirms the best screened point of each choice of
 that searched key (``"reading"``: of each reading); ``[search] joint = [["carried",
-"far_field"], …]`` reports for each set of claims how many points pass them all.
+"far_field"], …]`` reports for each set of claims how many points pass them all; ``[search]
+reference = NAME`` (a [[points]] name) lists for every other confirmed point the claims whose
+pass or fail differs from that point's: with the points a preset's values moved one at a time,
+a sensitivity table.
 
 Resumable: the optuna study lives in ``<out>/optuna.journal`` (or ``[search] journal``, a path
 that can be committed so that a fresh clone resumes the search); each point's runs in
@@ -102,7 +106,7 @@ from .study import _flat, _Source
 
 SAMPLERS = ("tpe", "random")
 SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "confirm_each", "joint", "batch",
-               "out", "journal", "table")
+               "out", "journal", "table", "reference")
 TABLES = ("search", "set", "readings", "space", "screen", "confirm", "points")
 READING = "reading"
 """The searched choice among the space file's [readings]."""
@@ -212,6 +216,7 @@ class Space:
     confirm_each: str | None = None
     journal: Path | None = None  # default <out>/optuna.journal
     joint: tuple[tuple[str, ...], ...] = ()  # claim sets whose joint pass counts are reported
+    reference: str | None = None  # a [[points]] name: the table lists the claims that flip against it
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -458,6 +463,10 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
                                             all(k in keys for k in j) for j in joint)):
         src.fail("joint", joint, f"must be a list of lists of two or more claims among "
                                  f"{', '.join(keys)}")
+    reference = head.get("reference")
+    if reference is not None and reference not in [n for n, _ in points]:
+        src.fail("reference", reference, "must name one of the [[points]]: "
+                                         + (", ".join(n for n, _ in points) or "there are none"))
     screen, confirm = _protocol(src, "screen", SCREEN), _protocol(src, "confirm", CONFIRM)
     for protocol in (screen, confirm):
         for key in protocol.settings:
@@ -472,7 +481,7 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
                  table=Path(table if table is not None else head.get("table", "docs/calibration.md")),
                  readings=readings, points=points, confirm_each=each,
                  journal=Path(head["journal"]) if "journal" in head else None,
-                 joint=tuple(tuple(j) for j in joint))
+                 joint=tuple(tuple(j) for j in joint), reference=reference)
 
 
 def _readings(src: _Source, base: ModelParams, fixed: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -1048,6 +1057,8 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
                          f"; {held_out(space, p)}" for p in confirmed if p.ok] + [""]
         lines += pass_counts("the confirmed points", [{c.key: c.margin for c in p.claims}
                                                       for p in confirmed if p.ok], space.joint)
+        if space.reference:
+            lines += flips(space, confirmed)
     screened = [t.user_attrs.get("margins", {}) for t in trials
                 if str(t.user_attrs.get("status", "")).startswith("complete")]
     lines += pass_counts("the screened points", screened, space.joint)
@@ -1083,6 +1094,42 @@ def held_out(space: Space, point: Point) -> str:
     return (f"on the held-out loads alone (P = {', '.join(f'{p:g}' for p in loads)}): "
             f"{len(passed)}/{len(evaluated)} claims evaluated pass, total "
             f"{validation.total_margin(claims):+.2f}" + (f" ({', '.join(passed)})" if passed else ""))
+
+
+def flips(space: Space, confirmed: Sequence[Point]) -> list[str]:
+    """A section: for each confirmed point beside the reference point (``[search] reference``,
+    a [[points]] name), the values it changes and the claims whose pass or fail differs from the
+    reference's (a sensitivity table when the points are the reference's values moved one at a
+    time); then the claims that flip at any of them."""
+    name = space.reference
+    ref = next((p for p in confirmed if p.ok and f"listed: {name}" in p.values.get("why", "").split("; ")), None)
+    if ref is None:
+        return [f"## Against the reference point `{name}`", "",
+                "The reference point has no confirmed result yet.", ""]
+    passed = {c.key: c.passed for c in ref.claims if c.evaluated}
+    lines = [f"## Against the reference point `{name}`", "",
+             f"The reference (trial {ref.values['trial']}, total {ref.total:+.2f}, {ref.status}) "
+             "passes " + (", ".join(f"`{k}`" for k, v in passed.items() if v) or "nothing") + ".", "",
+             "| trial | why | changed | total | fail at this point | pass at this point |",
+             "|---|---|---|---|---|---|"]
+    flipped: dict[str, list[str]] = {}
+    for p in confirmed:
+        if p is ref or not p.ok:
+            continue
+        changed = ", ".join(f"{k} = {_value(p.values.get(k))}" for k in space.keys
+                            if p.values.get(k) != ref.values.get(k)) or "nothing"
+        mine = {c.key: c.passed for c in p.claims if c.evaluated}
+        lost = [k for k, v in passed.items() if v and mine.get(k) is False]
+        won = [k for k, v in passed.items() if not v and mine.get(k) is True]
+        for k in lost + won:
+            flipped.setdefault(k, []).append(str(p.values["trial"]))
+        lines.append(f"| {p.values['trial']} | {_cell(p.values.get('why', ''))} | {changed} | "
+                     f"{p.total:+.2f} | {', '.join(f'`{k}`' for k in lost) or '—'} | "
+                     f"{', '.join(f'`{k}`' for k in won) or '—'} |")
+    lines += ["", "Claims that flip at one or more of these points: "
+              + ("; ".join(f"`{k}` (trials {', '.join(v)})" for k, v in flipped.items()) or "none")
+              + ".", ""]
+    return lines
 
 
 def pass_counts(what: str, margins: Sequence[dict[str, float | None]],
