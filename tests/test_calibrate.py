@@ -152,6 +152,25 @@ def test_the_paper_rule_space_file_lists_the_points_issue_21_asks_for():
     assert (part2.screen, part2.confirm) == (space.screen, space.confirm)
 
 
+def test_the_sensitivity_file_moves_one_rounded_value_at_a_time_by_ten_percent():
+    root = Path(__file__).resolve().parents[1] / "examples"
+    space = C.load_space(root / "sensitivity_sliding.toml")
+    part1 = C.load_space(root / "calibrate_paper_rule.toml")
+    assert space.confirm == part1.confirm  # the same full protocol as the search's confirmation
+    assert space.trials == len(space.points) and space.top == 0  # only the listed points run
+    points = dict(space.points)
+    chosen = points.pop(space.reference)
+    for value in chosen.values():  # 3 significant digits
+        assert float(f"{value:.3g}") == value
+    for name, values in points.items():
+        moved = [k for k in space.keys if values[k] != chosen[k]]
+        assert len(moved) == 1, name
+        k = moved[0]
+        if k != "adhesion.dv_crit":
+            # ±10 %, itself written to 3 significant digits
+            assert values[k] in [float(f"{chosen[k] * f:.3g}") for f in (0.9, 1.1)], name
+
+
 def test_empty_space_and_missing_file_are_refused(tmp_path):
     path = tmp_path / "none.toml"
     path.write_text('[search]\ntrials = 2\n')
