@@ -167,8 +167,8 @@ def test_the_sensitivity_file_moves_one_rounded_value_at_a_time_by_ten_percent()
         assert len(moved) == 1, name
         k = moved[0]
         if k != "adhesion.dv_crit":
-            # ±10 %, itself written to 3 significant digits
-            assert values[k] in [float(f"{chosen[k] * f:.3g}") for f in (0.9, 1.1)], name
+            # ±10 % (to the last digit written: rest −0.441 is +9.98 %)
+            assert abs(values[k] / chosen[k] - 1) == pytest.approx(0.1, abs=0.001), name
 
 
 def test_empty_space_and_missing_file_are_refused(tmp_path):
