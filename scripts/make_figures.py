@@ -29,11 +29,6 @@ from taichi_adhesion.scene import Scene, hold, indent, lift, paper, still
 
 FIG2_LOADS = (-50.0, -45.0, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 FIG3_LOAD, FIG4_LOAD, FIG5_LOAD, FIG6_LOAD = 25.0, 100.0, -40.0, 75.0
-VALIDATION_LOADS = LEVITATION_LOADS
-"""Paper-scene loads run with Figure 2's sweep for docs/validation.md but not drawn (the
-levitating loads between the saddle and the detachment threshold, issue 21); and the hold
-scene at HOLD_LOADS (`settled`'s equilibrium indentation; P = 25 and the still scene: the
-field claims' null set)."""
 DENSE_FRAMES = 150
 """Snapshots per dense run (Figure 6, the videos): at least 100 frames after rounding."""
 FIELD_SNAPSHOTS = 40
@@ -124,10 +119,13 @@ def figure_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> dict[str
 
 
 def validation_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> list[Job]:
-    """The runs docs/validation.md reads besides the figures' (``VALIDATION_LOADS``)."""
+    """The runs docs/validation.md reads besides the figures': the paper scene at
+    LEVITATION_LOADS (between the saddle and the detachment threshold, issue 21; not drawn), the
+    hold scene at HOLD_LOADS (`settled`'s equilibrium indentation; P = 25 and the still scene:
+    the field claims' null set)."""
     params, scenes = protocol(quick, preset_name)
     return [Job(run_file(runs, scenes["paper"], p), params, scenes["paper"].with_load(p),
-                f"validation P={p:g}") for p in VALIDATION_LOADS] + \
+                f"validation P={p:g}") for p in LEVITATION_LOADS] + \
         [Job(run_file(runs, scenes["hold"], p), params, scenes["hold"].with_load(p),
              f"validation hold P={p:g}") for p in HOLD_LOADS] + \
         [Job(run_file(runs, scenes["still"], 0.0), params, scenes["still"], "validation still")]
