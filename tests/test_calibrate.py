@@ -191,6 +191,34 @@ def test_another_space_in_the_same_out_directory_is_refused(tmp_path):
     C._study(space_file(tmp_path, trials=7, top=0))
 
 
+def test_a_search_resumes_on_its_base_values_not_the_presets_name(tmp_path, monkeypatch):
+    space = space_file(tmp_path)
+    C._study(space)
+    assert C._study(space).user_attrs["base"]["bonds.K0"] == 1.0
+    assert "adhesion.f_crit" not in space.base() and "adhesion.rule" not in space.base()
+    # the preset's values change under the search: refused, naming the value
+    real = C.preset
+    monkeypatch.setattr(C, "preset", lambda name: real(name).replace(bonds={"K0": 2.0}))
+    moved = space_file(tmp_path)
+    with pytest.raises(ValueError, match=r"bonds.K0 = 1.0 then, 2.0 now — pin the old ones in \[set\]"):
+        C._study(moved)
+    # the old value pinned in [set]: the same points, the search resumes
+    text = TINY.format(t_end=13.0, jobs=1, threads=2).replace("[set]\n", "[set]\n\"bonds.K0\" = 1.0\n")
+    C._study(space_file(tmp_path, text, name="pinned.toml"))
+    # a searched key's preset value never reaches a point: its change does not matter
+    monkeypatch.setattr(C, "preset", lambda name: real(name).replace(adhesion={"f_crit": 5.0}))
+    C._study(space_file(tmp_path))
+
+
+def test_a_journal_fingerprinted_by_the_presets_name_resumes_and_is_brought_up_to_date(tmp_path):
+    space = space_file(tmp_path)
+    study = C._study(space)
+    study.set_user_attr("fingerprint", space.named_fingerprint())  # as before the base's values
+    study.set_user_attr("base", {})
+    assert C._study(space).user_attrs["fingerprint"] == space.fingerprint()
+    assert C._study(space).user_attrs["base"] == space.base()
+
+
 # ------------------------------------------------------- the search with stand-in runs
 
 class StandIn:

@@ -74,7 +74,9 @@ that can be committed so that a fresh clone resumes the search); each point's ru
 precision), complete runs reused and interrupted ones resumed from their checkpoints. A search
 killed and started again with the same file and out directory continues: finished trials are
 not redone, a trial that was running is asked again with the same values (its finished runs
-reused). Another space in the same out directory is refused.
+reused). Another space in the same out directory is refused, and so is the same file once
+the base's values changed under it (a preset edited since the search began: the error names the
+values; pinning the old ones in [set] resumes it).
 """
 from __future__ import annotations
 
@@ -225,17 +227,35 @@ class Space:
     def distributions(self) -> dict[str, Any]:
         return {d.key: d.distribution() for d in self.dimensions}
 
-    def fingerprint(self) -> str:
-        """What defines the screened points: a search resumed in the same out directory must
-        have the same (the number of trials, the confirmation, the table and the processes
-        may change)."""
-        blob = json.dumps({"preset": self.preset, "fixed": self.fixed, "sampler": self.sampler,
+    def base(self) -> dict[str, Any]:
+        """The values every point shares: the preset's with [set], as GROUP.FIELD, less the
+        searched keys and those a reading sets (they never reach a point from the preset)."""
+        drawn = set(self.keys) | {k for r in self.readings.values() for k in r}
+        values = apply(preset(self.preset), self.fixed).to_dict()
+        return {f"{g}.{f}": v for g, group in values.items() for f, v in group.items()
+                if f"{g}.{f}" not in drawn}
+
+    def _blob(self, head: dict[str, Any]) -> str:
+        blob = json.dumps({**head, "sampler": self.sampler,
                            **({"readings": self.readings} if self.readings else {}),
                            "seed": self.seed, "space": [dataclasses.asdict(d) for d in self.dimensions],
                            "screen": {k: v for k, v in dataclasses.asdict(self.screen).items()
                                       if k not in ("jobs", "threads")}},
                           sort_keys=True, default=str)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    def fingerprint(self) -> str:
+        """What defines the screened points: a search resumed in the same out directory must
+        have the same (the number of trials, the confirmation, the table and the processes
+        may change). The base enters by its values (``base``), not the preset's name: a preset
+        whose values change no longer resumes a search begun on the old ones, and a search that
+        pins the old values in [set] still does."""
+        return self._blob({"base": self.base()})
+
+    def named_fingerprint(self) -> str:
+        """The fingerprint of searches begun before ``fingerprint`` read the base's values (the
+        preset's name and [set]): such a search resumes, and its journal is brought up to date."""
+        return self._blob({"preset": self.preset, "fixed": self.fixed})
 
     def params(self, values: dict[str, Any], protocol: Protocol) -> ModelParams:
         """The point's model parameters: the preset, [set], the values, the protocol's settings."""
@@ -780,12 +800,20 @@ def _study(space: Space):
                                 load_if_exists=True)
     mark = study.user_attrs.get("fingerprint")
     if mark is None:
-        study.set_user_attr("fingerprint", space.fingerprint())
         study.set_user_attr("space", space.text)
-    elif mark != space.fingerprint():
-        raise ValueError(f"{space.out} holds a search of another space (its [search] preset, "
-                         f"sampler or seed, [set], [space] or [screen] differ from {space.source}"
-                         f"'s): choose another --out, or delete {space.out}")
+    elif mark != space.fingerprint() and mark != space.named_fingerprint():
+        was = study.user_attrs.get("base", {})
+        changed = [f"{k} = {was[k]!r} then, {v!r} now" for k, v in space.base().items()
+                   if k in was and was[k] != v]
+        raise ValueError(f"{journal} holds a search of another space (its [search] preset, "
+                         f"sampler or seed, [set], [readings], [space] or [screen] differ from "
+                         f"{space.source}'s" + (f"; the base's values changed: {'; '.join(changed)}"
+                                                f" — pin the old ones in [set] to resume it"
+                                                if changed else "")
+                         + f"): choose another --out or journal, or delete {journal}")
+    if mark != space.fingerprint():
+        study.set_user_attr("fingerprint", space.fingerprint())
+        study.set_user_attr("base", space.base())
     n = len(study.get_trials(deepcopy=False))
     # Seeded by the history's length: a resumed search does not repeat its first proposals.
     seed = space.seed + n
