@@ -79,7 +79,7 @@ def main() -> None:
                     samples[c].append(json.loads(out.strip().splitlines()[-1]))
                     print(f"round {r + 1} {c}: {samples[c][-1]}", file=sys.stderr, flush=True)
         finally:
-            for c, tree in trees.items():
+            for tree in trees.values():
                 if tree != ROOT:
                     subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)],
                                    capture_output=True)

@@ -1,17 +1,7 @@
-"""Running the `taichi-adhesion` command line in a subprocess, with its own slab cache."""
-import os
+"""Running the `taichi-adhesion` command line in a subprocess (its environment: the `env` fixture of
+conftest.py, with its own slab cache)."""
 import subprocess
 import sys
-
-import pytest
-
-
-@pytest.fixture(scope="module")
-def env(tmp_path_factory):
-    """The environment of the subprocesses: a fresh equilibrium cache per test module."""
-    e = dict(os.environ)
-    e["TAICHI_ADHESION_CACHE"] = str(tmp_path_factory.mktemp("cache"))
-    return e
 
 
 def cli(env, *args, timeout=600):

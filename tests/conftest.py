@@ -27,3 +27,12 @@ def fresh_taichi(taichi_runtime):
 
     gc.collect()  # Simulations left by the last module give their engines back first
     return runtime.restart()
+
+
+@pytest.fixture(scope="module")
+def env(tmp_path_factory):
+    """The environment of command-line subprocesses (clirun.cli): a fresh slab cache per test
+    module."""
+    e = dict(os.environ)
+    e["TAICHI_ADHESION_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+    return e

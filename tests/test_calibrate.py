@@ -239,7 +239,7 @@ class StandIn:
                       metadata={"creator_version": "t"}, observables=OBSERVABLES,
                       snapshot_fields=("position",))
         dt = 0.1
-        for k, t in enumerate(np.arange(0.0, scene.duration + 1e-9, dt)):
+        for k, _ in enumerate(np.arange(0.0, scene.duration + 1e-9, dt)):
             values = {n: (np.zeros(s) if s else 0.0) for n, s in OBSERVABLES.items()}
             values.update(indentation=f - 3.0, contact_length=20.0, Fx=-f * 2.0, Fz=scene.load)
             w.write_observables(k, k * dt, values)

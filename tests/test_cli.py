@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cases import sigint_default
-from clirun import cli, env  # noqa: F401 (env: a fixture)
+from clirun import cli
 from taichi_adhesion.h5md import open_run
 
 SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
@@ -62,7 +62,7 @@ def test_an_existing_run_is_never_overwritten(env, tmp_path):
     assert cli(env, "run", "--t-end", "0.4", "--out", str(out), *SMALL).returncode == 0
     before = out.read_bytes()
     res = cli(env, "run", "--t-end", "0.2", "--out", str(out), *SMALL)
-    lines = [l for l in res.stderr.splitlines() if l.strip()]
+    lines = [line for line in res.stderr.splitlines() if line.strip()]
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert "is a run file (status complete)" in lines[0] and "--overwrite" in lines[0]
     for fmt in ("xyz", "xdmf", "h5md"):
@@ -261,7 +261,7 @@ def test_bad_input_is_one_clear_line(env, tmp_path, args, match):
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
     res = cli(env, *args, timeout=120)
     assert res.returncode == 2, (res.returncode, res.stderr)
-    lines = [l for l in res.stderr.splitlines() if l.strip() and not l.startswith("[Taichi]")]
+    lines = [line for line in res.stderr.splitlines() if line.strip() and not line.startswith("[Taichi]")]
     assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
     import re
     assert re.search(match, lines[0]), lines[0]
@@ -271,7 +271,7 @@ def test_a_ball_started_deep_in_the_slab_is_a_clear_usage_error(env, tmp_path):
     toml = tmp_path / "deep.toml"
     toml.write_text('[scene]\nname = "deep"\nball_gap = -10.0\n[[phase]]\nname = "relax"\nduration = 1.0\n')
     res = cli(env, "run", "--scene", str(toml), "--out", str(tmp_path / "d.h5"), *SMALL)
-    lines = [l for l in res.stderr.splitlines() if l.strip() and not l.startswith("[Taichi]")]
+    lines = [line for line in res.stderr.splitlines() if line.strip() and not line.startswith("[Taichi]")]
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert "ball_gap = -10.0 is invalid" in lines[0] and "raise ball_gap by at least" in lines[0]
 
@@ -286,7 +286,7 @@ def test_unwritable_output(env, tmp_path):
         d.chmod(0o500)
         target = str(d / "x.h5")
     res = cli(env, "run", "--t-end", "0.1", "--out", target, *SMALL)
-    lines = [l for l in res.stderr.splitlines() if l.strip() and not l.startswith("[Taichi]")]
+    lines = [line for line in res.stderr.splitlines() if line.strip() and not line.startswith("[Taichi]")]
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert "taichi_adhesion_test.h5" in lines[0] or "permission denied" in lines[0]
 

@@ -1,7 +1,6 @@
 """Integrator properties: momentum conservation, second-order energy error, dissipation, and
 a minimised slab that keeps its shape."""
 import numpy as np
-import pytest
 
 from taichi_adhesion import Simulation
 from cases import perturbed_case, small_params

@@ -13,7 +13,7 @@ from taichi_adhesion.simulate import driver
 from taichi_adhesion.engine import GridEscape, NeighbourOverflow
 from taichi_adhesion.stability import Guard
 from taichi_adhesion.h5md import open_run, read_checkpoint
-from taichi_adhesion.scene import Phase, Scene, paper
+from taichi_adhesion.scene import Scene, paper
 
 LOADS = (25.0, -5.0, 8.0)
 SHIFT = np.array([[0.0, 0.0], [2.3, 0.1], [-1.7, -0.2]])

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, assume, example, given, settings, strategies
 from taichi_adhesion.h5md import open_run
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.runner import RunFailed, run
-from taichi_adhesion.scene import BALL_MODES, PHASE_KEYS, SCENE_KEYS, Phase, Scene, SceneError, load_toml
+from taichi_adhesion.scene import BALL_MODES, Phase, Scene, SceneError, load_toml
 from taichi_adhesion.terms import TERMS
 
 TINY = ModelParams().replace(slab={"columns": 12, "rows": 6}, ball={"R": 5.0})

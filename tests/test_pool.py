@@ -160,7 +160,7 @@ def test_a_closed_simulation_says_so():
     with pytest.raises(RuntimeError, match="closed"):
         sim.step(1)
     with pytest.raises(AttributeError, match="no_such"):
-        sim.no_such
+        sim.no_such  # noqa: B018 (the access itself must raise)
 
 
 def test_the_pool_frees_the_oldest_beyond_its_limit():

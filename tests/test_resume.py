@@ -11,7 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
-from clirun import cli, env  # noqa: F401 (env: a fixture)
+from clirun import cli
 from taichi_adhesion.h5md import RunWriter, open_run, read_checkpoint
 
 SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",

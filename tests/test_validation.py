@@ -7,9 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from taichi_adhesion import fields
 from taichi_adhesion import validation as V
+from taichi_adhesion.figures import FieldFrame
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import Slab
+from test_fields import lattice
 from test_summary import synthetic
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper" / "computation-12-00107.md"
@@ -367,9 +370,6 @@ def test_real_slab_shape_fails_soft_and_passes_stiff(tiny_slabs):
 
 # ------------------------------------------------ regime 6: field statistics on synthetic flows
 
-from taichi_adhesion import fields
-from taichi_adhesion.figures import FieldFrame
-from test_fields import lattice
 
 R = 16.0
 SLAB, _ = lattice(nx=100, ny=20)  # spacing 1: 100 × 16.5, the ball (R = 16) touching its top

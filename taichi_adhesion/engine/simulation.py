@@ -103,8 +103,8 @@ class Simulation:
     def __getattr__(self, name: str):
         # Only reached for a missing attribute: an engine part of a closed Simulation.
         if name in _ENGINE_PARTS:
-            raise RuntimeError(f"this Simulation is closed (Simulation.close()): its engine "
-                               f"went back to the pool; build a new Simulation")
+            raise RuntimeError("this Simulation is closed (Simulation.close()): its engine "
+                               "went back to the pool; build a new Simulation")
         raise AttributeError(f"'Simulation' object has no attribute {name!r}")
 
     def __enter__(self) -> "Simulation":

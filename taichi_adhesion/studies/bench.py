@@ -311,7 +311,7 @@ def plot(results: dict, path: Path) -> None:
         ax.margins(x=0.15, y=0.1)
         ax.set_xlabel("wall seconds per unit of simulated time")
         ax.set_ylabel(f"largest {what} (Fx, D_ind, A)")
-        ax.set_title(f"Pareto front (stars, red line): {', '.join(l.split(' (')[0] for l in front)}",
+        ax.set_title(f"Pareto front (stars, red line): {', '.join(label.split(' (')[0] for label in front)}",
                      fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
     handles, names = axes[0].get_legend_handles_labels()
