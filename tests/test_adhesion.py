@@ -262,7 +262,7 @@ def test_spread_staggers_the_release():
         sim.step()
         released_at.append((lift, int((held & ~sim.attached).sum())))
     counts = [c for _, c in released_at]
-    assert counts[0] < counts[1] < counts[2] < counts[3] or counts[0] < counts[-1]
+    assert counts[0] < counts[1] < counts[2] < counts[3]  # measured 2 < 7 < 12 < 18 of 18
     assert counts[0] == int((held & (q < 0.6)).sum())
 
 

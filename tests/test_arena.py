@@ -16,19 +16,29 @@ def trees() -> int:
 
 
 def test_a_simulation_takes_one_tree_and_close_gives_it_back():
+    """A Simulation holds one SNode tree; closed, with the pool emptied (pool.POOL keeps free
+    engines for reuse), its tree's slot is taken by the next one. ``trees()`` counts the slots
+    ever used: it grows only when no freed slot is there."""
+    from taichi_adhesion.engine.pool import POOL
+
     params = small_params()
     with Simulation(params) as sim:  # compile once, so later counts see no kernel's tree
         sim.step(1)
+    POOL.clear()  # its engine freed: one free slot
     before = trees()
     sim = Simulation(params)
     sim.step(2)
     sim.minimise(ftol=1e2)
-    assert trees() <= before + 1  # one tree, reused when a freed slot is there
+    assert trees() == before  # the freed slot taken
+    with Simulation(params) as other:  # no free slot while ``sim`` is open: exactly one new tree
+        other.step(1)
+        assert trees() == before + 1
     sim.close()
     for _ in range(3):
-        with Simulation(params) as other:
-            other.step(1)
-    assert trees() <= before + 1  # closed Simulations leave no tree behind
+        POOL.clear()
+        with Simulation(params) as again:
+            again.step(1)
+    assert trees() == before + 1  # closed Simulations leave no tree behind
 
 
 def test_a_closed_simulation_frees_only_its_own_fields():

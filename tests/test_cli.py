@@ -314,10 +314,25 @@ def test_export_xdmf_and_xyz(env, tmp_path):
 
 
 def test_help_documents_every_flag(env):
+    """Every argument of every subcommand is in its --help with a help text of its own (hidden
+    ones, argparse.SUPPRESS, aside); and the installed command prints it."""
+    import argparse
+
+    from taichi_adhesion.cli.commands import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert {"run", "sweep", "pcrit", "info", "export", "repair", "study", "calibrate", "bench"} <= set(sub.choices)
+    for name, parser in sub.choices.items():
+        text = parser.format_help()
+        for action in parser._actions:
+            if isinstance(action, argparse._HelpAction) or action.help == argparse.SUPPRESS:
+                continue
+            assert action.help, f"{name}: {action.option_strings or action.dest} has no help"
+            for flag in action.option_strings or [action.metavar or action.dest]:
+                assert flag in text, f"{name} --help lacks {flag}"
     res = cli(env, "run", "--help")
-    for flag in ("--load", "--vx", "--scene", "--t-end", "--dt", "--arch", "--precision", "--out",
-                 "--set"):
-        assert flag in res.stdout
+    assert res.returncode == 0
+    assert all(f in res.stdout for a in sub.choices["run"]._actions for f in a.option_strings)
 
 
 @pytest.mark.slow

@@ -26,7 +26,7 @@ def test_sliding_changes_only_the_slab_stiffness_and_the_adhesion_rule():
 
 def test_the_default_preset_is_a_preset():
     from taichi_adhesion.presets import DEFAULT, PRESETS
-    assert DEFAULT in PRESETS and preset(DEFAULT) is not None
+    assert DEFAULT in PRESETS  # (preset() raises on any other name, it never returns None)
 
 
 def test_unknown_preset():

@@ -86,11 +86,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_model_args(c)
     c.set_defaults(handler=cmd_pcrit)
     i = sub.add_parser("info", help="print what a run file holds")
-    i.add_argument("file")
+    i.add_argument("file", help="a run file (.h5)")
     i.set_defaults(handler=cmd_info)
     e = sub.add_parser("export", help="export a run's snapshots for OVITO and ASE (xyz), ParaView "
                                       "(xdmf) or MDAnalysis (h5md)")
-    e.add_argument("file")
+    e.add_argument("file", help="the run file (.h5) to export")
     e.add_argument("--format", choices=tuple(EXPORTS), required=True,
                    help="; ".join(f"{k}: {v[1]}" for k, v in EXPORTS.items()))
     e.add_argument("--out", default=None,
@@ -101,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(handler=cmd_export)
     p = sub.add_parser("repair", help="make a run whose writer was killed open in any HDF5 reader "
                                       "(h5py, pyh5md, ParaView), keeping every committed record")
-    p.add_argument("file")
+    p.add_argument("file", help="the run file (.h5) to repair in place")
     p.add_argument("--force", action="store_true",
                    help="repair even if the process that wrote the file seems alive (a reused id)")
     p.set_defaults(handler=cmd_repair)
