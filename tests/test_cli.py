@@ -396,3 +396,19 @@ def test_a_failing_run_does_not_stop_the_sweep(env, tmp_path):
     for name in ("paper_P+0.h5", "paper_P+25.h5"):
         run = open_run(d / name)
         assert run.status == "failed" and run.message
+
+
+def test_set_reads_values_as_a_toml_file_would():
+    """--set GROUP.FIELD=VALUE: numbers, booleans and inf (the default's δv_crit was ∞; a TOML
+    file says inf) as values, other words as strings."""
+    import math
+
+    from taichi_adhesion.cli.args import setting
+
+    assert setting("adhesion.dv_crit=inf") == ("adhesion", "dv_crit", math.inf)
+    assert setting("adhesion.dv_crit=-inf")[2] == -math.inf
+    assert setting("bonds.K0=10") == ("bonds", "K0", 10)
+    assert setting("adhesion.rule=glue") == ("adhesion", "rule", "glue")
+    assert setting("pair.D=1e-2")[2] == 0.01
+    from taichi_adhesion.params import ModelParams
+    assert ModelParams().replace(adhesion={"dv_crit": setting("adhesion.dv_crit=inf")[2]}).adhesion.dv_crit == math.inf

@@ -49,11 +49,13 @@ def load_list(text: str) -> list[float]:
 
 def setting(text: str) -> tuple[str, str, Any]:
     """The argument type of ``--set GROUP.FIELD=VALUE``: (group, field, value), the value a
-    Python literal or else the bare word."""
+    Python literal, ``inf``/``-inf`` as TOML reads them (a float), or else the bare word."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
         raise argparse.ArgumentTypeError(f"--set expects GROUP.FIELD=VALUE (e.g. bonds.K0=10), got {text!r}")
     key, value = text.split("=", 1)
     group, name = key.split(".", 1)
+    if value.strip().lower() in ("inf", "+inf", "-inf"):
+        return group.strip(), name.strip(), float(value)
     try:
         parsed = ast.literal_eval(value)
     except (ValueError, SyntaxError):
