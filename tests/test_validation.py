@@ -68,14 +68,21 @@ def detaching(tmp_path, name, load, rate, Fz=0.0, gamma=0.1):
 
 
 def test_detachment_scores_the_contact_lost_and_reports_rate_and_force(tmp_path):
-    good = {p: detaching(tmp_path, "g", p, 0.1) for p in (-45.0, -50.0)}
-    claim = V.detachment(good)
-    # contact last at t = 12.9, the final window starts at 20: (20 − 12.9)/10
+    # contact lost at t = 5 (load phase 2 … 12): (12 − 4.9)/10
+    quick = {p: synthetic(tmp_path / f"q{p}.h5", p, lambda t: 0.0 if t < 5 else -4.5 * (t - 5),
+                          lambda t: 20.0 if t < 5 else 0.0, model={"ball": {"gamma": 0.1}})
+             for p in (-45.0, -50.0)}
+    claim = V.detachment(quick)
     assert claim.passed and claim.margin == pytest.approx(0.71, abs=0.011)
-    assert "dD/dt = -4.500 (−γ|P| = -4.5)" in claim.measured
+    assert "last contact at t = 4.9 (pull from t = 12)" in claim.measured
+    # lost only once the ball is dragged (t = 12.9): "quickly ... after a short transient" fails
+    good = {p: detaching(tmp_path, "g", p, 0.1) for p in (-45.0, -50.0)}
+    late = V.detachment(good)
+    assert not late.passed and late.margin == pytest.approx(-0.09, abs=0.011)
+    assert "dD/dt = -4.500 (−γ|P| = -4.5)" in late.measured
     # the rate and Fz are identities of Eq. 13 for a free ball: reported, not scored
     slow = {p: detaching(tmp_path, "s", p, 0.05, Fz=-1e-3) for p in (-45.0, -50.0)}
-    assert V.detachment(slow).margin == pytest.approx(claim.margin)
+    assert V.detachment(slow).margin == pytest.approx(late.margin)
     held = {p: synthetic(tmp_path / f"h{p}.h5", p, lambda t: 1.0, lambda t: 20.0,
                          model={"ball": {"gamma": 0.1}}) for p in (-45.0, -50.0)}
     assert V.detachment(held).margin == -1.0  # contact to the end
@@ -524,3 +531,12 @@ def test_field_thresholds_rise_to_the_null_sets_quantile():
 
 def test_null_snapshots_need_the_hold_runs(tmp_path):
     assert V.null_snapshots(tmp_path) == ([], "")
+
+
+def test_thresholds_of_runs_cut_before_the_pull_say_so(tmp_path):
+    """A screening cut at the end of the load (no pull phase) still gets its thresholds line."""
+    runs = {p: synthetic(tmp_path / f"c{p}.h5", p, lambda t: 1.0, lambda t: 20.0, t_end=12.0)
+            for p in (25.0,)}
+    text = V.thresholds(runs)
+    assert "detachment threshold not measured" in text and "no pull phase" in text
+    assert V.detachment(runs).status == "not evaluated"

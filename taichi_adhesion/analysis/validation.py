@@ -320,18 +320,22 @@ LEVITATION = Spec(
     f"the smallest over the levitating loads of min((f − {NONZERO:g}·f25)/({NONZERO:g}·f25), "
     f"1 − f/({LEVITATION_FRICTION:g}·f25)); −1 if none levitates", "model text", _LEVITATION)
 DETACH = Spec(
-    "detach", "4", f"P = −45, −50: the ball detaches: no contact over the last {WINDOW:g} time "
-    "units (A → 0); the rate of D_ind and Fz there reported (a free ball rises at −γ|P| with "
-    "Fz = 0, Eq. 13: identities, not scored)",
-    f"the smallest over the loads of (start of the window − last time with contact) / "
-    f"{WINDOW:g}, within ±1", "model text",
+    "detach", "4", "P = −45, −50: the ball detaches quickly, under the load alone: its last "
+    "contact (A > 0) before the pull starts — \"quickly … after a short transient\", during the "
+    "load phase, not when the ball is dragged sideways (Video S2: \"after an initial "
+    "(preparation) stage, the ball detaches\"); the rate of D_ind and Fz at the end reported (a "
+    "free ball rises at −γ|P| with Fz = 0, Eq. 13: identities, not scored)",
+    "the smallest over the loads of (start of the pull − last time with contact) / (length of "
+    "the load phase), within ±1 (0: the contact lost as the pull starts)", "model text",
     ("This fact is especially clear from the subplot (d), where red and yellow curves, after a "
      "short transient process, diverge to infinity.",
      "Simultaneously with the deviation of the ball from the surface, the contact area quickly "
      "falls down to zero after a short transient process.",
      "In both cases, when the ball is completely detached from the substrate at the end of the "
      "process (red and yellow curves), the asymptotic vertical force monotonously tends toward "
-     "zero after the moment of detaching."))
+     "zero after the moment of detaching.",
+     "It can be seen that after an initial (preparation) stage, the ball detaches from the "
+     "surface, being pulled by the external force, and moves further in a vertical direction."))
 STEADY_SPEC = Spec(
     "steady", "5", f"steady friction at every load that keeps contact and every P ≥ 0: the mean "
     f"|Fx| over the last {WINDOW:g} time units within {STEADY:.0%} of the {WINDOW:g} before, and "
@@ -496,7 +500,10 @@ def thresholds(runs: dict[float, Run]) -> str:
     """The saddle P0 and the detachment threshold, reported separately (the paper: P_crit ≈ −10
     is the zero-depth saddle; it ran −45, which detaches, and −10, which does not)."""
     saddle_text = zero_depth_load(runs)[1] if len(runs) >= 2 else "P0 needs two loads"
-    lo, hi = detachment_bracket(runs)
+    try:
+        lo, hi = detachment_bracket(runs)
+    except KeyError as e:  # a scene cut before the pull
+        return f"saddle: {saddle_text}; detachment threshold not measured ({str(e).strip(chr(39))})"
     if lo is not None and hi is not None:
         bracket = f"between {lo:g} (detaches) and {hi:g} (keeps contact)"
     else:
@@ -617,12 +624,13 @@ def detachment(runs: dict[float, Run], loads=(-45.0, -50.0)) -> Claim:
         gamma = float(run.parameters["model"]["ball"]["gamma"])
         expected = -gamma * abs(p)
         t, A = _series(run, "contact_length")
-        start = t[-1] - WINDOW
+        load, pull = _phase(run, "load"), _pull(run)
         with_contact = t[A > 0]
         last = float(with_contact[-1]) if len(with_contact) else -math.inf
-        margins.append(float(np.clip((start - last) / WINDOW, -1.0, 1.0)))
-        parts.append(f"P = {p:g}: last contact at t = {last:.1f}, dD/dt = {s.D_rate_slide:.3f} "
-                     f"(−γ|P| = {expected:g}), final Fz = {s.Fz_slide:.2g}")
+        margins.append(float(np.clip((pull.start - last) / (pull.start - load.start), -1.0, 1.0)))
+        parts.append(f"P = {p:g}: last contact at t = {last:.1f} (pull from t = {pull.start:g}), "
+                     f"dD/dt = {s.D_rate_slide:.3f} (−γ|P| = {expected:g}), final Fz = "
+                     f"{s.Fz_slide:.2g}")
     return DETACH.result("; ".join(parts) + _missing(missing), min(margins))
 
 
@@ -1402,5 +1410,10 @@ CHANGES: tuple[tuple[str, str, str], ...] = (
      "each threshold raised to the 95 % quantile, over a null set of ≥ 20 snapshots of two still "
      "runs (the ball at rest at P = 25; no ball), of the threshold at which the claim's test "
      "just holds; each claim reports its threshold and its null rate"),
+    ("regime 4", "`detach`: P = −45, −50: no contact over the last 10 time units (passed at all "
+     "20 points the search of issue 21 confirmed: it could not fail)",
+     "the contact lost for good before the pull starts (\"quickly … after a short transient\"; "
+     "Video S2: \"after an initial (preparation) stage, the ball detaches\"), margin (t_pull − "
+     "last contact) / (load phase)"),
 )
 """Every change to the claims of the previous validation.py: (where, old form, new form)."""
