@@ -10,8 +10,10 @@
   within δR_crit onto an anchor just inside the ball surface, which slips tangentially at
   f_shear, breaks at k·|stretch| > f_crit and is re-captured only after leaving the belt, on a slab
   stiff enough (K0) to keep the paper's Lx = 200, Ly = 35. Its values are the best confirmed
-  point of the calibration search (trial 6 of ``examples/calibrate_sliding.toml``,
-  docs/calibration_readings.md; the second phase, docs/calibration.md, confirmed lower).
+  point of the calibration searches (trial 6 of ``examples/calibrate_sliding.toml``,
+  docs/calibration_readings.md; confirmed best again among the 20 points of issue 21's wider
+  search, docs/calibration_paper_rule.md), rounded to 3 significant digits and confirmed again
+  beside each value at ±10 % (``examples/sensitivity_sliding.toml``, docs/sensitivity_sliding.md).
 """
 from __future__ import annotations
 
@@ -23,10 +25,10 @@ DEFAULT = "sliding"
 
 SLIDING = {
     "bonds": {"K0": 30.0},
-    "adhesion": {"rule": "tether", "anchor": "surface", "rest": -0.4009440137204468,
+    "adhesion": {"rule": "tether", "anchor": "surface", "rest": -0.401,
                  "slip": "tangential", "detach": "stretch", "rearm": "leave", "contact": "kept",
-                 "k": 3.0, "f_crit": 4.846678692851532, "f_shear": 0.1552767813204789,
-                 "dv_crit": float("inf"), "dR_crit": 1.0, "spread": 0.0},
+                 "k": 3.0, "f_crit": 4.85, "f_shear": 0.155, "dv_crit": float("inf"),
+                 "dR_crit": 1.0, "spread": 0.0},
 }
 """The ``sliding`` preset's changes to ``ModelParams()``."""
 

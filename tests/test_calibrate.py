@@ -139,7 +139,9 @@ def test_the_paper_rule_space_file_lists_the_points_issue_21_asks_for():
     assert -30.0 in space.screen.loads and -20.0 in space.screen.loads
     assert {-30.0, -20.0} <= set(space.confirm.loads) and space.confirm.fields
     points = dict(space.points)
-    assert space.params(points["sliding (the default)"], space.confirm) == preset("sliding")
+    unrounded = preset("sliding").replace(adhesion={  # the default as the search began
+        "f_crit": 4.846678692851532, "f_shear": 0.1552767813204789, "rest": -0.4009440137204468})
+    assert space.params(points["sliding (the default)"], space.confirm) == unrounded
     paper = space.params(points["paper (the preset)"], space.confirm)
     assert paper.replace(adhesion={"f_shear": 1.0}) == preset("paper")  # f_shear unread there
     assert sum(name.startswith("paper values") for name in points) == 6
