@@ -503,7 +503,8 @@ def thresholds(runs: dict[float, Run]) -> str:
     try:
         lo, hi = detachment_bracket(runs)
     except KeyError as e:  # a scene cut before the pull
-        return f"saddle: {saddle_text}; detachment threshold not measured ({str(e).strip(chr(39))})"
+        reason = str(e).strip("'\"")
+        return f"saddle: {saddle_text}; detachment threshold not measured ({reason})"
     if lo is not None and hi is not None:
         bracket = f"between {lo:g} (detaches) and {hi:g} (keeps contact)"
     else:
