@@ -22,18 +22,8 @@ from pathlib import Path
 from taichi_adhesion.analysis import mechanics as m
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.presets import PRESETS, preset
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def groups() -> dict[str, ModelParams]:
-    """The presets, those of one slab (slab, Eq. 2, bonds) named together."""
-    out: dict[tuple, tuple[list[str], ModelParams]] = {}
-    for name in PRESETS:
-        p = preset(name)
-        out.setdefault((p.slab, p.pair, p.bonds), ([], p))[0].append(name)
-    return {", ".join(names): p for names, p in out.values()}
 
 
 def relaxed(params: ModelParams, threads: int):
@@ -158,7 +148,7 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.time()
     rows = [preset_rows(names, p, not args.no_slab, args.threads)
-            for names, p in groups().items()]
+            for names, p in m.slabs().items()]
     default = ModelParams()
     waves = ["| (not measured: --no-slab) | | |"] if args.no_slab else wave_rows(default,
                                                                                args.threads)

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..lattice import triangular
 from ..params import ModelParams, Slab
+from ..presets import PRESETS, preset
 
 UNCUT_REACH = 6.0
 """An uncut Gaussian of width w is summed to 6w, where it has fallen to exp(−36) ≈ 2e-16."""
@@ -81,6 +82,15 @@ class Elastic:
     def longitudinal_speed(self) -> float:
         """c_l = √((λ + 2μ)/ρ)."""
         return math.sqrt((self.lam + 2.0 * self.mu) / self.density)
+
+
+def slabs() -> dict[str, ModelParams]:
+    """The presets, those of one slab (slab, Eq. 2, bonds) named together ("paper, calibrated")."""
+    out: dict[tuple, tuple[list[str], ModelParams]] = {}
+    for name in PRESETS:
+        p = preset(name)
+        out.setdefault((p.slab, p.pair, p.bonds), ([], p))[0].append(name)
+    return {", ".join(names): p for names, p in out.values()}
 
 
 def area(spacing: float) -> float:
