@@ -117,3 +117,29 @@ def test_load_at_interpolates_a_power_law_exactly():
                               forces=np.zeros(1)) for a in (1.0, 2.0, 4.0)]
     assert layer.load_at(contacts, [1.5, 3.0]) == pytest.approx([4.5, 18.0], rel=1e-12)
     assert np.isnan(layer.load_at(contacts, [0.5, 5.0])).all()
+
+
+def _script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "indentation.py"
+    spec = importlib.util.spec_from_file_location("indentation_script", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.mechanics
+def test_the_modulus_fit_recovers_a_scaled_layer_and_its_surface():
+    """A model twice as stiff as the layer with its surface put 0.4 above the layer's is read
+    as c = 2, δ0 = 0.4 with no residual; a model of another shape leaves one."""
+    script = _script()
+    depths = np.linspace(0.05, 8.0, 800)
+    fe = [layer.Contact(depth=d, load=d**1.5, half_width=0.0, extent=0.0, x=np.zeros(1),
+                        forces=np.zeros(1)) for d in depths]
+    d = np.array([0.5, 1.0, 2.0, 3.0, 4.0])
+    c, shift, rms = script.fit_modulus(fe, d, 2.0 * (d + 0.4) ** 1.5)
+    # the layer's curve is interpolated linearly on a 0.01 grid: ~1e-5 relative
+    assert (c, shift) == pytest.approx((2.0, 0.4), rel=1e-3) and rms < 1e-4
+    assert script.fit_modulus(fe, d, 2.0 * d**2.5)[2] > 0.05
