@@ -30,7 +30,7 @@ import numpy as np
 import taichi as ti
 import taichi_adhesion as ta
 from taichi_adhesion import terms as T
-from taichi_adhesion.equilibrium import relaxed_slab
+from taichi_adhesion.simulate.equilibrium import relaxed_slab
 from taichi_adhesion.lattice import triangular
 ta.runtime.init(threads=int(sys.argv[1]))
 p = ta.ModelParams()

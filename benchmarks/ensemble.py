@@ -6,9 +6,9 @@
 
 Each variant runs in a fresh process (Taichi start and kernel compilation included, as a user
 meets them), on the same starting slab (relaxed once beforehand, from the slab cache), writing
-every run file of ``runner.run`` into its own directory. Before the timings each variant runs
-once for two steps (``--no-warm`` to skip), so that Taichi's on-disk kernel cache holds every
-kernel and no variant pays a first-ever compilation that a user pays once:
+every run file of ``simulate.driver.run`` into its own directory. Before the timings each
+variant runs once for two steps (``--no-warm`` to skip), so that Taichi's on-disk kernel cache
+holds every kernel and no variant pays a first-ever compilation that a user pays once:
 - sequential: the nine loads one after the other, ``--threads`` threads (``sweep``);
 - processes: ``sweep --jobs <cores>``, processes of one thread each (make_figures' default;
   CPU only);
@@ -49,14 +49,14 @@ def protocol(preset_name: str, t_end: float):
 def worker(variant: str, threads: int, preset_name: str, t_end: float, out: str,
            arch: str) -> dict:
     import taichi_adhesion as ta
-    from taichi_adhesion import runner
+    from taichi_adhesion.simulate.sweep import sweep
 
     cores = os.cpu_count() or 1
     ta.runtime.init(arch=arch, threads=1 if variant == "processes" else threads)
     params, scene = protocol(preset_name, t_end)
     t0 = time.perf_counter()
-    runner.sweep(LOADS, out, params, scene, jobs=cores if variant == "processes" else 1,
-                 progress=False, ensemble=variant == "ensemble")
+    sweep(LOADS, out, params, scene, jobs=cores if variant == "processes" else 1,
+          progress=False, ensemble=variant == "ensemble")
     return {"variant": variant, "wall_s": time.perf_counter() - t0,
             "layout": f"{cores} processes × 1 thread" if variant == "processes"
             else f"1 process × {threads} threads"}
@@ -64,7 +64,7 @@ def worker(variant: str, threads: int, preset_name: str, t_end: float, out: str,
 
 def differences(out: Path, variant: str, scene_name: str) -> dict[str, float]:
     """Largest |difference| of each compared observable from the sequential runs."""
-    from taichi_adhesion.h5md import open_run
+    from taichi_adhesion.io.h5md import open_run
 
     worst = {k: 0.0 for k in COMPARED}
     for load in LOADS:
@@ -96,7 +96,7 @@ def main() -> None:
     if args.arch != "cpu" and "processes" in args.variants:
         ap.error("--variants processes is a CPU layout; leave it out with --arch cuda")
     args.variants = [v for v in VARIANTS if v in args.variants]  # the baseline first
-    from taichi_adhesion.equilibrium import relaxed_slab
+    from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
     params, scene = protocol(args.preset, args.t_end)
     relaxed_slab(params)  # into the cache, outside the timings

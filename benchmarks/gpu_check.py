@@ -4,7 +4,7 @@
 
 Runs the paper's P = 25 protocol (shortened to --t-end: relaxation, loading and the start of
 pulling) from the same minimised slab on the CPU (f64, the reference here) and on CUDA in f64
-and f32, each in a fresh process (``taichi_adhesion.bench.launch``), then prints one table:
+and f32, each in a fresh process (``taichi_adhesion.studies.bench.launch``), then prints one table:
 ms/step, speed-up over the CPU, and the RMS relative differences of Fx, D_ind and A against the
 CPU run, plus the largest force difference on the CPU run's snapshots. It also times the
 bare force evaluation at N = 8k, 128k and 512k on CUDA (``scripts/bench_scaling.py``'s worker),
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_adhesion import bench
+from taichi_adhesion.studies import bench
 from taichi_adhesion.studies.worker import WorkerFailed, launch as launch_worker
 
 ROOT = Path(__file__).resolve().parents[1]

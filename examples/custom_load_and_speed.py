@@ -11,7 +11,7 @@ import os
 import taichi_adhesion as ta
 from taichi_adhesion.presets import preset
 from taichi_adhesion.scene import Phase, Scene
-from taichi_adhesion.summary import summarise
+from taichi_adhesion.analysis.summary import summarise
 
 LOAD = 40.0   # P: positive presses the ball into the slab
 SPEED = 0.5   # Vx of the pull phase (the paper pulls at 1)

@@ -20,7 +20,7 @@ import taichi as ti
 
 import taichi_adhesion as ta
 from taichi_adhesion import terms as ta_terms
-from taichi_adhesion.equilibrium import relaxed_slab
+from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
 
 def timed(fn, repeats: int) -> float:

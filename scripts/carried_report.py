@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from taichi_adhesion import validation as V
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.analysis import validation as V
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.studies import calibrate as C
 
 LOAD = 25.0

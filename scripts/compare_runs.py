@@ -32,19 +32,19 @@ otherwise (or when a file cannot be read); 2 on usage errors (a directory missin
 file in both). Files in one directory only are listed but do not change the status.
 
 Ignored: the attributes that two runs of the same inputs legitimately differ in, all provenance
-(who, where, with which code), none physical. They are what ``taichi_adhesion/h5md.py`` and
-``runner.py`` write about the writer rather than the run:
+(who, where, with which code), none physical. They are what ``taichi_adhesion/io/h5md.py`` and
+``simulate/provenance.py`` write about the writer rather than the run:
 
     /taichi_adhesion@writer_host              the writing machine's host name (h5md.RunWriter;
                                               repair uses it to tell a live writer)
     /taichi_adhesion@writer_pid               the writing process's id (same use)
-    /taichi_adhesion/metadata@git_commit      the repository commit of the code (runner.git_commit)
+    /taichi_adhesion/metadata@git_commit      the repository commit of the code (provenance.git_commit)
     /taichi_adhesion/metadata@creator_version the package version (taichi_adhesion.__version__)
     /h5md/creator@version                     the same version, in the H5MD header
-    /taichi_adhesion/metadata@author          $USER of whoever ran it (runner)
+    /taichi_adhesion/metadata@author          $USER of whoever ran it (simulate.provenance)
     /h5md/author@name                         the same, in the H5MD header
     /taichi_adhesion/metadata@resumed_from_step  where a run killed and resumed was resumed
-                                              (runner.resume, which continues it bitwise)
+                                              (simulate.driver.resume, which continues it bitwise)
 
 Run files hold no wall-clock time, date or timing row: every ``time`` dataset is the simulated
 time ``step * dt`` (physical, compared), a run's wall time (RunResult.wall_s) and the progress
@@ -66,7 +66,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from taichi_adhesion.bench import OBSERVED, observable_errors
+from taichi_adhesion.studies.bench import OBSERVED, observable_errors
 
 IGNORED = {
     "/taichi_adhesion@writer_host": "host name of the writing machine",

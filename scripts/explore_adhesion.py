@@ -13,10 +13,10 @@ from pathlib import Path
 
 import taichi_adhesion as ta
 from taichi_adhesion.cli.args import grouped, setting
-from taichi_adhesion.h5md import open_run
-from taichi_adhesion.runner import sweep
+from taichi_adhesion.io.h5md import open_run
+from taichi_adhesion.simulate.sweep import sweep
 from taichi_adhesion.scene import paper
-from taichi_adhesion.summary import HEADER, slope, summarise, table_row
+from taichi_adhesion.analysis.summary import HEADER, slope, summarise, table_row
 
 FRICTION_HEADER = ("| P | Fx/A slide | Fx slope from t0 | Fx slope last window | attached slide |\n"
                    "|---|---|---|---|---|")

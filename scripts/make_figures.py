@@ -8,8 +8,8 @@ Runs needed (Section 4): Figure 2 the paper scene at P = -50, -45, -10, -5, 0, 2
 (the files of ``taichi-adhesion sweep``); Figure 3 the P = 25 one of them, while pulling;
 Figure 4 the indent scene at P = 100; Figure 5 the lift scene at P = -40; Figure 6 the paper
 scene at P = 75 with dense snapshots (its own file). A complete run file is never simulated
-again (``runner.is_complete``); a failed one is drawn as far as it got. Each figure is written as
-PNG and PDF. ``--quick`` runs go to ``<runs>/quick`` so that they never mix with full runs.
+again (``simulate.sweep.is_complete``); a failed one is drawn as far as it got. Each figure is
+written as PNG and PDF. ``--quick`` runs go to ``<runs>/quick`` so that they never mix with full runs.
 """
 from __future__ import annotations
 
@@ -89,8 +89,8 @@ def dense(scene: Scene, params: ModelParams, frames: int) -> Scene:
 
 
 def run_file(runs: Path, scene: Scene, load: float, dense_run: bool = False) -> Path:
-    """``runner.run_path`` (the sweep's name); dense runs get ``_snap<every>`` appended."""
-    from taichi_adhesion.runner import run_path
+    """``simulate.sweep.run_path`` (the sweep's name); dense runs get ``_snap<every>`` appended."""
+    from taichi_adhesion.simulate.sweep import run_path
 
     path = run_path(runs, scene, load)
     return path.with_name(f"{path.stem}_snap{scene.snapshot_every}.h5") if dense_run else path
@@ -137,7 +137,7 @@ def validation_jobs(runs: Path, quick: bool, preset_name: str = DEFAULT) -> list
 def _worker(rt: tuple[str, str, int | None], job: Job) -> tuple[str, str, float]:
     """Run one job in a pool process; returns (path, status, wall seconds)."""
     from taichi_adhesion import runtime
-    from taichi_adhesion.runner import RunFailed, run
+    from taichi_adhesion.simulate.driver import RunFailed, run
 
     runtime.init(*rt)
     t0 = time.monotonic()
@@ -153,9 +153,9 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
                 threads: int | None = None, tag: str = "figures") -> None:
     """Simulate the jobs whose file is not complete (in ``n_jobs`` processes); never one that is.
     A run that fails is reported and left for the figures to draw as far as it got."""
-    from taichi_adhesion.h5md import open_run
+    from taichi_adhesion.io.h5md import open_run
     from taichi_adhesion.io.tree import differences
-    from taichi_adhesion.runner import is_complete
+    from taichi_adhesion.simulate.sweep import is_complete
 
     unique: dict[Path, Job] = {}
     for j in jobs:
@@ -175,7 +175,7 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
         j.path.parent.mkdir(parents=True, exist_ok=True)
     print(f"[{tag}] {len(todo)} of {len(unique)} runs to simulate ({n_jobs} in parallel)", flush=True)
     from taichi_adhesion import runtime
-    from taichi_adhesion.equilibrium import relaxed_slab
+    from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
     t0 = time.monotonic()
     runtime.init(arch, precision, threads)
@@ -202,8 +202,8 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
 
 def draw(name: str, jobs: list[Job], out: Path, cmap: str) -> list[Path]:
     """Draw one figure from its run files and save it as PNG and PDF."""
-    from taichi_adhesion import figures as F
-    from taichi_adhesion.h5md import open_run
+    from taichi_adhesion.plot import figures as F
+    from taichi_adhesion.io.h5md import open_run
 
     if name == "fig2":
         fig = F.figure2([j.path for j in jobs])

@@ -40,7 +40,7 @@ def video_name(name: str, load: float) -> str:
 
 
 def _render(job: Job, out: Path, cmap: str, fps: float) -> str:
-    from taichi_adhesion.video import write_video
+    from taichi_adhesion.plot.video import write_video
 
     info = write_video(job.path, out, title=f"Video {job.label.split()[0]}", cmap=cmap, fps=fps)
     return (f"{info.path} ({info.frames} frames, {info.width}x{info.height}, "

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 import taichi_adhesion as ta
-from taichi_adhesion.equilibrium import SLAB_TERMS
+from taichi_adhesion.simulate.equilibrium import SLAB_TERMS
 
 
 def main() -> None:

@@ -199,9 +199,9 @@ def main(argv=None) -> int:
     if args.steps < 10 or args.sample_every % 10 or (args.window or 10) % 10:
         ap.error("--steps must be >= 10; --window and --sample-every multiples of 10 (the guard's interval)")
     runtime.init("cpu", args.precision, threads=args.threads)
-    from taichi_adhesion.h5md import open_run
+    from taichi_adhesion.io.h5md import open_run
     from taichi_adhesion.params import ModelParams
-    from taichi_adhesion.runner import RunFailed, run
+    from taichi_adhesion.simulate.driver import RunFailed, run
 
     params = ModelParams()
     window = args.window or max(10, args.steps // 100 * 10)

@@ -20,9 +20,9 @@ import platform
 import sys
 from pathlib import Path
 
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.presets import DEFAULT
-from taichi_adhesion.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, HOLD_LOADS,
+from taichi_adhesion.analysis.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, HOLD_LOADS,
                                         LEVITATION_LOADS, SPECS,
                                         Claim, evaluate, evaluate_fields, hold_runs, paper_runs,
                                         thresholds, total_margin)
@@ -126,7 +126,7 @@ def convergence_section(results: Path) -> list[str]:
 def robustness_section(directory: Path, name: str) -> list[str]:
     """The preset at Vx = 0.5 and 2 and at twice the size (scripts/robustness.py's runs in
     ``directory/robustness``), reported, not scored."""
-    from taichi_adhesion.validation import (WINDOW, bonded_fraction, carried, far_field,
+    from taichi_adhesion.analysis.validation import (WINDOW, bonded_fraction, carried, far_field,
                                             far_field_ratio, mean_abs_fx, steady_friction,
                                             summarise)
 

@@ -5,15 +5,16 @@ import numpy as np
 import pytest
 
 from cases import small_params
-from taichi_adhesion import bench
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.studies import bench
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.lattice import triangular
-from taichi_adhesion.runner import run
+from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
 
 
 def test_run_from_a_given_initial_slab(tmp_path):
-    """runner.run(initial=...) starts from those positions (bench: one start for all settings)."""
+    """simulate.driver.run(initial=...) starts from those positions (bench: one start for all
+    settings)."""
     params = small_params(slab={"columns": 20, "rows": 6}, ball={"R": 6.0})
     x0 = triangular(params.slab).positions * 1.05
     run(tmp_path / "a.h5", params, paper(5.0).truncated(0.2), progress=False, initial=x0)

@@ -12,10 +12,10 @@ import pytest
 
 pytest.importorskip("optuna")
 
-from taichi_adhesion import calibrate as C  # noqa: E402
-from taichi_adhesion import validation as V  # noqa: E402
-from taichi_adhesion.h5md import RunWriter  # noqa: E402
-from taichi_adhesion.observables import OBSERVABLES  # noqa: E402
+from taichi_adhesion.studies import calibrate as C  # noqa: E402
+from taichi_adhesion.analysis import validation as V  # noqa: E402
+from taichi_adhesion.io.h5md import RunWriter  # noqa: E402
+from taichi_adhesion.simulate.observables import OBSERVABLES  # noqa: E402
 from taichi_adhesion.presets import DEFAULT  # noqa: E402
 
 TINY = """
@@ -224,8 +224,8 @@ def test_a_journal_fingerprinted_by_the_presets_name_resumes_and_is_brought_up_t
 # ------------------------------------------------------- the search with stand-in runs
 
 class StandIn:
-    """Writes a run file for each run the search asks for, as runner.run records it (model,
-    scene): D_ind = f_crit − 3, A = 20, Fx = −f_crit·A/10, Fz = P. Counts the runs; raises
+    """Writes a run file for each run the search asks for, as simulate.driver.run records it
+    (model, scene): D_ind = f_crit − 3, A = 20, Fx = −f_crit·A/10, Fz = P. Counts the runs; raises
     KeyboardInterrupt at run number ``interrupt_at`` (a killed search)."""
 
     def __init__(self, interrupt_at=None):
@@ -480,7 +480,7 @@ def test_cli_search_on_two_processes_resumes(tmp_path):
     confirmation on the tiny slab; a second call runs nothing and keeps the table's rows."""
     path = tmp_path / "space.toml"
     path.write_text(TINY.format(t_end=13.0, jobs=2, threads=1))
-    cmd = [sys.executable, "-m", "taichi_adhesion.calibrate", str(path), "--out", str(tmp_path / "out"),
+    cmd = [sys.executable, "-m", "taichi_adhesion.studies.calibrate", str(path), "--out", str(tmp_path / "out"),
            "--table", str(tmp_path / "calibration.md")]
     env = {**os.environ, "TAICHI_ADHESION_CACHE": str(tmp_path / "cache")}
     first = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
@@ -494,7 +494,7 @@ def test_cli_search_on_two_processes_resumes(tmp_path):
     again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
     assert again.returncode == 0 and "3 of 3 screening trials done" in again.stderr
     assert [p.stat().st_mtime_ns for p in runs] == stamps  # no run touched
-    bad = subprocess.run([sys.executable, "-m", "taichi_adhesion.calibrate", str(tmp_path / "no.toml")],
+    bad = subprocess.run([sys.executable, "-m", "taichi_adhesion.studies.calibrate", str(tmp_path / "no.toml")],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "cannot read space file" in bad.stderr
 

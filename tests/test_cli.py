@@ -12,7 +12,7 @@ import pytest
 
 from cases import sigint_default
 from clirun import cli
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.io.h5md import open_run
 
 SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
          "--threads", "1"]  # the paper's preset, which these tests were written for (the default changed)
@@ -377,7 +377,7 @@ def test_pcrit_bisection_brackets_the_critical_load(env, tmp_path):
     m = re.search(r"P_crit = (\S+) ± (\S+) \(detaches at (\S+), keeps contact at (\S+);", res.stdout)
     est, half, det, hold = (float(v) for v in m.groups())
     assert half <= 20 and det < hold and est == pytest.approx((det + hold) / 2)
-    from taichi_adhesion.summary import summarise
+    from taichi_adhesion.analysis.summary import summarise
     assert summarise(open_run(d / f"paper_P{det:+g}.h5"), 5.0).detached
     assert not summarise(open_run(d / f"paper_P{hold:+g}.h5"), 5.0).detached
     # A bracket that does not bracket is a clear error (the runs are reused: no new simulation).

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cases import small_params
-from taichi_adhesion.runner import run
+from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "compare_runs.py"
@@ -45,7 +45,7 @@ sys.path.insert(0, {str(Path(__file__).parent)!r})
 from pathlib import Path
 from cases import small_params
 from taichi_adhesion import runtime
-from taichi_adhesion.runner import run
+from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
 runtime.init(arch="cpu", precision="f64", threads=2)  # as conftest: the settings are compared
 run(Path(sys.argv[1]), small_params(slab={{"columns": 20, "rows": 6}}, ball={{"R": 6.0}}),

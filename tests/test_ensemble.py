@@ -1,4 +1,4 @@
-"""The batched ensemble (``Simulation(members=M)``, ``runner.run_ensemble``): each member steps
+"""The batched ensemble (``Simulation(members=M)``, ``driver.run_ensemble``): each member steps
 exactly as its run alone (bitwise on the CPU: same forces, same neighbour-list rebuilds, same
 reductions), its checkpoint continues alone, its file equals the single run's file, and a
 member that fails stops the ensemble with its own diagnosis while the others stay resumable."""
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from cases import small_params
-from taichi_adhesion import Simulation, runner
-from taichi_adhesion.simulate import driver
+from taichi_adhesion import Simulation
+from taichi_adhesion.simulate import driver, sweep
 from taichi_adhesion.engine import GridEscape, NeighbourOverflow
-from taichi_adhesion.stability import Guard
-from taichi_adhesion.h5md import open_run, read_checkpoint
+from taichi_adhesion.simulate.stability import Guard
+from taichi_adhesion.io.h5md import open_run, read_checkpoint
 from taichi_adhesion.scene import Scene, paper
 
 LOADS = (25.0, -5.0, 8.0)
@@ -124,11 +124,11 @@ def test_ensemble_files_equal_the_single_runs(tmp_path):
     params = small_params(**RUN_PARAMS)
     scene = short_scene()
     outs = [tmp_path / f"e{k}.h5" for k in range(len(LOADS))]
-    results = runner.run_ensemble(outs, params, scene, LOADS, progress=False, checkpoint_every=100)
+    results = driver.run_ensemble(outs, params, scene, LOADS, progress=False, checkpoint_every=100)
     assert [r.status for r in results] == ["complete"] * len(LOADS)
     for out, load in zip(outs, LOADS):
         single = tmp_path / f"s{load:+g}.h5"
-        runner.run(single, params, scene.with_load(load), progress=False, checkpoint_every=100)
+        driver.run(single, params, scene.with_load(load), progress=False, checkpoint_every=100)
         a, b = open_run(out), open_run(single)
         assert a.complete and a.parameters["scene"]["load"] == load
         assert "3 members" in a.metadata["ensemble"]
@@ -168,18 +168,18 @@ def test_a_failing_member_leaves_the_others_resumable(tmp_path, monkeypatch):
             super().check(step, time, values, terms, drive_speed)
 
     monkeypatch.setattr(driver, "Guard", FailingGuard)
-    paths = [runner.run_path(tmp_path, scene, v) for v in loads]
-    with pytest.raises(runner.RunFailed, match=r"member P = 7 of the ensemble failed: .*injected"):
-        runner.run_ensemble(paths, params, scene, loads, progress=False, checkpoint_every=20)
+    paths = [sweep.run_path(tmp_path, scene, v) for v in loads]
+    with pytest.raises(driver.RunFailed, match=r"member P = 7 of the ensemble failed: .*injected"):
+        driver.run_ensemble(paths, params, scene, loads, progress=False, checkpoint_every=20)
     runs = [open_run(p) for p in paths]
     assert [r.status for r in runs] == ["interrupted", "failed", "interrupted"]
     assert "member P = 7 failed" in runs[0].message and "--resume" in runs[0].message
     assert runs[1].diagnosis["kind"] == "energy" and runs[1].diagnosis["step"] == 40
     monkeypatch.setattr(driver, "Guard", Guard)
-    runner.sweep(loads, tmp_path, params, scene, progress=False, ensemble=True)
+    sweep.sweep(loads, tmp_path, params, scene, progress=False, ensemble=True)
     assert all(open_run(p).complete for p in paths)  # the failed one was run again, alone
     single = tmp_path / "single.h5"
-    runner.run(single, params, scene.with_load(loads[2]), progress=False, checkpoint_every=20)
+    driver.run(single, params, scene.with_load(loads[2]), progress=False, checkpoint_every=20)
     np.testing.assert_array_equal(open_run(paths[2]).observables["Fx"].value,
                                   open_run(single).observables["Fx"].value)
 
@@ -193,8 +193,8 @@ def test_an_escape_is_charged_to_its_member():
 
 def test_sweep_refuses_ensemble_with_jobs(tmp_path):
     with pytest.raises(ValueError, match="jobs = 2 with ensemble = True"):
-        runner.sweep((1.0, 2.0), tmp_path, small_params(**RUN_PARAMS), short_scene(), jobs=2,
-                     ensemble=True)
+        sweep.sweep((1.0, 2.0), tmp_path, small_params(**RUN_PARAMS), short_scene(), jobs=2,
+                    ensemble=True)
 
 
 @pytest.mark.slow

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from taichi_adhesion import Simulation
-from taichi_adhesion.equilibrium import cache_key, relaxed_slab
+from taichi_adhesion.simulate.equilibrium import cache_key, relaxed_slab
 from cases import small_params
 
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.io.h5md import open_run
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 

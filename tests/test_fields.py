@@ -1,9 +1,9 @@
-"""Field estimators (taichi_adhesion.fields) on a perturbed triangular lattice: exact for
+"""Field estimators (taichi_adhesion.analysis.fields) on a perturbed triangular lattice: exact for
 linear velocity fields, bounded bias for smooth ones, exact neighbour search."""
 import numpy as np
 import pytest
 
-from taichi_adhesion import fields
+from taichi_adhesion.analysis import fields
 
 NX, NY = 30, 12
 PERTURB = 0.1

@@ -1,4 +1,4 @@
-"""Figures 2–6 (taichi_adhesion.figures, scripts/make_figures.py): the drawing functions on
+"""Figures 2–6 (taichi_adhesion.plot.figures, scripts/make_figures.py): the drawing functions on
 synthetic run files (no simulation), and the --quick pipeline end to end in a subprocess."""
 from __future__ import annotations
 
@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from matplotlib import colors as mcolors
 
-from taichi_adhesion import figures as F
+from taichi_adhesion.plot import figures as F
 from taichi_adhesion.analysis import runs, validation
-from taichi_adhesion.h5md import RunWriter, open_run
+from taichi_adhesion.io.h5md import RunWriter, open_run
 from taichi_adhesion.lattice import triangular
-from taichi_adhesion.observables import OBSERVABLES
+from taichi_adhesion.simulate.observables import OBSERVABLES
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.scene import paper
 
@@ -191,7 +191,7 @@ def test_figure6_space_time_maps(run, tmp_path):
 
 
 def test_figures_module_does_not_import_taichi():
-    code = ("import sys, taichi_adhesion.figures, taichi_adhesion.video\n"
+    code = ("import sys, taichi_adhesion.plot.figures, taichi_adhesion.plot.video\n"
             "print('taichi' in sys.modules, 'taichi_adhesion.engine' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, example, given, settings, strategies as st
 
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.runner import RunFailed, run
+from taichi_adhesion.simulate.driver import RunFailed, run
 from taichi_adhesion.scene import BALL_MODES, Phase, Scene, SceneError, load_toml
 from taichi_adhesion.terms import TERMS
 

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from cases import sigint_default
-from taichi_adhesion import h5md
-from taichi_adhesion.export_formats import export_xyz
-from taichi_adhesion.h5md import RunWriter, open_run, write_xdmf
+from taichi_adhesion.io import h5md
+from taichi_adhesion.io.xyz import export_xyz
+from taichi_adhesion.io.h5md import RunWriter, open_run, write_xdmf
 
 N = 7
 BOX = np.array([[-1.0, 0.0], [9.0, 4.0]])

@@ -18,10 +18,11 @@ import h5py
 import numpy as np
 import pytest
 
-from taichi_adhesion.export_formats import export_h5md3d, export_xyz
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.io.h5md3d import export_h5md3d
+from taichi_adhesion.io.xyz import export_xyz
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.presets import preset
-from taichi_adhesion.runner import run
+from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import Phase, paper
 
 pytestmark = pytest.mark.interop

@@ -17,12 +17,6 @@ CORE = {"params", "presets", "terms", "scene", "lattice", "reference", "cli.args
 """Modules every layer may import: plain data and NumPy (``cli.args`` imports nothing of the
 package, so that each subcommand's module can use the CLI's argument types and errors)."""
 
-COMPAT = {"runner", "h5md", "export_formats", "fields", "summary", "validation", "figures",
-          "video", "study", "pcrit", "bench", "calibrate", "observables", "stability",
-          "equilibrium"}
-"""The old module names, kept for imports written before the layout: no module of the package
-imports them."""
-
 MAY_IMPORT = {
     "core": {"core"},
     "io": {"core", "io"},
@@ -39,8 +33,6 @@ def layer(module: str) -> str:
     """The layer of ``module`` (dotted, without the package name; '' is the package itself)."""
     if module in CORE or module == "":
         return "core"
-    if module in COMPAT:
-        return "compat"
     if module == "runtime":
         return "engine"
     top = module.split(".")[0]
@@ -100,10 +92,7 @@ def test_every_module_is_in_a_layer():
         layer(module.removesuffix(".__main__"))
 
 
-LAYERED = sorted(m for m in ALL if layer(m.removesuffix(".__main__")) != "compat")
-
-
-@pytest.mark.parametrize("module", LAYERED)
+@pytest.mark.parametrize("module", sorted(ALL))
 def test_no_module_imports_one_above_it(module):
     own = layer(module.removesuffix(".__main__"))
     bad = sorted(m for m in imports(module, ALL[module])
@@ -130,7 +119,7 @@ def _readme_rows() -> list[str]:
 
 
 def test_the_readme_module_table_covers_the_package():
-    """Every module has its row (the old names share one), and every row names a module."""
+    """Every module has its row, and every row names a module."""
     named = {name.strip("`") for row in _readme_rows() for name in row.split(", ")}
     files = {str(p.relative_to(ROOT)) for p in ROOT.rglob("*.py")
              if p.stem not in ("__init__", "__main__") or p.parent == ROOT and p.stem == "__init__"}
@@ -142,5 +131,5 @@ def test_the_architecture_layout_names_every_module():
     text = (ROOT.parent / "docs" / "architecture.md").read_text()
     layout = text[text.index("```"):text.index("```", text.index("```") + 3)]
     for module in ALL:
-        if module and module not in COMPAT and not module.endswith("__main__"):
+        if module and not module.endswith("__main__"):
             assert module.split(".")[-1] in layout, module

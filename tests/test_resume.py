@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from clirun import cli
-from taichi_adhesion.h5md import RunWriter, open_run, read_checkpoint
+from taichi_adhesion.io.h5md import RunWriter, open_run, read_checkpoint
 
 SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
          "--threads", "1", "--quiet"]  # the paper's preset, which these tests were written for
@@ -107,7 +107,7 @@ def test_checkpoint_killed_while_written_keeps_the_previous_one(tmp_path):
     script = tmp_path / "w.py"
     script.write_text(f"""
 import os, signal, numpy as np
-from taichi_adhesion import h5md
+from taichi_adhesion.io import h5md
 w = h5md.RunWriter({str(tmp_path / 'c.h5')!r}, n_particles=2, box=[[0, 0], [1, 1]],
                    parameters={{}}, metadata={{"creator_version": "0"}}, observables={{"Fx": ()}},
                    checkpoint={{"x": np.zeros((2, 2)), "n": np.zeros(3, np.int32)}})
@@ -135,7 +135,8 @@ def test_sweep_resumes_an_interrupted_run_of_the_same_inputs(tmp_path, capsys):
     """A run stopped by Ctrl-C after its checkpoint at step 500 is resumed by the sweep (not
     started again) and ends as the uninterrupted run."""
     from taichi_adhesion.params import ModelParams
-    from taichi_adhesion.runner import run, run_path, sweep
+    from taichi_adhesion.simulate.driver import run
+    from taichi_adhesion.simulate.sweep import run_path, sweep
     from taichi_adhesion.scene import paper
 
     params = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
@@ -156,7 +157,7 @@ def test_sweep_resumes_an_interrupted_run_of_the_same_inputs(tmp_path, capsys):
 
 
 def test_run_never_overwrites_a_file_unless_asked(tmp_path):
-    from taichi_adhesion.runner import run
+    from taichi_adhesion.simulate.driver import run
     from taichi_adhesion.scene import paper
 
     path = tmp_path / "mine.h5"
@@ -173,7 +174,7 @@ def test_run_never_overwrites_a_file_unless_asked(tmp_path):
 def test_default_parameters_are_the_default_preset_read_at_call_time(monkeypatch):
     from taichi_adhesion import presets
     from taichi_adhesion.params import ModelParams
-    from taichi_adhesion.runner import default_params
+    from taichi_adhesion.simulate.driver import default_params
 
     assert default_params() == presets.preset(presets.DEFAULT)
     monkeypatch.setattr(presets, "DEFAULT", "paper")
@@ -182,8 +183,10 @@ def test_default_parameters_are_the_default_preset_read_at_call_time(monkeypatch
 
 def test_sweep_and_pcrit_reuse_only_a_complete_run_of_the_same_inputs(tmp_path):
     from taichi_adhesion.params import ModelParams
-    from taichi_adhesion.pcrit import find_pcrit
-    from taichi_adhesion.runner import first_difference, run, run_path, sweep
+    from taichi_adhesion.studies.pcrit import find_pcrit
+    from taichi_adhesion.io.tree import first_difference
+    from taichi_adhesion.simulate.driver import run
+    from taichi_adhesion.simulate.sweep import run_path, sweep
     from taichi_adhesion.scene import paper
 
     params = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})

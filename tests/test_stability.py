@@ -10,12 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.runner import RunFailed, run
+from taichi_adhesion.simulate.driver import RunFailed, run
 from taichi_adhesion.scene import Phase, SceneError, indent, lift, paper
-from taichi_adhesion.stability import DT_LIMIT, Guard, Unstable
-from taichi_adhesion.summary import summarise
+from taichi_adhesion.simulate.stability import DT_LIMIT, Guard, Unstable
+from taichi_adhesion.analysis.summary import summarise
 
 SLAB = ModelParams().replace(slab={"columns": 40, "rows": 12}, ball={"R": 10.0})
 THICK = ModelParams().replace(slab={"columns": 40, "rows": 40}, ball={"R": 15.0})
@@ -130,8 +130,8 @@ from taichi_adhesion import runtime
 runtime.init("cpu", sys.argv[1], threads=1)
 import dataclasses
 from taichi_adhesion.params import ModelParams
-from taichi_adhesion.runner import run
-from taichi_adhesion.h5md import open_run
+from taichi_adhesion.simulate.driver import run
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.scene import indent
 p = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
 scene = dataclasses.replace(indent(25.0).truncated(200.0), record_every=100, snapshot_every=0)
@@ -189,7 +189,7 @@ def test_margin_too_small_to_relax_the_slab_is_a_clear_failure(tmp_path):
 def test_neighbour_list_too_small_for_the_start_is_a_clear_failure(tmp_path):
     """A start the list cannot hold fails naming the field and the capacity it needs, whether
     the slab is relaxed for the run or given (a cached relaxed slab skips the relaxation)."""
-    from taichi_adhesion.equilibrium import relaxed_slab
+    from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
     small = SLAB.replace(numerics={"neighbour_capacity": 11})
     for initial in (None, relaxed_slab(SLAB)):
@@ -199,7 +199,7 @@ def test_neighbour_list_too_small_for_the_start_is_a_clear_failure(tmp_path):
 
 
 def test_two_automata_on_top_of_each_other_are_refused(tmp_path):
-    from taichi_adhesion.equilibrium import relaxed_slab
+    from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
     x = relaxed_slab(SLAB).copy()
     x[100] = x[101]

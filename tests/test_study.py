@@ -12,8 +12,8 @@ import threading
 import h5py
 import pytest
 
-from taichi_adhesion.h5md import open_run
-from taichi_adhesion.study import cmd_study, load_study, main, register, run_study
+from taichi_adhesion.io.h5md import open_run
+from taichi_adhesion.studies.study import cmd_study, load_study, main, register, run_study
 
 SCENE = """[scene]
 name = "short"
@@ -155,7 +155,7 @@ def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
     """dt = 0.5 is far above the stability limit: that point blows up, the other completes."""
     path = study_file(tmp_path, '[[points]]\nnumerics.dt = 0.02\n\n[[points]]\nnumerics.dt = 0.5\n')
     code = ("import sys; sys.modules['distributed'] = None; "
-            "from taichi_adhesion.study import main; sys.exit(main(sys.argv[1:]))")
+            "from taichi_adhesion.studies.study import main; sys.exit(main(sys.argv[1:]))")
     res = subprocess.run([sys.executable, "-c", code, str(path), "--threads", "1"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 3, res.stderr

@@ -1,10 +1,10 @@
 """Run summaries computed from files (synthetic runs: no simulation)."""
 import numpy as np
 
-from taichi_adhesion.h5md import RunWriter, open_run
-from taichi_adhesion.observables import OBSERVABLES
+from taichi_adhesion.io.h5md import RunWriter, open_run
+from taichi_adhesion.simulate.observables import OBSERVABLES
 from taichi_adhesion.scene import paper
-from taichi_adhesion.summary import summarise
+from taichi_adhesion.analysis.summary import summarise
 
 
 def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1, *, Fx_of_t=None, Fz_of_t=None,

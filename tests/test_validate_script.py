@@ -35,7 +35,7 @@ def test_convergence_section_without_a_bench_says_how_to_make_one(tmp_path):
 
 
 def test_claims_section_lists_every_claim_its_source_words_and_the_changes():
-    from taichi_adhesion.validation import CHANGES, SPECS
+    from taichi_adhesion.analysis.validation import CHANGES, SPECS
 
     lines = load().claims_section()
     rows = [line for line in lines if line.startswith("| `")]
@@ -47,7 +47,7 @@ def test_claims_section_lists_every_claim_its_source_words_and_the_changes():
 
 
 def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):
-    from taichi_adhesion.validation import SPECS
+    from taichi_adhesion.analysis.validation import SPECS
 
     claims = [SPECS[0].result("m", 0.25), SPECS[1].result("m", -3.0), SPECS[2].not_evaluated("no run")]
     lines = load().preset_section("x", claims, tmp_path)

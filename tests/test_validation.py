@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from taichi_adhesion import fields
-from taichi_adhesion import validation as V
-from taichi_adhesion.figures import FieldFrame
+from taichi_adhesion.analysis import fields
+from taichi_adhesion.analysis import validation as V
+from taichi_adhesion.plot.figures import FieldFrame
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import Slab
 from test_fields import lattice
@@ -354,7 +354,7 @@ def tiny_slabs(tmp_path_factory):
     """The starting slab of a 40 × 8 slab (ball R = 8) as the runner builds it (minimised), at
     K0 = 1 (swells: the issue's 232 × 55 at full size) and K0 = 30 (keeps its shape)."""
     from taichi_adhesion.presets import preset
-    from taichi_adhesion.runner import run
+    from taichi_adhesion.simulate.driver import run
     from taichi_adhesion.scene import paper
 
     out = {}

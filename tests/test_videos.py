@@ -1,12 +1,12 @@
-"""Videos S1–S3 (taichi_adhesion.video, scripts/make_videos.py): a synthetic run rendered to MP4
-(no simulation), and the --quick pipeline end to end in a subprocess."""
+"""Videos S1–S3 (taichi_adhesion.plot.video, scripts/make_videos.py): a synthetic run rendered to
+MP4 (no simulation), and the --quick pipeline end to end in a subprocess."""
 from __future__ import annotations
 
 import imageio.v2 as imageio
 import pytest
 
-from taichi_adhesion import figures as F
-from taichi_adhesion.video import frame_header, write_video
+from taichi_adhesion.plot import figures as F
+from taichi_adhesion.plot.video import frame_header, write_video
 from test_figures import quick_dirs, run_script, synthetic_run
 
 

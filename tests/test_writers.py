@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cases import small_params
-from taichi_adhesion.h5md import open_run
-from taichi_adhesion.runner import run
+from taichi_adhesion.io.h5md import open_run
+from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
 from taichi_adhesion.simulate.triggers import NEVER, Periodic, PhaseEnds, RunEnd
 

@@ -149,7 +149,7 @@ def dispatch(args: argparse.Namespace) -> int:
 def standalone(register: Callable[[Any], argparse.ArgumentParser], name: str,
                argv: Sequence[str] | None = None) -> int:
     """The subcommand ``name``, added by ``register(subparsers)``, as a program of its own
-    (``python -m taichi_adhesion.study``): the parsing, messages and exit codes of
+    (``python -m taichi_adhesion.studies.study``): the parsing, messages and exit codes of
     ``taichi-adhesion NAME``."""
     parser = Parser(prog=PROG)
     register(parser.add_subparsers(dest="command", required=True))

@@ -1,11 +1,11 @@
 """Videos S1–S3 of the paper (Supplementary Materials) from run files.
 
 Every snapshot of a run becomes one frame holding the three panels of Figures 3–5 (drawn by
-:class:`taichi_adhesion.figures.FieldPanels`, side by side), with the time and the phase printed
-on it. Colour limits and the zoom height are fixed over the whole video so that colours mean the
-same throughout; the view is fixed and spans the ball's whole travel, so the axes are drawn once
-and each frame redraws only the automata, arrows, ball and header (blitting). Frames are
-rendered offscreen (Agg) and encoded by imageio-ffmpeg as H.264, yuv420p, with an even frame
+:class:`taichi_adhesion.plot.figures.FieldPanels`, side by side), with the time and the phase
+printed on it. Colour limits and the zoom height are fixed over the whole video so that colours
+mean the same throughout; the view is fixed and spans the ball's whole travel, so the axes are
+drawn once and each frame redraws only the automata, arrows, ball and header (blitting). Frames
+are rendered offscreen (Agg) and encoded by imageio-ffmpeg as H.264, yuv420p, with an even frame
 size. Reads files only; nothing imports Taichi.
 """
 from __future__ import annotations

@@ -382,7 +382,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m taichi_adhesion.bench``: the same as ``taichi-adhesion bench``."""
+    """``python -m taichi_adhesion.studies.bench``: the same as ``taichi-adhesion bench``."""
     from ..cli.args import standalone
     return standalone(register, "bench", argv)
 

@@ -266,7 +266,7 @@ def _apply(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> tuple
 RuntimeArgs = tuple[str, str, int | None]  # arch, precision, threads: runtime.init's arguments
 
 
-SLAB_FTOL = 1e-3  # the relaxed slab's force tolerance (runner.run's slab_ftol)
+SLAB_FTOL = 1e-3  # the relaxed slab's force tolerance (simulate.driver.run's slab_ftol)
 
 
 def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> str:
@@ -539,7 +539,7 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m taichi_adhesion.study``: the same as ``taichi-adhesion study``."""
+    """``python -m taichi_adhesion.studies.study``: the same as ``taichi-adhesion study``."""
     from ..cli.args import standalone
     return standalone(register, "study", argv)
 

@@ -1,9 +1,0 @@
-"""Moved to :mod:`taichi_adhesion.analysis.fields`.
-
-This name stays for imports written before: it is the same module object, so that attributes
-set on it reach the code that uses them."""
-import sys
-
-from .analysis import fields
-
-sys.modules[__name__] = fields
