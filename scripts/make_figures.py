@@ -9,7 +9,8 @@ Runs needed (Section 4): Figure 2 the paper scene at P = -50, -45, -10, -5, 0, 2
 Figure 4 the indent scene at P = 100; Figure 5 the lift scene at P = -40; Figure 6 the paper
 scene at P = 75 with dense snapshots (its own file). A complete run file is never simulated
 again (``simulate.sweep.is_complete``); a failed one is drawn as far as it got. Each figure is
-written as PNG and PDF. ``--quick`` runs go to ``<runs>/quick`` so that they never mix with full runs.
+written as PNG and PDF. ``--quick`` runs go to ``<runs>/quick`` so that they never mix with full
+runs.
 """
 from __future__ import annotations
 
@@ -202,27 +203,28 @@ def ensure_runs(jobs: Sequence[Job], *, n_jobs: int = 1, arch: str = "cpu", prec
 
 def draw(name: str, jobs: list[Job], out: Path, cmap: str) -> list[Path]:
     """Draw one figure from its run files and save it as PNG and PDF."""
-    from taichi_adhesion.plot import figures as F
+    from taichi_adhesion.analysis.runs import fastest_snapshot_in, last_snapshot_in
     from taichi_adhesion.io.h5md import open_run
+    from taichi_adhesion.plot import figures
 
     if name == "fig2":
-        fig = F.figure2([j.path for j in jobs])
+        fig = figures.figure2([j.path for j in jobs])
     elif name == "fig3":
         run = open_run(jobs[0].path)
-        fig = F.figure_fields(run, F.last_snapshot_in(run, "pull"), cmap=cmap,
-                              title="Figure 3, sliding (paper scene)")
+        fig = figures.figure_fields(run, last_snapshot_in(run, "pull"), cmap=cmap,
+                                    title="Figure 3, sliding (paper scene)")
     elif name in ("fig4", "fig5"):
         run = open_run(jobs[0].path)
         lifting = name == "fig5"  # while the ball still holds bonded automata (lifting)
         what = ("Figure 5, negative load, lifting (lift scene)" if lifting
                 else "Figure 4, indentation")
-        fig = F.figure_fields(run, F.fastest_snapshot_in(run, "load", in_contact=lifting),
-                              cmap=cmap, title=what)
+        fig = figures.figure_fields(run, fastest_snapshot_in(run, "load", in_contact=lifting),
+                                    cmap=cmap, title=what)
     elif name == "fig6":
-        fig = F.figure6(jobs[0].path, cmap=cmap)
+        fig = figures.figure6(jobs[0].path, cmap=cmap)
     else:
         raise ValueError(f"unknown figure {name!r}")
-    return F.save(fig, out, name)
+    return figures.save(fig, out, name)
 
 
 def make_parser(what: str = "figures", doc: str | None = None) -> argparse.ArgumentParser:

@@ -73,16 +73,16 @@ def run(tmp_path):
 
 
 def test_phases_and_selection(run):
-    spans = F.phases(run)
+    spans = runs.phases(run)
     assert [p.name for p in spans] == ["relax", "load", "pull"]
     assert [p.end for p in spans] == [2.0, 12.0, 20.0]
-    assert F.phase_at(run, 1.0).name == "relax" and F.phase_at(run, 12.5).name == "pull"
-    assert F.pull_speed(run) == 1.0 and F.load_of(run) == 25.0 and F.ball_radius(run) == 6.0
+    assert runs.phase_at(run, 1.0).name == "relax" and runs.phase_at(run, 12.5).name == "pull"
+    assert runs.pull_speed(run) == 1.0 and runs.load_of(run) == 25.0 and runs.ball_radius(run) == 6.0
     t = run.snapshots["position"].time
-    assert t[F.last_snapshot_in(run, "pull")] == 20.0
-    assert t[F.fastest_snapshot_in(run, "load")] == 6.0  # the rotation peaks at t = 6
+    assert t[runs.last_snapshot_in(run, "pull")] == 20.0
+    assert t[runs.fastest_snapshot_in(run, "load")] == 6.0  # the rotation peaks at t = 6
     with pytest.raises(ValueError, match="no phase 'lift'"):
-        F.last_snapshot_in(run, "lift")
+        runs.last_snapshot_in(run, "lift")
 
 
 def test_figure5_snapshot_is_the_fastest_while_the_ball_still_holds_the_slab(tmp_path):
@@ -91,27 +91,27 @@ def test_figure5_snapshot_is_the_fastest_while_the_ball_still_holds_the_slab(tmp
     run = synthetic_run(tmp_path / "lift_P-40.h5", load=-40.0, n_snapshots=13, bonded_until=4.0)
     t = run.snapshots["position"].time
     assert list(t[runs.contact_snapshots_in(run, "load")]) == [3.0, 4.0]
-    assert t[F.fastest_snapshot_in(run, "load", in_contact=True)] == 4.0
-    assert t[F.fastest_snapshot_in(run, "load")] == 6.0
+    assert t[runs.fastest_snapshot_in(run, "load", in_contact=True)] == 4.0
+    assert t[runs.fastest_snapshot_in(run, "load")] == 6.0
     # Fig. 5's claims read the same lifting stage (the old selection took t = 4…8).
     assert list(t[validation.lifting_snapshots(run)]) == [3.0, 4.0]
     assert list(t[validation.loading_snapshots(run)]) == [4.0, 5.0, 6.0, 7.0, 8.0]
     gone = synthetic_run(tmp_path / "gone.h5", load=-40.0, bonded_until=1.0)
     with pytest.raises(ValueError, match="no snapshot of the 'load' phase has a bonded"):
-        F.fastest_snapshot_in(gone, "load", in_contact=True)
+        runs.fastest_snapshot_in(gone, "load", in_contact=True)
 
 
 @pytest.mark.parametrize("scale", [1.0, 1.25])
 def test_lattice_spacing_is_the_median_bond(tmp_path, scale):
     run = synthetic_run(tmp_path / "s.h5", scale=scale)
-    assert F.lattice_spacing(run) == pytest.approx(scale, rel=1e-12)
+    assert runs.lattice_spacing(run) == pytest.approx(scale, rel=1e-12)
     # Without usable slab parameters: the median nearest-neighbour distance.
     assert runs._nearest_neighbour_spacing(run.snapshots["position"].value[0]) == pytest.approx(scale)
 
 
 def test_field_frame_of_a_rigid_rotation(run):
-    k = F.fastest_snapshot_in(run, "load")
-    frame = F.field_frame(run, k)
+    k = runs.fastest_snapshot_in(run, "load")
+    frame = runs.field_frame(run, k)
     interior = np.isfinite(frame.vorticity)
     assert interior.sum() > 0.9 * len(interior)
     np.testing.assert_allclose(frame.vorticity[interior], 2 * OMEGA, rtol=1e-9)
@@ -121,7 +121,7 @@ def test_field_frame_of_a_rigid_rotation(run):
 
 
 def test_window_limits_and_arrow_sites(run):
-    frame = F.field_frame(run, 6)
+    frame = runs.field_frame(run, 6)
     win = F.field_window(frame)
     assert win.x1 - win.x0 <= 6 * frame.R + 1e-9
     assert win.y0 < frame.positions[:, 1].min() and win.y1 >= frame.ball[1] + frame.R
@@ -166,7 +166,7 @@ def test_figure2_draws_every_load_with_phase_lines(tmp_path):
 
 
 def test_figure_fields_has_three_labelled_panels(run, tmp_path):
-    fig = F.figure_fields(run, F.last_snapshot_in(run, "pull"), title="Figure 3")
+    fig = F.figure_fields(run, runs.last_snapshot_in(run, "pull"), title="Figure 3")
     panels, bars = fig.axes[:3], fig.axes[3:]
     assert len(bars) == 3 and all(b.get_ylabel() for b in bars)
     assert [ax.get_title(loc="left")[:3] for ax in panels] == ["(a)", "(b)", "(c)"]

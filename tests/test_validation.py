@@ -9,7 +9,7 @@ import pytest
 
 from taichi_adhesion.analysis import fields
 from taichi_adhesion.analysis import validation as V
-from taichi_adhesion.plot.figures import FieldFrame
+from taichi_adhesion.analysis.runs import FieldFrame
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import Slab
 from test_fields import lattice

@@ -5,7 +5,7 @@ from __future__ import annotations
 import imageio.v2 as imageio
 import pytest
 
-from taichi_adhesion.plot import figures as F
+from taichi_adhesion.analysis.runs import field_frame, last_snapshot_in
 from taichi_adhesion.plot.video import frame_header, write_video
 from test_figures import quick_dirs, run_script, synthetic_run
 
@@ -33,8 +33,8 @@ def test_synthetic_run_makes_a_readable_h264_video(tmp_path):
 
 def test_frame_header_names_time_and_phase(tmp_path):
     run = synthetic_run(tmp_path / "r.h5", t_end=20.0, n_snapshots=21)
-    k = F.last_snapshot_in(run, "pull")
-    text = frame_header(run, F.field_frame(run, k), "Video S1")
+    k = last_snapshot_in(run, "pull")
+    text = frame_header(run, field_frame(run, k), "Video S1")
     assert text.startswith("Video S1") and "P = 25" in text and "t =  20.00" in text
     assert "phase 3/3: pull" in text
 

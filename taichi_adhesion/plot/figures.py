@@ -26,18 +26,13 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from ..analysis import fields
-from ..analysis.runs import (FieldFrame, PhaseSpan, as_run, ball_centre,
-                             ball_radius, fastest_snapshot_in, field_frame, last_snapshot_in,
-                             lattice_spacing, load_of, phase_at, phases, pull_speed, snapshots_in)
+from ..analysis.runs import (FieldFrame, PhaseSpan, as_run, ball_centre, ball_radius, field_frame,
+                             lattice_spacing, load_of, phases, pull_speed)
 from ..io.h5md import Run
 
-# The run-data names from analysis.runs are re-exported: they are part of this module's API.
-
-__all__ = ["PhaseSpan", "FieldFrame", "FieldLimits", "Window", "FieldPanels", "phases",
-           "phase_at", "pull_speed", "ball_radius", "load_of", "ball_centre", "lattice_spacing",
-           "field_frame", "field_window", "field_limits", "arrow_sites", "snapshots_in",
-           "last_snapshot_in", "fastest_snapshot_in", "figure2", "figure_fields", "figure6",
-           "load_colour", "save", "as_run", "number_label", "DEFAULT_CMAP"]
+__all__ = ["FieldLimits", "Window", "FieldPanels", "field_window", "field_limits", "arrow_sites",
+           "figure2", "figure_fields", "figure6", "load_colour", "save", "number_label",
+           "DEFAULT_CMAP"]
 
 DEFAULT_CMAP = "jet"
 """The paper draws every density in MATLAB's "jet" (Section 4)."""
