@@ -11,7 +11,7 @@ import numpy as np
 from .. import runtime
 from ..lattice import Lattice, triangular
 from ..params import MAX_AUTOMATA, ModelParams
-from .. import terms as T
+from .. import terms as physics_terms
 from .minimise import MinimiseResult
 from .pool import POOL, EngineKey
 
@@ -26,7 +26,7 @@ def default_terms(params: ModelParams) -> tuple[str, ...]:
     """The terms the parameters switch on: all, less the attraction when it is 'off', the tether
     unless rule='tether', and the dissipation when η = 0."""
     out = []
-    for t in T.TERMS:
+    for t in physics_terms.TERMS:
         if t == "attraction" and params.pair.attraction == "off":
             continue
         if t == "tether" and params.adhesion.rule != "tether":
@@ -74,7 +74,7 @@ class Simulation:
         self.state, self.grid = engine.state, engine.grid
         self.forces, self.rule, self.integrator = engine.forces, engine.rule, engine.integrator
         self._fire = engine.fire
-        self._mask = T.mask(default_terms(p))
+        self._mask = physics_terms.mask(default_terms(p))
         self.dt = p.numerics.dt
         self.time = 0.0
         self.steps = 0
@@ -242,15 +242,15 @@ class Simulation:
     @property
     def terms(self) -> tuple[str, ...]:
         """The physics terms the dynamics uses now."""
-        return T.names(self._mask)
+        return physics_terms.names(self._mask)
 
     def set_terms(self, terms: Iterable[str]) -> None:
         """Choose the physics terms of the dynamics (e.g. drop the ball terms while it is far)."""
         terms = tuple(terms)
-        m = T.mask(terms)
-        if m & T.ATT and self.params.pair.attraction == "off":
+        m = physics_terms.mask(terms)
+        if m & physics_terms.ATT and self.params.pair.attraction == "off":
             raise ValueError("term 'attraction' is unavailable: Pair.attraction = 'off'")
-        if m & T.TETHER and self.params.adhesion.rule != "tether":
+        if m & physics_terms.TETHER and self.params.adhesion.rule != "tether":
             raise ValueError("term 'tether' needs Adhesion.rule = 'tether'")
         self._mask = m
         self._refresh()
@@ -260,7 +260,7 @@ class Simulation:
         self.forces.evaluate(self._mask)
 
     def _mask_of(self, terms: Iterable[str] | None) -> int:
-        return self._mask if terms is None else T.mask(terms)
+        return self._mask if terms is None else physics_terms.mask(terms)
 
     def compute_forces(self, terms: Iterable[str] | None = None) -> np.ndarray:
         """Total force on every automaton, ndarray(shape=[n, 2]), for the given terms (default:
@@ -374,7 +374,7 @@ class Simulation:
         mixing would couple an ensemble's members (relax the slab first, then build the
         ensemble from it)."""
         self._single("minimise")
-        mask = self._mask & ~T.DISS
+        mask = self._mask & ~physics_terms.DISS
         skin = self.params.numerics.skin
 
         def evaluate() -> None:

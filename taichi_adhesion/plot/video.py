@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from ..analysis import runs
 from ..io.h5md import Run
-from . import figures as F
+from . import figures
 
 __all__ = ["VideoInfo", "write_video", "frame_header", "MIN_FRAMES"]
 
@@ -51,7 +51,7 @@ def frame_header(run: Run, frame: runs.FieldFrame, title: str) -> str:
     span = runs.phase_at(run, frame.time)
     n = spans.index(span) + 1 if span in spans else 0
     mode = _BALL_MODES.get(span.ball, span.ball) if span else "?"
-    return (f"{title}   P = {F.number_label(frame.load)}   t = {frame.time:6.2f}   "
+    return (f"{title}   P = {figures.number_label(frame.load)}   t = {frame.time:6.2f}   "
             f"phase {n}/{len(spans)}: {frame.phase} ({mode})")
 
 
@@ -60,8 +60,9 @@ def _even(n: float) -> int:
 
 
 def write_video(run: Run | str | os.PathLike, out: str | os.PathLike, *, title: str = "",
-                cmap: str = F.DEFAULT_CMAP, fps: float = 15.0, width_px: int = 1920, dpi: int = 150,
-                crf: int = 20, min_frames: int = MIN_FRAMES, progress: bool = True) -> VideoInfo:
+                cmap: str = figures.DEFAULT_CMAP, fps: float = 15.0, width_px: int = 1920,
+                dpi: int = 150, crf: int = 20, min_frames: int = MIN_FRAMES,
+                progress: bool = True) -> VideoInfo:
     """Write the MP4 of Videos S1–S3 for ``run``: one frame per snapshot (at least
     ``min_frames``), the three panels of Figures 3–5 side by side, time and phase on each frame.
     ``crf``: H.264 constant rate factor (lower is better; 18–23 is visually lossless to good)."""
@@ -80,18 +81,19 @@ def write_video(run: Run | str | os.PathLike, out: str | os.PathLike, *, title: 
     # One window for the whole video, covering the ball's travel: fixed axes, so that only the
     # automata, arrows and ball are redrawn per frame (blitting) and the slab stays in place.
     y_top = float(first.ball[1]) + first.R + 2.0  # the ball may leave the view upwards
-    per_frame = [F.field_window(f, y_top=y_top) for f in frames]
-    window = F.Window(min(w.x0 for w in per_frame), max(w.x1 for w in per_frame),
-                      per_frame[0].y0, per_frame[0].y1)
-    limits = F.field_limits(frames, [window] * n)
+    per_frame = [figures.field_window(f, y_top=y_top) for f in frames]
+    window = figures.Window(min(w.x0 for w in per_frame), max(w.x1 for w in per_frame),
+                            per_frame[0].y0, per_frame[0].y1)
+    limits = figures.field_limits(frames, [window] * n)
     aspect = (window.y1 - window.y0) / (window.x1 - window.x0)
     width_in = width_px / dpi
     height_px = _even((width_in / 3.0 * 0.72 * aspect + 1.1) * dpi)
     fig = Figure(figsize=(_even(width_px) / dpi, height_px / dpi), dpi=dpi, layout="constrained")
     canvas = FigureCanvasAgg(fig)
-    panels = F.FieldPanels(fig, limits, cmap=cmap, layout="row", spacing=spacing)
+    panels = figures.FieldPanels(fig, limits, cmap=cmap, layout="row", spacing=spacing)
     header = fig.suptitle(frame_header(run, first, title), family="monospace")
-    arrows = F.arrow_sites(first.positions, (window.x1 - window.x0) / 40.0)  # same automata throughout
+    # The same automata throughout:
+    arrows = figures.arrow_sites(first.positions, (window.x1 - window.x0) / 40.0)
     panels.freeze(window)  # one layout for every frame: no jitter
     header.set_animated(True)  # not part of the background
     canvas.draw()
