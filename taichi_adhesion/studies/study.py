@@ -36,7 +36,7 @@ import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Sequence
+from typing import Any, Iterator, NamedTuple, Sequence
 from urllib.parse import quote
 
 import numpy as np
@@ -263,7 +263,11 @@ def _apply(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> tuple
 
 # ------------------------------------------------------------------------------- execution
 
-RuntimeArgs = tuple[str, str, int | None]  # arch, precision, threads: runtime.init's arguments
+class RuntimeArgs(NamedTuple):
+    """``runtime.init``'s arguments, as each process running points initialises Taichi."""
+    arch: str
+    precision: str
+    threads: int | None
 
 
 SLAB_FTOL = 1e-3  # the relaxed slab's force tolerance (simulate.driver.run's slab_ftol)
@@ -319,7 +323,7 @@ def _on_dask(study: Study, todo: list[Point], rt: RuntimeArgs, scheduler: str | 
             slabs: dict[str, Any] = {}
             futures = {}
             for p in todo:
-                key = cache_key(p.params, SLAB_FTOL, rt[1])
+                key = cache_key(p.params, SLAB_FTOL, rt.precision)
                 if key not in slabs:
                     slabs[key] = client.submit(_relax, p.params, rt, pure=False)
                 futures[client.submit(_run_point, str(study.path(p)), p, rt, slabs[key],
@@ -360,12 +364,12 @@ def run_study(study: Study, scheduler: str | None = None, workers: int | None = 
             if scheduler:
                 raise ValueError("--scheduler needs Dask: pip install 'taichi_adhesion[dask]'") from None
             log("Dask is not installed: running the points sequentially in this process")
-            results = _sequential(study, todo, (arch, precision, threads))
+            results = _sequential(study, todo, RuntimeArgs(arch, precision, threads))
         else:
             n = workers or min(os.cpu_count() or 1, len(todo))
             per_worker = threads if threads or scheduler else max(1, (os.cpu_count() or 1) // n)
             log(f"on {scheduler or f'a LocalCluster of {n} workers'}")
-            results = _on_dask(study, todo, (arch, precision, per_worker), scheduler, n)
+            results = _on_dask(study, todo, RuntimeArgs(arch, precision, per_worker), scheduler, n)
         for k, (point, error) in enumerate(results, 1):
             errors[point.name] = error
             log(f"{k}/{len(todo)} {point.name}: {'failed: ' + error if error else 'done'}")
