@@ -309,9 +309,9 @@ def _execute(files: list[RunWriter], sim, params: ModelParams, scenes: list[Scen
 
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
     try:
-        operations, checks = _operations(files, scenes[0], parameters["run"], x0, guards,
-                                         observer, writers)
-        _drive(sim, scenes, _reference(params, parameters["reference"]), operations, checks, bar,
+        run_writers, checks = _writers(files, scenes[0], parameters["run"], x0, guards, observer,
+                                       writers)
+        _drive(sim, scenes, _reference(params, parameters["reference"]), run_writers, checks, bar,
                fresh)
         for f in files:
             f.set_status("complete")
@@ -359,13 +359,14 @@ def _failed_member(e: Exception, sim) -> int | None:
     return None if automaton is None else automaton // sim.per
 
 
-def _operations(files: list[RunWriter], scene: Scene, settings: dict, x0: np.ndarray,
-                guards: list[Guard], observer: Callable[[Any], None] | None,
-                writers: Sequence[Writer]) -> tuple[list[Writer], Checks]:
-    """What the run does on its triggers, in order: records (every ``record_every`` steps and
-    at each phase's end), snapshots (every ``snapshot_every`` steps and the final state), the
-    guards' checks (at each of those records, every ``guard_every`` steps and before every
-    checkpoint), checkpoints (every ``checkpoint_every`` steps), then the user's ``writers``.
+def _writers(files: list[RunWriter], scene: Scene, settings: dict, x0: np.ndarray,
+             guards: list[Guard], observer: Callable[[Any], None] | None,
+             writers: Sequence[Writer]) -> tuple[list[Writer], Checks]:
+    """The run's writers, called on their triggers in order: records (every ``record_every``
+    steps and at each phase's end), snapshots (every ``snapshot_every`` steps and the final
+    state), the guards' checks (at each of those records, every ``guard_every`` steps and before
+    every checkpoint), checkpoints (every ``checkpoint_every`` steps), then the user's
+    ``writers``.
     Returns them and the checks, which also see the state a resumed run starts from."""
     records = Periodic(scene.record_every) | PhaseEnds()
     stored = Periodic(int(settings["checkpoint_every"]))
@@ -375,16 +376,16 @@ def _operations(files: list[RunWriter], scene: Scene, settings: dict, x0: np.nda
             checks, Checkpoints(files, x0, stored), *writers], checks
 
 
-def _drive(sim, scenes: list[Scene], ref: Reference, operations: list[Writer], checks: Checks,
+def _drive(sim, scenes: list[Scene], ref: Reference, writers: list[Writer], checks: Checks,
            bar: Progress, fresh: bool) -> None:
     """The phases from ``sim.steps`` on (0, or a checkpoint's step) to the end of the scenes
-    (one per member, the same but for the load), calling each of ``operations`` at every
-    moment its trigger fires.
+    (one per member, the same but for the load), calling each of ``writers`` at every moment
+    its trigger fires.
 
     The steps are taken in chunks that end where a trigger may fire and at each phase's end;
     every time stored is ``step * dt`` (:func:`_time`); a run resumed at step S repeats
     exactly what the uninterrupted run did after S, phase applications included. ``fresh``: a
-    new run, whose step 0 every operation writes (a resumed run has its step S already; only
+    new run, whose step 0 every writer writes (a resumed run has its step S already; only
     the ``checks`` start there)."""
     scene = scenes[0]
     start, begin = sim.steps, 0
@@ -395,8 +396,8 @@ def _drive(sim, scenes: list[Scene], ref: Reference, operations: list[Writer], c
                       s == end and k == len(scene.phases) - 1, lambda: measure_members(sim, ref, k))
 
     first = moment(0, None)
-    for op in operations if fresh else [checks]:  # the guards' balance starts here
-        op.write(first)
+    for writer in writers if fresh else [checks]:  # the guards' balance starts here
+        writer.write(first)
     for k, phase in enumerate(scene.phases):
         end = begin + int(round(phase.duration / sim.dt))
         if end < start or (end == start and start > begin):  # done before the checkpoint
@@ -405,11 +406,11 @@ def _drive(sim, scenes: list[Scene], ref: Reference, operations: list[Writer], c
         _apply_phase(sim, phase, scenes)
         while sim.steps < end:
             s = sim.steps
-            sim.step(min([op.trigger.steps_to_next(s) for op in operations] + [end - s]))
+            sim.step(min([w.trigger.steps_to_next(s) for w in writers] + [end - s]))
             now = moment(k, end)
-            for op in operations:
-                if op.trigger.fires(now):
-                    op.write(now)
+            for writer in writers:
+                if writer.trigger.fires(now):
+                    writer.write(now)
             bar.update(now.time, now.step - start, phase.name)
         begin = end
 
