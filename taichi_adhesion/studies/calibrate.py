@@ -3,13 +3,13 @@ parameters for the best total margin of the paper's claims (``validation.total_m
 
     taichi-adhesion calibrate SPACE.toml [--out DIR] [--table docs/calibration.md] [--trials N]
         [--confirm K] [--table-only] [--quiet]
-    python -m taichi_adhesion.calibrate SPACE.toml ...      # the same
+    python -m taichi_adhesion.studies.calibrate SPACE.toml ...      # the same
 
 Every trial is one point of the space: the base preset with the file's ``[set]`` and the
 trial's values, run on the cheap screening protocol (the paper scene cut at ``t_end``, a subset
 of the loads, overrides for speed such as f32 and a shorter dissipation cutoff), one process
 per load (``jobs`` processes of ``threads`` Taichi threads, each through
-``runner.run_or_resume``), and scored claim by claim (``validation.evaluate_directory``). Then
+``simulate.sweep.run_or_resume``), and scored claim by claim (``validation.evaluate_directory``). Then
 the ``confirm`` best points run the confirmation protocol (the full paper scene at all nine
 loads in f64, the field runs of Figures 4–5) and are scored again. The table of every point
 tried goes to ``table`` (default docs/calibration.md), rewritten after every batch.
@@ -127,7 +127,7 @@ and ~1 h for 100 trials; the table's "cpu s" column says what each trial cost.""
 CONFIRM = {"t_end": 60.0, "loads": list(PAPER_LOADS), "precision": "f64", "arch": "cpu",
            "jobs": 2, "threads": 1, "set": {}, "fields": True}
 """The confirmation defaults: the paper's protocol as validation.py reads it."""
-SLAB_FTOL = 1e-3  # the starting slab's force tolerance (runner.run's default slab_ftol)
+SLAB_FTOL = 1e-3  # the starting slab's force tolerance (simulate.driver.run's default slab_ftol)
 PENALTY = -validation.CLIP * len(validation.SPECS)
 """The value of a trial whose point is invalid or whose runs failed: every claim a full failure."""
 FIELD_SCENES: dict[str, tuple[Callable[..., Scene], float]] = {"4": (indent, 100.0), "5": (lift, -40.0)}
@@ -624,7 +624,7 @@ def field_runs(directory: Path) -> list[tuple[Path, Scene]]:
 
 
 def _reusable(path: Path, point: Point, scene: Scene) -> bool:
-    """The run file is complete and of this point's inputs (runner.reusable: a complete run of
+    """The run file is complete and of this point's inputs (simulate.sweep.reusable: a complete run of
     other inputs is a ValueError)."""
     from ..simulate.sweep import reusable
 
@@ -763,7 +763,7 @@ class Runner:
                  "model": p.params.to_dict()}, indent=1, default=str) + "\n")
             try:
                 todo = [(path, scene) for path, scene in _jobs(p) if not _reusable(path, p, scene)]
-            except ValueError as e:  # a complete run of other inputs (runner.reusable)
+            except ValueError as e:  # a complete run of other inputs (simulate.sweep.reusable)
                 p.error = f"failed: {e}"
                 continue
             runs += [(p, path, self._submit(_run_task, str(path), p.params, scene))
@@ -1236,7 +1236,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m taichi_adhesion.calibrate``: the same as ``taichi-adhesion calibrate``."""
+    """``python -m taichi_adhesion.studies.calibrate``: the same as ``taichi-adhesion calibrate``."""
     from ..cli.args import standalone
     return standalone(register, "calibrate", argv)
 
