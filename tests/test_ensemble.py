@@ -120,6 +120,10 @@ def short_scene(t_end: float = 4.0) -> Scene:
     return dataclasses.replace(paper().truncated(t_end), snapshot_every=50)
 
 
+SUMS = ("potential_energy", "kinetic_energy")
+"""The observables that are sums over the automata (the rest are read off one state)."""
+
+
 def test_ensemble_files_equal_the_single_runs(tmp_path):
     params = small_params(**RUN_PARAMS)
     scene = short_scene()
@@ -137,8 +141,11 @@ def test_ensemble_files_equal_the_single_runs(tmp_path):
             assert sa.keys() == sb.keys()
             for name in sa:
                 np.testing.assert_array_equal(sa[name].step, sb[name].step)
-                # The potential energy's sum is vectorised: equal to rounding, not bitwise.
-                tol = 1e-12 * max(1.0, np.abs(sb[name].value).max()) if name == "potential_energy" else 0
+                # The energies are sums over a member's automata, which LLVM vectorises (Taichi's
+                # fast math) with partial sums that depend on where the member starts in the
+                # ensemble's arrays: equal to rounding, not bitwise (kinetic_energy differs by
+                # 1 ulp on an AMD EPYC, 2026-12-21); the trajectory itself is compared bitwise.
+                tol = 1e-12 * max(1.0, np.abs(sb[name].value).max()) if name in SUMS else 0
                 np.testing.assert_allclose(sa[name].value, sb[name].value, rtol=0, atol=tol,
                                            err_msg=f"{kind} {name}, P = {load:g}")
         ca, cb = read_checkpoint(out), read_checkpoint(single)
