@@ -22,12 +22,14 @@ from pathlib import Path
 
 from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.presets import DEFAULT
-from taichi_adhesion.analysis.validation import (CHANGES, CLIP, FIELD_CONVENTIONS, HOLD_LOADS,
-                                        LEVITATION_LOADS, SPECS,
-                                        Claim, evaluate, evaluate_fields, hold_runs, paper_runs,
-                                        thresholds, total_margin)
+from taichi_adhesion.analysis.validation import (CLIP, FIELD_CONVENTIONS, HOLD_LOADS,
+                                                 LEVITATION_LOADS, SPECS, Claim, evaluate,
+                                                 evaluate_fields, hold_runs, paper_runs,
+                                                 thresholds, total_margin)
 
 LOADS = (-50.0, -45.0, *LEVITATION_LOADS, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
+CHANGES_FILE = Path(__file__).resolve().parents[1] / "docs" / "validation_changes.md"
+"""Every change to the claims, a markdown table kept by hand; claims_section copies it."""
 
 
 def load_runs(directory: Path) -> dict[float, object]:
@@ -64,9 +66,16 @@ def claims_section() -> list[str]:
              "|---|---|---|---|---|---|"]
     lines += [f"| `{s.key}` | {s.regime} | {cell(s.claim)} | {cell(s.unit)} | {s.source} | "
               + cell(" … ".join(f"\"{q}\"" for q in s.quote)) + " |" for s in SPECS]
-    lines += ["", "### Changes to the claims (issue 14)", "", "| where | old | new |", "|---|---|---|"]
-    lines += [f"| {where} | {cell(old)} | {cell(new)} |" for where, old, new in CHANGES]
+    lines += ["", "### Changes to the claims (issue 14)", "", *changes_table()]
     return lines + [""]
+
+
+def changes_table(path: Path = CHANGES_FILE) -> list[str]:
+    """The table of docs/validation_changes.md (its header row, rule and rows), as written."""
+    text = path.read_text().splitlines()
+    start = text.index("| where | old | new |")
+    end = next((k for k in range(start, len(text)) if not text[k].startswith("|")), len(text))
+    return text[start:end]
 
 
 def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]:
@@ -126,9 +135,10 @@ def convergence_section(results: Path) -> list[str]:
 def robustness_section(directory: Path, name: str) -> list[str]:
     """The preset at Vx = 0.5 and 2 and at twice the size (scripts/robustness.py's runs in
     ``directory/robustness``), reported, not scored."""
-    from taichi_adhesion.analysis.validation import (WINDOW, bonded_fraction, carried, far_field,
-                                            far_field_ratio, mean_abs_fx, steady_friction,
-                                            summarise)
+    from taichi_adhesion.analysis.scalar_claims import (WINDOW, bonded_fraction, carried, far_field,
+                                                        far_field_ratio, mean_abs_fx,
+                                                        steady_friction)
+    from taichi_adhesion.analysis.summary import summarise
 
     where = directory / "robustness"
     head = [f"## Robustness of `{name}` (reported, not scored)", ""]

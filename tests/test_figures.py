@@ -13,7 +13,7 @@ import pytest
 from matplotlib import colors as mcolors
 
 from taichi_adhesion.plot import figures as F
-from taichi_adhesion.analysis import runs, validation
+from taichi_adhesion.analysis import field_claims, runs
 from taichi_adhesion.io.h5md import RunWriter, open_run
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.simulate.observables import OBSERVABLES
@@ -94,8 +94,8 @@ def test_figure5_snapshot_is_the_fastest_while_the_ball_still_holds_the_slab(tmp
     assert t[runs.fastest_snapshot_in(run, "load", in_contact=True)] == 4.0
     assert t[runs.fastest_snapshot_in(run, "load")] == 6.0
     # Fig. 5's claims read the same lifting stage (the old selection took t = 4…8).
-    assert list(t[validation.lifting_snapshots(run)]) == [3.0, 4.0]
-    assert list(t[validation.loading_snapshots(run)]) == [4.0, 5.0, 6.0, 7.0, 8.0]
+    assert list(t[field_claims.lifting_snapshots(run)]) == [3.0, 4.0]
+    assert list(t[field_claims.loading_snapshots(run)]) == [4.0, 5.0, 6.0, 7.0, 8.0]
     gone = synthetic_run(tmp_path / "gone.h5", load=-40.0, bonded_until=1.0)
     with pytest.raises(ValueError, match="no snapshot of the 'load' phase has a bonded"):
         runs.fastest_snapshot_in(gone, "load", in_contact=True)

@@ -35,15 +35,27 @@ def test_convergence_section_without_a_bench_says_how_to_make_one(tmp_path):
 
 
 def test_claims_section_lists_every_claim_its_source_words_and_the_changes():
-    from taichi_adhesion.analysis.validation import CHANGES, SPECS
+    from taichi_adhesion.analysis.validation import SPECS
 
-    lines = load().claims_section()
+    script = load()
+    lines = script.claims_section()
+    changes = script.changes_table()[2:]  # docs/validation_changes.md's rows
     rows = [line for line in lines if line.startswith("| `")]
     assert [r.split("`")[1] for r in rows] == [s.key for s in SPECS]
     friction = next(r for r in rows if r.startswith("| `levitation`"))
     assert "| model text |" in friction and "It is very small, but it still exists." in friction
     assert "\\|Fx\\|" in friction  # a bar inside a cell is escaped
-    assert sum(line.startswith("| regime") or line.startswith("| —") for line in lines) >= len(CHANGES)
+    assert len(changes) >= 20 and all(row.count(" | ") >= 2 for row in changes)
+    assert all(row in lines for row in changes)
+    assert sum(line.startswith("| regime") or line.startswith("| —") for line in lines) >= len(changes)
+
+
+def test_changes_table_is_the_files_table_alone(tmp_path):
+    path = tmp_path / "changes.md"
+    path.write_text("# Changes\n\nText | with a bar.\n\n| where | old | new |\n|---|---|---|\n"
+                    "| regime 1 | a \\| b | c |\n\nAfter.\n")
+    assert load().changes_table(path) == ["| where | old | new |", "|---|---|---|",
+                                          "| regime 1 | a \\| b | c |"]
 
 
 def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):

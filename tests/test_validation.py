@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 
 from taichi_adhesion.analysis import fields
+from taichi_adhesion.analysis import field_claims as F
+from taichi_adhesion.analysis import scalar_claims as S
 from taichi_adhesion.analysis import validation as V
 from taichi_adhesion.analysis.runs import FieldFrame
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import Slab
 from test_fields import lattice
@@ -54,10 +57,10 @@ def test_margin_sign_is_the_verdict_and_the_total_clips():
 
 
 def test_contact_and_band_margins():
-    assert V.contact_margin(np.array([10.0, 20.0, 30.0])) == pytest.approx(0.5)
-    assert V.contact_margin(np.array([10.0, 0.0, 0.0, 10.0])) == pytest.approx(-0.5)
-    assert V.band_margin(0.2, 0.01, 0.5) == pytest.approx(0.6)
-    assert V.band_margin(0.0, 0.01, 0.5) == pytest.approx(-1.0)
+    assert S.contact_margin(np.array([10.0, 20.0, 30.0])) == pytest.approx(0.5)
+    assert S.contact_margin(np.array([10.0, 0.0, 0.0, 10.0])) == pytest.approx(-0.5)
+    assert S.band_margin(0.2, 0.01, 0.5) == pytest.approx(0.6)
+    assert S.band_margin(0.0, 0.01, 0.5) == pytest.approx(-1.0)
 
 
 def detaching(tmp_path, name, load, rate, Fz=0.0, gamma=0.1):
@@ -72,35 +75,35 @@ def test_detachment_scores_the_contact_lost_and_reports_rate_and_force(tmp_path)
     quick = {p: synthetic(tmp_path / f"q{p}.h5", p, lambda t: 0.0 if t < 5 else -4.5 * (t - 5),
                           lambda t: 20.0 if t < 5 else 0.0, model={"ball": {"gamma": 0.1}})
              for p in (-45.0, -50.0)}
-    claim = V.detachment(quick)
+    claim = S.detachment(quick)
     assert claim.passed and claim.margin == pytest.approx(0.71, abs=0.011)
     assert "last contact at t = 4.9 (pull from t = 12)" in claim.measured
     # lost only once the ball is dragged (t = 12.9): "quickly ... after a short transient" fails
     good = {p: detaching(tmp_path, "g", p, 0.1) for p in (-45.0, -50.0)}
-    late = V.detachment(good)
+    late = S.detachment(good)
     assert not late.passed and late.margin == pytest.approx(-0.09, abs=0.011)
     assert "dD/dt = -4.500 (−γ|P| = -4.5)" in late.measured
     # the rate and Fz are identities of Eq. 13 for a free ball: reported, not scored
     slow = {p: detaching(tmp_path, "s", p, 0.05, Fz=-1e-3) for p in (-45.0, -50.0)}
-    assert V.detachment(slow).margin == pytest.approx(late.margin)
+    assert S.detachment(slow).margin == pytest.approx(late.margin)
     held = {p: synthetic(tmp_path / f"h{p}.h5", p, lambda t: 1.0, lambda t: 20.0,
                          model={"ball": {"gamma": 0.1}}) for p in (-45.0, -50.0)}
-    assert V.detachment(held).margin == -1.0  # contact to the end
-    assert V.detachment({}).status == "not evaluated"
+    assert S.detachment(held).margin == -1.0  # contact to the end
+    assert S.detachment({}).status == "not evaluated"
 
 
 def test_positive_loads_grow_and_settle(tmp_path):
     runs = {p: synthetic(tmp_path / f"p{p}.h5", p, lambda t, p=p: min(t, 4.0) * (1 + p / 50),
                          lambda t, p=p: 10.0 + p) for p in (0.0, 25.0, 50.0)}
-    assert V.positive_loads(runs).margin == pytest.approx(1.0)  # even growth in all three
-    assert V.settled(runs).margin == pytest.approx(1.0)
+    assert S.positive_loads(runs).margin == pytest.approx(1.0)  # even growth in all three
+    assert S.settled(runs).margin == pytest.approx(1.0)
     shrinking = {p: synthetic(tmp_path / f"q{p}.h5", p, lambda t, p=p: min(t, 4.0) * (1 + p / 50),
                               lambda t, p=p: 60.0 - p) for p in (0.0, 25.0, 50.0)}
-    assert V.positive_loads(shrinking).margin == pytest.approx(-1.0)
+    assert S.positive_loads(shrinking).margin == pytest.approx(-1.0)
     creeping = {p: synthetic(tmp_path / f"c{p}.h5", p, lambda t, p=p: 0.2 * t * (1 + p / 50),
                              lambda t, p=p: 10.0 + p) for p in (0.0, 25.0, 50.0)}
-    assert V.settled(creeping).margin == pytest.approx(1 - 0.4 / 0.05)  # dD/dt 0.4 at P = 50
-    assert V.positive_loads({25.0: runs[25.0]}).status == "not evaluated"
+    assert S.settled(creeping).margin == pytest.approx(1 - 0.4 / 0.05)  # dD/dt 0.4 at P = 50
+    assert S.positive_loads({25.0: runs[25.0]}).status == "not evaluated"
 
 
 def test_settled_also_needs_the_equilibrium_indentation_of_a_hold_run(tmp_path):
@@ -112,19 +115,19 @@ def test_settled_also_needs_the_equilibrium_indentation_of_a_hold_run(tmp_path):
     def held(name, D):
         return {25.0: synthetic(tmp_path / f"{name}.h5", 25.0, D, lambda t: 30.0, t_end=40.0,
                                 scene=hold())}
-    assert V.equilibrium_depth(held("h0", lambda t: 2.0 if t < 30 else 2.02)[25.0]) == pytest.approx(2.02)
-    near = V.settled(pressed, held("h1", lambda t: min(t, 4.0) / 2 + (0.02 if t > 20 else 0.0)))
+    assert S.equilibrium_depth(held("h0", lambda t: 2.0 if t < 30 else 2.02)[25.0]) == pytest.approx(2.02)
+    near = S.settled(pressed, held("h1", lambda t: min(t, 4.0) / 2 + (0.02 if t > 20 else 0.0)))
     assert near.margin == pytest.approx(1 - 0.02 / (0.05 * 2.02))  # D(12) 1 % off D_eq
     assert "D_eq = 2.020" in near.measured
-    deeper = V.settled(pressed, held("h2", lambda t: min(t, 4.0) / 2 + (0.3 if t > 20 else 0.0)))
+    deeper = S.settled(pressed, held("h2", lambda t: min(t, 4.0) / 2 + (0.3 if t > 20 else 0.0)))
     assert deeper.margin == pytest.approx(1 - 0.3 / (0.05 * 2.3)) and not deeper.passed
     ringing = {25.0: synthetic(tmp_path / "r.h5", 25.0,
                                lambda t: 2.0 + 0.3 * math.sin(2 * math.pi * t / 7.0), lambda t: 30.0)}
-    rings = V.settled(ringing, held("h3", lambda t: 2.0 + 0.3 * math.sin(2 * math.pi * t / 7.0)))
+    rings = S.settled(ringing, held("h3", lambda t: 2.0 + 0.3 * math.sin(2 * math.pi * t / 7.0)))
     t = np.arange(10.0, 12.0 + 1e-9, 0.1)
     ptp = np.ptp(2.0 + 0.3 * np.sin(2 * np.pi * t / 7.0))
     assert rings.margin <= 1 - ptp / (0.05 * 2.0) + 0.1 and not rings.passed
-    alone = V.settled(pressed)  # no hold run: the rate alone, and it says so
+    alone = S.settled(pressed)  # no hold run: the rate alone, and it says so
     assert alone.margin == pytest.approx(1.0) and "not evaluated at P = 25 (no hold run)" in alone.measured
 
 
@@ -132,19 +135,19 @@ def test_shear_stress_and_steady_friction(tmp_path):
     # synthetic(): Fx = −0.5·A, so Fx/A = 0.5 at every load and constant in time
     runs = {p: synthetic(tmp_path / f"t{p}.h5", p, lambda t: 1.0, lambda t, p=p: 10.0 + p, t_end=35.0)
             for p in (0.0, 25.0, 50.0)}
-    claim = V.shear_stress(runs)
+    claim = S.shear_stress(runs)
     assert claim.margin == pytest.approx(1.0) and "τ0 = 0.50" in claim.measured
-    assert V.steady_friction(runs).margin == pytest.approx(1.0)
+    assert S.steady_friction(runs).margin == pytest.approx(1.0)
     spread = {p: synthetic(tmp_path / f"s{p}.h5", p, lambda t: 1.0, lambda t: 20.0,
                            Fx_of_t=lambda t, p=p: -10.0 * (1 + p / 50)) for p in (0.0, 25.0, 50.0)}
-    assert V.shear_stress(spread).margin == pytest.approx(1 - (1 / 3) / 0.25)  # τ 0.5, 0.75, 1
+    assert S.shear_stress(spread).margin == pytest.approx(1 - (1 / 3) / 0.25)  # τ 0.5, 0.75, 1
     growing = {p: synthetic(tmp_path / f"u{p}.h5", p, lambda t: 1.0,
                             lambda t, p=p: (10.0 + p) * (1 + t / 10), t_end=35.0)
                for p in (0.0, 25.0, 50.0)}
     # mean |Fx| over (25, 35] against (15, 25]: (1 + 3.005)/(1 + 2.005) → 1 − 0.333/0.1
-    assert V.steady_friction(growing).margin == pytest.approx(1 - (4.005 / 3.005 - 1) / 0.1)
+    assert S.steady_friction(growing).margin == pytest.approx(1 - (4.005 / 3.005 - 1) / 0.1)
     short = {25.0: synthetic(tmp_path / "short.h5", 25.0, lambda t: 1.0, lambda t: 10.0, t_end=25.0)}
-    assert V.steady_friction(short).status == "not evaluated"  # 13 units of pull < 2 windows
+    assert S.steady_friction(short).status == "not evaluated"  # 13 units of pull < 2 windows
 
 
 def negative(tmp_path, name, load, A, Fx=None, D=1.0, bonded=None, raise_by=1.0, rough=0.1):
@@ -174,38 +177,38 @@ def test_negative_loads_hold_small_contact_and_small_friction(tmp_path):
     # raised by 1 against 3 × 0.1: passes by 2.33, the bonded margin (1) is the smaller; by 0.2
     # it fails (the far row's RMS about its own mean: 0.1 to 1e-3 for an odd count of ±0.1)
     flat = {**runs, -5.0: negative(tmp_path, "f", -5.0, lambda t: 20.0, raise_by=0.2)}
-    assert V.sliding_under_negative_load(flat).margin == pytest.approx((0.2 - 0.3) / 0.3, rel=1e-3)
+    assert S.sliding_under_negative_load(flat).margin == pytest.approx((0.2 - 0.3) / 0.3, rel=1e-3)
     assert "−10, −5" in claims["hold"].claim
     lost = {**runs, -10.0: negative(tmp_path, "l", -10.0, lambda t: 20.0 if t < 20 else 0.0)}
     # nothing bonded from t = 20 to 30: 101 of the pull's 181 records, 80/181 bonded
-    assert V.sliding_under_negative_load(lost).margin == pytest.approx((80 / 181 - 0.95) / 0.05)
+    assert S.sliding_under_negative_load(lost).margin == pytest.approx((80 / 181 - 0.95) / 0.05)
     # the capture belt in reach (A > 0) but nothing bonded in 10 % of the records: not kept
     belt = {**runs, -5.0: negative(tmp_path, "b", -5.0, lambda t: 20.0,
                                    bonded=lambda t: 0.0 if 20.0 <= t < 21.8 else 3.0)}
-    assert V.keeps_contact(belt[-5.0]) and not V.keeps_bonded(belt[-5.0])
-    assert V.sliding_under_negative_load(belt).margin == pytest.approx((163 / 181 - 0.95) / 0.05)
-    assert not V.small_contact(belt).passed  # small, but not non-zero
-    only = V.sliding_under_negative_load({-5.0: runs[-5.0]})
+    assert S.keeps_contact(belt[-5.0]) and not S.keeps_bonded(belt[-5.0])
+    assert S.sliding_under_negative_load(belt).margin == pytest.approx((163 / 181 - 0.95) / 0.05)
+    assert not S.small_contact(belt).passed  # small, but not non-zero
+    only = S.sliding_under_negative_load({-5.0: runs[-5.0]})
     assert only.passed and "not run: P = -10" in only.measured
 
 
 def test_levitation_friction_needs_very_small_non_zero_friction(tmp_path):
     ref = negative(tmp_path, "r", 25.0, lambda t: 30.0)  # |Fx| = 15
     low = negative(tmp_path, "v", -20.0, lambda t: 20.0, Fx=lambda t: -0.75, D=-1.0)  # 5 %
-    assert V.levitation_friction({25.0: ref, -20.0: low}).margin == pytest.approx(1 - 0.05 / 0.25)
+    assert S.levitation_friction({25.0: ref, -20.0: low}).margin == pytest.approx(1 - 0.05 / 0.25)
     none = negative(tmp_path, "z", -20.0, lambda t: 20.0, Fx=lambda t: 0.0, D=-1.0)
-    assert V.levitation_friction({25.0: ref, -20.0: none}).margin == pytest.approx(-1.0)
+    assert S.levitation_friction({25.0: ref, -20.0: none}).margin == pytest.approx(-1.0)
     pressed = negative(tmp_path, "w", -20.0, lambda t: 20.0, D=1.0)  # D > 0: not levitating
-    claim = V.levitation_friction({25.0: ref, -20.0: pressed})
+    claim = S.levitation_friction({25.0: ref, -20.0: pressed})
     assert claim.margin == -1.0 and "no load levitates" in claim.measured  # none levitates: fails
     assert "not run: P = -30" in claim.measured
     # D < 0 at the end of the load but not through the pull: not levitating either
     rising = negative(tmp_path, "u", -30.0, lambda t: 20.0, Fx=lambda t: -0.75,
                       D=lambda t: -1.0 if t < 20 else 0.5)
-    assert V.levitation_friction({25.0: ref, -30.0: rising}).margin == -1.0
+    assert S.levitation_friction({25.0: ref, -30.0: rising}).margin == -1.0
     # levitating at -10 (not a levitation load) counts once -20 or -30 was run
-    assert V.levitation_friction({25.0: ref, -30.0: rising, -10.0: low}).passed
-    assert V.levitation_friction({25.0: ref, -10.0: low}).status == "not evaluated"
+    assert S.levitation_friction({25.0: ref, -30.0: rising, -10.0: low}).passed
+    assert S.levitation_friction({25.0: ref, -10.0: low}).status == "not evaluated"
 
 
 def test_saddle_is_interpolated_and_bounded(tmp_path):
@@ -217,10 +220,10 @@ def test_saddle_is_interpolated_and_bounded(tmp_path):
     at.calls = 0
 
     runs = at({-10.0: -1.0, -5.0: 1.0, 25.0: 4.0})
-    claim = V.saddle(runs)
+    claim = S.saddle(runs)
     assert "P0 = -7.5" in claim.measured and claim.margin == pytest.approx(1 - 2.5 / 5)
-    assert V.saddle(at({-10.0: 1.0, 25.0: 4.0})).status == "not evaluated"  # P0 < −10: in or out?
-    below = V.saddle(at({-50.0: 1.0, 25.0: 4.0}))  # P0 < −50
+    assert S.saddle(at({-10.0: 1.0, 25.0: 4.0})).status == "not evaluated"  # P0 < −10: in or out?
+    below = S.saddle(at({-50.0: 1.0, 25.0: 4.0}))  # P0 < −50
     assert below.margin == pytest.approx(1 - 40 / 5)
     assert "saddle: P0 = -7.5" in V.thresholds(runs)
 
@@ -228,7 +231,7 @@ def test_saddle_is_interpolated_and_bounded(tmp_path):
 def test_detachment_bracket_is_reported_apart(tmp_path):
     runs = {-45.0: detaching(tmp_path, "b", -45.0, 0.1)}
     runs.update({p: negative(tmp_path, "k", p, lambda t: 20.0) for p in (-10.0, 25.0)})
-    assert V.detachment_bracket(runs) == (-45.0, -10.0)
+    assert S.detachment_bracket(runs) == (-45.0, -10.0)
     assert "between -45 (detaches) and -10 (keeps contact)" in V.thresholds(runs)
 
 
@@ -257,24 +260,24 @@ def field_run(tmp_path, name, speed_behind, speed_ahead, slab=None):
 
 
 def test_far_field_margin_is_the_fastest_side(tmp_path):
-    assert V.far_field({25.0: field_run(tmp_path, "rest", 0.02, 0.05)}).margin == pytest.approx(0.5)
-    dragged = V.far_field({25.0: field_run(tmp_path, "drag", 0.4, 0.0)})
+    assert S.far_field({25.0: field_run(tmp_path, "rest", 0.02, 0.05)}).margin == pytest.approx(0.5)
+    dragged = S.far_field({25.0: field_run(tmp_path, "drag", 0.4, 0.0)})
     assert dragged.margin == pytest.approx(1 - 0.4 / 0.1) and "behind [0.4, 0.4, 0.4]" in dragged.measured
     bare = {25.0: synthetic(tmp_path / "bare.h5", 25.0, lambda t: 1.0, lambda t: 20.0)}
-    assert V.far_field(bare).status == "not evaluated"  # no snapshots
+    assert S.far_field(bare).status == "not evaluated"  # no snapshots
 
 
 def test_far_field_ratio_needs_the_contact_to_move_more_than_the_far_slab(tmp_path):
     # field_run's automata near the ball (|x − 50| ≤ 15) are at rest: a far field moving at
     # all is a ratio far above 0.1 — a slab at rest everywhere but far off does not pass
-    still = V.far_field_ratio({25.0: field_run(tmp_path, "still", 0.02, 0.05)})
+    still = S.far_field_ratio({25.0: field_run(tmp_path, "still", 0.02, 0.05)})
     assert not still.passed
     moving = carried_run(tmp_path, "moving", belt_speed=1.0, far_speed=0.05, near_speed=0.8)
-    claim = V.far_field_ratio({25.0: moving})
+    claim = S.far_field_ratio({25.0: moving})
     # the band within 0.5 R of the surface at 0.8–1 Vx, the far slab at 0.05: ratio ≈ 0.06
     assert claim.passed and 0 < claim.margin < 0.5
     dragged = carried_run(tmp_path, "dragged", belt_speed=1.0, far_speed=0.5, near_speed=0.8)
-    assert not V.far_field_ratio({25.0: dragged}).passed
+    assert not S.far_field_ratio({25.0: dragged}).passed
 
 
 def carried_run(tmp_path, name, belt_speed, far_speed=0.0, bonded=1.0, near_speed=None):
@@ -304,15 +307,15 @@ def carried_run(tmp_path, name, belt_speed, far_speed=0.0, bonded=1.0, near_spee
 
 
 def test_carried_needs_the_belt_bonded_and_moving_with_the_ball(tmp_path):
-    claim = V.carried({25.0: carried_run(tmp_path, "with", 0.8)})
+    claim = S.carried({25.0: carried_run(tmp_path, "with", 0.8)})
     assert claim.margin == pytest.approx((0.8 - 0.5) / 0.5)  # all bonded, all at 0.8 Vx
-    lagging = V.carried({25.0: carried_run(tmp_path, "lag", 0.1)})  # bonded segments that slip
+    lagging = S.carried({25.0: carried_run(tmp_path, "lag", 0.1)})  # bonded segments that slip
     assert lagging.margin == pytest.approx((0.1 - 0.5) / 0.5)
-    few = V.carried({25.0: carried_run(tmp_path, "few", 1.0, bonded=0.3)})  # a few attached
+    few = S.carried({25.0: carried_run(tmp_path, "few", 1.0, bonded=0.3)})  # a few attached
     assert few.margin == pytest.approx((0.3 - 0.5) / 0.5, abs=0.05)
     nothing = synthetic(tmp_path / "none.h5", 25.0, lambda t: 1.0, lambda t: 20.0,
                         bonded_of_t=lambda t: 0.0)
-    assert V.carried({25.0: nothing}).status == "not evaluated"
+    assert S.carried({25.0: nothing}).status == "not evaluated"
 
 
 def lattice_slab(columns=40, rows=8):
@@ -331,19 +334,19 @@ def test_slab_shape_against_the_lattice_as_built(tmp_path):
     x, top = lattice_slab()
     runs = {25.0: slab_run(tmp_path, "built", x, top)}
     # as built: 39.5 wide (1 %), 7·√3/2 = 6.06 thick against 8·√3/2 = 6.93 (12.5 %)
-    assert V.slab_size(runs).margin == pytest.approx(1 - 0.125 / 0.15, abs=1e-6)
-    assert V.slab_flat(runs).margin == pytest.approx(1.0)
+    assert S.slab_size(runs).margin == pytest.approx(1 - 0.125 / 0.15, abs=1e-6)
+    assert S.slab_flat(runs).margin == pytest.approx(1.0)
     swollen = x * np.array([1.0, 1.5])
-    assert V.slab_size({25.0: slab_run(tmp_path, "swollen", swollen, top)}).margin == \
+    assert S.slab_size({25.0: slab_run(tmp_path, "swollen", swollen, top)}).margin == \
         pytest.approx(1 - (1.5 * 7 / 8 - 1) / 0.15, abs=1e-6)
     bent = x.copy()
     bent[top[len(top) // 2], 1] += 3.0  # one top automaton 3 up in the middle
-    assert V.slab_flat({25.0: slab_run(tmp_path, "bent", bent, top)}).margin == pytest.approx(1 - 3 / 2)
+    assert S.slab_flat({25.0: slab_run(tmp_path, "bent", bent, top)}).margin == pytest.approx(1 - 3 / 2)
 
 
 def test_paper_slab_is_compared_with_lx_ly(tmp_path):
     x, top = lattice_slab(200, 40)
-    claim = V.slab_size({25.0: slab_run(tmp_path, "paper", x, top, 200, 40)})
+    claim = S.slab_size({25.0: slab_run(tmp_path, "paper", x, top, 200, 40)})
     # 199.5 × 33.77 against 200 × 35: 3.5 %
     assert "Lx, Ly 200 × 35" in claim.measured
     assert claim.margin == pytest.approx(1 - (1 - 39 * math.sqrt(3) / 2 / 35) / 0.15, abs=1e-6)
@@ -363,7 +366,7 @@ def tiny_slabs(tmp_path_factory):
                                          bonds={"K0": K0})
         path = tmp_path_factory.mktemp("tiny") / f"K0_{K0:g}.h5"
         run(path, params, paper(25.0).truncated(0.1), progress=False)
-        out[K0] = {25.0: V.open_run(path)}
+        out[K0] = {25.0: open_run(path)}
     return out
 
 
@@ -384,12 +387,12 @@ TOP = float(SLAB[:, 1].max())
 BALL = np.array([50.0, TOP + R])
 
 
-def snap(v: np.ndarray, direction: float = 1.0) -> V.FieldSnapshot:
+def snap(v: np.ndarray, direction: float = 1.0) -> F.FieldSnapshot:
     """The synthetic velocity field v [N, 2] on SLAB, in the ball's frame."""
     frame = FieldFrame(time=0.0, phase="pull", positions=SLAB, velocity=v,
                        speed=fields.speed_ratio(v, 1.0), vorticity=fields.vorticity(SLAB, v),
                        divergence=fields.divergence(SLAB, v), ball=BALL, R=R, vx=1.0, load=0.0)
-    return V.in_ball_frame(frame, TOP, direction)
+    return F.in_ball_frame(frame, TOP, direction)
 
 
 def vortices(*cores: tuple[float, float, float]) -> np.ndarray:
@@ -412,56 +415,56 @@ def radial(rate: float) -> np.ndarray:
 
 def test_rigid_rotation_has_uniform_vorticity_of_its_sign():
     spin = np.stack([-(SLAB[:, 1] - BALL[1]), SLAB[:, 0] - BALL[0]], axis=1)  # ω = 2 > 0
-    assert V.box_mean(snap(spin), "vorticity", -0.5, 0.5) == pytest.approx(1.0, abs=1e-9)
-    assert V.box_mean(snap(-spin), "vorticity", -0.5, 0.5) == pytest.approx(-1.0, abs=1e-9)
-    assert V.box_mean(snap(spin, direction=-1.0), "vorticity", -0.5, 0.5) == pytest.approx(-1.0)
-    assert V.mirror_correlation(snap(spin), "vorticity") == pytest.approx(-1.0)  # symmetric
+    assert F.box_mean(snap(spin), "vorticity", -0.5, 0.5) == pytest.approx(1.0, abs=1e-9)
+    assert F.box_mean(snap(-spin), "vorticity", -0.5, 0.5) == pytest.approx(-1.0, abs=1e-9)
+    assert F.box_mean(snap(spin, direction=-1.0), "vorticity", -0.5, 0.5) == pytest.approx(-1.0)
+    assert F.mirror_correlation(snap(spin), "vorticity") == pytest.approx(-1.0)  # symmetric
 
 
 def test_fig3_vortices_need_clockwise_under_and_counter_clockwise_behind():
     flow = vortices((0.0, 0.25, -1.0), (-1.0, 0.25, 1.0))
-    values, margin = V.sliding_vortices(snap(flow))
+    values, margin = F.sliding_vortices(snap(flow))
     assert values["ω under"] < -0.1 < 0.1 < values["ω behind"]
     assert margin == pytest.approx(min(-values["ω under"], values["ω behind"]) / 0.1 - 1)
-    assert V.sliding_vortices(snap(-flow))[1] < 0
-    assert V.sliding_vortices(snap(flow, direction=-1.0))[1] < 0  # the ball pulled to −x
-    assert V.sliding_vortices(snap(vortices((0.0, 0.25, -1.0))))[1] < 0  # nothing behind
+    assert F.sliding_vortices(snap(-flow))[1] < 0
+    assert F.sliding_vortices(snap(flow, direction=-1.0))[1] < 0  # the ball pulled to −x
+    assert F.sliding_vortices(snap(vortices((0.0, 0.25, -1.0))))[1] < 0  # nothing behind
 
 
 def test_fig3_compression_in_front_and_alternation_behind():
-    values, margin = V.front_compression(snap(radial(-0.1)))
+    values, margin = F.front_compression(snap(radial(-0.1)))
     assert margin == pytest.approx(-values["∇·v in front"] / 0.1 - 1) and margin > 0
-    assert V.front_compression(snap(radial(0.1)))[1] < 0
+    assert F.front_compression(snap(radial(0.1)))[1] < 0
     k = 2 * np.pi / R  # ∇·v = 0.1 k cos(k (x − X)): extension and compression every R/2
     wave = np.stack([0.1 * np.sin(k * (SLAB[:, 0] - BALL[0])), np.zeros(len(SLAB))], axis=1)
-    assert V.wake_waves(snap(wave))[1] > 0 and V.wake_waves(snap(-wave))[1] > 0
-    assert V.wake_waves(snap(radial(0.1)))[1] < 0
+    assert F.wake_waves(snap(wave))[1] > 0 and F.wake_waves(snap(-wave))[1] > 0
+    assert F.wake_waves(snap(radial(0.1)))[1] < 0
 
 
 def test_fig4_pair_must_be_opposite_and_mirror_antisymmetric():
     pair = vortices((-1.0, 0.5, 1.0), (1.0, 0.5, -1.0))
-    values, margin = V.indentation_pair(snap(pair))
+    values, margin = F.indentation_pair(snap(pair))
     assert margin > 0 and values["antisymmetry"] > 0.9 and values["ω left"] > 0 > values["ω right"]
     same = vortices((-1.0, 0.5, 1.0), (1.0, 0.5, 1.0))
-    values, margin = V.indentation_pair(snap(same))
+    values, margin = F.indentation_pair(snap(same))
     assert values["antisymmetry"] < -0.9
     # same signs: the weaker has to flip and reach 0.1; the correlation fails by more
     weaker = min(abs(values["ω left"]), abs(values["ω right"]))
     assert margin == pytest.approx(min(-(weaker + 0.1) / 0.1, values["antisymmetry"] / 0.5 - 1))
     lopsided = vortices((-1.0, 0.5, 1.0), (1.0, 0.5, -0.02))
-    assert V.indentation_pair(snap(lopsided))[1] < 0
+    assert F.indentation_pair(snap(lopsided))[1] < 0
 
 
 def test_fig4_compression_under_the_ball():
-    assert V.indentation_compression(snap(radial(-0.1)))[1] > 0
-    assert V.indentation_compression(snap(radial(0.1)))[1] < 0
+    assert F.indentation_compression(snap(radial(-0.1)))[1] > 0
+    assert F.indentation_compression(snap(radial(0.1)))[1] < 0
 
 
 def test_fig5_pairs_on_each_side():
     four = vortices((-0.5, 0.25, 1.0), (-1.5, 0.25, -1.0), (0.5, 0.25, -1.0), (1.5, 0.25, 1.0))
-    assert V.lift_pairs(snap(four))[1] > 0 and V.lift_pairs(snap(-four))[1] > 0
+    assert F.lift_pairs(snap(four))[1] > 0 and F.lift_pairs(snap(-four))[1] > 0
     inner = vortices((-0.5, 0.25, 1.0), (0.5, 0.25, -1.0))  # one vortex a side: Fig. 5 here
-    assert V.lift_pairs(snap(inner))[1] < 0
+    assert F.lift_pairs(snap(inner))[1] < 0
 
 
 def test_fig5_needs_three_speed_maxima():
@@ -469,33 +472,33 @@ def test_fig5_needs_three_speed_maxima():
         vy = sum(a * np.exp(-((SLAB[:, 0] - BALL[0] - u * R) / (R / 4)) ** 2) for u, a in centres)
         return np.stack([np.zeros(len(SLAB)), vy], axis=1)
 
-    values, margin = V.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6), (1.0, 0.6))))
+    values, margin = F.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6), (1.0, 0.6))))
     assert margin > 0 and values == {"maxima under": 1, "maxima left": 1, "maxima right": 1}
-    assert V.lift_speed_maxima(snap(bumps((0.0, 1.0))))[1] == -1.0  # no maximum on the sides
-    assert V.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6))))[1] == -1.0
+    assert F.lift_speed_maxima(snap(bumps((0.0, 1.0))))[1] == -1.0  # no maximum on the sides
+    assert F.lift_speed_maxima(snap(bumps((0.0, 1.0), (-1.0, 0.6))))[1] == -1.0
 
 
 def test_maxima_by_prominence():
     p = np.array([0.0, 2.0, 1.0, 3.0, np.nan, 0.0])
-    assert V.maxima(p, 0.5).tolist() == [1, 3]
-    assert V.maxima(p, 1.5).tolist() == [3]  # the first stands only 1 above the dip at 1
-    idx, prom = V.prominences(p)
+    assert F.maxima(p, 0.5).tolist() == [1, 3]
+    assert F.maxima(p, 1.5).tolist() == [3]  # the first stands only 1 above the dip at 1
+    idx, prom = F.prominences(p)
     assert idx.tolist() == [1, 3] and prom.tolist() == [1.0, 3.0]
 
 
 def test_field_claim_holds_in_most_snapshots():
-    check = next(c for c in V.FIELD_CHECKS if c.measure is V.front_compression)
+    check = next(c for c in F.FIELD_CHECKS if c.measure is F.front_compression)
     squeeze, swell = snap(radial(-0.1)), snap(radial(0.1))
-    claim = V.field_claim(check, [squeeze, swell, squeeze], "t = 0")
+    claim = F.field_claim(check, [squeeze, swell, squeeze], "t = 0")
     assert claim.passed and claim.measured.startswith("holds in 2 of 3 snapshots")
-    assert claim.margin == pytest.approx(V.front_compression(squeeze)[1])  # the majority's weakest
-    against = V.field_claim(check, [squeeze, swell, swell], "t = 0")
-    assert not against.passed and against.margin == pytest.approx(V.front_compression(swell)[1])
+    assert claim.margin == pytest.approx(F.front_compression(squeeze)[1])  # the majority's weakest
+    against = F.field_claim(check, [squeeze, swell, swell], "t = 0")
+    assert not against.passed and against.margin == pytest.approx(F.front_compression(swell)[1])
 
 
 def test_missing_field_runs_are_not_evaluated(tmp_path):
     claims = V.evaluate_fields(tmp_path)
-    assert [c.key for c in claims] == [c.spec.key for c in V.FIELD_CHECKS]
+    assert [c.key for c in claims] == [c.spec.key for c in F.FIELD_CHECKS]
     assert all(c.status == "not evaluated" and "indent_P+100_snap20.h5" in c.measured
                for c in claims if c.regime == "6 (Fig. 4)")
 
@@ -505,32 +508,32 @@ def test_field_thresholds_rise_to_the_null_sets_quantile():
     is the largest at which the test holds (for fig3_wake the weaker lobe); the threshold is the
     larger of the written 0.1 and the null's 95 % quantile: white noise, which passes the written
     test, then fails, and a clear wave still passes."""
-    check = next(c for c in V.FIELD_CHECKS if c.spec.key == "fig3_wake")
+    check = next(c for c in F.FIELD_CHECKS if c.spec.key == "fig3_wake")
     k = 2 * np.pi / R
     wave = np.stack([0.1 * np.sin(k * (SLAB[:, 0] - BALL[0])), np.zeros(len(SLAB))], axis=1)
-    values, _ = V.wake_waves(snap(wave))
+    values, _ = F.wake_waves(snap(wave))
     weaker = min(values["strongest extension"], -values["strongest compression"])
-    assert V.critical_threshold(check, snap(wave)) == pytest.approx(weaker, rel=1e-6)
-    assert V.critical_threshold(check, snap(radial(0.1))) == 0.0  # extension only: never holds
+    assert F.critical_threshold(check, snap(wave)) == pytest.approx(weaker, rel=1e-6)
+    assert F.critical_threshold(check, snap(radial(0.1))) == 0.0  # extension only: never holds
     rng = np.random.default_rng(1)
     nulls = [snap(rng.normal(0.0, 1.0, SLAB.shape)) for _ in range(20)]
-    critical = np.array([V.critical_threshold(check, s) for s in nulls])
-    at, rate, quantile = V.null_threshold(check, nulls)
+    critical = np.array([F.critical_threshold(check, s) for s in nulls])
+    at, rate, quantile = F.null_threshold(check, nulls)
     assert quantile == pytest.approx(np.quantile(critical, 0.95)) and at == max(0.1, quantile)
     assert rate == pytest.approx(np.mean(critical > 0.1))
     assert rate > 0.5 and at > 0.1  # white noise passes the written test: the threshold rises
     noise = nulls[int(np.flatnonzero((critical > 0.1) & (critical < at))[0])]
-    assert V.field_claim(check, [noise] * 3, "t").passed  # noise passes the written 0.1 …
-    claim = V.field_claim(check, [noise] * 3, "t", at, " (null)")
+    assert F.field_claim(check, [noise] * 3, "t").passed  # noise passes the written 0.1 …
+    claim = F.field_claim(check, [noise] * 3, "t", at, " (null)")
     assert not claim.passed and f"at threshold {at:.3g} (null)" in claim.measured  # … not this
-    assert V.field_claim(check, [snap(wave)] * 3, "t", at).passed  # the wave (0.93) still does
+    assert F.field_claim(check, [snap(wave)] * 3, "t", at).passed  # the wave (0.93) still does
     # a threshold never falls below the written one
     calm = [snap(np.zeros_like(SLAB) + [1.0, 0.0])] * 20  # uniform flow: no gradients at all
-    assert V.null_threshold(check, calm)[0] == 0.1
+    assert F.null_threshold(check, calm)[0] == 0.1
 
 
 def test_null_snapshots_need_the_hold_runs(tmp_path):
-    assert V.null_snapshots(tmp_path) == ([], "")
+    assert F.null_snapshots(tmp_path) == ([], "")
 
 
 def test_thresholds_of_runs_cut_before_the_pull_say_so(tmp_path):
@@ -539,4 +542,4 @@ def test_thresholds_of_runs_cut_before_the_pull_say_so(tmp_path):
             for p in (25.0,)}
     text = V.thresholds(runs)
     assert "detachment threshold not measured" in text and "no pull phase" in text
-    assert V.detachment(runs).status == "not evaluated"
+    assert S.detachment(runs).status == "not evaluated"
