@@ -48,7 +48,7 @@ def measures(directory: Path) -> dict[str, float] | None:
 
 def rows(space_file: str) -> list[str]:
     space = C.load_space(space_file)
-    study = C._study(space)
+    study = C.optuna_study(space)
     out = []
     trials = sorted((t for t in study.get_trials(deepcopy=False) if t.state.name == "COMPLETE"),
                     key=lambda t: (str(t.params.get("reading")), t.params.get("bonds.K0", 0)))

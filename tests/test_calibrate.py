@@ -1,4 +1,4 @@
-"""The calibration search (taichi_adhesion/studies/calibrate.py): space files and their errors, the
+"""The calibration search (taichi_adhesion/studies/calibrate/): space files and their errors, the
 search's resumption and table with stand-in runs (files written directly), and a real search on
 a tiny slab (in this process; through the CLI and two worker processes under -m slow)."""
 import os
@@ -13,6 +13,8 @@ import pytest
 pytest.importorskip("optuna")
 
 from taichi_adhesion.studies import calibrate as C  # noqa: E402
+from taichi_adhesion.studies.calibrate import execution as CE  # noqa: E402
+from taichi_adhesion.studies.calibrate import space as CS  # noqa: E402
 from taichi_adhesion.analysis import validation as V  # noqa: E402
 from taichi_adhesion.io.h5md import RunWriter  # noqa: E402
 from taichi_adhesion.simulate.observables import OBSERVABLES  # noqa: E402
@@ -184,41 +186,41 @@ def test_empty_space_and_missing_file_are_refused(tmp_path):
 
 def test_another_space_in_the_same_out_directory_is_refused(tmp_path):
     space = space_file(tmp_path)
-    C._study(space)
+    C.optuna_study(space)
     other = space_file(tmp_path, TINY.format(t_end=13.0, jobs=1, threads=2).replace("seed = 3", "seed = 4"),
                        name="other.toml")
     with pytest.raises(ValueError, match="holds a search of another space"):
-        C._study(other)
+        C.optuna_study(other)
     # the number of trials, the confirmation and the processes may change
-    C._study(space_file(tmp_path, trials=7, top=0))
+    C.optuna_study(space_file(tmp_path, trials=7, top=0))
 
 
 def test_a_search_resumes_on_its_base_values_not_the_presets_name(tmp_path, monkeypatch):
     space = space_file(tmp_path)
-    C._study(space)
-    assert C._study(space).user_attrs["base"]["bonds.K0"] == 1.0
+    C.optuna_study(space)
+    assert C.optuna_study(space).user_attrs["base"]["bonds.K0"] == 1.0
     assert "adhesion.f_crit" not in space.base() and "adhesion.rule" not in space.base()
     # the preset's values change under the search: refused, naming the value
-    real = C.preset
-    monkeypatch.setattr(C, "preset", lambda name: real(name).replace(bonds={"K0": 2.0}))
+    real = CS.preset
+    monkeypatch.setattr(CS, "preset", lambda name: real(name).replace(bonds={"K0": 2.0}))
     moved = space_file(tmp_path)
     with pytest.raises(ValueError, match=r"bonds.K0 = 1.0 then, 2.0 now — pin the old ones in \[set\]"):
-        C._study(moved)
+        C.optuna_study(moved)
     # the old value pinned in [set]: the same points, the search resumes
     text = TINY.format(t_end=13.0, jobs=1, threads=2).replace("[set]\n", "[set]\n\"bonds.K0\" = 1.0\n")
-    C._study(space_file(tmp_path, text, name="pinned.toml"))
+    C.optuna_study(space_file(tmp_path, text, name="pinned.toml"))
     # a searched key's preset value never reaches a point: its change does not matter
-    monkeypatch.setattr(C, "preset", lambda name: real(name).replace(adhesion={"f_crit": 5.0}))
-    C._study(space_file(tmp_path))
+    monkeypatch.setattr(CS, "preset", lambda name: real(name).replace(adhesion={"f_crit": 5.0}))
+    C.optuna_study(space_file(tmp_path))
 
 
 def test_a_journal_fingerprinted_by_the_presets_name_resumes_and_is_brought_up_to_date(tmp_path):
     space = space_file(tmp_path)
-    study = C._study(space)
+    study = C.optuna_study(space)
     study.set_user_attr("fingerprint", space.named_fingerprint())  # as before the base's values
     study.set_user_attr("base", {})
-    assert C._study(space).user_attrs["fingerprint"] == space.fingerprint()
-    assert C._study(space).user_attrs["base"] == space.base()
+    assert C.optuna_study(space).user_attrs["fingerprint"] == space.fingerprint()
+    assert C.optuna_study(space).user_attrs["base"] == space.base()
 
 
 # ------------------------------------------------------- the search with stand-in runs
@@ -253,16 +255,16 @@ class StandIn:
 @pytest.fixture()
 def stand_in(monkeypatch, tmp_path):
     monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path / "cache"))
-    monkeypatch.setattr(C, "_relax_task", lambda params: "")
+    monkeypatch.setattr(CE, "_relax_task", lambda params: "")
     runs = StandIn()
-    monkeypatch.setattr(C, "_run_task", runs)
+    monkeypatch.setattr(CE, "_run_task", runs)
     return runs
 
 
 def test_search_scores_every_trial_and_resumes_without_redoing_any(tmp_path, stand_in):
     space = space_file(tmp_path)
     confirmed = C.search(space, progress=False)
-    trials = C._study(space).get_trials()
+    trials = C.optuna_study(space).get_trials()
     assert len(trials) == 3 and len(stand_in.paths) == 3 * 2 + 2  # 3 trials and 1 confirmation, 2 loads
     for t in trials:  # the value is the total of the margins recorded with it
         margins = t.user_attrs["margins"]
@@ -285,7 +287,7 @@ def test_search_scores_every_trial_and_resumes_without_redoing_any(tmp_path, sta
     # one more trial (no confirmation): its two runs only
     more = space_file(tmp_path, trials=4, top=0)
     C.search(more, progress=False)
-    assert len(stand_in.paths) == 10 and len(C._study(more).get_trials()) == 4
+    assert len(stand_in.paths) == 10 and len(C.optuna_study(more).get_trials()) == 4
     assert len(stand_in.paths) == len(set(stand_in.paths))  # no run made twice
 
 
@@ -293,18 +295,18 @@ def test_a_killed_search_asks_the_interrupted_trial_again_and_reuses_its_runs(tm
                                                                                 monkeypatch):
     space = space_file(tmp_path, trials=2, top=0)
     killer = StandIn(interrupt_at=4)  # one batch: 2 trials × 2 loads; killed at the last run
-    monkeypatch.setattr(C, "_run_task", killer)
+    monkeypatch.setattr(CE, "_run_task", killer)
     with pytest.raises(KeyboardInterrupt):
         C.search(space, progress=False)
     first = list(killer.paths)  # 3 runs made before the kill, both trials left running
     assert len(first) == 3
-    study = C._study(space)
+    study = C.optuna_study(space)
     assert [t.state.name for t in study.get_trials()] == ["RUNNING", "RUNNING"]
     values = [t.params for t in study.get_trials()]
     resumed = StandIn()
-    monkeypatch.setattr(C, "_run_task", resumed)
+    monkeypatch.setattr(CE, "_run_task", resumed)
     C.search(space, progress=False)
-    trials = C._study(space).get_trials()
+    trials = C.optuna_study(space).get_trials()
     assert [t.state.name for t in trials] == ["FAIL", "FAIL", "COMPLETE", "COMPLETE"]
     assert [t.params for t in trials[2:]] == values  # asked again with the same values
     assert len(resumed.paths) == 1 and resumed.paths[0] not in first  # only the missing run
@@ -338,7 +340,7 @@ def test_readings_are_one_choice_and_listed_points_are_screened_and_confirmed(tm
     assert (params.adhesion.rule, params.adhesion.detach, params.adhesion.f_crit) == ("glue", "origin", 2.0)
     assert space.points == (("paper values", {"reading": "tether_stretch", "adhesion.f_crit": 3.0}),)
     confirmed = C.search(space, progress=False)
-    trials = C._study(space).get_trials()
+    trials = C.optuna_study(space).get_trials()
     assert len(trials) == 3 and trials[0].params == space.points[0][1]  # the listed point first
     assert trials[0].user_attrs["listed"] == "paper values"
     whys = [p.values["why"] for p in confirmed]
@@ -353,7 +355,7 @@ def test_readings_are_one_choice_and_listed_points_are_screened_and_confirmed(tm
     # listed points are screened even when the trials are used up, and only once
     C.search(space_file(tmp_path, text.replace('name = "paper values"', 'name = "again"'),
                         name="again.toml", out=tmp_path / "out2", trials=1), progress=False)
-    again = C._study(space_file(tmp_path, text, name="again.toml", out=tmp_path / "out2")).get_trials()
+    again = C.optuna_study(space_file(tmp_path, text, name="again.toml", out=tmp_path / "out2")).get_trials()
     assert len(again) == 1 and again[0].user_attrs["listed"] == "again"
 
 
@@ -436,12 +438,12 @@ def test_combinations_the_model_refuses_are_invalid_points(tmp_path):
 
 
 def test_failed_runs_score_the_penalty(tmp_path, stand_in, monkeypatch):
-    monkeypatch.setattr(C, "_run_task", lambda path, params, scene: ("RunFailed: energy exploded", 1.0, 1.0))
+    monkeypatch.setattr(CE, "_run_task", lambda path, params, scene: ("RunFailed: energy exploded", 1.0, 1.0))
     space = space_file(tmp_path, trials=1, top=0)
     C.search(space, progress=False)
-    trial, = C._study(space).get_trials()
+    trial, = C.optuna_study(space).get_trials()
     assert trial.value == C.PENALTY and "RunFailed: energy exploded" in trial.user_attrs["status"]
-    assert C.best_values(C._study(space), 3) == []  # nothing to confirm
+    assert C.best_values(C.optuna_study(space), 3) == []  # nothing to confirm
     row = next(line for line in space.table.read_text().splitlines() if line.startswith("| 0 |"))
     assert row.split(" | ")[3] == "—"  # no total shown for a failed point
 
@@ -461,7 +463,7 @@ def test_real_search_on_a_tiny_slab_in_this_process(tmp_path, monkeypatch):
     text = TINY.format(t_end=13.0, jobs=1, threads=2).replace("loads = [-10, 25]", "loads = [25]")
     space = space_file(tmp_path, text, trials=2, top=0)
     C.search(space, progress=False)
-    trials = C._study(space).get_trials()
+    trials = C.optuna_study(space).get_trials()
     assert [t.state.name for t in trials] == ["COMPLETE"] * 2
     for t in trials:
         margins = t.user_attrs["margins"]
@@ -469,7 +471,7 @@ def test_real_search_on_a_tiny_slab_in_this_process(tmp_path, monkeypatch):
         assert margins["slab_size"] < 0  # the K0 = 1 slab swells (tests/test_validation.py)
         assert Path(t.user_attrs["dir"], "paper_P+25.h5").exists()
     calls = []
-    monkeypatch.setattr(C, "_run_task", lambda *a: calls.append(a) or ("", 0.0, 0.0))
+    monkeypatch.setattr(CE, "_run_task", lambda *a: calls.append(a) or ("", 0.0, 0.0))
     C.search(space, progress=False)
     assert calls == [] and str(trials[0].number) in space.table.read_text()
 
@@ -512,6 +514,7 @@ def test_cli_table_only_and_bad_file_exit_2(tmp_path, capsys):
 
 
 def test_a_dead_worker_fails_its_point_and_the_pool_is_renewed(tmp_path, monkeypatch):
+    from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
     class Dead:
@@ -523,7 +526,7 @@ def test_a_dead_worker_fails_its_point_and_the_pool_is_renewed(tmp_path, monkeyp
     monkeypatch.setattr(runner, "_submit", lambda fn, *args: Dead())
     monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path / "cache"))
     point = C.make_point(space, {"adhesion.f_crit": 3.0, "adhesion.rule": "glue"}, space.screen)
-    runner.pool = closed = C.ProcessPoolExecutor(1)
+    runner.pool = closed = ProcessPoolExecutor(1)
     runner.run([point])
     assert point.error == "failed: the starting slab: BrokenProcessPool: a worker process died (killed)"
     assert runner.pool is None and not runner.broken
