@@ -28,7 +28,7 @@ from ..io.tree import stored_scene
 from ..lattice import triangular
 from ..params import ModelParams
 from ..scene import Phase, Scene, paper
-from .equilibrium import relaxed_slab
+from .equilibrium import SLAB_FTOL, relaxed_slab
 from .observables import OBSERVABLES, Reference, measure_members
 from .progress import Progress
 from .provenance import metadata as provenance
@@ -80,7 +80,7 @@ DEFAULT_CHECKPOINT_EVERY = 500
 
 
 def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None = None, *,
-        progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
+        progress: bool = True, label: str | None = None, slab_ftol: float = SLAB_FTOL,
         guard_every: int = DEFAULT_GUARD_EVERY,
         checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
         initial: np.ndarray | None = None,
@@ -114,7 +114,7 @@ def run(out: str | Path, params: ModelParams | None = None, scene: Scene | None 
 
 def run_ensemble(outs: Iterable[str | Path], params: ModelParams | None = None,
                  scene: Scene | None = None, loads: Iterable[float] = (), *,
-                 progress: bool = True, label: str | None = None, slab_ftol: float = 1e-3,
+                 progress: bool = True, label: str | None = None, slab_ftol: float = SLAB_FTOL,
                  guard_every: int = DEFAULT_GUARD_EVERY,
                  checkpoint_every: int = DEFAULT_CHECKPOINT_EVERY,
                  initial: np.ndarray | None = None, writers: Sequence[Writer] = (),

@@ -16,6 +16,10 @@ import numpy as np
 from ..params import ModelParams
 
 SLAB_TERMS = ("repulsion", "attraction", "plate", "bonds")
+SLAB_FTOL = 1e-3
+"""The starting slab's FIRE force tolerance: ``relaxed_slab``'s default and every caller's
+(``simulate.driver.run``, the study, calibrate and bench subcommands). It is part of the slab
+cache key, so it is written here only."""
 
 
 def cache_dir() -> Path:
@@ -35,13 +39,13 @@ def cache_key(params: ModelParams, ftol: float, precision: str) -> str:
     return hashlib.sha256(blob).hexdigest()[:20]
 
 
-def relaxed_slab(params: ModelParams, ftol: float = 1e-3, max_steps: int = 50_000,
+def relaxed_slab(params: ModelParams, ftol: float = SLAB_FTOL, max_steps: int = 50_000,
                  use_cache: bool = True, verbose: bool = False) -> np.ndarray:
     """Positions, ndarray(shape=[n, 2]), of the slab minimised without the ball.
 
-    ftol: the largest residual force on a free automaton (default 1e-3: accelerations of 1e-2
-    with m = 0.1, far below those of the protocol). Raises ``RuntimeError`` if FIRE does not
-    reach it within ``max_steps``.
+    ftol: the largest residual force on a free automaton (default SLAB_FTOL = 1e-3:
+    accelerations of 1e-2 with m = 0.1, far below those of the protocol). Raises
+    ``RuntimeError`` if FIRE does not reach it within ``max_steps``.
     """
     from .. import runtime
     from ..engine import Simulation

@@ -97,7 +97,7 @@ def worker(spec: dict) -> dict:
     import taichi as ti
     from .. import runtime
     from ..engine.simulation import Simulation
-    from ..simulate.equilibrium import cache_dir, cache_key, relaxed_slab
+    from ..simulate.equilibrium import SLAB_FTOL, cache_dir, cache_key, relaxed_slab
     from ..params import ModelParams
     from ..simulate.driver import run
 
@@ -106,7 +106,7 @@ def worker(spec: dict) -> dict:
                  threads=setting.threads if setting.arch == "cpu" else None)
     base = ModelParams().replace(**spec["base"])
     # The common start: the f64 minimum (an f32 process reads the cache the f64 reference wrote).
-    cached = cache_dir() / f"slab-{cache_key(base, 1e-3, 'f64')}.npy"
+    cached = cache_dir() / f"slab-{cache_key(base, SLAB_FTOL, 'f64')}.npy"
     x0 = np.load(cached) if cached.exists() else relaxed_slab(base, verbose=False)
     params = _params(setting, spec["base"])
     chunks: list[tuple[int, float]] = []

@@ -46,7 +46,7 @@ from ..io.tree import resumable, reusable
 from ..params import ModelParams, _is_number
 from ..presets import DEFAULT, preset
 from ..scene import BUILTIN, Scene, _line_of, resolve, tomllib
-from ..simulate.equilibrium import cache_key
+from ..simulate.equilibrium import SLAB_FTOL, cache_key
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
 STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
@@ -268,9 +268,6 @@ class RuntimeArgs(NamedTuple):
     arch: str
     precision: str
     threads: int | None
-
-
-SLAB_FTOL = 1e-3  # the relaxed slab's force tolerance (simulate.driver.run's slab_ftol)
 
 
 def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> str:

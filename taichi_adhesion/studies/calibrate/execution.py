@@ -19,9 +19,9 @@ from ...params import ModelParams
 from ...scene import Scene, indent, lift
 from ...scene import hold as scene_hold
 from ...scene import still as scene_still
+from ...simulate.equilibrium import SLAB_FTOL  # the starting slab's force tolerance
 from .space import Protocol, Space
 
-SLAB_FTOL = 1e-3  # the starting slab's force tolerance (simulate.driver.run's default slab_ftol)
 PENALTY = -validation.CLIP * len(validation.SPECS)
 """The value of a trial whose point is invalid or whose runs failed: every claim a full failure."""
 FIELD_SCENES: dict[str, tuple[Callable[..., Scene], float]] = {"4": (indent, 100.0), "5": (lift, -40.0)}
