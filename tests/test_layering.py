@@ -1,6 +1,8 @@
 """Imports run one way (docs/architecture.md): cli → studies → simulate → engine, with io below
 them all and analysis, plot beside them reading files only. Every import of every module of the
-package is walked with ``ast``, function-local ones included."""
+package is walked with ``ast``, function-local ones included. A program's entry point (a
+``__main__.py``, or the body of an ``if __name__ == "__main__":`` guard) may also import the cli
+layer: ``python -m taichi_adhesion.studies.study`` runs the CLI's study command."""
 from __future__ import annotations
 
 import ast
@@ -13,9 +15,8 @@ import taichi_adhesion
 ROOT = Path(taichi_adhesion.__file__).parent
 PACKAGE = "taichi_adhesion"
 
-CORE = {"params", "presets", "terms", "scene", "lattice", "reference", "cli.args"}
-"""Modules every layer may import: plain data and NumPy (``cli.args`` imports nothing of the
-package, so that each subcommand's module can use the CLI's argument types and errors)."""
+CORE = {"params", "presets", "terms", "scene", "lattice", "reference"}
+"""Modules every layer may import: plain data and NumPy."""
 
 MAY_IMPORT = {
     "core": {"core"},
@@ -58,12 +59,30 @@ def _exists(module: str) -> bool:
     return base.with_suffix(".py").exists() or (base / "__init__.py").exists()
 
 
-def imports(module: str, path: Path) -> set[str]:
+def _is_main_guard(node: ast.AST) -> bool:
+    """``if __name__ == "__main__":``."""
+    test = getattr(node, "test", None)
+    return (isinstance(node, ast.If) and isinstance(test, ast.Compare)
+            and isinstance(test.left, ast.Name) and test.left.id == "__name__"
+            and len(test.comparators) == 1 and isinstance(test.comparators[0], ast.Constant)
+            and test.comparators[0].value == "__main__")
+
+
+def imports(module: str, path: Path, program: bool = False) -> set[str]:
     """The package's modules that ``module`` imports anywhere in its body (dotted, without the
-    package name); ``from X import name`` counts X.name when that is a module."""
+    package name); ``from X import name`` counts X.name when that is a module. ``program``:
+    those of its entry point instead (a ``__main__`` module's, or its top-level
+    ``if __name__ == "__main__":`` guard's)."""
     is_package = path.stem == "__init__"
+    tree = ast.parse(path.read_text(), str(path))
+    guards = [node for node in tree.body if _is_main_guard(node)]
+    if module.endswith("__main__"):
+        roots = [tree] if program else []
+    else:
+        roots = guards if program else [tree]
+    guarded = {id(n) for g in guards for n in ast.walk(g)} if not program else set()
     found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    for node in (n for root in roots for n in ast.walk(root) if id(n) not in guarded):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names if a.name.split(".")[0] == PACKAGE]
             found.update(n[len(PACKAGE) + 1:] for n in names)
@@ -98,9 +117,20 @@ def test_no_module_imports_one_above_it(module):
     bad = sorted(m for m in imports(module, ALL[module])
                  if m != "" and layer(m) not in MAY_IMPORT[own])
     assert not bad, f"{module} ({own}) imports {', '.join(f'{m} ({layer(m)})' for m in bad)}"
+    bad = sorted(m for m in imports(module, ALL[module], program=True)
+                 if m != "" and layer(m) not in MAY_IMPORT[own] | {"cli"})
+    assert not bad, f"{module}'s entry point imports {', '.join(f'{m} ({layer(m)})' for m in bad)}"
+
+
+def test_no_argparse_below_the_cli():
+    """Every subcommand's parser is built in cli/; the layers below take plain arguments."""
+    for module, path in ALL.items():
+        if layer(module.removesuffix(".__main__")) != "cli":
+            assert "argparse" not in path.read_text(), module
 
 
 def test_cli_args_imports_nothing_of_the_package():
+    """The CLI's vocabulary loads nothing (the reading commands never import Taichi)."""
     assert imports("cli.args", ALL["cli.args"]) == set()
 
 
@@ -109,6 +139,20 @@ def test_the_walk_sees_function_local_and_relative_imports(tmp_path):
     path = tmp_path / "probe.py"
     path.write_text("def f():\n    from ..simulate.driver import run\n    from .. import runtime\n")
     assert imports("io.probe", path) == {"simulate.driver", "runtime"}
+
+
+def test_the_walk_sets_a_main_guard_apart(tmp_path):
+    """A ``__main__`` guard's imports are the program's, not the module's; a ``__main__``
+    module's are all the program's."""
+    path = tmp_path / "probe.py"
+    path.write_text("from .driver import run\n\nif __name__ == '__main__':\n"
+                    "    from ..cli.commands import main\n")
+    assert imports("simulate.probe", path) == {"simulate.driver"}
+    assert imports("simulate.probe", path, program=True) == {"cli.commands"}
+    main = tmp_path / "__main__.py"
+    main.write_text("from ...cli.studies import main\n")
+    assert imports("studies.calibrate.__main__", main) == set()
+    assert imports("studies.calibrate.__main__", main, program=True) == {"cli.studies"}
 
 
 def _readme_rows() -> list[str]:

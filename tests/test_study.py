@@ -13,7 +13,9 @@ import h5py
 import pytest
 
 from taichi_adhesion.io.h5md import open_run
-from taichi_adhesion.studies.study import cmd_study, load_study, main, register, run_study
+from taichi_adhesion.cli.studies import cmd_study, register_study
+from taichi_adhesion.cli.studies import main as cli_main
+from taichi_adhesion.studies.study import load_study, run_study
 
 SCENE = """[scene]
 name = "short"
@@ -41,6 +43,11 @@ slab.columns = 30
 slab.rows = 8
 "ball.R" = 8.0
 """
+
+
+def main(argv):
+    """``python -m taichi_adhesion.studies.study ARGV`` in this process."""
+    return cli_main("study", argv)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -155,7 +162,7 @@ def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
     """dt = 0.5 is far above the stability limit: that point blows up, the other completes."""
     path = study_file(tmp_path, '[[points]]\nnumerics.dt = 0.02\n\n[[points]]\nnumerics.dt = 0.5\n')
     code = ("import sys; sys.modules['distributed'] = None; "
-            "from taichi_adhesion.studies.study import main; sys.exit(main(sys.argv[1:]))")
+            "from taichi_adhesion.cli.studies import main; sys.exit(main('study', sys.argv[1:]))")
     res = subprocess.run([sys.executable, "-c", code, str(path), "--threads", "1"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 3, res.stderr
@@ -219,7 +226,7 @@ def test_changed_fixed_settings_do_not_reuse_old_runs(tmp_path):
 
 def test_register_adds_the_study_subcommand():
     parser = argparse.ArgumentParser(prog="taichi-adhesion")
-    register(parser.add_subparsers(dest="command", required=True))
+    register_study(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(["study", "s.toml", "--workers", "3", "--set", "bonds.K0=10"])
     assert args.handler is cmd_study and args.workers == 3
     assert args.settings == [("bonds", "K0", 10)]

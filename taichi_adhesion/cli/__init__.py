@@ -1,5 +1,5 @@
-"""The command line, ``taichi-adhesion`` (``commands``), and its vocabulary (``args``: exit codes,
-one-line errors, argument types), which every subcommand's module uses.
+"""The command line, ``taichi-adhesion`` (``commands``; the studies' subcommands in ``studies``),
+and its vocabulary (``args``: exit codes, one-line errors, argument types), which both use.
 
 Names are resolved lazily, so that ``cli.args`` is imported without the commands.
 """

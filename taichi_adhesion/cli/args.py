@@ -1,6 +1,6 @@
 """The command line's vocabulary: its exit codes, its one-line errors, the argument types of its
-flags, and the dispatch of a parsed command to its handler. Imports nothing of the package, so
-that every layer's subcommands (studies, bench, calibrate) can use it without importing the CLI.
+flags, and the dispatch of a parsed command to its handler, for ``cli.commands`` and
+``cli.studies``. Imports nothing of the package (the reading commands never load Taichi).
 """
 from __future__ import annotations
 

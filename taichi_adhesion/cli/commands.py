@@ -1,7 +1,8 @@
 """`taichi-adhesion`: run scenes, resume them, sweep loads, inspect, export and repair run files.
 
-The studies' subcommands (study, calibrate, bench) register themselves with their handlers, as
-every subcommand here does (``set_defaults(handler=...)``; ``args.dispatch`` runs it).
+Every subcommand's parser is built here or, for the studies' subcommands (study, calibrate,
+bench), in ``cli.studies``; each sets its handler (``set_defaults(handler=...)``;
+``args.dispatch`` runs it), which calls the plain functions of the layers below.
 
 Bad input exits with status 2 and a one-line message naming the value and what to do; a run
 that blows up exits with 3 (its file keeps what it had, its last good checkpoint and the
@@ -20,6 +21,7 @@ from typing import Sequence
 
 from .args import (Parser, UsageError, count, dispatch, grouped, load_list, number, output_dir,
                    setting, writable)
+from .studies import REGISTER
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scene", default=None,
@@ -105,9 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true",
                    help="repair even if the process that wrote the file seems alive (a reused id)")
     p.set_defaults(handler=cmd_repair)
-    from ..studies import bench, calibrate, study
-
-    for register in (study.register, calibrate.register, bench.register):
+    for register in REGISTER.values():  # study, calibrate, bench (cli/studies.py)
         register(sub)
     return ap
 

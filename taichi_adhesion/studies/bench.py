@@ -16,21 +16,19 @@ Results are kept in ``OUT/results.json``: a setting already measured is not run 
 """
 from __future__ import annotations
 
-import argparse
 import datetime
 import json
 import os
 import platform
-import shlex
 import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Sequence
 
 import numpy as np
 
-from .worker import WorkerFailed, answer, launch as launch_worker
+from .worker import WorkerFailed, launch as launch_worker
 
 OBSERVED = ("Fx", "indentation", "contact_length")
 PULL_START = 12.0  # the paper scene pulls from t = 12 on
@@ -323,69 +321,29 @@ def plot(results: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def _add_arguments(ap: argparse.ArgumentParser) -> None:
-    from ..cli.args import setting
-
-    ap.add_argument("--out", type=Path, default=Path("runs/bench"), help="run files and results.json")
-    ap.add_argument("--report", type=Path, help="write the table (markdown) here")
-    ap.add_argument("--plot", type=Path, help="write the Pareto plot (PNG) here")
-    ap.add_argument("--t-end", type=float, default=60.0, help="shorten the protocol (default: whole, t = 60)")
-    ap.add_argument("--only", nargs="+", metavar="LABEL", help="run only these settings (by label prefix)")
-    ap.add_argument("--set", dest="overrides", type=setting, action="append", default=[],
-                    metavar="GROUP.FIELD=VALUE",
-                    help="change the base model for every setting (e.g. slab.columns=60)")
-    ap.add_argument("--worker", help=argparse.SUPPRESS)
+def selected(only: Sequence[str] | None = None) -> list[Setting]:
+    """The settings whose label starts with one of ``only`` (all of them without it)."""
+    return [s for s in SETTINGS if not only or any(s.label.startswith(p) for p in only)]
 
 
-def register(subparsers: Any) -> argparse.ArgumentParser:
-    """Add the ``bench`` subcommand to an argparse subparsers object (handler ``cmd_bench``)."""
-    p = subparsers.add_parser("bench", description=__doc__.splitlines()[0],
-                              help="speed against error over the paper protocol "
-                                   "(taichi-adhesion bench --help)")
-    _add_arguments(p)
-    p.set_defaults(handler=cmd_bench)
-    return p
-
-
-def _command(args: argparse.Namespace) -> str:
-    """The command line of ``args``, for the report (the flags that differ from their defaults)."""
-    words = ["taichi-adhesion", "bench"]
-    for flag, value, default in (("--out", args.out, Path("runs/bench")), ("--report", args.report, None),
-                                 ("--plot", args.plot, None), ("--t-end", args.t_end, 60.0)):
-        if value != default:
-            words += [flag, str(value)]
-    words += ["--only", *args.only] if args.only else []
-    for group, name, value in args.overrides:
-        words += ["--set", f"{group}.{name}={value}"]
-    return shlex.join(words)
-
-
-def cmd_bench(args: argparse.Namespace) -> int:
-    from ..cli.args import grouped
-
-    if args.worker:
-        answer(worker, args.worker)
-        return 0
-    base = grouped(args.overrides)
-    settings = [s for s in SETTINGS if not args.only or any(s.label.startswith(p) for p in args.only)]
-    results = measure(args.out, settings, base, args.t_end)
+def run_bench(out_dir: Path, settings=SETTINGS, base: dict | None = None, t_end: float = 60.0,
+              report: Path | None = None, plot_path: Path | None = None, command: str = "") -> str:
+    """Measure ``settings`` (``measure``), print the table and the Pareto fronts, write them to
+    ``report`` and the plot to ``plot_path`` if given; return the text. ``command``: the
+    command line the text names."""
+    results = measure(out_dir, settings, base, t_end)
     text = (f"# {datetime.date.today()}, {platform.machine()}, {os.cpu_count()} cores; "
-            f"command: {_command(args)}\n\n"
+            f"command: {command}\n\n"
             f"{table(results)}\n\nPareto front (RMS error): {', '.join(pareto(results))}; "
             f"(pull-mean error): {', '.join(pareto(results, 'mean '))}\n")
     print(text)
-    if args.report:
-        args.report.write_text(text)
-    if args.plot:
-        plot(results, args.plot)
-    return 0
+    if report:
+        report.write_text(text)
+    if plot_path:
+        plot(results, plot_path)
+    return text
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m taichi_adhesion.studies.bench``: the same as ``taichi-adhesion bench``."""
-    from ..cli.args import standalone
-    return standalone(register, "bench", argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # python -m taichi_adhesion.studies.bench: taichi-adhesion bench
+    from ..cli.studies import main
+    sys.exit(main("bench"))

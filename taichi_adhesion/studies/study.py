@@ -25,7 +25,6 @@ point that fails is recorded with its error and the others go on.
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import dataclasses
 import io
@@ -54,7 +53,7 @@ COLUMNS = ("Fx", "A", "D_ind", "tau", "detached", "status", "error", "file")
 """Summary columns after the swept parameters: means over the final window of the friction
 force, contact length and indentation, τ = Fx/A, whether contact was lost for the whole window."""
 
-Setting = tuple[str, str, Any]  # (group, field, value), as cli._setting parses ``--set``
+Setting = tuple[str, str, Any]  # (group, field, value), as cli.args.setting parses ``--set``
 
 
 @dataclass(frozen=True)
@@ -478,72 +477,6 @@ def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
     return np.array([labels.index(_text(v)) for v in values], dtype=float), labels
 
 
-# ----------------------------------------------------------------------------- command line
-
-def _add_arguments(p: argparse.ArgumentParser) -> None:
-    from ..cli.args import count, setting
-
-    p.add_argument("study", metavar="STUDY.toml", help="the study file")
-    p.add_argument("--out", default=None,
-                   help="directory of the run files and the summary (default: the study's `out`)")
-    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="a running Dask scheduler (default: start a LocalCluster)")
-    p.add_argument("--workers", type=count("--workers"), default=None,
-                   help="LocalCluster worker processes (default: one per core)")
-    p.add_argument("--set", dest="settings", type=setting, action="append", default=[],
-                   metavar="GROUP.FIELD=VALUE", help="a fixed override on top of the file's [set]")
-    p.add_argument("--plot", action="store_true", help="draw the phase diagrams (PNG)")
-    p.add_argument("--arch", default="cpu", help="cpu (default), gpu, cuda, vulkan or metal")
-    p.add_argument("--precision", default="f64", help="f64 (default) or f32")
-    p.add_argument("--threads", type=count("--threads"), default=None,
-                   help="Taichi CPU threads per worker (default: cores / workers)")
-    p.add_argument("--quiet", action="store_true", help="no progress output")
-
-
-def register(subparsers: Any) -> argparse.ArgumentParser:
-    """Add the ``study`` subcommand to an argparse subparsers object; its handler is
-    ``args.handler`` (``cmd_study``)."""
-    p = subparsers.add_parser("study", help="run a parameter study (grid or points) on Dask; resumes")
-    _add_arguments(p)
-    p.set_defaults(handler=cmd_study)
-    return p
-
-
-def cmd_study(args: argparse.Namespace) -> int:
-    """Bad input raises ``cli.UsageError`` (exit 2); failed points ``RunFailed`` (exit 3)
-    after the summary is written."""
-    from ..cli.args import UsageError, output_dir
-    from ..simulate.driver import RunFailed
-    from ..runtime import ARCHS, PRECISIONS
-
-    for flag, value, allowed in (("--arch", args.arch, ARCHS), ("--precision", args.precision, PRECISIONS)):
-        if value not in allowed:  # checked here, not once per point on the workers
-            raise UsageError(f"{flag} = {value!r} is invalid: allowed values are {', '.join(allowed)}")
-    if args.scheduler and args.workers is not None:
-        raise UsageError("--workers applies to the LocalCluster only, not with --scheduler")
-    try:
-        study = load_study(args.study, args.out, args.settings)
-        output_dir(str(study.out))
-        rows = run_study(study, args.scheduler, args.workers, args.arch, args.precision,
-                         args.threads, progress=not args.quiet)
-    except ValueError as e:
-        raise UsageError(str(e)) from None
-    paths = plot_study(study, rows) if args.plot else []
-    if not args.quiet:
-        for path in (study.out / "summary.csv", study.out / "summary.h5", *paths):
-            print(path)
-    failed = [r for r in rows if r["status"] != "complete"]
-    if failed:
-        raise RunFailed(f"{len(failed)} of {len(rows)} points failed (summary: {study.out / 'summary.csv'}): "
-                        + "; ".join(f"{r['file']}: {r['error'] or r['status']}" for r in failed))
-    return 0
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m taichi_adhesion.studies.study``: the same as ``taichi-adhesion study``."""
-    from ..cli.args import standalone
-    return standalone(register, "study", argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+if __name__ == "__main__":  # python -m taichi_adhesion.studies.study: taichi-adhesion study
+    from ..cli.studies import main
+    sys.exit(main("study"))

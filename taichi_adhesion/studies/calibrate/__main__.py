@@ -1,6 +1,6 @@
 """``python -m taichi_adhesion.studies.calibrate``: the same as ``taichi-adhesion calibrate``."""
 import sys
 
-from .command import main
+from ...cli.studies import main
 
-sys.exit(main())
+sys.exit(main("calibrate"))
