@@ -9,10 +9,11 @@ lists would not fit in memory (``MAX_*`` below), naming every field they depend 
 """
 from __future__ import annotations
 
+import ast
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Collection, Mapping
 
 BOND_MODELS = ("harmonic", "eq5")
 ANCHORS = ("glued", "free")
@@ -40,6 +41,55 @@ K0 = 1 slab grows by 1.6, docs/model.md), for the size estimates."""
 
 def _fail(cls: str, name: str, value: Any, allowed: str) -> None:
     raise ValueError(f"{cls}.{name} = {value!r} is invalid: {allowed}")
+
+
+SETTING_KEYS = "GROUP.FIELD of the model parameters (e.g. adhesion.f_shear)"
+"""What a setting's key is, as the errors of ``split_setting`` say it."""
+
+
+def read_value(text: str) -> Any:
+    """A setting's value written as text (``--set GROUP.FIELD=VALUE``): a Python literal,
+    ``inf``/``-inf`` as TOML reads them (a float), or else the bare word (``glue``)."""
+    if text.strip().lower() in ("inf", "+inf", "-inf"):
+        return float(text)
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
+def split_setting(key: str, value: Any, keys: str = SETTING_KEYS) -> tuple[str, str]:
+    """``"adhesion.dv_crit"`` as ``("adhesion", "dv_crit")``; ValueError naming the key and
+    ``value`` unless it is GROUP.FIELD (``keys``: what the error says keys are)."""
+    group, dot, name = key.partition(".")
+    if not (dot and group and name) or "." in name:
+        raise ValueError(f"{key} = {value!r} is invalid: keys are {keys}")
+    return group, name
+
+
+def setting_groups(settings: Mapping[str, Any], keys: str = SETTING_KEYS,
+                   groups: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, dict[str, Any]]:
+    """GROUP.FIELD settings as ``ModelParams.replace``'s groups, on top of a copy of ``groups``
+    (ValueError, ``split_setting``'s, naming a key that is not GROUP.FIELD; ``replace`` names
+    an unknown group or field)."""
+    out = {k: dict(v) for k, v in (groups or {}).items()}
+    for key, value in settings.items():
+        group, name = split_setting(key, value, keys)
+        out.setdefault(group, {})[name] = value
+    return out
+
+
+def flat_settings(table: Mapping[str, Any], nested: Collection[str] | None = None) -> dict[str, Any]:
+    """A TOML table's settings with GROUP.FIELD keys: ``{"ball": {"R": 8}}`` (TOML's
+    ``ball.R = 8``) and ``{"ball.R": 8}`` both as ``ball.R``. ``nested``: the keys whose table
+    value is a group of settings (None: every key's); another table value is kept."""
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        if isinstance(value, dict) and (nested is None or "." not in key and key in nested):
+            flat.update({f"{key}.{name}": v for name, v in value.items()})
+        else:
+            flat[key] = value
+    return flat
 
 
 def _is_number(v: Any) -> bool:
@@ -454,6 +504,11 @@ class ModelParams:
                           f"unknown field; fields are {', '.join(sorted(known))}")
             kw[name] = dataclasses.replace(group, **changes)
         return dataclasses.replace(self, **kw)
+
+    def with_settings(self, settings: Mapping[str, Any], keys: str = SETTING_KEYS) -> "ModelParams":
+        """A copy with GROUP.FIELD settings applied, e.g. ``p.with_settings({"adhesion.dv_crit":
+        math.inf})``: ``replace`` with ``setting_groups(settings, keys)``."""
+        return self.replace(**setting_groups(settings, keys))
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Nested plain dict (for files and hashing)."""

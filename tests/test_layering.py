@@ -129,9 +129,9 @@ def test_no_argparse_below_the_cli():
             assert "argparse" not in path.read_text(), module
 
 
-def test_cli_args_imports_nothing_of_the_package():
-    """The CLI's vocabulary loads nothing (the reading commands never import Taichi)."""
-    assert imports("cli.args", ALL["cli.args"]) == set()
+def test_cli_args_imports_only_the_core():
+    """The CLI's vocabulary loads no Taichi (the reading commands never import it)."""
+    assert imports("cli.args", ALL["cli.args"]) <= CORE
 
 
 def test_the_walk_sees_function_local_and_relative_imports(tmp_path):

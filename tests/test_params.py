@@ -1,5 +1,6 @@
 """Every validation rule of the parameter dataclasses raises a ValueError naming the field."""
 import math
+import re
 
 import pytest
 
@@ -99,3 +100,24 @@ def test_short_cutoff_ignores_the_dissipation_when_it_is_off():
     p = ModelParams().replace(pair={"repulsion_cutoff": 3.0}, dissipation={"cutoff": 6.0})
     assert p.short_cutoff == 6.0
     assert p.replace(dissipation={"eta": 0.0}).short_cutoff == 3.0
+
+
+def test_settings_are_read_one_way():
+    """GROUP.FIELD settings as --set, study files and space files give them (params.with_settings)."""
+    from taichi_adhesion.params import flat_settings, read_value, setting_groups
+
+    assert [read_value(t) for t in ("inf", "-inf", "10", "0.5", "True", "glue")] == \
+        [math.inf, -math.inf, 10, 0.5, True, "glue"]
+    p = ModelParams().with_settings({"adhesion.dv_crit": math.inf, "bonds.K0": 2.0})
+    assert p.adhesion.dv_crit == math.inf and p == ModelParams().replace(
+        adhesion={"dv_crit": math.inf}, bonds={"K0": 2.0})
+    assert setting_groups({"ball.R": 9}, groups={"ball": {"R": 8, "Radh": 1.0}}) == \
+        {"ball": {"R": 9, "Radh": 1.0}}
+    assert flat_settings({"ball": {"R": 8}, "bonds.K0": 2}) == {"ball.R": 8, "bonds.K0": 2}
+    assert flat_settings({"ball": {"R": 8}, "x.y": {"low": 1}}, {"ball"}) == \
+        {"ball.R": 8, "x.y": {"low": 1}}
+    for key in ("x", "ball.", ".R", "ball.R.x"):
+        with pytest.raises(ValueError, match=rf"{re.escape(key)} = 1 is invalid: keys are GROUP.FIELD"):
+            ModelParams().with_settings({key: 1})
+    with pytest.raises(ValueError, match="unknown field; fields are R, "):
+        ModelParams().with_settings({"ball.R9": 1})

@@ -1,15 +1,17 @@
 """The command line's vocabulary: its exit codes, its one-line errors, the argument types of its
 flags, and the dispatch of a parsed command to its handler, for ``cli.commands`` and
-``cli.studies``. Imports nothing of the package (the reading commands never load Taichi).
+``cli.studies``. Imports only the core layer (``params``: the reading of settings), so the
+reading commands never load Taichi.
 """
 from __future__ import annotations
 
 import argparse
-import ast
 import os
 import sys
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
+
+from ..params import read_value, setting_groups
 
 PROG = "taichi-adhesion"
 
@@ -48,29 +50,22 @@ def load_list(text: str) -> list[float]:
 
 
 def setting(text: str) -> tuple[str, str, Any]:
-    """The argument type of ``--set GROUP.FIELD=VALUE``: (group, field, value), the value a
-    Python literal, ``inf``/``-inf`` as TOML reads them (a float), or else the bare word."""
+    """The argument type of ``--set GROUP.FIELD=VALUE``: (group, field, value), the value read
+    by ``params.read_value`` (a Python literal, ``inf``/``-inf`` as TOML reads them, or else the
+    bare word)."""
     if "=" not in text or "." not in text.split("=", 1)[0]:
         raise argparse.ArgumentTypeError(f"--set expects GROUP.FIELD=VALUE (e.g. bonds.K0=10), got {text!r}")
     key, value = text.split("=", 1)
     group, name = key.split(".", 1)
-    if value.strip().lower() in ("inf", "+inf", "-inf"):
-        return group.strip(), name.strip(), float(value)
-    try:
-        parsed = ast.literal_eval(value)
-    except (ValueError, SyntaxError):
-        parsed = value  # a bare word such as glue or harmonic
-    return group.strip(), name.strip(), parsed
+    return group.strip(), name.strip(), read_value(value)
 
 
 def grouped(settings: Iterable[tuple[str, str, Any]],
             groups: dict[str, dict[str, Any]] | None = None) -> dict[str, dict[str, Any]]:
     """``--set`` settings (group, field, value) as ``ModelParams.replace`` groups, on top of a
-    copy of ``groups``."""
-    out = {k: dict(v) for k, v in (groups or {}).items()}
-    for group, name, value in settings:
-        out.setdefault(group, {})[name] = value
-    return out
+    copy of ``groups`` (``params.setting_groups``: ValueError naming a key that is not
+    GROUP.FIELD)."""
+    return setting_groups({f"{group}.{name}": value for group, name, value in settings}, groups=groups)
 
 
 def count(name: str) -> Callable[[str], int]:

@@ -146,11 +146,11 @@ def _model(args) -> tuple:
             scene = scene.with_vx(args.vx)
     except SceneError as e:
         raise UsageError(str(e)) from None
-    groups = grouped(args.settings, overrides)
-    if args.dt is not None:
-        groups.setdefault("numerics", {})["dt"] = args.dt
     from .. import presets
     try:
+        groups = grouped(args.settings, overrides)
+        if args.dt is not None:
+            groups.setdefault("numerics", {})["dt"] = args.dt
         params = presets.preset(args.preset or presets.DEFAULT).replace(**groups)
         if args.t_end is not None:
             scene = scene.truncated(args.t_end)

@@ -158,7 +158,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if args.worker:  # a setting's fresh process (studies.bench.launch)
         answer(bench.worker, args.worker)
         return 0
-    bench.run_bench(args.out, bench.selected(args.only), grouped(args.overrides), args.t_end,
+    try:
+        base = grouped(args.overrides)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
+    bench.run_bench(args.out, bench.selected(args.only), base, args.t_end,
                     report=args.report, plot_path=args.plot, command=_bench_command(args))
     return 0
 

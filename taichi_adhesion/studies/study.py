@@ -42,12 +42,14 @@ import numpy as np
 
 from ..io.h5md import open_run
 from ..io.tree import resumable, reusable
-from ..params import ModelParams, _is_number
+from ..params import ModelParams, _is_number, flat_settings, split_setting
 from ..presets import DEFAULT, preset
 from ..scene import BUILTIN, Scene, _line_of, resolve, tomllib
 from ..simulate.equilibrium import SLAB_FTOL, cache_key
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
+KEYS = "GROUP.FIELD (e.g. bonds.K0) or scene.KEY"
+"""What a study's setting keys are, as its errors say it."""
 STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
 COLUMNS = ("Fx", "A", "D_ind", "tau", "detached", "status", "error", "file")
 """Summary columns after the swept parameters: means over the final window of the friction
@@ -146,7 +148,7 @@ def load_study(path: str | Path, out: str | Path | None = None,
     if not (_is_number(window) and window > 0):
         src.fail("window", window, "must be a number > 0")
     params, scene = _base(src, head)
-    fixed = {**_flat(src.table("set")), **{f"{g}.{f}": v for g, f, v in settings}}
+    fixed = {**flat_settings(src.table("set")), **{f"{g}.{f}": v for g, f, v in settings}}
     keys, combos, singles = _sweep(src)
     for key in keys:
         if key in fixed:
@@ -200,7 +202,7 @@ def _sweep(src: _Source) -> tuple[tuple[str, ...], list[tuple[Any, ...]], list[t
     if ("grid" in doc) == ("points" in doc):
         raise ValueError(f"{src.path}: a study needs either a [grid] table or [[points]] tables")
     if "grid" in doc:
-        grid = _flat(src.table("grid"))
+        grid = flat_settings(src.table("grid"))
         for key, values in grid.items():
             if not (isinstance(values, list) and values):
                 src.fail(key, values, "a [grid] entry is a non-empty list of values")
@@ -209,7 +211,7 @@ def _sweep(src: _Source) -> tuple[tuple[str, ...], list[tuple[Any, ...]], list[t
         singles = [(k, v, 0) for k, vs in grid.items() for v in vs]
     else:
         tables = doc["points"]
-        rows = [_flat(t) for t in tables] if isinstance(tables, list) and \
+        rows = [flat_settings(t) for t in tables] if isinstance(tables, list) and \
             all(isinstance(t, dict) for t in tables) else []
         if not rows or any(set(r) != set(rows[0]) for r in rows):
             src.fail("points", tables, "[[points]] tables must all set the same keys")
@@ -219,17 +221,6 @@ def _sweep(src: _Source) -> tuple[tuple[str, ...], list[tuple[Any, ...]], list[t
     if not keys:
         raise ValueError(f"{src.path}: the study sweeps no parameter")
     return keys, combos, singles
-
-
-def _flat(table: dict[str, Any]) -> dict[str, Any]:
-    """``{"ball": {"R": 8}}`` (TOML's ``ball.R = 8``) and ``{"ball.R": 8}`` both as ``ball.R``."""
-    flat = {}
-    for key, value in table.items():
-        if isinstance(value, dict):
-            flat.update({f"{key}.{name}": v for name, v in value.items()})
-        else:
-            flat[key] = value
-    return flat
 
 
 def _failure(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> str:
@@ -243,21 +234,22 @@ def _failure(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> str
 
 def _apply(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> tuple[ModelParams, Scene]:
     """``params`` and ``scene`` with ``GROUP.FIELD`` / ``scene.KEY`` settings applied."""
-    groups: dict[str, dict[str, Any]] = {}
+    model: dict[str, Any] = {}
     changes: dict[str, Any] = {}
     for key, value in settings.items():
-        group, dot, name = key.partition(".")
-        if not (dot and group and name):
-            raise ValueError(f"{key} = {value!r} is invalid: keys are GROUP.FIELD (e.g. bonds.K0) or scene.KEY")
+        group, name = split_setting(key, value, KEYS)
         if group == "scene" and name not in SCENE_KEYS:
             raise ValueError(f"{key} = {value!r} is invalid: scene keys are {', '.join(SCENE_KEYS)}")
-        (changes if group == "scene" else groups.setdefault(group, {}))[name] = value
+        if group == "scene":
+            changes[name] = value
+        else:
+            model[key] = value
     if "vx" in changes:
         scene = scene.with_vx(changes["vx"])
     scene = dataclasses.replace(scene, **{k: v for k, v in changes.items() if k not in ("vx", "t_end")})
     if "t_end" in changes:
         scene = scene.truncated(changes["t_end"])
-    return params.replace(**groups), scene
+    return params.with_settings(model, KEYS), scene
 
 
 # ------------------------------------------------------------------------------- execution

@@ -14,10 +14,10 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from ...analysis import validation
-from ...params import ModelParams, _is_number
+from ...params import ModelParams, _is_number, flat_settings
 from ...presets import DEFAULT, PRESETS, preset
 from ...scene import Scene, paper
-from ..study import _flat, _Source
+from ..study import _Source
 
 SAMPLERS = ("tpe", "random")
 SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "confirm_each", "joint", "batch",
@@ -179,27 +179,13 @@ def expand(readings: dict[str, dict[str, Any]], values: dict[str, Any]) -> dict[
 
 def apply(params: ModelParams, settings: dict[str, Any]) -> ModelParams:
     """``params`` with GROUP.FIELD settings (ValueError naming a bad group, field or value)."""
-    groups: dict[str, dict[str, Any]] = {}
-    for key, value in settings.items():
-        group, dot, name = key.partition(".")
-        if not (dot and group and name) or "." in name:
-            raise ValueError(f"{key} = {value!r} is invalid: keys are GROUP.FIELD of the model "
-                             f"parameters (e.g. adhesion.f_shear)")
-        groups.setdefault(group, {})[name] = value
-    return params.replace(**groups)
+    return params.with_settings(settings)
 
 
 def _entries(src: _Source, name: str) -> dict[str, Any]:
     """[space]'s GROUP.FIELD entries, written as ``"group.field" = …`` or ``group.field = …``
     (TOML nests the latter); a table value is a range, not a further level."""
-    groups = {f.name for f in dataclasses.fields(ModelParams)}
-    out = {}
-    for key, value in src.table(name).items():
-        if "." not in key and isinstance(value, dict) and key in groups:
-            out.update({f"{key}.{field_}": v for field_, v in value.items()})
-        else:
-            out[key] = value
-    return out
+    return flat_settings(src.table(name), {f.name for f in dataclasses.fields(ModelParams)})
 
 
 def _check_key(src: _Source, key: str, value: Any) -> None:
@@ -301,7 +287,7 @@ def _protocol(src: _Source, name: str, defaults: dict[str, Any]) -> Protocol:
         src.fail("fields", d["fields"], "must be true or false")
     if not isinstance(d["set"], dict):
         src.fail("set", d["set"], "must be a table of GROUP.FIELD = value")
-    settings = _flat(d["set"])
+    settings = flat_settings(d["set"])
     for k, v in settings.items():
         _check_key(src, k, v)
     return Protocol(name, float(d["t_end"]), tuple(float(p) for p in loads), d["precision"],
@@ -343,7 +329,7 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
     n_trials = _count(src, head, "trials", 100, 1)
     n_top = _count(src, head, "confirm", 3, 0)
     batch = _count(src, head, "batch", 2, 1)
-    fixed = _flat(src.table("set"))
+    fixed = flat_settings(src.table("set"))
     raw = _entries(src, "space")
     base = preset(name)
     for key, value in fixed.items():
@@ -417,7 +403,7 @@ def _readings(src: _Source, base: ModelParams, fixed: dict[str, Any]) -> dict[st
     for name, entries in src.table("readings").items():
         if not isinstance(entries, dict) or not entries:
             src.fail(name, entries, "a reading is a table [readings.NAME] of GROUP.FIELD = value")
-        settings = _flat(entries)
+        settings = flat_settings(entries)
         for key, value in settings.items():
             _check_key(src, key, value)
             if key in fixed:
@@ -447,7 +433,7 @@ def _points(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequen
         if not isinstance(name, str) or not name or name in names:
             src.fail("name", name, "each [[points]] needs its own name (a non-empty string)", k)
         names.add(name)
-        values = _flat({key: v for key, v in entry.items() if key != "name"})
+        values = flat_settings({key: v for key, v in entry.items() if key != "name"})
         keys = [d.key for d in dims]
         for key, value in values.items():
             if key not in keys:
