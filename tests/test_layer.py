@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import cases
 import numpy as np
 import pytest
 
@@ -119,22 +120,11 @@ def test_load_at_interpolates_a_power_law_exactly():
     assert np.isnan(layer.load_at(contacts, [0.5, 5.0])).all()
 
 
-def _script():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "scripts" / "indentation.py"
-    spec = importlib.util.spec_from_file_location("indentation_script", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.mechanics
 def test_the_modulus_fit_recovers_a_scaled_layer_and_its_surface():
     """A model twice as stiff as the layer with its surface put 0.4 above the layer's is read
     as c = 2, δ0 = 0.4 with no residual; a model of another shape leaves one."""
-    script = _script()
+    script = cases.script("indentation")
     depths = np.linspace(0.05, 8.0, 800)
     fe = [layer.Contact(depth=d, load=d**1.5, half_width=0.0, extent=0.0, x=np.zeros(1),
                         forces=np.zeros(1)) for d in depths]

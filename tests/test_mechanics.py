@@ -1,10 +1,9 @@
 """The slab's elastic constants (taichi_adhesion/analysis/mechanics.py, issue 22 item 1)."""
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 
+import cases
 import numpy as np
 import pytest
 
@@ -13,8 +12,6 @@ from taichi_adhesion.analysis import mechanics as m
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.presets import preset
-
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "mechanics.py"
 
 EXACT = 1e-12
 """The Born sum of first-shell springs: a few terms in double precision."""
@@ -166,20 +163,13 @@ def test_the_spring_lattice_s_dispersion():
     assert (cs * q) ** 2 == pytest.approx(3 * k / mass * (1 - math.cos(q / 2)), rel=EXACT)
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("mechanics_script", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.slow
 def test_a_pulse_in_the_engine_travels_at_the_born_speeds():
     """The engine's central-spring lattice (Taichi, ~10 s): c_l and c_s from a pulse's arrival
     (scripts/mechanics.py). 3 %: the 2D pulse's peak changes shape between the probes (measured
     −1.1 % and +0.4 %); a wrong modulus (K0 × 2: speeds × √2 = +41 %) is far outside it."""
     want = m.central_springs(1.0, 1.0, ModelParams().slab.mass)
-    script = _script()
+    script = cases.script("mechanics")
     cl, cs = script.pulse_speeds(script.springs(1.0), ("bonds",))
     assert cl == pytest.approx(want.longitudinal_speed, rel=0.03)
     assert cs == pytest.approx(want.shear_speed, rel=0.03)
