@@ -291,6 +291,23 @@ def test_search_scores_every_trial_and_resumes_without_redoing_any(tmp_path, sta
     assert len(stand_in.paths) == len(set(stand_in.paths))  # no run made twice
 
 
+def test_table_only_keeps_the_confirmations_it_cannot_read(tmp_path, stand_in):
+    """A fresh clone has the journal and the table, not the runs: --table-only must not
+    rewrite the table without its confirmed rows; elsewhere it writes the screening alone."""
+    space = space_file(tmp_path)
+    C.search(space, progress=False)
+    assert C.confirmed_rows(space.table) == 1
+    import shutil
+    shutil.rmtree(space.out / "confirm")
+    before = space.table.read_text()
+    with pytest.raises(ValueError, match=r"lists 1 confirmed points and only 0 have complete runs"):
+        C.calibrate(tmp_path / "space.toml", out=space.out, table=space.table, table_only=True)
+    assert space.table.read_text() == before
+    other = tmp_path / "other.md"
+    C.calibrate(tmp_path / "space.toml", out=space.out, table=other, table_only=True)
+    assert C.confirmed_rows(other) == 0 and "## Screening" in other.read_text()
+
+
 def test_a_killed_search_asks_the_interrupted_trial_again_and_reuses_its_runs(tmp_path, stand_in,
                                                                                 monkeypatch):
     space = space_file(tmp_path, trials=2, top=0)

@@ -82,7 +82,7 @@ The parts: ``space`` (the space file), ``execution`` (points and their runs), ``
 (the study, screening, confirmation), ``table`` (the markdown report), ``command`` (the whole
 search as one call, ``calibrate``; its parser is ``cli.studies``).
 """
-from .command import calibrate
+from .command import calibrate, confirmed_rows
 from .execution import (FIELD_EVERY, FIELD_SCENES, PENALTY, SLAB_FTOL, Point, Runner,
                         field_runs, make_point, point_id, point_runs, run_reusable)
 from .optuna_search import best_values, chosen_values, confirm, optuna_study, search
@@ -90,7 +90,7 @@ from .space import (CONFIRM, LISTED, PAPER_LOADS, READING, SCREEN, Dimension, Pr
                     apply, expand, load_space)
 from .table import flips, held_out, machine, pass_counts, write_table
 
-__all__ = ["calibrate", "FIELD_EVERY", "FIELD_SCENES", "PENALTY",
+__all__ = ["calibrate", "confirmed_rows", "FIELD_EVERY", "FIELD_SCENES", "PENALTY",
            "SLAB_FTOL", "Point", "Runner", "field_runs", "make_point", "point_id", "point_runs",
            "run_reusable", "best_values", "chosen_values", "confirm", "optuna_study", "search",
            "CONFIRM", "LISTED", "PAPER_LOADS", "READING", "SCREEN", "Dimension", "Protocol",

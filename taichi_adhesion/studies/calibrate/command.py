@@ -9,6 +9,17 @@ from .space import load_space
 from .table import write_table
 
 
+def confirmed_rows(table: Path) -> int:
+    """The rows of the "Confirmed" section of an existing table (0: none, or no table)."""
+    if not table.exists():
+        return 0
+    section = table.read_text().split("\n## Confirmed", 1)
+    if len(section) < 2:
+        return 0
+    body = section[1].split("\n## ", 1)[0]
+    return sum(1 for line in body.splitlines() if line.startswith("| ") and line[2:3].isdigit())
+
+
 def calibrate(space_path: str | Path, out: str | Path | None = None, table: str | Path | None = None,
               trials: int | None = None, n_confirm: int | None = None, *, command: str = "",
               table_only: bool = False, progress: bool = True) -> Path:
@@ -19,6 +30,15 @@ def calibrate(space_path: str | Path, out: str | Path | None = None, table: str 
     space = load_space(space_path, out, table, trials, n_confirm)
     if table_only:
         study = optuna_study(space)
-        return write_table(space, study, confirm(space, study, print, run=False), command)
+        confirmed = confirm(space, study, print, run=False)
+        kept = confirmed_rows(space.table)
+        if len(confirmed) < kept:
+            raise ValueError(
+                f"{space.table} lists {kept} confirmed points and only {len(confirmed)} have "
+                f"complete runs under {space.out} (the confirmations' results live in their run "
+                f"files, not in the journal): rewriting it would drop the others; run the "
+                f"confirmations (the same command without --table-only) or write the table "
+                f"elsewhere (--table OTHER.md)")
+        return write_table(space, study, confirmed, command)
     search(space, command=command, progress=progress)
     return space.table
