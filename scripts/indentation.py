@@ -2,7 +2,7 @@
 
 Writes docs/indentation.md and docs/figures/indentation.png:
 
-    python scripts/indentation.py [--out docs/indentation.md] [--threads 2] [--no-deep]
+    python scripts/indentation.py [--out docs/indentation.md] [--jobs 2] [--threads 1] [--no-deep]
 
 Per distinct slab (analysis/mechanics.py's ``slabs``): the model indented quasi-statically
 without adhesion (studies/indentation.py: the ball held at each depth above the slab's middle,
@@ -19,9 +19,11 @@ from __future__ import annotations
 import argparse
 import datetime
 import math
+import multiprocessing
 import os
 import platform
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -187,17 +189,25 @@ def cases(deep: bool) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "indentation.md")
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="processes, one slab each (default 2)")
+    ap.add_argument("--threads", type=int, default=1, help="Taichi threads per process")
     ap.add_argument("--no-deep", action="store_true", help="skip the deep slab's Hertz check")
     args = ap.parse_args()
     t0 = time.time()
     results, table, fits = {}, [], []
-    for names, (p, depths, walls) in cases(not args.no_deep).items():
-        print(f"[indentation] {names}: depths {', '.join(f'{d:g}' for d in depths)}", flush=True)
-        r = measure(p, depths, walls, args.threads)
-        results[names] = (p, r)
-        table += rows(names, p, r)
-        fits += fit_rows(names, r)
+    todo = cases(not args.no_deep)
+    spawn = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=args.jobs, mp_context=spawn) as pool:
+        futures = {names: pool.submit(measure, p, depths, walls, args.threads)
+                   for names, (p, depths, walls) in todo.items()}
+        for names, future in futures.items():
+            p = todo[names][0]
+            r = future.result()
+            print(f"[indentation] {names}: done ({time.time() - t0:.0f} s)", flush=True)
+            results[names] = (p, r)
+            table += rows(names, p, r)
+            fits += fit_rows(names, r)
     figure_path = args.out.parent / "figures" / "indentation.png"
     figure_path.parent.mkdir(parents=True, exist_ok=True)
     figure(results, figure_path)
