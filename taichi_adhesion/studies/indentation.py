@@ -1,7 +1,7 @@
 """Quasi-static indentation of the model's slab without adhesion (issue 22 item 2): the ball
 held at a sequence of depths above the slab's middle, the slab minimised (FIRE, the engine's
 ``Simulation.minimise``) at each, and the load and contact half-width read from the Eq. 6
-forces. Compared with the continuum layer of analysis/layer.py by scripts/mechanics.py.
+forces. Compared with the continuum layer of analysis/layer.py by scripts/indentation.py.
 """
 from __future__ import annotations
 
@@ -30,9 +30,9 @@ class Indentation:
     """The slab's response at each depth δ (the ball's bottom below the undeformed surface at
     the middle): load P (the slab's vertical force on the ball), half-width a (analysis/layer.py's
     ``half_width`` of the automata's Eq. 6 forces), the automata the wall loads (force above
-    1 % of the largest), FIRE's steps (since the last depth) and residual force. ``surface``: the undeformed surface's
-    height (the mean top-row y within R of the middle), ``profiles``: (x − X, f_y) of the loaded
-    automata at each depth."""
+    1 % of the largest), FIRE's steps (since the last depth) and residual force. ``surface``:
+    the undeformed surface's height (the mean top-row y within R of the middle), ``profiles``:
+    (x − X, f_y) of the loaded automata at each depth."""
 
     depth: np.ndarray
     load: np.ndarray
@@ -58,7 +58,6 @@ def indent(params: ModelParams, depths, ftol: float = 1e-4, max_steps: int = 200
     its minimised state, simulate/equilibrium.py). ftol: FIRE's largest residual force (1e-4:
     ≲ 1e-5 of the loads compared). Raises ``RuntimeError`` if a minimisation does not
     converge."""
-    from ..engine import Simulation
     from ..simulate.driver import _simulation
     from ..simulate.equilibrium import relaxed_slab
 
@@ -72,7 +71,7 @@ def indent(params: ModelParams, depths, ftol: float = 1e-4, max_steps: int = 200
     surface = float(x0[top & (np.abs(x0[:, 0] - middle) < R), 1].mean())
     out = {k: [] for k in ("load", "half_width", "loaded", "steps", "residual")}
     profiles = []
-    sim: Simulation = _simulation(params, x0)
+    sim = _simulation(params, x0)
     with sim:
         sim.set_terms(TERMS)
         at, steps = None, 0
