@@ -85,7 +85,8 @@ class Scene:
     ball_gap: initial gap between the ball's bottom and the slab top (negative: overlap, at most
     Ball.Rrep deep: the runner refuses deeper starts, which Eq. 6 would blow up).
     record_every: steps between observable records; snapshot_every: steps between snapshots
-    of positions and velocities (0: none).
+    of positions and velocities (0: none); contact_every: steps between records of the contact
+    map, the slab's top row and the ball (0: none; docs/friction.md).
     """
 
     name: str
@@ -95,6 +96,7 @@ class Scene:
     ball_gap: float = 0.0
     record_every: int = 10
     snapshot_every: int = 250
+    contact_every: int = 0
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -108,7 +110,7 @@ class Scene:
             _fail(where, "ball_x", self.ball_x, "must be a finite number or absent")
         if not _number(self.ball_gap):
             _fail(where, "ball_gap", self.ball_gap, "must be a finite number")
-        for k, lo in (("record_every", 1), ("snapshot_every", 0)):
+        for k, lo in (("record_every", 1), ("snapshot_every", 0), ("contact_every", 0)):
             v = getattr(self, k)
             if not (isinstance(v, int) and not isinstance(v, bool) and v >= lo):
                 _fail(where, k, v, f"must be an integer >= {lo}")

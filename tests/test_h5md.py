@@ -262,7 +262,8 @@ def kill_at(owner, name, call, after):
 
 
 with h5md.RunWriter(path, n_particles=N, box=[[-1.0, 0.0], [9.0, 4.0]], parameters={"N": N},
-                    metadata={"creator_version": "test"}, observables={"Fx": (), "ball": (2,)}) as w:
+                    metadata={"creator_version": "test"}, observables={"Fx": (), "ball": (2,)},
+                    contact=[1, 3] if mode == "loop" else None) as w:
     for k in range(10 ** 6):
         if mode != "loop" and k == 3:  # e.g. "write:2" or "flush:1": die inside record 3
             what, call = mode.split(":")
@@ -273,6 +274,9 @@ with h5md.RunWriter(path, n_particles=N, box=[[-1.0, 0.0], [9.0, 4.0]], paramete
         w.write_observables(10 * k, 0.5 * k, {"Fx": float(k), "ball": [k, -k]})
         if mode == "loop" and k %% 2 == 0:
             w.write_snapshot(10 * k, 0.5 * k, position=positions(k), velocity=-positions(k))
+        if mode == "loop":
+            w.write_contact(10 * k, 0.5 * k, position=positions(k)[[1, 3]], velocity=-positions(k)[[1, 3]],
+                            attached=np.array([k %% 2, 1], np.int8), ball=[k, 2.0])
         if k == 5:
             print("READY", flush=True)
         time.sleep(0.002)
@@ -465,6 +469,43 @@ def test_append_history_copies_the_records_up_to_a_step(tmp_path):
         w.append_history(old, 50)
 
 
+def test_contact_map_round_trip_history_and_errors(tmp_path):
+    """The contact map: its automata and records read back, an H5MD observables subgroup
+    sharing one step and time; copied by append_history; bad automata and a record without a
+    map refused."""
+    automata = np.array([2, 5, 6])
+
+    def record(w, k):
+        w.write_contact(10 * k, 0.5 * k, position=positions(k)[automata], velocity=-positions(k)[automata],
+                        attached=np.array([1, 0, k % 2], np.int8), ball=[0.1 * k, 3.0])
+
+    with make_writer(tmp_path / "a.h5", contact=automata) as w:
+        write_records(w, 4)
+        for k in range(6):
+            record(w, k)
+    run = open_run(tmp_path / "a.h5")
+    np.testing.assert_array_equal(run.contact_automata, automata)
+    assert set(run.contact) == {"position", "velocity", "attached", "ball"}
+    assert list(run.contact["ball"].step) == [0, 10, 20, 30, 40, 50]
+    np.testing.assert_array_equal(run.contact["velocity"].value[4], -positions(4)[automata])
+    assert run.contact["attached"].value.dtype == np.int8 and "contact" not in run.observables
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        addr = {h5py.h5o.get_info(f[f"taichi_adhesion/contact/{n}/step"].id).addr for n in run.contact}
+        assert len(addr) == 1  # one step dataset, hard-linked
+    with make_writer(tmp_path / "b.h5", contact=automata) as w:
+        w.append_history(run, 30)
+        record(w, 7)
+    assert list(open_run(tmp_path / "b.h5").contact["ball"].step) == [0, 10, 20, 30, 70]
+    with make_writer(tmp_path / "c.h5") as w, pytest.raises(ValueError, match="has contact map; this file declares none"):
+        w.append_history(run, 30)
+    with make_writer(tmp_path / "d.h5") as w, pytest.raises(ValueError, match="without a contact map"):
+        record(w, 0)
+    assert open_run(tmp_path / "d.h5").contact == {}
+    for bad in ([], [1, 1], [0, N], [0.5]):
+        with pytest.raises(ValueError, match=r"contact = .* is invalid: must be distinct automaton indices"):
+            make_writer(tmp_path / "e.h5", contact=bad)
+
+
 def test_failure_diagnosis_is_stored_as_json(tmp_path):
     with make_writer(tmp_path / "d.h5") as w:
         w.set_status("failed", "it blew up", {"kind": "energy", "step": 120, "dt": 0.07})
@@ -531,7 +572,14 @@ def test_repair_of_a_killed_writer(tmp_path):
                     np.testing.assert_array_equal(f[f"{kind}/{name}/{part}"][()], getattr(s, part))
         addr = [h5py.h5o.get_info(f[f"observables/{n}/time"].id).addr for n in ("Fx", "ball")]
         assert addr[0] == addr[1]  # still one time dataset, hard-linked
+        contact = f["taichi_adhesion/contact"]
+        assert {len(contact[f"{n}/{part}"]) for n in killed.contact for part in ("step", "time", "value")} \
+            == {len(killed.contact["ball"])}  # the contact map cut to its committed records
     run = open_run(path)
     assert run.status == "interrupted" and "taichi-adhesion run --resume" in run.message
     check_consistent(run)
+    k = run.contact["ball"].step // 10
+    assert len(k) >= 5 and np.array_equal(k, np.arange(len(k)))
+    np.testing.assert_array_equal(run.contact["position"].value, [positions(i)[[1, 3]] for i in k])
+    np.testing.assert_array_equal(run.contact["ball"].value[:, 0], k)
     assert "left as it is" in h5md.repair(path)

@@ -31,8 +31,9 @@ DISTRIBUTIONS = {"ovito": "ovito", "ase": "ase", "MDAnalysis": "MDAnalysis", "vt
 PARAMS = preset("paper").replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
 # Three phases of 0.4 (20 steps each at dt = 0.02); a snapshot every 7 steps, which divides no
 # phase: the final state (step 60) is a snapshot of its own; times such as 35 * 0.02 =
-# 0.7000000000000001 must come out as step * dt.
-SCENE = dataclasses.replace(paper(25.0), snapshot_every=7, record_every=5, phases=(
+# 0.7000000000000001 must come out as step * dt. A contact map every 3 steps: the readers
+# must open a file that has one.
+SCENE = dataclasses.replace(paper(25.0), snapshot_every=7, record_every=5, contact_every=3, phases=(
     Phase("relax", 0.4), Phase("load", 0.4, "load"), Phase("pull", 0.4, "pull", vx=1.0)))
 STEPS = [0, 7, 14, 21, 28, 35, 42, 49, 56, 60]
 

@@ -66,3 +66,54 @@ def test_a_user_writer_is_called_on_its_trigger_and_sees_the_state(tmp_path):
         np.testing.assert_array_equal(run_with.observables[name].value, series.value)
     for name, series in run_without.snapshots.items():
         np.testing.assert_array_equal(run_with.snapshots[name].value, series.value)
+
+
+def test_the_contact_map_records_the_top_row_and_the_ball_and_changes_nothing(tmp_path):
+    """contact_every = 5: the top row's positions, velocities and attachment and the ball, at
+    every 5th step, equal to the snapshots and records at the steps they share; the rest of
+    the file as without it; resumed from a checkpoint, the same map bitwise."""
+    from taichi_adhesion.simulate.driver import resume
+
+    params = small_params(**PARAMS)
+    plain = dataclasses.replace(paper(25.0).truncated(13.0), record_every=10, snapshot_every=50)
+    scene = dataclasses.replace(plain, contact_every=5)
+    run(tmp_path / "map.h5", params, scene, progress=False, checkpoint_every=200)
+    run(tmp_path / "plain.h5", params, plain, progress=False, checkpoint_every=200)
+    with_map, without = open_run(tmp_path / "map.h5"), open_run(tmp_path / "plain.h5")
+    assert without.contact == {} and len(without.contact_automata) == 0
+    columns, rows = params.slab.columns, params.slab.rows
+    top = np.arange((rows - 1) * columns, rows * columns)  # the top row, left to right
+    np.testing.assert_array_equal(with_map.contact_automata, top)
+    np.testing.assert_array_equal(with_map.contact["position"].step, np.arange(0, 651, 5))
+    snaps = with_map.snapshots
+    for name in ("position", "velocity", "attached"):
+        shared = np.isin(with_map.contact[name].step, snaps[name].step)
+        np.testing.assert_array_equal(with_map.contact[name].value[shared],
+                                      snaps[name].value[:, top][:len(np.flatnonzero(shared))])
+    assert with_map.contact["attached"].value.dtype == np.int8
+    assert with_map.contact["attached"].value[-1].sum() > 0  # the ball holds some of the top row
+    shared = np.isin(with_map.contact["ball"].step, with_map.observables["ball_position"].step)
+    np.testing.assert_array_equal(with_map.contact["ball"].value[shared],
+                                  with_map["ball_position"][np.isin(
+                                      with_map.observables["ball_position"].step,
+                                      with_map.contact["ball"].step)])
+    for name, series in without.observables.items():
+        np.testing.assert_array_equal(with_map.observables[name].value, series.value, err_msg=name)
+
+    def stop(sim):
+        if sim.steps >= 500:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run(tmp_path / "cut.h5", params, scene, progress=False, checkpoint_every=200, observer=stop)
+    assert open_run(tmp_path / "cut.h5").checkpoint_step == 400
+    resume(tmp_path / "cut.h5", progress=False)
+    resumed = open_run(tmp_path / "cut.h5")
+    for name, series in with_map.contact.items():
+        np.testing.assert_array_equal(resumed.contact[name].step, series.step)
+        np.testing.assert_array_equal(resumed.contact[name].value, series.value)
+
+
+def test_contact_every_is_checked():
+    with pytest.raises(ValueError, match=r"contact_every = -1 is invalid: must be an integer >= 0"):
+        dataclasses.replace(paper(), contact_every=-1)

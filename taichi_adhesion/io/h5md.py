@@ -7,13 +7,19 @@ A run file is HDF5 in the H5MD 1.1 layout::
     /particles/slab/box         dimension = 2, boundary = ["none", "none"], lo; edges (2,)
     /particles/slab/<field>     step (K,), time (K,), value (K, N, 2) or (K, N) for "attached"
     /observables/<name>         step (K,), time (K,), value (K, *shape)
+    /taichi_adhesion/contact    (only with a contact map) automata (M,): the automata mapped;
+                                H5MD elements position, velocity (K, M, 2), attached (K, M),
+                                ball (K, 2), sharing one step (K,) and time (K,)
     /parameters                 the parameters dict: groups and attributes (None is "none")
     /taichi_adhesion            format; metadata (group); status, message, diagnosis (JSON);
                                 committed record counts
     /taichi_adhesion/checkpoint slot0/<name>, slot1/<name> (fixed arrays), slot_step (2,), current
 
 The snapshot fields share one ``step`` and one ``time`` dataset (HDF5 hard links, as H5MD
-allows); so do the observables.
+allows); so do the observables, and the contact map's elements (a few automata recorded
+densely, on a trigger of their own, where snapshots of all would be too large). The contact
+map lives in the package's group, not in ``/observables``: MDAnalysis's H5MD reader reads
+every observable at the index of the snapshot frame, which a map of other records breaks.
 
 The writer creates every dataset up front and then switches to HDF5 SWMR mode, in which the
 file stays consistent on disk at every moment. A record is committed in two phases: its
@@ -73,6 +79,13 @@ NONE = "none"
 UNIT = "1"
 """The H5MD ``unit`` of every dimensionful dataset: the model's reduced units (pure numbers)."""
 _UNITLESS_FIELDS = ("attached",)
+CONTACT = "contact"
+"""The contact map's subgroup of ``/observables``."""
+_CONTACT_RECORDS = "contact_records"
+_CONTACT_CHUNK = 64  # records per chunk of the contact map (M·16 bytes each)
+_SERIES = (("particles/slab", "snapshot_records"), ("observables", "observable_records"),
+           (f"{CREATOR}/{CONTACT}", _CONTACT_RECORDS))
+"""Each group of time-dependent elements and the counter of its committed records."""
 
 
 # ----------------------------------------------------------------------------------- writing
@@ -93,6 +106,8 @@ class RunWriter:
     An existing ``path`` is a FileExistsError unless ``overwrite``. ``xdmf``: the path of a
     ParaView sidecar to keep (written after every snapshot, describing the file at
     ``xdmf_target``, default ``path``: the name the file will have once complete).
+    ``contact``: the indices of the automata of a contact map (:meth:`write_contact`); None:
+    the file has none.
     """
 
     def __init__(self, path: str | os.PathLike, *, n_particles: int, box: np.ndarray,
@@ -103,7 +118,8 @@ class RunWriter:
                  checkpoint: dict[str, np.ndarray] | None = None,
                  overwrite: bool = False,
                  xdmf: str | os.PathLike | None = None,
-                 xdmf_target: str | os.PathLike | None = None) -> None:
+                 xdmf_target: str | os.PathLike | None = None,
+                 contact: np.ndarray | None = None) -> None:
         if isinstance(n_particles, bool) or not isinstance(n_particles, (int, np.integer)) or n_particles < 1:
             raise ValueError(f"n_particles = {n_particles!r} is invalid: must be an integer >= 1")
         box = _checked_box(box)
@@ -121,6 +137,7 @@ class RunWriter:
             raise ValueError("metadata has no 'creator_version' (needed for /h5md/creator)")
         params_tree = encode_tree(parameters, "parameters")
         metadata_tree = encode_tree(metadata, "metadata")
+        automata = None if contact is None else _checked_automata(contact, int(n_particles))
         checkpoint_layouts = {_checked_name(name, "checkpoint array"): (np.shape(a), np.asarray(a).dtype)
                               for name, a in (checkpoint or {}).items()}
 
@@ -156,6 +173,8 @@ class RunWriter:
                                           observable_layouts, app.create_dataset(
                                               "observable_records", data=0, dtype=np.int64),
                                           "observable", chunk_records=_CHUNK_RECORDS, compress={})
+            self._contact = None if automata is None else _contact_map(
+                app, automata, _compression_options(compression))
             _write_units(f)
             f.swmr_mode = True
             if self._sidecar is not None:
@@ -180,6 +199,14 @@ class RunWriter:
         self._snapshots.append(step, time, fields)
         self._sidecar_add([(operator.index(step), float(time))])
 
+    def write_contact(self, step: int, time: float, /, **fields: np.ndarray) -> None:
+        """Append one record of the contact map: ``position``, ``velocity`` (M, 2) and
+        ``attached`` (M,) of its automata, and the ``ball`` centre (2,)."""
+        self._require_open()
+        if self._contact is None:
+            raise ValueError(f"run file {self.path} was created without a contact map")
+        self._contact.append(step, time, fields)
+
     def write_checkpoint(self, step: int, arrays: dict[str, np.ndarray]) -> None:
         """Replace the checkpoint by ``arrays`` (every declared name, of its shape), taken at
         ``step``; a writer killed meanwhile leaves the previous checkpoint readable."""
@@ -194,6 +221,11 @@ class RunWriter:
         self._require_open()
         self._observables.extend(run.observables, last_step)
         n = self._snapshots.extend(run.snapshots, last_step)
+        if (self._contact is None) != (not run.contact):
+            raise ValueError(f"{run.path} {'has' if run.contact else 'has no'} contact map; "
+                             f"this file {'declares none' if self._contact is None else 'declares one'}")
+        if self._contact is not None:
+            self._contact.extend(run.contact, last_step)
         if n:
             first = next(iter(run.snapshots.values()))
             self._sidecar_add(list(zip(first.step[:n].tolist(), first.time[:n].tolist())))
@@ -396,6 +428,28 @@ def _extensible(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: typ
                                 chunks=(chunk_records, *shape), dtype=dtype, **compress)
 
 
+def _contact_map(app: h5py.Group, automata: np.ndarray, compress: dict[str, Any]) -> _Elements:
+    """The contact map's elements in ``/taichi_adhesion/contact``, the automata it maps beside
+    them."""
+    group = app.create_group(CONTACT, track_order=True)
+    group["automata"] = automata
+    m = len(automata)
+    layouts = {"position": ((m, 2), np.float64), "velocity": ((m, 2), np.float64),
+               "attached": ((m,), np.int8), "ball": ((2,), np.float64)}
+    return _Elements(group, layouts, app.create_dataset(_CONTACT_RECORDS, data=0, dtype=np.int64),
+                     "contact field", chunk_records=_CONTACT_CHUNK, compress=compress)
+
+
+def _checked_automata(automata: np.ndarray, n: int) -> np.ndarray:
+    """The contact map's automata: distinct indices in [0, n), at least one."""
+    a = np.asarray(automata)
+    if a.ndim != 1 or not len(a) or a.dtype.kind not in "iu" or len(np.unique(a)) != len(a) \
+            or a.min() < 0 or a.max() >= n:
+        raise ValueError(f"contact = {automata!r} is invalid: must be distinct automaton indices "
+                         f"in [0, {n}), at least one")
+    return a.astype(np.int64)
+
+
 def _checked_box(box: np.ndarray) -> np.ndarray:
     box = np.asarray(box, dtype=np.float64)
     if box.shape != (2, 2) or not np.all(np.isfinite(box)) or not np.all(box[1] > box[0]):
@@ -552,6 +606,8 @@ class Run:
     snapshots: dict[str, Series]
     diagnosis: dict[str, Any]
     checkpoint_step: int | None  # the step of the committed checkpoint (None: there is none)
+    contact: dict[str, Series]   # the contact map (position, velocity, attached, ball); {}: none
+    contact_automata: np.ndarray  # the automata of the contact map (empty: none)
 
     def __getitem__(self, name: str) -> np.ndarray:
         """``run["Fx"]`` is ``run.observables["Fx"].value``."""
@@ -576,7 +632,8 @@ def open_run(path: str | os.PathLike) -> Run:
                    metadata=_read_tree(app["metadata"]), box=_read_box(f),
                    observables=_read_elements(f["observables"], int(app["observable_records"][()])),
                    snapshots=_read_elements(f["particles/slab"], int(app["snapshot_records"][()])),
-                   diagnosis=_read_diagnosis(app), checkpoint_step=_checkpoint_slot(app)[1])
+                   diagnosis=_read_diagnosis(app), checkpoint_step=_checkpoint_slot(app)[1],
+                   **_read_contact(f))
 
 
 def read_checkpoint(path: str | os.PathLike) -> tuple[int, dict[str, np.ndarray]] | None:
@@ -697,7 +754,9 @@ def repair(path: str | os.PathLike, *, force: bool = False) -> str:
         for name in src:
             src.copy(src[name], dst, name=name)  # one H5Ocopy per top-level object: hard links kept
         app = dst[CREATOR]
-        for group, counter in (("particles/slab", "snapshot_records"), ("observables", "observable_records")):
+        for group, counter in _SERIES:
+            if group not in dst:
+                continue
             elements = _elements(dst[group])
             n = _committed(elements, int(app[counter][()]))
             for element in elements.values():
@@ -755,6 +814,15 @@ def _read_elements(group: h5py.Group, n: int) -> dict[str, Series]:
     n = _committed(elements, n)
     return {name: Series(step=g["step"][:n].astype(np.int64), time=g["time"][:n].astype(np.float64),
                          value=g["value"][:n]) for name, g in elements.items()}
+
+
+def _read_contact(f: h5py.File) -> dict[str, Any]:
+    """The contact map's records and automata (empty when the file has none)."""
+    group = f[CREATOR].get(CONTACT)
+    if group is None:
+        return {"contact": {}, "contact_automata": np.zeros(0, np.int64)}
+    return {"contact": _read_elements(group, int(f[CREATOR][_CONTACT_RECORDS][()])),
+            "contact_automata": group["automata"][()]}
 
 
 def _read_tree(group: h5py.Group) -> dict[str, Any]:

@@ -34,8 +34,8 @@ from .progress import Progress
 from .provenance import metadata as provenance
 from .stability import Guard, Unstable, check_start
 from .triggers import Periodic, PhaseEnds, RunEnd
-from .writers import (LATTICE, Checkpoints, Checks, Moment, Records, Snapshots, Writer,
-                      checkpoints)
+from .writers import (LATTICE, Checkpoints, Checks, ContactMap, Moment, Records, Snapshots,
+                      Writer, checkpoints)
 
 
 class RunFailed(RuntimeError):
@@ -168,7 +168,7 @@ def _start(outs: list[Path], params: ModelParams, scenes: list[Scene], settings:
         parameters = [{"model": params.to_dict(), "scene": sc.to_dict(),
                        "reference": {"surface_y": surface_y, "top": top.tolist()},
                        "run": settings} for sc in scenes]
-        files = [_run_file(out, sim, p, metadata, cp, overwrite=overwrite)
+        files = [_run_file(out, sim, scene, p, metadata, cp, overwrite=overwrite)
                  for out, p, cp in zip(outs, parameters, checkpoints(sim, x0))]
         default = f"{scene.name} P=" + ",".join(f"{sc.load:g}" for sc in scenes)
         statuses = _execute(files, sim, params, scenes, parameters[0], x0, label or default,
@@ -211,7 +211,7 @@ def resume(path: str | Path, *, progress: bool = True, writers: Sequence[Writer]
         sim.restore(arrays)
         scratch = path.with_name(path.name + ".resuming")
         checkpoint = {**arrays, LATTICE: x0}
-        file = _run_file(scratch, sim, old.parameters, {**old.metadata, "resumed_from_step": step},
+        file = _run_file(scratch, sim, scene, old.parameters, {**old.metadata, "resumed_from_step": step},
                          checkpoint, overwrite=True, target=path)  # a scratch left by a killed resume
         file.append_history(old, step)
         file.write_checkpoint(step, checkpoint)
@@ -265,12 +265,13 @@ def _reference(params: ModelParams, stored: dict) -> Reference:
                      R=params.ball.R, dR_crit=params.adhesion.dR_crit)
 
 
-def _run_file(path: Path, sim, parameters: dict, metadata: dict,
+def _run_file(path: Path, sim, scene: Scene, parameters: dict, metadata: dict,
               checkpoint: dict[str, np.ndarray], *, overwrite: bool,
               target: Path | None = None) -> RunWriter:
     """The file of one member (``checkpoint``: one of its checkpoints, for the layout), with
-    its ParaView sidecar from the first snapshot on; ``target``: where the file will be once
-    done (a resume writes a scratch file first)."""
+    its ParaView sidecar from the first snapshot on, and a contact map of the top row if the
+    scene records one; ``target``: where the file will be once done (a resume writes a
+    scratch file first)."""
     target = Path(target or path)
     xdmf = Path(sidecar_path(target))
     if is_run_file(xdmf):  # never overwrite a run, not even with a sidecar
@@ -279,7 +280,8 @@ def _run_file(path: Path, sim, parameters: dict, metadata: dict,
     return RunWriter(path, n_particles=sim.per, box=np.stack([sim.grid.lo, sim.grid.hi]),
                      parameters=parameters, metadata=metadata, observables=OBSERVABLES,
                      snapshot_fields=SNAPSHOT_FIELDS, checkpoint=checkpoint, overwrite=overwrite,
-                     xdmf=xdmf, xdmf_target=target)
+                     xdmf=xdmf, xdmf_target=target,
+                     contact=sim.lattice.top if scene.contact_every else None)
 
 
 SNAPSHOT_FIELDS = ("position", "velocity", "attached")
@@ -309,8 +311,8 @@ def _execute(files: list[RunWriter], sim, params: ModelParams, scenes: list[Scen
 
     old_term = signal.signal(signal.SIGTERM, on_term) if _main_thread() else None
     try:
-        run_writers, checks = _writers(files, scenes[0], parameters["run"], x0, guards, observer,
-                                       writers)
+        run_writers, checks = _writers(files, scenes[0], parameters["run"], x0, sim.lattice.top,
+                                       guards, observer, writers)
         _drive(sim, scenes, _reference(params, parameters["reference"]), run_writers, checks, bar,
                fresh)
         for f in files:
@@ -360,11 +362,12 @@ def _failed_member(e: Exception, sim) -> int | None:
 
 
 def _writers(files: list[RunWriter], scene: Scene, settings: dict, x0: np.ndarray,
-             guards: list[Guard], observer: Callable[[Any], None] | None,
+             top: np.ndarray, guards: list[Guard], observer: Callable[[Any], None] | None,
              writers: Sequence[Writer]) -> tuple[list[Writer], Checks]:
     """The run's writers, called on their triggers in order: records (every ``record_every``
     steps and at each phase's end), snapshots (every ``snapshot_every`` steps and the final
-    state), the guards' checks (at each of those records, every ``guard_every`` steps and before
+    state), the contact map of the ``top`` row (every ``contact_every`` steps, if not 0), the
+    guards' checks (at each of those records, every ``guard_every`` steps and before
     every checkpoint), checkpoints (every ``checkpoint_every`` steps), then the user's
     ``writers``.
     Returns them and the checks, which also see the state a resumed run starts from."""
@@ -372,8 +375,9 @@ def _writers(files: list[RunWriter], scene: Scene, settings: dict, x0: np.ndarra
     stored = Periodic(int(settings["checkpoint_every"]))
     checks = Checks(guards, observer or (lambda sim: None),
                     Periodic(int(settings["guard_every"])) | records | stored)
+    contact = [ContactMap(files, top, Periodic(scene.contact_every))] if scene.contact_every else []
     return [Records(files, records), Snapshots(files, Periodic(scene.snapshot_every) | RunEnd()),
-            checks, Checkpoints(files, x0, stored), *writers], checks
+            *contact, checks, Checkpoints(files, x0, stored), *writers], checks
 
 
 def _drive(sim, scenes: list[Scene], ref: Reference, writers: list[Writer], checks: Checks,

@@ -1,5 +1,5 @@
-"""What a run does on its triggers: record the observables, snapshot the automata, check its
-stability, store a checkpoint, and whatever a user adds (``run(..., writers=[...])``).
+"""What a run does on its triggers: record the observables, snapshot the automata, record the
+contact map, check its stability, store a checkpoint, and whatever a user adds (``run(..., writers=[...])``).
 
 A writer is any object with a ``trigger`` (:mod:`~taichi_adhesion.simulate.triggers`) and a
 ``write(moment)`` method; the driver calls it, in the order of the run's list, at every
@@ -79,6 +79,26 @@ class Snapshots:
             rows = slice(m * per, (m + 1) * per)
             f.write_snapshot(moment.step, moment.time, position=x[rows], velocity=v[rows],
                              attached=attached[rows])
+
+
+@dataclass
+class ContactMap:
+    """The automata of the contact map (``automata``: indices into one member's slab; the
+    driver maps the top row) and the ball centre, of every member into its run file: the
+    space–time map of attachment and surface velocity (docs/friction.md)."""
+
+    files: list[RunWriter]
+    automata: np.ndarray
+    trigger: Trigger
+
+    def write(self, moment: Moment) -> None:
+        sim = moment.sim
+        x, v, attached, per = sim.positions, sim.velocities, sim.attached.astype(np.int8), sim.per
+        balls = np.reshape(sim.ball.position, (-1, 2))
+        for m, f in enumerate(self.files):
+            rows = m * per + self.automata
+            f.write_contact(moment.step, moment.time, position=x[rows], velocity=v[rows],
+                            attached=attached[rows], ball=balls[m])
 
 
 @dataclass

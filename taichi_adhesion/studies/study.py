@@ -47,7 +47,8 @@ from ..presets import DEFAULT, preset
 from ..scene import BUILTIN, Scene, _line_of, resolve, tomllib
 from ..simulate.equilibrium import SLAB_FTOL, cache_key
 
-SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
+SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every",
+              "contact_every")
 KEYS = "GROUP.FIELD (e.g. bonds.K0) or scene.KEY"
 """What a study's setting keys are, as its errors say it."""
 STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
