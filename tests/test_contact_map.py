@@ -1,0 +1,78 @@
+"""The contact map's analysis (analysis/contact_map.py) on synthetic maps of known speed,
+frequency and wavelength, with the cases that must fail; examples/speed_sweep.toml read as a
+study (every point valid, the same sliding distance, dense enough records)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from taichi_adhesion.analysis.contact_map import ContactMap, edges, travel
+
+T = np.arange(0.0, 40.0, 0.05)
+XI = np.arange(-15.0, 15.0, 0.25)
+
+
+def wave(c: float, wavelength: float = 4.0) -> np.ndarray:
+    """A square wave of attachment running at c through a contact |ξ| < 10."""
+    phase = 2 * np.pi * (XI[None, :] - c * T[:, None]) / wavelength
+    return (np.sin(phase) > 0).astype(float) * (np.abs(XI) < 10)
+
+
+@pytest.mark.parametrize("c", [-1.0, 0.4, 2.5])
+def test_travel_recovers_speed_frequency_and_wavelength(c):
+    r = travel(wave(c), T, XI)
+    assert r.speed == pytest.approx(c, rel=0.01)  # measured: 0.2 %
+    assert r.frequency == pytest.approx(abs(c) / 4.0, rel=0.02)
+    assert r.wavelength == pytest.approx(4.0, rel=0.02)
+    assert r.speed == pytest.approx(np.sign(c) * r.wavelength * r.frequency, rel=0.03)
+
+
+def test_a_standing_pattern_does_not_travel():
+    """Must fail: a pattern that breathes in place (no travel) has no speed of ±λf."""
+    breathing = (np.sin(2 * np.pi * XI[None, :] / 4.0 + 0.6 * np.sin(T[:, None])) > 0) * (np.abs(XI) < 10)
+    r = travel(breathing.astype(float), T, XI)
+    assert abs(r.speed) < 0.05 and abs(r.speed) < 0.1 * r.wavelength * r.frequency
+
+
+def test_a_still_map_and_a_pattern_too_fast_for_the_records_are_errors():
+    with pytest.raises(ValueError, match="does not change in time"):
+        travel(np.ones((len(T), len(XI))), T, XI)
+    noise = np.random.default_rng(3).normal(size=(len(T), len(XI)))
+    with pytest.raises(ValueError, match="decorrelates within one lag"):
+        travel(noise, T, XI)
+
+
+def test_edges_of_the_attached_zone_follow_the_sliding_direction():
+    rear, front = -6.0 + 0.5 * np.sin(T), 8.0 + 0.2 * np.cos(T)
+    zone = ((XI[None, :] > rear[:, None]) & (XI[None, :] < front[:, None])).astype(float)
+    m = ContactMap(T, XI, zone, np.zeros_like(zone), speed=1.0, spacing=1.0)
+    got_rear, got_front = edges(m)
+    np.testing.assert_allclose(got_rear, rear, atol=0.25)  # the grid step
+    np.testing.assert_allclose(got_front, front, atol=0.25)
+    back = edges(ContactMap(T, XI, zone, zone, speed=-1.0, spacing=1.0))
+    np.testing.assert_array_equal(back[0], got_front)  # pulled to −x: the front is on the left
+
+
+def test_the_speed_study_file_holds_the_issue_protocol():
+    """examples/speed_sweep.toml: P = 25 and −5 at 8 speeds over > 1.5 decades, each pulled
+    D = 40, records and contact-map records every max(1, floor(steps per a/V / 20)) steps, plus
+    the two checks."""
+    from taichi_adhesion.studies.study import load_study
+
+    study = load_study(Path(__file__).parents[1] / "examples" / "speed_sweep.toml")
+    sweep = [p for p in study.points if dict(p.values)["slab.columns"] == 200
+             and not (dict(p.values)["numerics.dt"] == 0.01 and dict(p.values)["scene.vx"] == 1.0)]
+    for load in (25.0, -5.0):
+        speeds = sorted(dict(p.values)["scene.vx"] for p in sweep if p.scene.load == load)
+        assert len(speeds) == 8 and np.log10(speeds[-1] / speeds[0]) >= 1.5
+    for p in study.points:
+        pull = [ph for ph in p.scene.phases if ph.ball == "pull"][-1]
+        dt = p.params.numerics.dt
+        assert pull.vx * round(pull.duration / dt) * dt == pytest.approx(40.0, abs=pull.vx * dt)  # a step
+        per_spacing = p.params.slab.spacing / (pull.vx * dt)  # steps per a/V
+        every = max(1, int(per_spacing / 20))  # the file's rule: >= 20 per a/V where dt allows
+        assert p.scene.record_every == p.scene.contact_every == every
+        assert per_spacing / every >= 17.5  # the issue asks >= 10
+    assert len(study.points) == 18
