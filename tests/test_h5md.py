@@ -501,6 +501,14 @@ def test_contact_map_round_trip_history_and_errors(tmp_path):
     with make_writer(tmp_path / "d.h5") as w, pytest.raises(ValueError, match="without a contact map"):
         record(w, 0)
     assert open_run(tmp_path / "d.h5").contact == {}
+    rng = np.random.default_rng(0)  # incompressible records
+    with RunWriter(tmp_path / "f.h5", n_particles=300, box=BOX, parameters={}, metadata=METADATA,
+                   observables={"Fx": ()}, contact=np.arange(300)) as w:
+        for k in range(400):  # 400 records of 300 automata: 4 MB of data
+            w.write_contact(k, 0.1 * k, position=rng.normal(size=(300, 2)), velocity=rng.normal(size=(300, 2)),
+                            attached=rng.integers(0, 2, 300).astype(np.int8), ball=[k, 0.0])
+    data = 400 * 300 * (16 + 16 + 1)
+    assert os.path.getsize(tmp_path / "f.h5") < 1.5 * data  # the records written in place
     for bad in ([], [1, 1], [0, N], [0.5]):
         with pytest.raises(ValueError, match=r"contact = .* is invalid: must be distinct automaton indices"):
             make_writer(tmp_path / "e.h5", contact=bad)

@@ -173,8 +173,7 @@ class RunWriter:
                                           observable_layouts, app.create_dataset(
                                               "observable_records", data=0, dtype=np.int64),
                                           "observable", chunk_records=_CHUNK_RECORDS, compress={})
-            self._contact = None if automata is None else _contact_map(
-                app, automata, _compression_options(compression))
+            self._contact = None if automata is None else _contact_map(app, automata)
             _write_units(f)
             f.swmr_mode = True
             if self._sidecar is not None:
@@ -428,16 +427,17 @@ def _extensible(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: typ
                                 chunks=(chunk_records, *shape), dtype=dtype, **compress)
 
 
-def _contact_map(app: h5py.Group, automata: np.ndarray, compress: dict[str, Any]) -> _Elements:
+def _contact_map(app: h5py.Group, automata: np.ndarray) -> _Elements:
     """The contact map's elements in ``/taichi_adhesion/contact``, the automata it maps beside
-    them."""
+    them. Uncompressed: a record is a small part of a chunk, and a compressed chunk rewritten
+    record by record takes new file space every time (the file grew to 12× its data)."""
     group = app.create_group(CONTACT, track_order=True)
     group["automata"] = automata
     m = len(automata)
     layouts = {"position": ((m, 2), np.float64), "velocity": ((m, 2), np.float64),
                "attached": ((m,), np.int8), "ball": ((2,), np.float64)}
     return _Elements(group, layouts, app.create_dataset(_CONTACT_RECORDS, data=0, dtype=np.int64),
-                     "contact field", chunk_records=_CONTACT_CHUNK, compress=compress)
+                     "contact field", chunk_records=_CONTACT_CHUNK, compress={})
 
 
 def _checked_automata(automata: np.ndarray, n: int) -> np.ndarray:
