@@ -1,6 +1,6 @@
-"""The stick–slip detector and classifier (analysis/stickslip.py) and the front speed
-(analysis/fronts.py) on synthetic signals whose answer is known, each with a case that must
-fail."""
+"""The stick–slip detector and classifier and the mean's standard error from block averages
+(analysis/stickslip.py), and the front speed (analysis/fronts.py), on synthetic signals whose
+answer is known, each with a case that must fail."""
 import numpy as np
 import pytest
 
@@ -107,6 +107,54 @@ def test_bad_input_is_refused():
         ss.analyse(np.r_[T[:10], T[11:]], np.r_[CLEAN[:10], CLEAN[11:]], V, A)
     with pytest.raises(ValueError, match="non-zero"):
         ss.analyse(T, CLEAN, 0.0, A)
+
+
+# --- the mean's standard error from block averages ----------------------------------------------
+PHI = 0.9  # AR(1): τ_int = (1 + φ)/(2(1 − φ)) = 9.5; the naive σ/√N is √(2τ_int) ≈ 4.4× too small
+
+
+def ar1(phi: float, n: int, seed: int) -> np.ndarray:
+    """x[i] = φ·x[i−1] + ε[i], ε unit Gaussian, stationary from the first sample."""
+    e = np.random.default_rng(seed).normal(size=n)
+    x = np.empty(n)
+    x[0] = e[0] / np.sqrt(1.0 - phi ** 2)
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + e[i]
+    return x
+
+
+def ar1_error(phi: float, n: int) -> float:
+    """The exact standard deviation of the mean of n stationary AR(1) samples."""
+    correlations = (1 + phi) / (1 - phi) - 2 * phi * (1 - phi ** n) / (n * (1 - phi) ** 2)
+    return float(np.sqrt(correlations / ((1 - phi ** 2) * n)))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_blocked_error_of_correlated_noise_is_right_and_the_naive_one_is_not(seed):
+    """2^16 samples: the optimal block is 512 (128 blocks), so the estimate scatters by
+    1/√254 ≈ 6 % (300 draws: mean 0.99, σ 0.06 of the true error): 20 % is over 3σ. The
+    must-fail case: the naive σ/√N, 0.23 of it."""
+    n = 2 ** 16
+    x = ar1(PHI, n, seed)
+    truth = ar1_error(PHI, n)
+    assert ss.standard_error(x) == pytest.approx(truth, rel=0.2)
+    naive = np.std(x, ddof=1) / np.sqrt(n)
+    assert naive != pytest.approx(truth, rel=0.2) and naive < 0.3 * truth
+
+
+def test_the_blocked_error_of_white_noise_and_of_a_constant():
+    """4000 samples: the block of 32 (125 blocks) scatters by 6 %, as the AR(1)'s."""
+    assert ss.standard_error(noise(1.0, 3)) == pytest.approx(1 / np.sqrt(len(T)), rel=0.2)
+    assert ss.standard_error(np.full(100, 2.0)) == 0.0
+
+
+def test_a_series_too_short_for_its_correlation_has_no_error():
+    """Must fail: 256 samples of τ_int ≈ 100 (φ = 0.99) hold no plateau: the largest block's
+    s_B is far below the truth, and no block meets the criterion: NaN."""
+    x = ar1(0.99, 256, 0)
+    assert ss.blocked_errors(x)[-1] < 0.5 * ar1_error(0.99, 256)
+    assert np.isnan(ss.standard_error(x))
+    assert np.isnan(ss.standard_error(np.ones(ss.MIN_BLOCKS - 1)))
 
 
 # --- fronts -----------------------------------------------------------------------------------

@@ -13,6 +13,16 @@ fall every n spacings), or when it lies in a run of 2 … LATTICE_EVENTS consecu
 add up to a within that tolerance (several falls per spacing); the other intervals are
 stick–slip. Classes: *steady* — fewer than ``min_events`` stick–slip intervals; *periodic*
 — their coefficient of variation below ``cv_periodic``; *irregular* — otherwise.
+
+The mean friction's standard error (:func:`standard_error`) is the blocking transformation of
+Flyvbjerg & Petersen (J. Chem. Phys. 91, 461, 1989): the means of blocks of B = 1, 2, 4, …
+consecutive samples and, at each B, the naive standard error of those means, s_B =
+std(block means)/√(blocks). s_B grows with B until the blocks are longer than the correlation,
+then stays on a plateau, (s_B/s_1)² → 2τ_int. It is read at the optimal block of Lee, Drummond
+& Needs (Phys. Rev. B 83, 245105, 2011): the smallest B with B³ > 2N·(s_B/s_1)⁴, which balances
+the blocks' bias (∝ τ_int/B) against the scatter of s_B (relative 1/√(2(N/B − 1))); only B
+with at least MIN_BLOCKS blocks count. A series too short or too correlated for any of them to
+meet it has no standard error: NaN.
 """
 from __future__ import annotations
 
@@ -65,6 +75,12 @@ WASHBOARD_HARMONICS = 3
 
 MIN_SAMPLES_PER_SPACING = 10
 """Records per a/V below which the washboard is not resolved (the issue's density)."""
+
+MIN_BLOCKS = 8
+"""The fewest blocks at which :func:`standard_error` reads s_B: with fewer it scatters by more
+than 1/√14 ≈ 27 %, and a low draw meets the criterion early in a series too short for its
+correlation (AR(1) of τ_int = 9.5, 1000 samples, 300 draws: at 4 blocks as low as 0.35 of the
+true error; at 8, NaN in 86 % of the draws and at least 0.49 in the others)."""
 
 
 @dataclass(frozen=True)
@@ -296,6 +312,32 @@ def sensitivity(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
     """The classification at each factor of the thresholds: {0.5: ..., 1.0: ..., 2.0: ...}."""
     return {k: analyse(t, force, v, spacing, thresholds.scaled(k), noise).classification
             for k in factors}
+
+
+def blocked_errors(x: np.ndarray) -> np.ndarray:
+    """s_B, the naive standard error of the means of blocks of B samples, for B = 1, 2, 4, …
+    while there are at least MIN_BLOCKS blocks (a tail shorter than B is left out)."""
+    x = np.asarray(x, dtype=np.float64)
+    out, size = [], 1
+    while len(x) // size >= MIN_BLOCKS:
+        n = len(x) // size
+        means = x[:n * size].reshape(n, size).mean(axis=1)
+        out.append(np.std(means, ddof=1) / np.sqrt(n))
+        size *= 2
+    return np.array(out)
+
+
+def standard_error(x: np.ndarray) -> float:
+    """The standard error of the mean of the correlated series ``x`` at the optimal block
+    (module docstring); 0 for a constant series, NaN where no block meets the criterion."""
+    s = blocked_errors(x)
+    if not len(s):
+        return float("nan")
+    if s[0] == 0:
+        return 0.0
+    sizes = 2.0 ** np.arange(len(s))
+    ok = np.flatnonzero(sizes ** 3 > 2.0 * len(x) * (s / s[0]) ** 4)
+    return float(s[ok[0]]) if len(ok) else float("nan")
 
 
 def friction_signal(run: Run, skip: float = 0.0) -> tuple[np.ndarray, np.ndarray, float, float]:
