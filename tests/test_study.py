@@ -1,5 +1,6 @@
 """Parameter studies: a 2×2 grid on a 2-worker LocalCluster, resuming, a worker killed
-mid-run, the sequential fallback without Dask (with a failing point), bad study files."""
+mid-run, the sequential fallback without Dask (with a failing point), bad study files, the
+summary's stick–slip columns."""
 import argparse
 import csv
 import math
@@ -10,12 +11,15 @@ import sys
 import threading
 
 import h5py
+import numpy as np
 import pytest
 
+from taichi_adhesion.analysis import stickslip
 from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.cli.studies import cmd_study, register_study
 from taichi_adhesion.cli.studies import main as cli_main
-from taichi_adhesion.studies.study import load_study, run_study
+from taichi_adhesion.studies.study import (COLUMNS, FRICTION_COLUMNS, TEXT_COLUMNS, load_study,
+                                           run_study, summary_rows)
 
 SCENE = """[scene]
 name = "short"
@@ -58,10 +62,11 @@ def slab_cache(tmp_path_factory):
         yield
 
 
-def study_file(tmp_path, body, pull=1.6, name="s.toml"):
+def study_file(tmp_path, body, pull=1.6, name="s.toml", head=""):
+    """``head``: more [study] keys, from line 4."""
     (tmp_path / "scene.toml").write_text(SCENE.format(pull=pull))
     path = tmp_path / name
-    path.write_text('[study]\nscene = "scene.toml"\nwindow = 1.0\n' + SMALL + body)
+    path.write_text('[study]\nscene = "scene.toml"\nwindow = 1.0\n' + head + SMALL + body)
     return path
 
 
@@ -230,3 +235,116 @@ def test_register_adds_the_study_subcommand():
     args = parser.parse_args(["study", "s.toml", "--workers", "3", "--set", "bonds.K0=10"])
     assert args.handler is cmd_study and args.workers == 3
     assert args.settings == [("bonds", "K0", 10)]
+
+
+# --- the stick–slip columns -------------------------------------------------------------------
+VX, PULL = 2.0, 4.0  # the pull phase from t = 2.4 to 6.4, a record every 0.04: 12.5 per a/V
+
+
+@pytest.fixture(scope="module")
+def pulled(tmp_path_factory, slab_cache, taichi_runtime):
+    """A study of two points run in this process (without Dask): the scene cut before its
+    pull phase, and whole; slide_skip = 1 (0.5 in time at Vx = 2)."""
+    tmp_path = tmp_path_factory.mktemp("pulled")
+    path = study_file(tmp_path, f'"scene.vx" = {VX}\n"scene.record_every" = 2\n\n'
+                                '[[points]]\nscene.t_end = 2.4\n\n[[points]]\nscene.t_end = 6.4\n',
+                      pull=PULL, head="slide_skip = 1.0\n")
+    study = load_study(path)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(sys.modules, "distributed", None)
+        rows = run_study(study, threads=taichi_runtime.threads, progress=False)
+    return study, rows
+
+
+def test_the_summary_has_the_stick_slip_analysis_of_the_last_pull(pulled):
+    """The columns are stickslip's on the same run, over the pull phase from slide_skip / Vx
+    after its start; summary.h5 holds numbers as floats and text as strings."""
+    study, rows = pulled
+    header = list(read_csv(study.out / "summary.csv")[0])
+    assert header == ["scene.t_end", *COLUMNS]
+    assert header[header.index("detached") + 1:header.index("status")] == list(FRICTION_COLUMNS)
+    row = read_csv(study.out / "summary.csv")[1]
+    assert row["status"] == "complete" and row["error"] == "" and row["regime"] in \
+        ("steady", "periodic", "irregular")
+    run = open_run(study.out / row["file"])
+    t, f, v, a = stickslip.friction_signal(run, skip=1.0 / VX)
+    assert 2.4 + 1.0 / VX <= t[0] + 1e-9 < 2.4 + 1.0 / VX + 0.04 and v == VX
+    r = stickslip.analyse(t, f, v, a)
+    other = stickslip.sensitivity(t, f, v, a)
+    expected = {"friction": np.mean(f), "friction_std": np.std(f, ddof=1),
+                "friction_sem": stickslip.standard_error(f), "regime": r.classification,
+                "regime_x0.5": other[0.5], "regime_x2": other[2.0],
+                "ss_events": len(r.stick_slip_intervals), "lattice_events": r.lattice.sum(),
+                "ss_period": r.period, "ss_cv": r.cv, "drop_median": r.drop_median,
+                "peak_frequency": r.peak_frequency, "peak_fraction": r.peak_fraction,
+                "washboard_fraction": sum(w.power_fraction for w in r.washboard),
+                "resolved": "yes"}
+    assert set(expected) == set(FRICTION_COLUMNS)
+    for c, value in expected.items():
+        if c in TEXT_COLUMNS:
+            assert row[c] == value, c
+        else:
+            assert float(row[c]) == pytest.approx(value, nan_ok=True), c
+    for c in ("friction", "friction_std", "peak_frequency", "peak_fraction", "washboard_fraction"):
+        assert math.isfinite(float(row[c])), c
+    assert float(row["friction"]) > 0 and 0 < float(row["washboard_fraction"]) <= 1
+    assert int(row["ss_events"]) + int(row["lattice_events"]) == len(r.intervals)
+    with h5py.File(study.out / "summary.h5", "r") as h5:
+        for c in FRICTION_COLUMNS:
+            if c in TEXT_COLUMNS:
+                assert [s.decode() for s in h5[c][()]] == ["", row[c]], c
+            else:
+                assert h5[c].dtype == np.float64 and math.isnan(h5[c][0]), c
+                assert h5[c][1] == pytest.approx(float(row[c]), nan_ok=True), c
+
+
+def test_a_scene_without_a_pull_phase_has_no_stick_slip_columns(pulled):
+    """The point cut before the pull: its other columns filled, these NaN and ''."""
+    study, rows = pulled
+    row = rows[0]
+    assert row["status"] == "complete" and row["error"] == "" and math.isfinite(row["Fx"])
+    assert stickslip.last_pull(open_run(study.out / row["file"])) is None
+    for c in FRICTION_COLUMNS:
+        assert (row[c] == "") if c in TEXT_COLUMNS else math.isnan(row[c]), c
+
+
+def test_slide_skip_sets_the_span(pulled):
+    """The same runs summarised at slide_skip = 3 (1.5 in time): the friction of that span;
+    at 8 (in time 4, the whole pull) too few records are left: NaN, no error."""
+    study, rows = pulled
+    run = open_run(study.out / rows[1]["file"])
+
+    def summary(skip):
+        path = study.source.with_name(f"skip{skip}.toml")  # beside the scene file
+        text = study.source.read_text()
+        path.write_text(text.replace("slide_skip = 1.0", f"slide_skip = {skip}"))
+        return summary_rows(load_study(path, out=study.out))[1]
+
+    later = summary(3.0)
+    t, f, _, _ = stickslip.friction_signal(run, skip=3.0 / VX)
+    assert later["friction"] == pytest.approx(np.mean(f)) != rows[1]["friction"]
+    assert len(t) < len(stickslip.friction_signal(run, skip=1.0 / VX)[0])
+    past = summary(8.0)
+    assert past["error"] == "" and math.isfinite(past["Fx"]) and math.isnan(past["friction"])
+    assert past["regime"] == ""
+
+
+def test_a_failing_analysis_keeps_the_row(pulled, monkeypatch):
+    """The row keeps its other columns, and says why in ``error``."""
+    study, _ = pulled
+
+    def fail(*args, **kwargs):
+        raise ValueError("no analysis")
+
+    monkeypatch.setattr(stickslip, "analyse", fail)
+    row = summary_rows(study)[1]
+    assert row["status"] == "complete" and math.isfinite(row["Fx"]) and math.isnan(row["friction"])
+    assert row["error"] == "ValueError: no analysis"
+
+
+@pytest.mark.parametrize("value", ["-1", "inf", "nan", "'far'", "true"])
+def test_a_bad_slide_skip_names_the_line(tmp_path, value):
+    path = study_file(tmp_path, "[grid]\nscene.load = [1]\n", head=f"slide_skip = {value}\n")
+    with pytest.raises(ValueError, match=r"s.toml:4: slide_skip = .* is invalid: must be a finite "
+                                         r"number >= 0"):
+        load_study(path)

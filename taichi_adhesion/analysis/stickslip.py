@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..io.h5md import Run
-from .runs import phases
+from .runs import PhaseSpan, phases
 
 DROP_SIGMAS = 8.0
 """An event's fall exceeds this many noise standard deviations. White Gaussian noise passes
@@ -75,6 +75,9 @@ WASHBOARD_HARMONICS = 3
 
 MIN_SAMPLES_PER_SPACING = 10
 """Records per a/V below which the washboard is not resolved (the issue's density)."""
+
+MIN_RECORDS = 8
+"""The fewest records :func:`analyse` takes."""
 
 MIN_BLOCKS = 8
 """The fewest blocks at which :func:`standard_error` reads s_B: with fewer it scatters by more
@@ -261,9 +264,9 @@ def _washboard(t: np.ndarray, f: np.ndarray, v: float, spacing: float,
 
 def _uniform(t: np.ndarray, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     t, force = np.asarray(t, dtype=np.float64), np.asarray(force, dtype=np.float64)
-    if t.ndim != 1 or t.shape != force.shape or len(t) < 8:
-        raise ValueError(f"t and force must be 1-D of one length >= 8, got {t.shape}, "
-                         f"{force.shape}")
+    if t.ndim != 1 or t.shape != force.shape or len(t) < MIN_RECORDS:
+        raise ValueError(f"t and force must be 1-D of one length >= {MIN_RECORDS}, got "
+                         f"{t.shape}, {force.shape}")
     dt = np.diff(t)
     if not (np.all(dt > 0) and np.ptp(dt) <= 1e-6 * np.median(dt)):
         raise ValueError("t must be uniformly sampled (one record interval)")
@@ -340,14 +343,19 @@ def standard_error(x: np.ndarray) -> float:
     return float(s[ok[0]]) if len(ok) else float("nan")
 
 
+def last_pull(run: Run) -> PhaseSpan | None:
+    """The last pull phase of a run's scene (None if it has none)."""
+    pulls = [p for p in phases(run) if p.ball == "pull"]
+    return pulls[-1] if pulls else None
+
+
 def friction_signal(run: Run, skip: float = 0.0) -> tuple[np.ndarray, np.ndarray, float, float]:
     """(t, friction, |V|, a) of a run's last pull phase from ``skip`` after its start: the
     records on the record trigger (phase ends dropped), the friction −sign(V)·Fx (the slab's
     force on the ball opposes the sliding), a the slab's spacing."""
-    pulls = [p for p in phases(run) if p.ball == "pull"]
-    if not pulls:
+    span = last_pull(run)
+    if span is None:
         raise ValueError(f"{run.path}: the scene has no pull phase")
-    span = pulls[-1]
     series = run.observables["Fx"]
     inside = (series.time >= span.start + skip - 1e-9) & (series.time <= span.end + 1e-9)
     regular = inside & (series.step % int(run.parameters["scene"]["record_every"]) == 0)

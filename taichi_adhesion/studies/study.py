@@ -8,6 +8,7 @@ A study file::
     preset = "sliding"       # paper | calibrated | sliding (default: presets.DEFAULT)
     out = "load_adhesion"    # run directory, relative to this file (default: the file's stem)
     window = 10.0            # final time window of the summary's means
+    slide_skip = 5.0         # sliding distance skipped before the stick–slip columns
     plot = ["scene.load", "ball.U0adh"]  # phase-diagram axes (default: the first two swept keys)
 
     [set]                    # fixed overrides
@@ -22,6 +23,11 @@ SCENE_KEYS (``vx``: the speed of every pull phase; ``t_end``: the scene cut ther
 runs into ``<out>/<key=value>_....h5`` (swept keys only); complete runs are reused and runs
 left by a killed worker or study resume from their last checkpoint, so a study resumes. A
 point that fails is recorded with its error and the others go on.
+
+The summary's stick–slip columns (FRICTION_COLUMNS, docs/friction.md) analyse the friction of
+each run's last pull phase from ``slide_skip`` slid into it (a time of slide_skip / |Vx|: every
+speed of a speed sweep skips the same distance); a run without a pull phase, or with too few
+records after the skip, has NaN and '' there.
 """
 from __future__ import annotations
 
@@ -35,12 +41,13 @@ import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, NamedTuple, Sequence
+from typing import Any, Callable, Iterator, NamedTuple, Sequence
 from urllib.parse import quote
 
 import numpy as np
 
-from ..io.h5md import open_run
+from ..analysis import stickslip
+from ..io.h5md import Run, open_run
 from ..io.tree import resumable, reusable
 from ..params import ModelParams, _is_number, flat_settings, split_setting
 from ..presets import DEFAULT, preset
@@ -50,10 +57,21 @@ from ..simulate.equilibrium import SLAB_FTOL, cache_key
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every")
 KEYS = "GROUP.FIELD (e.g. bonds.K0) or scene.KEY"
 """What a study's setting keys are, as its errors say it."""
-STUDY_KEYS = ("scene", "preset", "out", "window", "plot")
-COLUMNS = ("Fx", "A", "D_ind", "tau", "detached", "status", "error", "file")
+STUDY_KEYS = ("scene", "preset", "out", "window", "slide_skip", "plot")
+FRICTION_COLUMNS = ("friction", "friction_std", "friction_sem", "regime", "regime_x0.5",
+                    "regime_x2", "ss_events", "lattice_events", "ss_period", "ss_cv",
+                    "drop_median", "peak_frequency", "peak_fraction", "washboard_fraction",
+                    "resolved")
+"""The stick–slip analysis of the last pull phase from ``slide_skip`` into it: the friction's
+mean, standard deviation and mean's standard error (block averages); the classification at
+×1, ×0.5 and ×2 the thresholds; the stick–slip and the lattice's intervals; the stick–slip
+period and CV; the median drop; the spectrum's peak and the washboard lines' share of the
+power; whether the record resolves a/V (docs/friction.md)."""
+TEXT_COLUMNS = ("regime", "regime_x0.5", "regime_x2", "resolved")
+COLUMNS = ("Fx", "A", "D_ind", "tau", "detached", *FRICTION_COLUMNS, "status", "error", "file")
 """Summary columns after the swept parameters: means over the final window of the friction
-force, contact length and indentation, τ = Fx/A, whether contact was lost for the whole window."""
+force, contact length and indentation, τ = Fx/A, whether contact was lost for the whole window;
+the FRICTION_COLUMNS; the run's status and error, its file."""
 
 Setting = tuple[str, str, Any]  # (group, field, value), as cli.args.setting parses ``--set``
 
@@ -77,6 +95,7 @@ class Study:
     keys: tuple[str, ...]   # the swept parameters
     points: tuple[Point, ...]
     window: float
+    slide_skip: float       # sliding distance skipped before the stick–slip analysis
     plot_axes: tuple[str, ...]
 
     def path(self, point: Point) -> Path:
@@ -144,9 +163,9 @@ def load_study(path: str | Path, out: str | Path | None = None,
             src.fail(key, value, f"unknown key in [study]; keys are {', '.join(STUDY_KEYS)}")
         if key in ("scene", "preset", "out") and not isinstance(value, str):
             src.fail(key, value, "must be a string")
-    window = head.get("window", 10.0)
-    if not (_is_number(window) and window > 0):
-        src.fail("window", window, "must be a number > 0")
+    window = _number(src, head, "window", 10.0, lambda v: v > 0, "must be a number > 0")
+    slide_skip = _number(src, head, "slide_skip", 5.0, lambda v: math.isfinite(v) and v >= 0,
+                         "must be a finite number >= 0")
     params, scene = _base(src, head)
     fixed = {**flat_settings(src.table("set")), **{f"{g}.{f}": v for g, f, v in settings}}
     keys, combos, singles = _sweep(src)
@@ -177,7 +196,16 @@ def load_study(path: str | Path, out: str | Path | None = None,
     if not (isinstance(axes, list) and 1 <= len(axes) <= 2 and all(a in keys for a in axes)):
         src.fail("plot", axes, f"one or two of the swept keys {', '.join(keys)}")
     out = Path(out) if out is not None else src.path.parent / head.get("out", src.path.stem)
-    return Study(src.path, out, keys, tuple(points), float(window), tuple(axes))
+    return Study(src.path, out, keys, tuple(points), window, slide_skip, tuple(axes))
+
+
+def _number(src: _Source, head: dict[str, Any], key: str, default: float,
+            ok: Callable[[float], bool], allowed: str) -> float:
+    """``[study]``'s number ``key`` (``default`` if absent), refused unless ``ok``."""
+    value = head.get(key, default)
+    if not (_is_number(value) and ok(value)):
+        src.fail(key, value, allowed)
+    return float(value)
 
 
 def _base(src: _Source, head: dict[str, Any]) -> tuple[ModelParams, Scene]:
@@ -368,8 +396,35 @@ def run_study(study: Study, scheduler: str | None = None, workers: int | None = 
 
 # -------------------------------------------------------------------------------- summary
 
+_NO_FRICTION = {c: "" if c in TEXT_COLUMNS else math.nan for c in FRICTION_COLUMNS}
+
+
+def friction_columns(run: Run, slide_skip: float) -> dict[str, Any]:
+    """The FRICTION_COLUMNS of a run: its last pull phase's friction from ``slide_skip`` slid
+    into it (stickslip.friction_signal, analyse, sensitivity); NaN and '' without a pull phase
+    or with fewer than stickslip.MIN_RECORDS records after the skip."""
+    span = stickslip.last_pull(run)
+    if span is None:
+        return dict(_NO_FRICTION)
+    t, f, v, a = stickslip.friction_signal(run, slide_skip / abs(span.vx))
+    if len(t) < stickslip.MIN_RECORDS:
+        return dict(_NO_FRICTION)
+    r = stickslip.analyse(t, f, v, a)
+    other = stickslip.sensitivity(t, f, v, a, factors=(0.5, 2.0))
+    washboard = [line.power_fraction for line in r.washboard]  # none if V/a is above Nyquist
+    return {"friction": float(np.mean(f)), "friction_std": float(np.std(f, ddof=1)),
+            "friction_sem": stickslip.standard_error(f), "regime": r.classification,
+            "regime_x0.5": other[0.5], "regime_x2": other[2.0],
+            "ss_events": len(r.stick_slip_intervals), "lattice_events": int(r.lattice.sum()),
+            "ss_period": r.period, "ss_cv": r.cv, "drop_median": r.drop_median,
+            "peak_frequency": r.peak_frequency, "peak_fraction": r.peak_fraction,
+            "washboard_fraction": float(sum(washboard)) if washboard else math.nan,
+            "resolved": "yes" if r.resolved else "no"}
+
+
 def summary_rows(study: Study, errors: dict[str, str] | None = None) -> list[dict[str, Any]]:
-    """One row per point, from its run file (``summary.summarise`` over the final window)."""
+    """One row per point, from its run file (``summary.summarise`` over the final window,
+    :func:`friction_columns`)."""
     from ..analysis.summary import summarise
 
     rows = []
@@ -377,8 +432,8 @@ def summary_rows(study: Study, errors: dict[str, str] | None = None) -> list[dic
         path = study.path(p)
         error = (errors or {}).get(p.name, "")
         row = {**dict(p.values), "Fx": math.nan, "A": math.nan, "D_ind": math.nan,
-               "tau": math.nan, "detached": "", "status": "failed" if error else "missing",
-               "error": error, "file": path.name}
+               "tau": math.nan, "detached": "", **_NO_FRICTION,
+               "status": "failed" if error else "missing", "error": error, "file": path.name}
         if path.exists():
             try:
                 run = open_run(path)
@@ -388,6 +443,7 @@ def summary_rows(study: Study, errors: dict[str, str] | None = None) -> list[dic
                     row.update(Fx=s.Fx_slide, A=s.A_slide, D_ind=s.D_slide,
                                tau=s.Fx_slide / s.A_slide if s.A_slide > 0 else math.nan,
                                detached="yes" if s.detached else "no")
+                    row.update(friction_columns(run, study.slide_skip))
             except (OSError, ValueError, KeyError) as e:
                 row["error"] = error or f"{type(e).__name__}: {e}"
         rows.append(row)
