@@ -13,6 +13,16 @@ fall every n spacings), or when it lies in a run of 2 … LATTICE_EVENTS consecu
 add up to a within that tolerance (several falls per spacing); the other intervals are
 stick–slip. Classes: *steady* — fewer than ``min_events`` stick–slip intervals; *periodic*
 — their coefficient of variation below ``cv_periodic``; *irregular* — otherwise.
+
+The mean friction's standard error (:func:`standard_error`) is the blocking transformation of
+Flyvbjerg & Petersen (J. Chem. Phys. 91, 461, 1989): the means of blocks of B = 1, 2, 4, …
+consecutive samples and, at each B, the naive standard error of those means, s_B =
+std(block means)/√(blocks). s_B grows with B until the blocks are longer than the correlation,
+then stays on a plateau, (s_B/s_1)² → 2τ_int. It is read at the optimal block of Lee, Drummond
+& Needs (Phys. Rev. B 83, 245105, 2011): the smallest B with B³ > 2N·(s_B/s_1)⁴, which balances
+the blocks' bias (∝ τ_int/B) against the scatter of s_B (relative 1/√(2(N/B − 1))); only B
+with at least MIN_BLOCKS blocks count. A series too short or too correlated for any of them to
+meet it has no standard error: NaN.
 """
 from __future__ import annotations
 
@@ -22,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..io.h5md import Run
-from .runs import phases
+from .runs import PhaseSpan, phases
 
 DROP_SIGMAS = 8.0
 """An event's fall exceeds this many noise standard deviations. White Gaussian noise passes
@@ -65,6 +75,15 @@ WASHBOARD_HARMONICS = 3
 
 MIN_SAMPLES_PER_SPACING = 10
 """Records per a/V below which the washboard is not resolved (the issue's density)."""
+
+MIN_RECORDS = 8
+"""The fewest records :func:`analyse` takes."""
+
+MIN_BLOCKS = 8
+"""The fewest blocks at which :func:`standard_error` reads s_B: with fewer it scatters by more
+than 1/√14 ≈ 27 %, and a low draw meets the criterion early in a series too short for its
+correlation (AR(1) of τ_int = 9.5, 1000 samples, 300 draws: at 4 blocks as low as 0.35 of the
+true error; at 8, NaN in 86 % of the draws and at least 0.49 in the others)."""
 
 
 @dataclass(frozen=True)
@@ -245,9 +264,9 @@ def _washboard(t: np.ndarray, f: np.ndarray, v: float, spacing: float,
 
 def _uniform(t: np.ndarray, force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     t, force = np.asarray(t, dtype=np.float64), np.asarray(force, dtype=np.float64)
-    if t.ndim != 1 or t.shape != force.shape or len(t) < 8:
-        raise ValueError(f"t and force must be 1-D of one length >= 8, got {t.shape}, "
-                         f"{force.shape}")
+    if t.ndim != 1 or t.shape != force.shape or len(t) < MIN_RECORDS:
+        raise ValueError(f"t and force must be 1-D of one length >= {MIN_RECORDS}, got "
+                         f"{t.shape}, {force.shape}")
     dt = np.diff(t)
     if not (np.all(dt > 0) and np.ptp(dt) <= 1e-6 * np.median(dt)):
         raise ValueError("t must be uniformly sampled (one record interval)")
@@ -298,14 +317,45 @@ def sensitivity(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
             for k in factors}
 
 
+def blocked_errors(x: np.ndarray) -> np.ndarray:
+    """s_B, the naive standard error of the means of blocks of B samples, for B = 1, 2, 4, …
+    while there are at least MIN_BLOCKS blocks (a tail shorter than B is left out)."""
+    x = np.asarray(x, dtype=np.float64)
+    out, size = [], 1
+    while len(x) // size >= MIN_BLOCKS:
+        n = len(x) // size
+        means = x[:n * size].reshape(n, size).mean(axis=1)
+        out.append(np.std(means, ddof=1) / np.sqrt(n))
+        size *= 2
+    return np.array(out)
+
+
+def standard_error(x: np.ndarray) -> float:
+    """The standard error of the mean of the correlated series ``x`` at the optimal block
+    (module docstring); 0 for a constant series, NaN where no block meets the criterion."""
+    s = blocked_errors(x)
+    if not len(s):
+        return float("nan")
+    if s[0] == 0:
+        return 0.0
+    sizes = 2.0 ** np.arange(len(s))
+    ok = np.flatnonzero(sizes ** 3 > 2.0 * len(x) * (s / s[0]) ** 4)
+    return float(s[ok[0]]) if len(ok) else float("nan")
+
+
+def last_pull(run: Run) -> PhaseSpan | None:
+    """The last pull phase of a run's scene (None if it has none)."""
+    pulls = [p for p in phases(run) if p.ball == "pull"]
+    return pulls[-1] if pulls else None
+
+
 def friction_signal(run: Run, skip: float = 0.0) -> tuple[np.ndarray, np.ndarray, float, float]:
     """(t, friction, |V|, a) of a run's last pull phase from ``skip`` after its start: the
     records on the record trigger (phase ends dropped), the friction −sign(V)·Fx (the slab's
     force on the ball opposes the sliding), a the slab's spacing."""
-    pulls = [p for p in phases(run) if p.ball == "pull"]
-    if not pulls:
+    span = last_pull(run)
+    if span is None:
         raise ValueError(f"{run.path}: the scene has no pull phase")
-    span = pulls[-1]
     series = run.observables["Fx"]
     inside = (series.time >= span.start + skip - 1e-9) & (series.time <= span.end + 1e-9)
     regular = inside & (series.step % int(run.parameters["scene"]["record_every"]) == 0)
