@@ -12,9 +12,10 @@ import pytest
 
 from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.params import ModelParams
+from taichi_adhesion.presets import preset
 from taichi_adhesion.simulate.driver import RunFailed, run
 from taichi_adhesion.scene import Phase, SceneError, indent, lift, paper
-from taichi_adhesion.simulate.stability import DT_LIMIT, Guard, Unstable
+from taichi_adhesion.simulate.stability import DT_LIMITS, Guard, Unstable, dt_limit
 from taichi_adhesion.analysis.summary import summarise
 
 SLAB = ModelParams().replace(slab={"columns": 40, "rows": 12}, ball={"R": 10.0})
@@ -32,7 +33,7 @@ def record(ke=1.0, pe=0.0, fx=0.0, fz=0.0, y=10.0, **extra):
 
 def test_guard_counts_the_work_of_the_ball():
     """Energy that the ball put in (F·ΔX) is no gain; the same rise without work is."""
-    g = Guard(n=100, mass=0.1, dt=0.02)  # tolerance 0.1 · 100 · 0.1 / 2 = 0.5 at speed 1
+    g = Guard(n=100, mass=0.1, dt=0.02, dt_limit=0.0425)  # tolerance 0.1 · 100 · 0.1 / 2 = 0.5 at speed 1
     g.check(0, 0.0, record(pe=0.0, fz=10.0, y=10.0), ("bonds",), 1.0)
     g.check(10, 0.2, record(pe=10.0, fz=10.0, y=9.0), ("bonds",), 1.0)  # W = −F·ΔX = +10
     g.check(20, 0.4, record(pe=9.0, fz=10.0, y=9.0), ("bonds",), 1.0)  # dissipation: falls
@@ -41,15 +42,24 @@ def test_guard_counts_the_work_of_the_ball():
     d = e.value.diagnosis
     assert (d.kind, d.step, d.last_good_step) == ("energy", 30, 20)
     assert "energy exploded" in d.message and "since step 20" in d.message
-    assert f"dt = 0.02 is within the measured stability limit dt = {DT_LIMIT:g}" in d.message
+    assert "dt = 0.02 is within the stability limit dt = 0.0425 measured for this slab's K0" in d.message
+    unmeasured = Guard(n=100, mass=0.1, dt=0.02).failure("energy", 30, 0.6, "energy exploded")
+    assert "no stability limit of dt is measured for this slab's K0 (K0 = 1: 0.0425, K0 = 30: 0.0275" \
+        in unmeasured.message
+
+
+def test_the_limit_is_the_one_measured_for_the_slab():
+    assert dt_limit(ModelParams()) == DT_LIMITS[1.0] == 0.0425
+    assert dt_limit(preset("sliding")) == DT_LIMITS[30.0] == 0.0275
+    assert dt_limit(ModelParams().replace(bonds={"K0": 12.0})) is None
 
 
 def test_guard_starts_anew_when_the_terms_change_and_scales_with_the_drive():
-    g = Guard(n=100, mass=0.1, dt=0.1)
+    g = Guard(n=100, mass=0.1, dt=0.1, dt_limit=0.0425)
     g.check(0, 0.0, record(pe=0.0), ("bonds",), 1.0)
     g.check(10, 1.0, record(pe=50.0), ("bonds", "plate"), 1.0)  # other terms: a new balance
     g.check(20, 2.0, record(pe=54.0), ("bonds", "plate"), 10.0)  # tolerance 50 at speed 10
-    with pytest.raises(Unstable, match=r"dt = 0.1 is above the measured stability limit.*--dt 0.02"):
+    with pytest.raises(Unstable, match=r"dt = 0.1 is above the stability limit dt = 0.0425.*--dt 0.02"):
         g.check(30, 3.0, record(pe=110.0), ("bonds", "plate"), 10.0)
 
 
@@ -105,18 +115,18 @@ def test_pulling_at_vx_10(tmp_path, preset):
 
 def test_dt_below_and_at_the_limit_is_stable(tmp_path):
     for factor in (0.5, 1.0):
-        p = THICK.replace(numerics={"dt": factor * DT_LIMIT})
+        p = THICK.replace(numerics={"dt": factor * dt_limit(THICK)})
         r = run_file(tmp_path, f"dt{factor}", p, paper().truncated(12.0))
         assert r.complete and np.isfinite(r["kinetic_energy"]).all()
 
 
 def test_dt_above_the_limit_fails_naming_dt_and_the_limit(tmp_path):
-    dt = 1.5 * DT_LIMIT
+    dt = 1.5 * dt_limit(THICK)
     out = tmp_path / "dt1.5.h5"
     with pytest.raises(RunFailed) as e:
         run(out, THICK.replace(numerics={"dt": dt}), paper().truncated(12.0), progress=False)
     message = str(e.value)
-    assert f"dt = {dt:g} is above the measured stability limit dt = {DT_LIMIT:g}" in message
+    assert f"dt = {dt:g} is above the stability limit dt = {dt_limit(THICK):g} measured for this slab's K0" in message
     assert "energy exploded" in message and "step " in message
     r = open_run(out)
     assert r.status == "failed" and r.message == message
@@ -130,6 +140,7 @@ from taichi_adhesion import runtime
 runtime.init("cpu", sys.argv[1], threads=1)
 import dataclasses
 from taichi_adhesion.params import ModelParams
+from taichi_adhesion.presets import preset
 from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.scene import indent

@@ -32,7 +32,7 @@ from .equilibrium import SLAB_FTOL, relaxed_slab
 from .observables import OBSERVABLES, Reference, measure_members
 from .progress import Progress
 from .provenance import metadata as provenance
-from .stability import Guard, Unstable, check_start
+from .stability import Guard, Unstable, check_start, dt_limit
 from .triggers import Periodic, PhaseEnds, RunEnd
 from .writers import (LATTICE, Checkpoints, Checks, ContactMap, Moment, Records, Snapshots,
                       Writer, checkpoints)
@@ -299,7 +299,7 @@ def _execute(files: list[RunWriter], sim, params: ModelParams, scenes: list[Scen
 
     fresh = paths is None
     paths = [Path(p) for p in (paths or [f.path for f in files])]
-    guards = [Guard(sim.per, params.slab.mass, sim.dt) for _ in files]
+    guards = [Guard(sim.per, params.slab.mass, sim.dt, dt_limit(params)) for _ in files]
     bar = Progress(label, scenes[0].duration, progress, t_start=_time(sim))
 
     def on_term(signum, frame):  # SIGTERM: stop like Ctrl-C

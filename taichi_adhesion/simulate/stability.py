@@ -22,10 +22,21 @@ import numpy as np
 from ..params import ModelParams
 from ..scene import Scene, SceneError
 
-DT_LIMIT = 0.0425
-"""Largest stable dt of the default model (paper preset and scene, N = 8000): measured in
-docs/model.md, section "Stability limit of dt" (0.0425 stable; 0.045 heats slowly; 0.0475 and above
-make energy within 10 time units)."""
+DT_LIMITS = {1.0: 0.0425, 30.0: 0.0275}
+"""The largest stable dt measured per bond stiffness K0, the other settings the presets':
+K0 = 1 (`paper`, `calibrated`; the paper scene, N = 8000: 0.0425 stable, 0.045 heats slowly,
+0.0475 and above make energy within 10 time units) and K0 = 30 (`sliding`, the default; pulled
+at Vx = 5.62 under P = 25 and −5: 0.0275 stable, 0.03 and above fail). docs/model.md, section
+"Stability limit of dt"."""
+
+
+def dt_limit(params: ModelParams) -> float | None:
+    """The stability limit measured for these parameters' K0 (DT_LIMITS), None if none is."""
+    return DT_LIMITS.get(float(params.bonds.K0))
+
+
+def _measured() -> str:
+    return ", ".join(f"K0 = {k:g}: {v:g}" for k, v in DT_LIMITS.items())
 
 ENERGY_TOLERANCE = 0.1
 """Allowed energy gain beyond the work done, in units of N·m·v_drive²/2."""
@@ -39,21 +50,24 @@ class Diagnosis:
     step: int
     time: float
     dt: float
-    dt_limit: float
+    dt_limit: float | None  # the limit measured for the slab's K0 (None: none is)
     last_good_step: int
     detail: str
 
     @property
     def message(self) -> str:
         where = f"step {self.step} (t = {self.time:.4g}; last good check at step {self.last_good_step})"
-        if self.dt > self.dt_limit:
-            advice = (f"dt = {self.dt:g} is above the measured stability limit dt = {self.dt_limit:g} "
-                      f"of the default model (docs/model.md, 'Stability limit of dt'): rerun with a "
-                      f"smaller dt, e.g. --dt {_suggest(self.dt_limit):g}")
+        if self.dt_limit is None:
+            advice = (f"no stability limit of dt is measured for this slab's K0 ({_measured()}; "
+                      f"docs/model.md, 'Stability limit of dt'): try --dt {_suggest(self.dt):g}")
+        elif self.dt > self.dt_limit:
+            advice = (f"dt = {self.dt:g} is above the stability limit dt = {self.dt_limit:g} "
+                      f"measured for this slab's K0 (docs/model.md, 'Stability limit of dt'): "
+                      f"rerun with a smaller dt, e.g. --dt {_suggest(self.dt_limit):g}")
         else:
-            advice = (f"dt = {self.dt:g} is within the measured stability limit dt = {self.dt_limit:g} "
-                      f"of the default model, so these parameters or this scene are stiffer or "
-                      f"faster than it: try --dt {_suggest(self.dt):g}, or check the inputs")
+            advice = (f"dt = {self.dt:g} is within the stability limit dt = {self.dt_limit:g} "
+                      f"measured for this slab's K0, so these parameters or this scene are "
+                      f"stiffer or faster than it: try --dt {_suggest(self.dt):g}, or check the inputs")
         return f"{where}: {self.detail}. {advice}"
 
     def as_dict(self) -> dict[str, Any]:
@@ -78,10 +92,11 @@ def _suggest(dt: float) -> float:
 class Guard:
     """Checks one run: call :meth:`check` every few steps with the observables of that step.
 
-    n, mass: automata and their mass (the energy scale); dt: the time step (for diagnoses).
+    n, mass: automata and their mass (the energy scale); dt: the time step and dt_limit the
+    limit measured for the slab (:func:`dt_limit`; None: none is), for diagnoses.
     """
 
-    def __init__(self, n: int, mass: float, dt: float, dt_limit: float = DT_LIMIT) -> None:
+    def __init__(self, n: int, mass: float, dt: float, dt_limit: float | None = None) -> None:
         self.n, self.mass, self.dt, self.dt_limit = n, mass, dt, dt_limit
         self.last_good_step = 0
         self._terms: tuple[str, ...] | None = None
@@ -142,7 +157,8 @@ def check_start(sim, params: ModelParams, scene: Scene) -> None:
         raise ValueError(f"the starting slab has non-finite forces on {bad.size} automata (first "
                          f"{bad[0]}, at ({x[0]:.6g}, {x[1]:.6g})): two automata on top of each "
                          f"other, where Eq. 2 and the bonds have no direction? Separate them")
-    b, m, dt = params.ball, params.slab.mass, min(params.numerics.dt, DT_LIMIT)
+    b, m = params.ball, params.slab.mass
+    dt = min(params.numerics.dt, dt_limit(params) or params.numerics.dt)
     # Every member starts from the same slab and ball: the first one speaks for all.
     ball = np.reshape(sim.ball.position, (-1, 2))[0]
     s = np.linalg.norm(sim.positions[:sim.per] - ball, axis=1) - b.R
