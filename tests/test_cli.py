@@ -208,9 +208,10 @@ def test_sweep_skips_complete_runs(env, tmp_path):
 
 def test_run_vx_sets_the_pull_speed_and_records_it(env, tmp_path):
     """`run --vx V`: every pull phase at V, in the file's scene tree and in the ball's motion;
-    friction_signal reads the speed back; a resumed run refuses it."""
+    friction_signal reads the speed back; a resumed run refuses it; `info` lists the scene's
+    contact map."""
     toml = tmp_path / "v.toml"
-    toml.write_text('[scene]\nname = "v"\nrecord_every = 2\n[[phase]]\nname = "relax"\n'
+    toml.write_text('[scene]\nname = "v"\nrecord_every = 2\ncontact_every = 3\n[[phase]]\nname = "relax"\n'
                     'duration = 0.2\n[[phase]]\nname = "pull"\nduration = 0.4\nball = "pull"\n'
                     'vx = 1.0\n')
     out = tmp_path / "v.h5"
@@ -225,6 +226,10 @@ def test_run_vx_sets_the_pull_speed_and_records_it(env, tmp_path):
     assert v == 2.5 and spacing == 1.0 and len(t) == 11 and t[0] == pytest.approx(0.2)
     res = cli(env, "run", "--resume", str(out), "--vx", "1", timeout=120)
     assert res.returncode == 2 and "--vx cannot change a resumed run" in res.stderr, res.stderr
+    info = cli(env, "info", str(out)).stdout  # the scene's contact map, every 3 steps
+    n = run.parameters["model"]["slab"]["columns"]
+    assert f"contact    attached               11 records, shape ({n},)" in info, info
+    assert f"(the top row's {n} automata and the ball)" in info
 
 
 @pytest.mark.parametrize("args,match", [

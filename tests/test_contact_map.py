@@ -40,7 +40,7 @@ def test_a_still_map_and_a_pattern_too_fast_for_the_records_are_errors():
     with pytest.raises(ValueError, match="does not change in time"):
         travel(np.ones((len(T), len(XI))), T, XI)
     noise = np.random.default_rng(3).normal(size=(len(T), len(XI)))
-    with pytest.raises(ValueError, match="decorrelates within one lag"):
+    with pytest.raises(ValueError, match="decorrelates within 1 lag"):
         travel(noise, T, XI)
 
 

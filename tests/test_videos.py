@@ -52,7 +52,7 @@ def test_make_videos_quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("videos")
     run_script("make_videos.py", "--quick", "--runs", str(runs), "--out", str(out), "--jobs", "2",
                env=env)
-    for name in ("S1_P25", "S2_P-40", "S3_P-5"):
+    for name in ("S1_P25", "S2_P-40", "S3_P-5", "V1_P25", "V2_P25"):
         path = out / f"{name}.mp4"
         assert path.stat().st_size > 100_000, path
         n, (h, w, _), meta = read_mp4(path)

@@ -13,7 +13,7 @@ The speed c of travelling patterns comes from the space–time correlation of th
 column's time mean removed: for each lag τ the shift s(τ) along ξ that maximises the
 correlation of the map with itself τ later (a parabola through the three best shifts), and
 c the least-squares slope of s(τ) through the origin over the lags where that correlation
-peak keeps at least half its zero-lag height. Independently, the frequency f is the strongest
+peak keeps at least half its zero-lag height (at least MIN_LAGS of them, else no speed). Independently, the frequency f is the strongest
 line of the temporal spectrum of the attached zone's size, the wavelength λ the strongest line
 of the spatial spectrum of the map; a travelling wave has c = ±λ·f.
 """
@@ -30,6 +30,9 @@ from .runs import phases
 PEAK_KEEP = 0.5
 """Lags are used for the speed while the correlation peak keeps this share of its zero-lag
 height: beyond, the pattern has changed too much to be followed."""
+MIN_LAGS = 5
+"""A pattern followed over fewer lags than this has no speed: its correlation has gone in a
+few records (e.g. an edge that flickers), and two or three shifts fit any line."""
 PAD = 8
 """Zero-padding factor of the spectra: their strongest line read to an eighth of a bin."""
 
@@ -133,8 +136,9 @@ def travel(field: np.ndarray, t: np.ndarray, xi: np.ndarray, size: np.ndarray | 
         lags.append(lag * dt)
         s, tau = np.asarray(shifts), np.asarray(lags)
         speed = float(s @ tau / (tau @ tau))
-    if len(lags) < 2:
-        raise ValueError("the map decorrelates within one lag: no speed can be followed")
+    if len(lags) < MIN_LAGS:
+        raise ValueError(f"the map decorrelates within {len(lags) + 1} lag(s) (fewer than "
+                         f"MIN_LAGS = {MIN_LAGS}): no speed can be followed")
     residual = s - speed * tau
     error = float(np.sqrt(residual @ residual / max(1, len(tau) - 1) / (tau @ tau)))
     return Travel(speed, error, len(tau), _strongest(a if size is None else size, dt),

@@ -273,6 +273,11 @@ def cmd_info(args) -> int:
         t = series.time
         span = f", t = {t[0]:.4g} … {t[-1]:.4g}" if len(t) else ""
         print(f"  snapshot   {name:18s} {len(t):6d} frames, shape {series.value.shape[1:]}{span}")
+    for name, series in run.contact.items():
+        t = series.time
+        span = f", t = {t[0]:.4g} … {t[-1]:.4g}" if len(t) else ""
+        print(f"  contact    {name:18s} {len(t):6d} records, shape {series.value.shape[1:]}{span} "
+              f"(the top row's {len(run.contact_automata)} automata and the ball)")
     resumable = run.status in ("running", "interrupted")
     if run.checkpoint_step is not None and resumable:  # a complete or failed run is not continued
         print(f"  checkpoint at step {run.checkpoint_step} "

@@ -1,0 +1,240 @@
+"""Figures 7–8 and docs/friction_speeds.md from the speed study (issue 23).
+
+    taichi-adhesion study examples/speed_sweep.toml      # the runs (resumes; ~30 min on 2 cores)
+    python scripts/friction_figures.py [--study examples/speed_sweep.toml] [--out docs]
+
+Figure 7: the friction stress τ = F/A (F the mean friction of the last pull phase from the
+study's slide_skip on, A the mean contact length over the same span) against log Vx, with its
+spread (standard deviation) and standard error (block averages), each point coloured by the
+stick–slip regime; and the share of the friction's power in the lattice's washboard lines.
+Figure 8: the attached state along the top row in the ball's frame at three speeds (P = 25),
+over ten spacings of sliding, with the attached zone's edges. The tables of docs/friction_speeds.md
+hold every point's numbers, the contact map's travelling patterns and the checks at dt/2 and
+with the slab twice as wide. Reads run files only (no Taichi).
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import platform
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from taichi_adhesion.analysis import contact_map as cm
+from taichi_adhesion.analysis import mechanics
+from taichi_adhesion.io.h5md import open_run
+from taichi_adhesion.studies.study import Study, load_study, summary_rows
+
+ROOT = Path(__file__).resolve().parent.parent
+REGIME_COLOURS = {"steady": "tab:blue", "periodic": "tab:orange", "irregular": "tab:red", "": "lightgrey"}
+MAP_SPEEDS = (0.1, 1.0, 5.623)
+"""Figure 8's speeds (P = 25): the slowest, the paper's and the fastest."""
+MAP_DISTANCE = 10.0
+"""Figure 8 shows this many spacings of sliding from the analysed span's start."""
+
+
+def classify(row: dict[str, Any]) -> str:
+    """'sweep', 'dt/2' or 'wide': what a point of the study is."""
+    if row["slab.columns"] != 200:
+        return "wide"
+    if row["numerics.dt"] == 0.01 and row["scene.vx"] < 3:
+        return "dt/2"
+    return "sweep"
+
+
+def measure(study: Study, row: dict[str, Any], shear_speed: float) -> dict[str, Any]:
+    """The contact map's numbers of one point: the contact length over the analysed span, the
+    attached zone's edges, and what travels through the attached and velocity maps."""
+    run = open_run(study.out / row["file"])
+    v = float(row["scene.vx"])
+    skip = study.slide_skip / v
+    m = cm.contact_map(run, skip=skip)
+    length = run.observables["contact_length"]
+    start = m.t[0]
+    a = float(np.mean(length.value[(length.time >= start) & (length.time <= m.t[-1])]))
+    rear, front = cm.edges(m)
+    out = {"A_span": a, "tau_span": row["friction"] / a, "rear": np.nanmean(rear),
+           "rear_std": np.nanstd(rear), "front": np.nanmean(front), "front_std": np.nanstd(front),
+           "map": m}
+    for name, field in (("att", m.attached), ("vx", m.vx)):
+        try:
+            tr = cm.travel(field, m.t, m.xi)
+            out.update({f"{name}_c": tr.speed / v, f"{name}_c_err": tr.speed_error / v,
+                        f"{name}_c_cs": tr.speed / shear_speed, f"{name}_lags": tr.lags,
+                        f"{name}_f": tr.frequency / v, f"{name}_lambda": tr.wavelength})
+        except ValueError as e:
+            out[f"{name}_error"] = str(e)
+    return out
+
+
+def fig7(rows: list[dict[str, Any]], path: Path) -> None:
+    fig = Figure(figsize=(10, 4.2), layout="constrained")
+    ax_tau, ax_wash = fig.subplots(1, 2, sharex=True)
+    for load, marker in ((25.0, "o"), (-5.0, "s")):
+        sel = sorted((r for r in rows if r["scene.load"] == load), key=lambda r: r["scene.vx"])
+        v = np.array([r["scene.vx"] for r in sel])
+        tau = np.array([r["tau_span"] for r in sel])
+        spread = np.array([r["friction_std"] / r["A_span"] for r in sel])
+        sem = np.array([r["friction_sem"] / r["A_span"] for r in sel])
+        ax_tau.fill_between(v, tau - spread, tau + spread, alpha=0.15, color="grey")
+        ax_tau.plot(v, tau, color="grey", lw=0.8)
+        ax_tau.errorbar(v, tau, yerr=np.nan_to_num(sem), fmt="none", ecolor="k", capsize=2)
+        for r, t in zip(sel, tau):
+            ax_tau.scatter(r["scene.vx"], t, marker=marker, s=45, zorder=3,
+                           color=REGIME_COLOURS.get(r["regime"], "lightgrey"), edgecolor="k")
+        ax_wash.plot(v, [r["washboard_fraction"] for r in sel], marker=marker, color="k",
+                     label=f"washboard share, P = {load:g}")
+        ax_wash.plot(v, [r["peak_fraction"] for r in sel], marker=marker, color="tab:green",
+                     ls="--", label=f"strongest line's share, P = {load:g}")
+        ax_tau.plot([], [], marker=marker, ls="", color="w", markeredgecolor="k", label=f"P = {load:g}")
+    for regime, colour in REGIME_COLOURS.items():
+        if regime and any(r["regime"] == regime for r in rows):
+            ax_tau.scatter([], [], color=colour, edgecolor="k", label=regime)
+    ax_tau.set(xscale="log", xlabel="$V_x$", ylabel=r"$\tau = F/A$",
+               title="(a) friction stress: mean, spread (band), standard error")
+    ax_tau.legend(fontsize="small")
+    ax_wash.set(xscale="log", xlabel="$V_x$", ylabel="share of the friction's power", ylim=(0, 1.05),
+                title="(b) the lattice's washboard lines $f = kV/a$")
+    ax_wash.legend(fontsize="small")
+    fig.savefig(path, dpi=130)
+
+
+def fig8(rows: list[dict[str, Any]], path: Path) -> None:
+    chosen = [min((r for r in rows if r["scene.load"] == 25.0), key=lambda r: abs(r["scene.vx"] - v))
+              for v in MAP_SPEEDS]
+    fig = Figure(figsize=(11, 8), layout="constrained")
+    axes = fig.subplots(len(chosen), 2, sharex=True)
+    for (ax_att, ax_vx), r in zip(axes, chosen):
+        m, v = r["map"], r["scene.vx"]
+        s = (m.t - m.t[0]) * v  # sliding distance in spacings (a = 1)
+        keep = s <= MAP_DISTANCE
+        extent = (m.xi[0], m.xi[-1], s[keep][-1], 0.0)
+        ax_att.imshow(m.attached[keep], aspect="auto", extent=extent, cmap="Greys", vmin=0, vmax=1,
+                      interpolation="nearest")
+        rear, front = cm.edges(m)
+        ax_att.plot(rear[keep], s[keep], color="tab:red", lw=0.7, label="rear edge")
+        ax_att.plot(front[keep], s[keep], color="tab:blue", lw=0.7, label="front edge")
+        ax_att.set(ylabel="sliding distance / a", title=f"attached, $V_x$ = {v:g}, P = 25")
+        ax_att.legend(fontsize="x-small", loc="lower right")
+        image = ax_vx.imshow(m.vx[keep] / v, aspect="auto", extent=extent, cmap="coolwarm",
+                             vmin=-2, vmax=2, interpolation="nearest")
+        fig.colorbar(image, ax=ax_vx, label="$v_x / V_x$")
+        c = r.get("vx_c")
+        ax_vx.set(title=f"top row's $v_x$" + (f"; pattern at {c:+.2g} $V_x$" if c is not None else ""))
+    for ax in axes[-1]:
+        ax.set_xlabel(r"$\xi = x - X_{ball}$")
+    fig.savefig(path, dpi=120)
+
+
+def fmt(x: Any, digits: int = 3) -> str:
+    if isinstance(x, str):
+        return x
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "—"
+    return f"{x:.{digits}g}"
+
+
+def checks(rows: list[dict[str, Any]]) -> list[str]:
+    """The result at Vx = 1, P = 25 against dt/2 and the slab twice as wide."""
+    base = next(r for r in rows if r["kind"] == "sweep" and r["scene.vx"] == 1.0 and r["scene.load"] == 25.0)
+    lines = ["| run | friction F | its standard error | A | τ | ΔF / √(se² + se₀²) | within 2 se |",
+             "|---|---|---|---|---|---|---|"]
+    for r in [base] + [r for r in rows if r["kind"] != "sweep"]:
+        z = (r["friction"] - base["friction"]) / math.hypot(r["friction_sem"], base["friction_sem"]) \
+            if r is not base else math.nan
+        verdict = "—" if r is base else ("yes" if abs(z) < 2 else ("no" if math.isfinite(z) else "no estimate"))
+        lines.append(f"| {dict(sweep='the sweep point', **{'dt/2': 'dt = 0.01', 'wide': '400 columns'})[r['kind']]} "
+                     f"| {fmt(r['friction'], 4)} | {fmt(r['friction_sem'])} | {fmt(r['A_span'], 4)} | "
+                     f"{fmt(r['tau_span'])} | {fmt(z)} | {verdict} |")
+    return lines
+
+
+def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: Path) -> str:
+    sweep = sorted((r for r in rows if r["kind"] == "sweep"), key=lambda r: (-r["scene.load"], r["scene.vx"]))
+    now = datetime.date.today().isoformat()
+    text = [
+        "# Friction across speeds: the speed study",
+        "",
+        f"Issue 23. Generated by `python scripts/friction_figures.py` on {now}, {platform.machine()}, "
+        f"from the runs of `taichi-adhesion study {study.source.relative_to(ROOT)}` (the default preset; "
+        "its protocol in the study file's header): edit the script, not this file. Method of the "
+        "columns: docs/friction.md.",
+        "",
+        f"![Figure 7](figures/fig7.png)",
+        "",
+        f"![Figure 8](figures/fig8.png)",
+        "",
+        "## Friction and regime per speed",
+        "",
+        f"Over the last pull phase from {study.slide_skip:g} spacings of sliding on: F the mean friction "
+        "(its standard deviation, and the standard error of the mean from block averages), A the mean "
+        "contact length, τ = F/A; the regime at ×1 (×0.5, ×2) the detector's thresholds; the stick–slip "
+        "and the lattice's intervals; the share of the friction's power in the washboard lines "
+        "f = kV/a and the strongest line's frequency in units of V/a.",
+        "",
+        "| P | Vx | F | F std | F se | A | τ | regime (×0.5, ×2) | stick–slip / lattice intervals | washboard share | strongest line / (V/a) | resolved |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in sweep:
+        text.append(f"| {r['scene.load']:g} | {r['scene.vx']:g} | {fmt(r['friction'], 4)} | "
+                    f"{fmt(r['friction_std'])} | {fmt(r['friction_sem'])} | {fmt(r['A_span'], 4)} | "
+                    f"{fmt(r['tau_span'])} | {r['regime']} ({r['regime_x0.5']}, {r['regime_x2']}) | "
+                    f"{fmt(r['ss_events'])} / {fmt(r['lattice_events'])} | {fmt(r['washboard_fraction'])} | "
+                    f"{fmt(r['peak_frequency'] / r['scene.vx'])} | {r['resolved']} |")
+    text += [
+        "",
+        "## The contact map",
+        "",
+        "The attached zone's rear and front edges (mean ± standard deviation, in ξ = x − X_ball), and "
+        "what travels through the attached map and the top row's velocity map (analysis/contact_map.py): "
+        "its speed c in the ball's frame in units of Vx (−1: fixed in the slab) and of the slab's shear-wave "
+        f"speed c_s = {shear_speed:.4g} (the Born constants, docs/mechanics.md), the lags it was followed "
+        "over, the strongest temporal line f in units of V/a and the strongest spatial line's wavelength λ.",
+        "",
+        "| P | Vx | rear edge | front edge | attached: c / Vx (lags) | f / (V/a) | λ | velocity: c / Vx | c / c_s (lags) | f / (V/a) | λ |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in sweep:
+        att = f"{fmt(r.get('att_c'))} ± {fmt(r.get('att_c_err'), 2)} ({r.get('att_lags', '—')})" \
+            if "att_c" in r else r.get("att_error", "—")
+        vel = f"{fmt(r.get('vx_c'))} ± {fmt(r.get('vx_c_err'), 2)}" if "vx_c" in r else r.get("vx_error", "—")
+        text.append(f"| {r['scene.load']:g} | {r['scene.vx']:g} | {fmt(r['rear'])} ± {fmt(r['rear_std'], 2)} | "
+                    f"{fmt(r['front'])} ± {fmt(r['front_std'], 2)} | {att} | {fmt(r.get('att_f'))} | "
+                    f"{fmt(r.get('att_lambda'))} | {vel} | {fmt(r.get('vx_c_cs'))} ({r.get('vx_lags', '—')}) | "
+                    f"{fmt(r.get('vx_f'))} | {fmt(r.get('vx_lambda'))} |")
+    text += ["", "## Checks at Vx = 1, P = 25", ""] + checks(rows) + [""]
+    out.write_text("\n".join(text))
+    return "\n".join(text)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--study", default=str(ROOT / "examples" / "speed_sweep.toml"))
+    ap.add_argument("--out", default=str(ROOT / "docs"), help="directory of the page; figures/ in it")
+    args = ap.parse_args(argv)
+    study = load_study(args.study)
+    rows = summary_rows(study)
+    missing = [r["file"] for r in rows if r["status"] != "complete"]
+    if missing:
+        raise SystemExit(f"{len(missing)} points of {study.source} are not complete (first: {missing[0]}): "
+                         f"run `taichi-adhesion study {study.source}` first")
+    params = study.points[0].params
+    shear_speed = mechanics.born(params, mechanics.equilibrium_spacing(params)).shear_speed
+    for r in rows:
+        r["kind"] = classify(r)
+        r.update(measure(study, r, shear_speed))
+    out = Path(args.out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    sweep = [r for r in rows if r["kind"] == "sweep"]
+    fig7(sweep, out / "figures" / "fig7.png")
+    fig8(sweep, out / "figures" / "fig8.png")
+    print(document(study, rows, shear_speed, out / "friction_speeds.md"))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
