@@ -26,6 +26,7 @@ from matplotlib.figure import Figure
 
 from taichi_adhesion.analysis import contact_map as cm
 from taichi_adhesion.analysis import mechanics
+from taichi_adhesion.analysis.runs import phases
 from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.studies.study import Study, load_study, summary_rows
 
@@ -35,6 +36,9 @@ MAP_SPEEDS = (0.1, 1.0, 5.623)
 """Figure 8's speeds (P = 25): the slowest, the paper's and the fastest."""
 MAP_DISTANCE = 10.0
 """Figure 8 shows this many spacings of sliding from the analysed span's start."""
+GROWTH = 1.5
+"""A contact length that rises to this many times its lowest value in the pull has grown from
+one state to another (at P = −5: from about 20 to about 43)."""
 
 
 def classify(row: dict[str, Any]) -> str:
@@ -50,6 +54,7 @@ def measure(study: Study, row: dict[str, Any], shear_speed: float) -> dict[str, 
     """The contact map's numbers of one point: the contact length over the analysed span, the
     attached zone's edges, and what travels through the attached and velocity maps."""
     run = open_run(study.out / row["file"])
+    pull = [p for p in phases(run) if p.ball == "pull"][-1]
     v = float(row["scene.vx"])
     skip = study.slide_skip / v
     m = cm.contact_map(run, skip=skip)
@@ -57,7 +62,8 @@ def measure(study: Study, row: dict[str, Any], shear_speed: float) -> dict[str, 
     start = m.t[0]
     a = float(np.mean(length.value[(length.time >= start) & (length.time <= m.t[-1])]))
     rear, front = cm.edges(m)
-    out = {"A_span": a, "tau_span": row["friction"] / a, "rear": np.nanmean(rear),
+    out = {"A_span": a, "tau_span": row["friction"] / a, **_drift(run, v, pull.start, m.t[0], m.t[-1]),
+           "rear": np.nanmean(rear),
            "rear_std": np.nanstd(rear), "front": np.nanmean(front), "front_std": np.nanstd(front),
            "map": m}
     for name, field in (("att", m.attached), ("vx", m.vx)):
@@ -71,9 +77,32 @@ def measure(study: Study, row: dict[str, Any], shear_speed: float) -> dict[str, 
     return out
 
 
+def _drift(run, v: float, pull_start: float, start: float, end: float) -> dict[str, float]:
+    """Whether the span [start, end] is one state: the contact length and the friction over its
+    first and last fifth, and the sliding distance from the pull's start at which the contact
+    length first passed half-way from its lowest to its highest value in the pull (NaN unless
+    the highest is GROWTH times the lowest: the contact grew from one state to another)."""
+    series = run.observables["contact_length"]
+    t, length, fx = series.time, series.value, run.observables["Fx"].value
+    fifth = (end - start) / 5
+    first, last = (t >= start) & (t < start + fifth), (t > end - fifth) & (t <= end)
+    pull = t >= pull_start
+    lo, hi = length[pull].min(), length[pull].max()
+    crossed = np.flatnonzero(pull & (length > 0.5 * (lo + hi)))
+    grew = hi > GROWTH * lo and len(crossed) > 0
+    return {"A_first": float(length[first].mean()), "A_last": float(length[last].mean()),
+            "F_first": float(-np.sign(v) * fx[first].mean()), "F_last": float(-np.sign(v) * fx[last].mean()),
+            "growth": float((t[crossed[0]] - pull_start) * abs(v)) if grew else math.nan}
+
+
+def _changed(r: dict[str, Any]) -> bool:
+    """The contact length changed by more than a tenth over the analysed span."""
+    return abs(r["A_last"] - r["A_first"]) > 0.1 * r["A_first"]
+
+
 def fig7(rows: list[dict[str, Any]], path: Path) -> None:
-    fig = Figure(figsize=(10, 4.2), layout="constrained")
-    ax_tau, ax_wash = fig.subplots(1, 2, sharex=True)
+    fig = Figure(figsize=(14, 4.2), layout="constrained")
+    ax_tau, ax_a, ax_wash = fig.subplots(1, 3, sharex=True)
     for load, marker in ((25.0, "o"), (-5.0, "s")):
         sel = sorted((r for r in rows if r["scene.load"] == load), key=lambda r: r["scene.vx"])
         v = np.array([r["scene.vx"] for r in sel])
@@ -84,8 +113,13 @@ def fig7(rows: list[dict[str, Any]], path: Path) -> None:
         ax_tau.plot(v, tau, color="grey", lw=0.8)
         ax_tau.errorbar(v, tau, yerr=np.nan_to_num(sem), fmt="none", ecolor="k", capsize=2)
         for r, t in zip(sel, tau):
-            ax_tau.scatter(r["scene.vx"], t, marker=marker, s=45, zorder=3,
-                           color=REGIME_COLOURS.get(r["regime"], "lightgrey"), edgecolor="k")
+            colour = REGIME_COLOURS.get(r["regime"], "lightgrey")
+            ax_tau.scatter(r["scene.vx"], t, marker=marker, s=45, zorder=3, edgecolor=colour if _changed(r) else "k",
+                           color="w" if _changed(r) else colour, linewidths=1.5)
+        ax_a.vlines(v, [r["A_first"] for r in sel], [r["A_last"] for r in sel], color="grey")
+        ax_a.plot(v, [r["A_first"] for r in sel], marker=marker, ls="", color="w", markeredgecolor="k",
+                  label=f"first fifth, P = {load:g}")
+        ax_a.plot(v, [r["A_last"] for r in sel], marker=marker, ls="", color="k", label=f"last fifth, P = {load:g}")
         ax_wash.plot(v, [r["washboard_fraction"] for r in sel], marker=marker, color="k",
                      label=f"washboard share, P = {load:g}")
         ax_wash.plot(v, [r["peak_fraction"] for r in sel], marker=marker, color="tab:green",
@@ -94,12 +128,16 @@ def fig7(rows: list[dict[str, Any]], path: Path) -> None:
     for regime, colour in REGIME_COLOURS.items():
         if regime and any(r["regime"] == regime for r in rows):
             ax_tau.scatter([], [], color=colour, edgecolor="k", label=regime)
+    ax_tau.scatter([], [], color="w", edgecolor="grey", label="contact changed in the span")
     ax_tau.set(xscale="log", xlabel="$V_x$", ylabel=r"$\tau = F/A$",
                title="(a) friction stress: mean, spread (band), standard error")
-    ax_tau.legend(fontsize="small")
+    ax_tau.legend(fontsize="x-small")
+    ax_a.set(xscale="log", xlabel="$V_x$", ylabel="contact length A",
+             title="(b) contact length over the span's first and last fifth")
+    ax_a.legend(fontsize="x-small")
     ax_wash.set(xscale="log", xlabel="$V_x$", ylabel="share of the friction's power", ylim=(0, 1.05),
-                title="(b) the lattice's washboard lines $f = kV/a$")
-    ax_wash.legend(fontsize="small")
+                title="(c) the lattice's washboard lines $f = kV/a$")
+    ax_wash.legend(fontsize="x-small")
     fig.savefig(path, dpi=130)
 
 
@@ -174,14 +212,18 @@ def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: 
         "(its standard deviation, and the standard error of the mean from block averages), A the mean "
         "contact length, τ = F/A; the regime at ×1 (×0.5, ×2) the detector's thresholds; the stick–slip "
         "and the lattice's intervals; the share of the friction's power in the washboard lines "
-        "f = kV/a and the strongest line's frequency in units of V/a.",
+        "f = kV/a and the strongest line's frequency in units of V/a. \"A first → last fifth\": the "
+        "contact length over the span's first and last fifth; \"contact grew at\": the sliding distance "
+        f"(in spacings, from the pull's start) at which the contact length first passed half-way from "
+        f"its lowest to its highest value in the pull, where the highest is {GROWTH:g}× the lowest.",
         "",
-        "| P | Vx | F | F std | F se | A | τ | regime (×0.5, ×2) | stick–slip / lattice intervals | washboard share | strongest line / (V/a) | resolved |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| P | Vx | F | F std | F se | A | A first → last fifth | contact grew at | τ | regime (×0.5, ×2) | stick–slip / lattice intervals | washboard share | strongest line / (V/a) | resolved |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in sweep:
         text.append(f"| {r['scene.load']:g} | {r['scene.vx']:g} | {fmt(r['friction'], 4)} | "
                     f"{fmt(r['friction_std'])} | {fmt(r['friction_sem'])} | {fmt(r['A_span'], 4)} | "
+                    f"{fmt(r['A_first'])} → {fmt(r['A_last'])} | {fmt(r['growth'])} | "
                     f"{fmt(r['tau_span'])} | {r['regime']} ({r['regime_x0.5']}, {r['regime_x2']}) | "
                     f"{fmt(r['ss_events'])} / {fmt(r['lattice_events'])} | {fmt(r['washboard_fraction'])} | "
                     f"{fmt(r['peak_frequency'] / r['scene.vx'])} | {r['resolved']} |")

@@ -348,3 +348,26 @@ def test_a_bad_slide_skip_names_the_line(tmp_path, value):
     with pytest.raises(ValueError, match=r"s.toml:4: slide_skip = .* is invalid: must be a finite "
                                          r"number >= 0"):
         load_study(path)
+
+
+def test_plot_by_chooses_the_keys_that_split_the_diagrams(tmp_path):
+    """Every other swept key splits the phase diagrams by default; ``plot_by = []`` (a record
+    interval set per speed, as examples/speed_sweep.toml does) draws one of every point; a key
+    that is no other swept key is refused, naming its line."""
+    from taichi_adhesion.studies.study import load_study, plot_study
+
+    def diagrams(path):
+        study = load_study(path)
+        study.out.mkdir(exist_ok=True)
+        rows = [{**dict(p.values), "Fx": -1.0 - i, "detached": "no"} for i, p in enumerate(study.points)]
+        return sorted(p.name for p in plot_study(study, rows))
+
+    points = "".join(f'[[points]]\n"scene.vx" = {v}\n"scene.load" = {P}\n"scene.record_every" = {e}\n'
+                     for v, e in ((0.5, 20), (2.0, 5)) for P in (10, 40))
+    axes = 'plot = ["scene.vx", "scene.load"]\n'
+    assert diagrams(study_file(tmp_path, points, head=axes)) == \
+        ["phase_record_every=+20.png", "phase_record_every=+5.png"]
+    assert diagrams(study_file(tmp_path, points, head=axes + "plot_by = []\n", name="one.toml")) == ["phase.png"]
+    with pytest.raises(ValueError, match=r"one.toml:5: plot_by = \['scene.vx'\] is invalid: a list of "
+                                         r"the swept keys not on the plot axes: scene.record_every"):
+        load_study(study_file(tmp_path, points, head=axes + 'plot_by = ["scene.vx"]\n', name="one.toml"))

@@ -10,6 +10,7 @@ A study file::
     window = 10.0            # final time window of the summary's means
     slide_skip = 5.0         # sliding distance skipped before the stick–slip columns
     plot = ["scene.load", "ball.U0adh"]  # phase-diagram axes (default: the first two swept keys)
+    plot_by = []             # swept keys giving a PNG per value (default: every other swept key)
 
     [set]                    # fixed overrides
     "slab.columns" = 100
@@ -58,7 +59,7 @@ SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snap
               "contact_every")
 KEYS = "GROUP.FIELD (e.g. bonds.K0) or scene.KEY"
 """What a study's setting keys are, as its errors say it."""
-STUDY_KEYS = ("scene", "preset", "out", "window", "slide_skip", "plot")
+STUDY_KEYS = ("scene", "preset", "out", "window", "slide_skip", "plot", "plot_by")
 FRICTION_COLUMNS = ("friction", "friction_std", "friction_sem", "regime", "regime_x0.5",
                     "regime_x2", "ss_events", "lattice_events", "ss_period", "ss_cv",
                     "drop_median", "peak_frequency", "peak_fraction", "washboard_fraction",
@@ -98,6 +99,7 @@ class Study:
     window: float
     slide_skip: float       # sliding distance skipped before the stick–slip analysis
     plot_axes: tuple[str, ...]
+    plot_by: tuple[str, ...]  # the swept keys that split the phase diagrams into one PNG each
 
     def path(self, point: Point) -> Path:
         return self.out / f"{point.name}.h5"
@@ -196,8 +198,12 @@ def load_study(path: str | Path, out: str | Path | None = None,
     axes = head.get("plot", list(keys[:2]))
     if not (isinstance(axes, list) and 1 <= len(axes) <= 2 and all(a in keys for a in axes)):
         src.fail("plot", axes, f"one or two of the swept keys {', '.join(keys)}")
+    others = [k for k in keys if k not in axes]
+    by = head.get("plot_by", others)
+    if not (isinstance(by, list) and all(k in others for k in by)):
+        src.fail("plot_by", by, f"a list of the swept keys not on the plot axes: {', '.join(others)}")
     out = Path(out) if out is not None else src.path.parent / head.get("out", src.path.stem)
-    return Study(src.path, out, keys, tuple(points), window, slide_skip, tuple(axes))
+    return Study(src.path, out, keys, tuple(points), window, slide_skip, tuple(axes), tuple(by))
 
 
 def _number(src: _Source, head: dict[str, Any], key: str, default: float,
@@ -479,11 +485,12 @@ def write_summary(study: Study, rows: list[dict[str, Any]]) -> tuple[Path, Path]
 
 def plot_study(study: Study, rows: list[dict[str, Any]]) -> list[Path]:
     """Phase diagrams in the plane of the two plot axes: steady Fx (colour) and detached
-    yes/no. One PNG per combination of the other swept parameters."""
+    yes/no. One PNG per combination of the ``plot_by`` keys (default: every other swept key);
+    points at one position of the plane are drawn over each other."""
     from matplotlib.figure import Figure
 
     x_key, y_key = (study.plot_axes + ("",))[:2]
-    others = [k for k in study.keys if k not in study.plot_axes]
+    others = list(study.plot_by)
     paths = []
     for combo, group in itertools.groupby(sorted(rows, key=lambda r: [_text(r[k]) for k in others]),
                                           key=lambda r: tuple(r[k] for k in others)):
