@@ -7,8 +7,9 @@ Figure 7: the friction stress τ = F/A (F the mean friction of the last pull pha
 study's slide_skip on, A the mean contact length over the same span) against log Vx, with its
 spread (standard deviation) and standard error (block averages), each point coloured by the
 stick–slip regime; and the share of the friction's power in the lattice's washboard lines.
-Figure 8: the attached state along the top row in the ball's frame at three speeds (P = 25),
-over ten spacings of sliding, with the attached zone's edges. The tables of docs/friction_speeds.md
+Figure 8: the attached state and the surface's velocity along the top row in the ball's frame
+at three speeds (P = 25) over ten spacings of sliding, with the attached zone's edges, and at
+P = −5 over the whole pull, where the contact grows. The tables of docs/friction_speeds.md
 hold every point's numbers, the contact map's travelling patterns and the checks at dt/2 and
 with the slab twice as wide. Reads run files only (no Taichi).
 """
@@ -36,6 +37,8 @@ MAP_SPEEDS = (0.1, 1.0, 5.623)
 """Figure 8's speeds (P = 25): the slowest, the paper's and the fastest."""
 MAP_DISTANCE = 10.0
 """Figure 8 shows this many spacings of sliding from the analysed span's start."""
+GROWTH_SPEED = 0.316
+"""Figure 8's last row: P = −5 at this speed over the whole pull, the contact growing."""
 GROWTH = 1.5
 """A contact length that rises to this many times its lowest value in the pull has grown from
 one state to another (at P = −5: from about 20 to about 43)."""
@@ -72,8 +75,8 @@ def measure(study: Study, row: dict[str, Any], shear_speed: float) -> dict[str, 
             out.update({f"{name}_c": tr.speed / v, f"{name}_c_err": tr.speed_error / v,
                         f"{name}_c_cs": tr.speed / shear_speed, f"{name}_lags": tr.lags,
                         f"{name}_f": tr.frequency / v, f"{name}_lambda": tr.wavelength})
-        except ValueError as e:
-            out[f"{name}_error"] = str(e)
+        except ValueError as e:  # nothing followed over MIN_LAGS lags, or a still map
+            out[f"{name}_error"] = "not followed" if "followed over" in str(e) else str(e)
     return out
 
 
@@ -141,31 +144,39 @@ def fig7(rows: list[dict[str, Any]], path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
-def fig8(rows: list[dict[str, Any]], path: Path) -> None:
-    chosen = [min((r for r in rows if r["scene.load"] == 25.0), key=lambda r: abs(r["scene.vx"] - v))
-              for v in MAP_SPEEDS]
-    fig = Figure(figsize=(11, 8), layout="constrained")
-    axes = fig.subplots(len(chosen), 2, sharex=True)
-    for (ax_att, ax_vx), r in zip(axes, chosen):
-        m, v = r["map"], r["scene.vx"]
+def fig8(study: Study, rows: list[dict[str, Any]], path: Path) -> None:
+    """The attached map and the top row's velocity map: P = 25 at MAP_SPEEDS over MAP_DISTANCE
+    spacings from the analysed span's start, and P = −5 at GROWTH_SPEED over the whole pull."""
+    def nearest(load: float, v: float) -> dict[str, Any]:
+        return min((r for r in rows if r["scene.load"] == load), key=lambda r: abs(r["scene.vx"] - v))
+
+    panels = [(nearest(25.0, v), None, MAP_DISTANCE) for v in MAP_SPEEDS]
+    grow = nearest(-5.0, GROWTH_SPEED)
+    panels.append((grow, cm.contact_map(open_run(study.out / grow["file"])), math.inf))
+    fig = Figure(figsize=(11, 10.5), layout="constrained")
+    axes = fig.subplots(len(panels), 2)
+    for (ax_att, ax_vx), (r, m, distance) in zip(axes, panels):
+        m, v = m or r["map"], r["scene.vx"]
         s = (m.t - m.t[0]) * v  # sliding distance in spacings (a = 1)
-        keep = s <= MAP_DISTANCE
+        keep = s <= distance
         extent = (m.xi[0], m.xi[-1], s[keep][-1], 0.0)
         ax_att.imshow(m.attached[keep], aspect="auto", extent=extent, cmap="Greys", vmin=0, vmax=1,
                       interpolation="nearest")
         rear, front = cm.edges(m)
         ax_att.plot(rear[keep], s[keep], color="tab:red", lw=0.7, label="rear edge")
         ax_att.plot(front[keep], s[keep], color="tab:blue", lw=0.7, label="front edge")
-        ax_att.set(ylabel="sliding distance / a", title=f"attached, $V_x$ = {v:g}, P = 25")
+        since = "the pull's start" if math.isinf(distance) else "the span's start"
+        ax_att.set(ylabel=f"sliding distance / a\nfrom {since}",
+                   title=f"attached, $V_x$ = {v:g}, P = {r['scene.load']:g}")
         ax_att.legend(fontsize="x-small", loc="lower right")
         image = ax_vx.imshow(m.vx[keep] / v, aspect="auto", extent=extent, cmap="coolwarm",
                              vmin=-2, vmax=2, interpolation="nearest")
         fig.colorbar(image, ax=ax_vx, label="$v_x / V_x$")
         c = r.get("vx_c")
-        ax_vx.set(title=f"top row's $v_x$" + (f"; pattern at {c:+.2g} $V_x$" if c is not None else ""))
+        ax_vx.set(title="top row's $v_x$" + (f"; a pattern at {c:+.2g} $V_x$" if c is not None else ""))
     for ax in axes[-1]:
         ax.set_xlabel(r"$\xi = x - X_{ball}$")
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=110)
 
 
 def fmt(x: Any, digits: int = 3) -> str:
@@ -235,7 +246,9 @@ def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: 
         "what travels through the attached map and the top row's velocity map (analysis/contact_map.py): "
         "its speed c in the ball's frame in units of Vx (−1: fixed in the slab) and of the slab's shear-wave "
         f"speed c_s = {shear_speed:.4g} (the Born constants, docs/mechanics.md), the lags it was followed "
-        "over, the strongest temporal line f in units of V/a and the strongest spatial line's wavelength λ.",
+        f"over, the strongest temporal line f in units of V/a and the strongest spatial line's wavelength λ; "
+        f"\"not followed\": the correlation peak kept half its height over fewer than {cm.MIN_LAGS} lags "
+        "(no speed).",
         "",
         "| P | Vx | rear edge | front edge | attached: c / Vx (lags) | f / (V/a) | λ | velocity: c / Vx | c / c_s (lags) | f / (V/a) | λ |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -273,7 +286,7 @@ def main(argv: list[str] | None = None) -> int:
     (out / "figures").mkdir(parents=True, exist_ok=True)
     sweep = [r for r in rows if r["kind"] == "sweep"]
     fig7(sweep, out / "figures" / "fig7.png")
-    fig8(sweep, out / "figures" / "fig8.png")
+    fig8(study, sweep, out / "figures" / "fig8.png")
     print(document(study, rows, shear_speed, out / "friction_speeds.md"))
     return 0
 

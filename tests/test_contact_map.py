@@ -40,7 +40,7 @@ def test_a_still_map_and_a_pattern_too_fast_for_the_records_are_errors():
     with pytest.raises(ValueError, match="does not change in time"):
         travel(np.ones((len(T), len(XI))), T, XI)
     noise = np.random.default_rng(3).normal(size=(len(T), len(XI)))
-    with pytest.raises(ValueError, match="decorrelates within 1 lag"):
+    with pytest.raises(ValueError, match=r"followed over 0 lag\(s\), fewer than MIN_LAGS = 5"):
         travel(noise, T, XI)
 
 
@@ -76,3 +76,28 @@ def test_the_speed_study_file_holds_the_issue_protocol():
         assert p.scene.record_every == p.scene.contact_every == every
         assert per_spacing / every >= 17.5  # the issue asks >= 10
     assert len(study.points) == 18
+
+
+def test_friction_figures_reads_the_contact_growth_and_the_checks():
+    """scripts/friction_figures.py: a contact length that steps from 20 to 43 at a known
+    sliding distance is found there (and a steady one is not); the checks' verdict is the
+    difference in combined standard errors."""
+    from types import SimpleNamespace
+
+    from cases import script
+
+    ff = script("friction_figures")
+    t = np.arange(0.0, 100.0, 0.5)
+    v, pull_start = 0.5, 12.0
+    length = np.where(t < pull_start + 30.0 / v, 20.0, 43.0)  # grows after 30 spacings
+    series = lambda value: SimpleNamespace(time=t, value=value)  # noqa: E731
+    run = SimpleNamespace(observables={"contact_length": series(length), "Fx": series(-0.25 * length)})
+    d = ff._drift(run, v, pull_start, pull_start + 10.0, 100.0)
+    assert d["growth"] == pytest.approx(30.0, abs=v * 0.5)  # a record's sliding
+    assert (d["A_first"], d["A_last"], d["F_last"]) == (20.0, 43.0, 0.25 * 43.0)
+    steady = SimpleNamespace(observables={"contact_length": series(np.full_like(t, 51.0)), "Fx": series(-t)})
+    assert np.isnan(ff._drift(steady, v, pull_start, 20.0, 100.0)["growth"])
+    row = lambda kind, f, se: {"kind": kind, "scene.vx": 1.0, "scene.load": 25.0, "friction": f,  # noqa: E731
+                               "friction_sem": se, "A_span": 50.0, "tau_span": f / 50.0}
+    table = ff.checks([row("sweep", 11.30, 0.03), row("dt/2", 11.33, 0.04), row("wide", 11.46, 0.03)])
+    assert table[3].endswith("| 0.6 | yes |") and table[4].endswith("| 3.77 | no |")

@@ -137,8 +137,8 @@ def travel(field: np.ndarray, t: np.ndarray, xi: np.ndarray, size: np.ndarray | 
         s, tau = np.asarray(shifts), np.asarray(lags)
         speed = float(s @ tau / (tau @ tau))
     if len(lags) < MIN_LAGS:
-        raise ValueError(f"the map decorrelates within {len(lags) + 1} lag(s) (fewer than "
-                         f"MIN_LAGS = {MIN_LAGS}): no speed can be followed")
+        raise ValueError(f"the map's pattern is followed over {len(lags)} lag(s), fewer than "
+                         f"MIN_LAGS = {MIN_LAGS}: no speed")
     residual = s - speed * tau
     error = float(np.sqrt(residual @ residual / max(1, len(tau) - 1) / (tau @ tau)))
     return Travel(speed, error, len(tau), _strongest(a if size is None else size, dt),
