@@ -31,7 +31,6 @@ PARAMETERS = {
 METADATA = {"creator_version": "0.1.0", "git_commit": "abc123", "arch": "cpu", "precision": "f64",
             "threads": 2, "author": "tester"}
 OBSERVABLES = {"Fx": (), "ball": (2,)}
-MODULE = h5md.__file__
 posix_only = pytest.mark.skipif(os.name != "posix", reason="needs POSIX signals")
 
 
@@ -228,16 +227,13 @@ def test_uncompressed_snapshots(tmp_path):
 # ------------------------------------------------------------------------------ killed writers
 
 WRITER = r'''
-import importlib.util, os, signal, sys, time
+import os, signal, sys, time
 import h5py
 import numpy as np
 
-spec = importlib.util.spec_from_file_location("h5md", sys.argv[1])
-h5md = importlib.util.module_from_spec(spec)
-sys.modules["h5md"] = h5md
-spec.loader.exec_module(h5md)
+from taichi_adhesion.io import h5md, writer
 assert "taichi" not in sys.modules, "h5md imported taichi"
-path, mode = sys.argv[2], sys.argv[3]
+path, mode = sys.argv[1], sys.argv[2]
 N = %(N)d
 
 
@@ -268,7 +264,7 @@ with h5md.RunWriter(path, n_particles=N, box=[[-1.0, 0.0], [9.0, 4.0]], paramete
         if mode != "loop" and k == 3:  # e.g. "write:2" or "flush:1": die inside record 3
             what, call = mode.split(":")
             if what == "write":
-                kill_at(h5md._Column, "write", int(call), after=False)
+                kill_at(writer._Column, "write", int(call), after=False)
             else:
                 kill_at(h5py.File, "flush", int(call), after=True)
         w.write_observables(10 * k, 0.5 * k, {"Fx": float(k), "ball": [k, -k]})
@@ -287,7 +283,7 @@ def start_writer(tmp_path, mode: str) -> tuple[subprocess.Popen, str]:
     script = tmp_path / "writer.py"
     script.write_text(WRITER)
     path = str(tmp_path / "run.h5")
-    proc = subprocess.Popen([sys.executable, str(script), MODULE, path, mode],
+    proc = subprocess.Popen([sys.executable, str(script), path, mode],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=sigint_default)
     return proc, path
@@ -302,13 +298,18 @@ def wait_ready(proc: subprocess.Popen) -> None:
 
 
 def test_module_imports_without_taichi(tmp_path):
-    code = ("import importlib.util, sys\n"
-            f"spec = importlib.util.spec_from_file_location('h5md', {MODULE!r})\n"
-            "m = importlib.util.module_from_spec(spec); sys.modules['h5md'] = m\n"
-            "spec.loader.exec_module(m)\n"
-            "print(sorted(k for k in sys.modules if k.startswith(('taichi', 'taichi_adhesion'))))\n")
+    """What plotting code imports to read run files (``io.h5md``, ``open_run`` of the package)
+    loads no Taichi and nothing of the package but its ``io`` modules."""
+    code = ("import sys\n"
+            "from taichi_adhesion.io.h5md import Run, open_run, read_checkpoint\n"
+            "from taichi_adhesion import open_run\n"
+            "print(' '.join(sorted(k for k in sys.modules if k.startswith('taichi'))))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert out.stdout.strip() == "[]", out.stdout + out.stderr
+    assert out.returncode == 0, out.stderr
+    loaded = out.stdout.split()
+    assert "taichi_adhesion.io.reader" in loaded, loaded
+    assert all(k in ("taichi_adhesion", "taichi_adhesion.io") or k.startswith("taichi_adhesion.io.")
+               for k in loaded), loaded
 
 
 @posix_only

@@ -107,7 +107,7 @@ def test_checkpoint_killed_while_written_keeps_the_previous_one(tmp_path):
     script = tmp_path / "w.py"
     script.write_text(f"""
 import os, signal, numpy as np
-from taichi_adhesion.io import h5md
+from taichi_adhesion.io import writer as h5md  # RunWriter and its _Whole
 w = h5md.RunWriter({str(tmp_path / 'c.h5')!r}, n_particles=2, box=[[0, 0], [1, 1]],
                    parameters={{}}, metadata={{"creator_version": "0"}}, observables={{"Fx": ()}},
                    checkpoint={{"x": np.zeros((2, 2)), "n": np.zeros(3, np.int32)}})

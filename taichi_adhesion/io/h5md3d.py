@@ -11,7 +11,9 @@ import h5py
 import numpy as np
 
 from .. import __version__
-from .h5md import CREATOR, _LIBVER, _open, _snapshots, _text, check_output, checked_every
+from .exports import check_output, checked_every, snapshot_elements
+from .layout import CREATOR, LIBVER
+from .reader import open_file, text_of
 
 MDANALYSIS_UNITS = {"time": "ps", "length": "Angstrom", "velocity": "Angstrom ps-1"}
 """The units written into the MDAnalysis export: MDAnalysis reads only physical units, and
@@ -39,13 +41,13 @@ def export_h5md3d(h5_path: str | os.PathLike, out_path: str | os.PathLike, every
     check_output(out_path, (h5_path,), "H5MD output")
     scratch = f"{out_path}.{os.getpid()}.tmp"
     try:
-        with _open(h5_path) as f, h5py.File(scratch, "w", libver=_LIBVER) as out:
-            elements, n = _snapshots(f, h5_path)
+        with open_file(h5_path) as f, h5py.File(scratch, "w", libver=LIBVER) as out:
+            elements, n = snapshot_elements(f, h5_path)
             picked = np.arange(0, n, every)
             h5md = out.create_group("h5md")
             h5md.attrs["version"] = np.array([1, 1], dtype=np.int32)
             author = f["h5md/author"].attrs.get("name", b"unknown")
-            h5md.create_group("author").attrs["name"] = np.bytes_(_text(author).encode())
+            h5md.create_group("author").attrs["name"] = np.bytes_(text_of(author).encode())
             creator = h5md.create_group("creator")
             creator.attrs["name"] = np.bytes_(CREATOR)
             creator.attrs["version"] = np.bytes_(__version__.encode())

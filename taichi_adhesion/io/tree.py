@@ -2,9 +2,9 @@
 the differences between a file's inputs and requested ones, and whether a file is a
 complete (to reuse) or an unfinished (to resume) run of given inputs.
 
-The encoder itself is :func:`h5md.encode_tree` (the writer's, in the module that loads without
-the package) and its decoder :func:`h5md.decode`: :func:`recorded` is a tree encoded, then
-decoded, so that what is compared is what a file stores. No Taichi.
+The encoder itself is :func:`encoding.encode_tree` (the writer's) and its decoder
+:func:`encoding.decode`: :func:`recorded` is a tree encoded, then decoded, so that what is
+compared is what a file stores. No Taichi.
 """
 from __future__ import annotations
 
@@ -14,7 +14,9 @@ from typing import Any, Iterator
 
 from ..params import ModelParams
 from ..scene import Scene
-from .h5md import NONE, decode, encode_tree, open_run
+from .encoding import decode, encode_tree
+from .layout import NONE
+from .reader import open_run
 
 
 def recorded(tree: dict[str, Any]) -> dict[str, Any]:
@@ -32,7 +34,7 @@ def recorded_inputs(params: ModelParams, scene: Scene) -> dict[str, Any]:
 
 
 def stored_scene(tree: dict[str, Any]) -> Scene:
-    """The scene of a run file's ``parameters["scene"]`` (encoded by :func:`h5md.encode_tree`)."""
+    """The scene of a run file's ``parameters["scene"]`` (encoded by :func:`encoding.encode_tree`)."""
     phases = tree["phases"]
     phases = [phases[k] for k in sorted(phases)] if isinstance(phases, dict) else list(phases)
     return Scene.from_dict(_none({**tree, "phases": [_none(p, "load") for p in phases]}, "ball_x"))

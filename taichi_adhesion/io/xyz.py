@@ -1,8 +1,8 @@
 """The XYZ export of a run file's snapshots: extended XYZ at full precision, for OVITO and ASE.
 
-Like every export (``h5md3d``, and the XDMF of ``h5md.write_xdmf``) it reads only committed
+Like every export (``h5md3d``, and the XDMF of ``xdmf.write_xdmf``) it reads only committed
 records, writes to a scratch file that replaces the output only when whole, and refuses an
-output that is its input or any other run file (:func:`h5md.check_output`). NumPy and h5py
+output that is its input or any other run file (:func:`exports.check_output`). NumPy and h5py
 only (no Taichi, no reader library): tests/test_interop.py holds the file against the readers.
 """
 from __future__ import annotations
@@ -12,7 +12,8 @@ import os
 import h5py
 import numpy as np
 
-from .h5md import _open, _read_box, _snapshots, check_output, checked_every
+from .exports import check_output, checked_every, snapshot_elements
+from .reader import open_file, read_box
 
 SPECIES = "X"
 """The species of every automaton in XYZ: ASE's dummy element (an unknown one is a KeyError
@@ -49,10 +50,10 @@ def export_xyz(h5_path: str | os.PathLike, out_path: str | os.PathLike, every: i
     every = checked_every(every)
     h5_path, out_path = os.fspath(h5_path), os.fspath(out_path)
     check_output(out_path, (h5_path,), "XYZ output")
-    with _open(h5_path) as f:
-        elements, n = _snapshots(f, h5_path)
+    with open_file(h5_path) as f:
+        elements, n = snapshot_elements(f, h5_path)
         m = _mass(f, h5_path, mass)
-        box = _read_box(f)
+        box = read_box(f)
         lx, ly = (repr(float(x)) for x in box[1] - box[0])
         x0, y0 = (repr(float(x)) for x in box[0])
         velocity = "velocity" in elements
