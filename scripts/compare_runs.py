@@ -32,7 +32,7 @@ otherwise (or when a file cannot be read); 2 on usage errors (a directory missin
 file in both). Files in one directory only are listed but do not change the status.
 
 Ignored: the attributes that two runs of the same inputs legitimately differ in, all provenance
-(who, where, with which code), none physical. They are what ``taichi_adhesion/io/h5md.py`` and
+(who, where, with which code), none physical. They are what ``taichi_adhesion/io/writer.py`` and
 ``simulate/provenance.py`` write about the writer rather than the run:
 
     /taichi_adhesion@writer_host              the writing machine's host name (h5md.RunWriter;
