@@ -1,7 +1,8 @@
 """Figures 7–8 and docs/friction_speeds.md from the speed study (issue 23).
 
-    taichi-adhesion study examples/speed_sweep.toml      # the runs (resumes; ~30 min on 2 cores)
-    python scripts/friction_figures.py [--study examples/speed_sweep.toml] [--out docs]
+    taichi-adhesion study examples/speed_sweep.toml          # the runs (resumes; ~20 min on 2 cores)
+    taichi-adhesion study examples/speed_sweep_checks.toml   # other radii and widths (~10 min)
+    python scripts/friction_figures.py [--study ...] [--checks ...] [--out docs]
 
 Figure 7: the friction stress τ = F/A (F the mean friction of the last pull phase from the
 study's slide_skip on, A the mean contact length over the same span) against log Vx, with its
@@ -10,8 +11,8 @@ stick–slip regime; and the share of the friction's power in the lattice's wash
 Figure 8: the attached state and the surface's velocity along the top row in the ball's frame
 at three speeds (P = 25) over ten spacings of sliding, with the attached zone's edges, and at
 P = −5 over the whole pull, where the contact grows. The tables of docs/friction_speeds.md
-hold every point's numbers, the contact map's travelling patterns and the checks at dt/2 and
-with the slab twice as wide. Reads run files only (no Taichi).
+hold every point's numbers, the contact map's travelling patterns, the checks at dt/2 and with
+the slab twice as wide, and the checks study's other radius and width against the sweep. Reads run files only (no Taichi).
 """
 from __future__ import annotations
 
@@ -202,7 +203,28 @@ def checks(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: Path) -> str:
+def beside(rows: list[dict[str, Any]], others: list[dict[str, Any]]) -> list[str]:
+    """The checks study's points (another R or width, P = 25) against the sweep's point at
+    their speed: is the washboard still all the falls, and does the friction move?"""
+    lines = ["| Vx | R | columns | F | F se | A | τ | ΔF / √(se² + se₀²) | regime (×0.5, ×2) | "
+             "stick–slip / lattice intervals | washboard share | strongest line / (V/a) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(others, key=lambda r: (r["slab.columns"], r["ball.R"], r["scene.vx"])):
+        base = next(b for b in rows if b["kind"] == "sweep" and b["scene.load"] == 25.0
+                    and b["scene.vx"] == r["scene.vx"])
+        z = (r["friction"] - base["friction"]) / math.hypot(r["friction_sem"], base["friction_sem"])
+        for row, label in ((base, "the sweep's"), (r, "")):
+            lines.append(f"| {row['scene.vx']:g} | {row.get('ball.R', 30.0):g} | {row.get('slab.columns', 200):g} | "
+                         f"{fmt(row['friction'], 4)} | {fmt(row['friction_sem'])} | {fmt(row['A_span'], 4)} | "
+                         f"{fmt(row['tau_span'])} | {fmt(z) if row is r else label} | {row['regime']} "
+                         f"({row['regime_x0.5']}, {row['regime_x2']}) | {fmt(row['ss_events'])} / "
+                         f"{fmt(row['lattice_events'])} | {fmt(row['washboard_fraction'])} | "
+                         f"{fmt(row['peak_frequency'] / row['scene.vx'])} |")
+    return lines
+
+
+def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: Path,
+             others: list[dict[str, Any]] = ()) -> str:
     sweep = sorted((r for r in rows if r["kind"] == "sweep"), key=lambda r: (-r["scene.load"], r["scene.vx"]))
     now = datetime.date.today().isoformat()
     text = [
@@ -213,9 +235,9 @@ def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: 
         "its protocol in the study file's header): edit the script, not this file. Method of the "
         "columns: docs/friction.md.",
         "",
-        f"![Figure 7](figures/fig7.png)",
+        "![Figure 7](figures/fig7.png)",
         "",
-        f"![Figure 8](figures/fig8.png)",
+        "![Figure 8](figures/fig8.png)",
         "",
         "## Friction and regime per speed",
         "",
@@ -261,33 +283,51 @@ def document(study: Study, rows: list[dict[str, Any]], shear_speed: float, out: 
                     f"{fmt(r['front'])} ± {fmt(r['front_std'], 2)} | {att} | {fmt(r.get('att_f'))} | "
                     f"{fmt(r.get('att_lambda'))} | {vel} | {fmt(r.get('vx_c_cs'))} ({r.get('vx_lags', '—')}) | "
                     f"{fmt(r.get('vx_f'))} | {fmt(r.get('vx_lambda'))} |")
-    text += ["", "## Checks at Vx = 1, P = 25", ""] + checks(rows) + [""]
+    text += ["", "## Checks at Vx = 1, P = 25", ""] + checks(rows)
+    if others:
+        text += ["", "## Against the ball's radius and the slab's width (P = 25)", "",
+                 "The points of examples/speed_sweep_checks.toml, each below the sweep's point at its "
+                 "speed (R = 30, 200 columns); the difference of the friction in combined standard "
+                 "errors.", ""] + beside(rows, list(others))
+    text += [""]
     out.write_text("\n".join(text))
     return "\n".join(text)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--study", default=str(ROOT / "examples" / "speed_sweep.toml"))
-    ap.add_argument("--out", default=str(ROOT / "docs"), help="directory of the page; figures/ in it")
-    args = ap.parse_args(argv)
-    study = load_study(args.study)
+def measured(study: Study, shear_speed: float) -> list[dict[str, Any]]:
+    """The summary rows of a complete study with the contact map's numbers (SystemExit naming
+    the first point that is not complete)."""
     rows = summary_rows(study)
     missing = [r["file"] for r in rows if r["status"] != "complete"]
     if missing:
         raise SystemExit(f"{len(missing)} points of {study.source} are not complete (first: {missing[0]}): "
                          f"run `taichi-adhesion study {study.source}` first")
+    for r in rows:
+        r.update(measure(study, r, shear_speed))
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--study", default=str(ROOT / "examples" / "speed_sweep.toml"))
+    ap.add_argument("--checks", default=str(ROOT / "examples" / "speed_sweep_checks.toml"),
+                    help="the study of other radii and widths ('' : none)")
+    ap.add_argument("--out", default=str(ROOT / "docs"), help="directory of the page; figures/ in it")
+    args = ap.parse_args(argv)
+    study = load_study(args.study)
     params = study.points[0].params
     shear_speed = mechanics.born(params, mechanics.equilibrium_spacing(params)).shear_speed
+    rows = measured(study, shear_speed)
     for r in rows:
         r["kind"] = classify(r)
-        r.update(measure(study, r, shear_speed))
+    checked = load_study(args.checks) if args.checks else None
+    others = measured(checked, shear_speed) if checked else []
     out = Path(args.out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
     sweep = [r for r in rows if r["kind"] == "sweep"]
     fig7(sweep, out / "figures" / "fig7.png")
     fig8(study, sweep, out / "figures" / "fig8.png")
-    print(document(study, rows, shear_speed, out / "friction_speeds.md"))
+    print(document(study, rows, shear_speed, out / "friction_speeds.md", others))
     return 0
 
 

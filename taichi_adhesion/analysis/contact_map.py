@@ -90,9 +90,10 @@ def contact_map(run: Run, skip: float = 0.0, half_width: float | None = None,
     order = np.argsort(x, axis=1)
     rows = np.arange(len(x))[:, None]
     x, attached, vx = x[rows, order], attached[rows, order], vx[rows, order]
-    on = lambda f: np.array([np.interp(xi, xk, fk, left=np.nan, right=np.nan)  # noqa: E731
-                             for xk, fk in zip(x, f)])
-    return ContactMap(time[keep], xi, on(attached), on(vx), span.vx, spacing)
+    def on_grid(f: np.ndarray) -> np.ndarray:
+        return np.array([np.interp(xi, xk, fk, left=np.nan, right=np.nan) for xk, fk in zip(x, f)])
+
+    return ContactMap(time[keep], xi, on_grid(attached), on_grid(vx), span.vx, spacing)
 
 
 def edges(m: ContactMap) -> tuple[np.ndarray, np.ndarray]:
