@@ -92,14 +92,14 @@ def flat_settings(table: Mapping[str, Any], nested: Collection[str] | None = Non
     return flat
 
 
-def _is_number(v: Any) -> bool:
+def is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def _positive(obj: Any, *names: str) -> None:
     for n in names:
         v = getattr(obj, n)
-        if not (_is_number(v) and math.isfinite(v) and v > 0):
+        if not (is_number(v) and math.isfinite(v) and v > 0):
             _fail(type(obj).__name__, n, v, "must be a finite number > 0")
 
 
@@ -108,21 +108,21 @@ def _length(obj: Any, *names: str) -> None:
     the engine's constants (e.g. exp(−(rc/c)²))."""
     for n in names:
         v = getattr(obj, n)
-        if not (_is_number(v) and MIN_LENGTH <= v <= MAX_LENGTH):
+        if not (is_number(v) and MIN_LENGTH <= v <= MAX_LENGTH):
             _fail(type(obj).__name__, n, v, f"must be a length in [{MIN_LENGTH:g}, {MAX_LENGTH:g}]")
 
 
 def _non_negative(obj: Any, *names: str) -> None:
     for n in names:
         v = getattr(obj, n)
-        if not (_is_number(v) and math.isfinite(v) and v >= 0):
+        if not (is_number(v) and math.isfinite(v) and v >= 0):
             _fail(type(obj).__name__, n, v, "must be a finite number >= 0")
 
 
 def _finite(obj: Any, *names: str) -> None:
     for n in names:
         v = getattr(obj, n)
-        if not (_is_number(v) and math.isfinite(v)):
+        if not (is_number(v) and math.isfinite(v)):
             _fail(type(obj).__name__, n, v, "must be a finite number")
 
 
@@ -362,11 +362,11 @@ class Adhesion:
                       f"Adhesion.rule = {self.rule!r}")
         _non_negative(self, "refractory")
         _positive(self, "k", "f_crit", "f_shear")
-        if not (_is_number(self.spread) and 0 <= self.spread < 1):
+        if not (is_number(self.spread) and 0 <= self.spread < 1):
             _fail("Adhesion", "spread", self.spread, "must be a number in [0, 1)")
         if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**31):
             _fail("Adhesion", "seed", self.seed, "must be an integer in [0, 2^31)")
-        if not (_is_number(self.dv_crit) and (0 < self.dv_crit <= MAX_LENGTH or self.dv_crit == math.inf)):
+        if not (is_number(self.dv_crit) and (0 < self.dv_crit <= MAX_LENGTH or self.dv_crit == math.inf)):
             _fail("Adhesion", "dv_crit", self.dv_crit,
                   f"must be a speed in (0, {MAX_LENGTH:g}] or math.inf (which disables it)")
         if self.rule == "glue" and self.detach == "stretch":

@@ -236,7 +236,7 @@ SCENE_KEYS = {f.name for f in dataclasses.fields(Scene)} - {"phases"}
 PHASE_KEYS = {f.name for f in dataclasses.fields(Phase)}
 
 
-def _line_of(text: str, key: str, occurrence: int = 0) -> int | None:
+def line_of(text: str, key: str, occurrence: int = 0) -> int | None:
     """1-based line of the occurrence-th `key =` assignment in a TOML text."""
     pat = re.compile(rf"^\s*{re.escape(key)}\s*=", re.M)
     hits = [text.count("\n", 0, m.start()) + 1 for m in pat.finditer(text)]
@@ -258,7 +258,7 @@ def load_toml(path: str | Path) -> tuple[Scene, dict[str, dict[str, Any]]]:
         raise SceneError(f"{path}: not valid TOML: {e}") from None
 
     def where(key: str, occurrence: int = 0) -> str:
-        line = _line_of(text, key, occurrence)
+        line = line_of(text, key, occurrence)
         return f"{path}:{line}" if line else str(path)
 
     for key in doc:

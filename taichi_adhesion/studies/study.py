@@ -50,9 +50,9 @@ import numpy as np
 from ..analysis import stickslip
 from ..io.h5md import Run, open_run
 from ..io.tree import resumable, reusable
-from ..params import ModelParams, _is_number, flat_settings, split_setting
+from ..params import ModelParams, flat_settings, is_number, split_setting
 from ..presets import DEFAULT, preset
-from ..scene import BUILTIN, Scene, _line_of, resolve, tomllib
+from ..scene import BUILTIN, Scene, line_of, resolve, tomllib
 from ..simulate.equilibrium import SLAB_FTOL, cache_key
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every",
@@ -114,7 +114,7 @@ def _text(v: Any) -> str:
     """A value as text: numbers short (``+25``, ``-0.1``) but exact, booleans as TOML's."""
     if isinstance(v, bool):
         return str(v).lower()
-    if _is_number(v):
+    if is_number(v):
         short = f"{v:+g}"
         return short if float(short) == v else f"{v:+}"
     return str(v)
@@ -122,22 +122,23 @@ def _text(v: Any) -> str:
 
 # ----------------------------------------------------------------------------- study files
 
-class _Source:
-    """A study file's text, to name the line of a key in errors (as scene files do)."""
+class TomlSource:
+    """A study or space file (``kind``) read: its text and TOML document, to name the line of a
+    key in errors (as scene files do, scene.line_of)."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, kind: str = "study file") -> None:
         self.path = path
         try:
             self.text = path.read_text()
             self.doc = tomllib.loads(self.text)
         except OSError as e:
-            raise ValueError(f"cannot read study file {path}: {e.strerror}") from None
+            raise ValueError(f"cannot read {kind} {path}: {e.strerror}") from None
         except tomllib.TOMLDecodeError as e:
             raise ValueError(f"{path}: not valid TOML: {e}") from None
 
     def where(self, key: str, occurrence: int = 0) -> str:
         headers = (i for i, text in enumerate(self.text.splitlines(), 1) if text.strip().strip("[]") == key)
-        line = _line_of(self.text, key, occurrence) or _line_of(self.text, f'"{key}"', occurrence) \
+        line = line_of(self.text, key, occurrence) or line_of(self.text, f'"{key}"', occurrence) \
             or next(headers, None)
         return f"{self.path}:{line}" if line else str(self.path)
 
@@ -156,7 +157,7 @@ def load_study(path: str | Path, out: str | Path | None = None,
     """Read and check a study file; ``settings`` (from ``--set``) add to its fixed overrides.
     Bad keys and values raise ``ValueError`` naming the file, line, key, value and what is
     allowed; every point's parameters are built (so validated) before anything runs."""
-    src = _Source(Path(path))
+    src = TomlSource(Path(path))
     for key in src.doc:
         if key not in ("study", "set", "grid", "points"):
             src.fail(key, src.doc[key], "allowed tables are [study], [set], [grid], [[points]]")
@@ -206,16 +207,16 @@ def load_study(path: str | Path, out: str | Path | None = None,
     return Study(src.path, out, keys, tuple(points), window, slide_skip, tuple(axes), tuple(by))
 
 
-def _number(src: _Source, head: dict[str, Any], key: str, default: float,
+def _number(src: TomlSource, head: dict[str, Any], key: str, default: float,
             ok: Callable[[float], bool], allowed: str) -> float:
     """``[study]``'s number ``key`` (``default`` if absent), refused unless ``ok``."""
     value = head.get(key, default)
-    if not (_is_number(value) and ok(value)):
+    if not (is_number(value) and ok(value)):
         src.fail(key, value, allowed)
     return float(value)
 
 
-def _base(src: _Source, head: dict[str, Any]) -> tuple[ModelParams, Scene]:
+def _base(src: TomlSource, head: dict[str, Any]) -> tuple[ModelParams, Scene]:
     """The preset with the scene file's ``[params]``, and the scene (a name or a file beside
     the study file)."""
     try:
@@ -230,7 +231,7 @@ def _base(src: _Source, head: dict[str, Any]) -> tuple[ModelParams, Scene]:
         raise ValueError(f"{src.where('scene')}: {e}") from None
 
 
-def _sweep(src: _Source) -> tuple[tuple[str, ...], list[tuple[Any, ...]], list[tuple[str, Any, int]]]:
+def _sweep(src: TomlSource) -> tuple[tuple[str, ...], list[tuple[Any, ...]], list[tuple[str, Any, int]]]:
     """The swept keys, the value combinations (one per point) and every (key, value,
     occurrence of the key in the file) on its own, from ``[grid]`` or ``[[points]]``."""
     doc = src.doc
@@ -475,7 +476,7 @@ def write_summary(study: Study, rows: list[dict[str, Any]]) -> tuple[Path, Path]
         f.attrs["columns"] = list(columns)
         for c in columns:
             values = [r[c] for r in rows]
-            f[c] = np.asarray(values, dtype=float) if all(map(_is_number, values)) else \
+            f[c] = np.asarray(values, dtype=float) if all(map(is_number, values)) else \
                 np.asarray([_text(v) for v in values], dtype=h5py.string_dtype())
     csv_path.write_text(buf.getvalue())
     return csv_path, h5_path
@@ -527,7 +528,7 @@ def plot_study(study: Study, rows: list[dict[str, Any]]) -> list[Path]:
 
 def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
     """Numeric values as they are; others as positions 0, 1, ... with their tick labels."""
-    if all(map(_is_number, values)):
+    if all(map(is_number, values)):
         return np.asarray(values, dtype=float), []
     labels = sorted({_text(v) for v in values})
     return np.array([labels.index(_text(v)) for v in values], dtype=float), labels

@@ -14,10 +14,10 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from ...analysis import validation
-from ...params import ModelParams, _is_number, flat_settings
+from ...params import ModelParams, flat_settings, is_number
 from ...presets import DEFAULT, PRESETS, preset
 from ...scene import Scene, paper
-from ..study import _Source
+from ..study import TomlSource
 
 SAMPLERS = ("tpe", "random")
 SEARCH_KEYS = ("preset", "sampler", "seed", "trials", "confirm", "confirm_each", "joint", "batch",
@@ -182,13 +182,13 @@ def apply(params: ModelParams, settings: dict[str, Any]) -> ModelParams:
     return params.with_settings(settings)
 
 
-def _entries(src: _Source, name: str) -> dict[str, Any]:
+def _entries(src: TomlSource, name: str) -> dict[str, Any]:
     """[space]'s GROUP.FIELD entries, written as ``"group.field" = …`` or ``group.field = …``
     (TOML nests the latter); a table value is a range, not a further level."""
     return flat_settings(src.table(name), {f.name for f in dataclasses.fields(ModelParams)})
 
 
-def _check_key(src: _Source, key: str, value: Any) -> None:
+def _check_key(src: TomlSource, key: str, value: Any) -> None:
     groups = {f.name: f.type for f in dataclasses.fields(ModelParams)}
     group, dot, name = key.partition(".")
     if not (dot and name) or group not in groups:
@@ -198,7 +198,7 @@ def _check_key(src: _Source, key: str, value: Any) -> None:
         src.fail(key, value, f"unknown field of {group}; fields are {', '.join(known)}")
 
 
-def _try(src: _Source, key: str, base: ModelParams, settings: dict[str, Any]) -> None:
+def _try(src: TomlSource, key: str, base: ModelParams, settings: dict[str, Any]) -> None:
     """Refuse settings the model refuses, naming the key's line."""
     try:
         apply(base, settings)
@@ -210,7 +210,7 @@ MAX_COMBINATIONS = 1000
 """How many combinations of the other choices a searched value is tried with (below)."""
 
 
-def _possible(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequence[Dimension],
+def _possible(src: TomlSource, base: ModelParams, fixed: dict[str, Any], dims: Sequence[Dimension],
               dim: Dimension, value: Any, readings: dict[str, dict[str, Any]]) -> None:
     """Refuse a searched value (a choice, a range's bound) that the model refuses together with
     every combination of the other dimensions' choices (the other ranges left at the preset's
@@ -233,7 +233,7 @@ def _possible(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequ
                      f"combination of the other searched choices")
 
 
-def _dimension(src: _Source, key: str, value: Any) -> Dimension:
+def _dimension(src: TomlSource, key: str, value: Any) -> Dimension:
     if isinstance(value, list):
         if not value or not all(isinstance(v, (str, int, float, bool)) for v in value) or \
                 len(set(map(repr, value))) != len(value):
@@ -249,12 +249,12 @@ def _dimension(src: _Source, key: str, value: Any) -> Dimension:
     if "low" not in value or "high" not in value:
         src.fail(key, value, "a range needs low and high")
     low, high, log, step = value["low"], value["high"], value.get("log", False), value.get("step")
-    if not (_is_number(low) and _is_number(high) and math.isfinite(low) and math.isfinite(high)
+    if not (is_number(low) and is_number(high) and math.isfinite(low) and math.isfinite(high)
             and low < high):
         src.fail(key, value, "low and high must be finite numbers with low < high")
     if not isinstance(log, bool):
         src.fail(key, value, "log must be true or false")
-    if step is not None and not (_is_number(step) and step > 0):
+    if step is not None and not (is_number(step) and step > 0):
         src.fail(key, value, "step must be a number > 0")
     if log and (low <= 0 or step is not None):
         src.fail(key, value, "a log range needs low > 0 and no step")
@@ -263,7 +263,7 @@ def _dimension(src: _Source, key: str, value: Any) -> Dimension:
     return Dimension(key, low=low, high=high, log=log, step=step, integer=integer)
 
 
-def _protocol(src: _Source, name: str, defaults: dict[str, Any]) -> Protocol:
+def _protocol(src: TomlSource, name: str, defaults: dict[str, Any]) -> Protocol:
     from ...runtime import ARCHS, PRECISIONS
 
     table = src.table(name)
@@ -271,10 +271,10 @@ def _protocol(src: _Source, name: str, defaults: dict[str, Any]) -> Protocol:
         if k not in PROTOCOL_KEYS:
             src.fail(k, v, f"unknown key in [{name}]; keys are {', '.join(PROTOCOL_KEYS)}")
     d = {**defaults, **table}
-    if not (_is_number(d["t_end"]) and d["t_end"] > 0):
+    if not (is_number(d["t_end"]) and d["t_end"] > 0):
         src.fail("t_end", d["t_end"], "must be a number > 0 (simulated time)")
     loads = d["loads"]
-    if not (isinstance(loads, list) and loads and all(_is_number(p) and math.isfinite(p) for p in loads)
+    if not (isinstance(loads, list) and loads and all(is_number(p) and math.isfinite(p) for p in loads)
             and len(set(loads)) == len(loads)):
         src.fail("loads", loads, "must be a non-empty list of distinct numbers")
     for k, allowed in (("precision", PRECISIONS), ("arch", ARCHS)):
@@ -294,7 +294,7 @@ def _protocol(src: _Source, name: str, defaults: dict[str, Any]) -> Protocol:
                     d["arch"], d["jobs"], d["threads"], settings, d["fields"])
 
 
-def _count(src: _Source, head: dict[str, Any], key: str, default: int, least: int) -> int:
+def _count(src: TomlSource, head: dict[str, Any], key: str, default: int, least: int) -> int:
     v = head.get(key, default)
     if not (isinstance(v, int) and not isinstance(v, bool) and v >= least):
         src.fail(key, v, f"must be an integer >= {least}")
@@ -308,7 +308,7 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"cannot read space file {path}: no such file")
-    src = _Source(path)
+    src = TomlSource(path, "space file")
     for key in src.doc:
         if key not in TABLES:
             src.fail(key, src.doc[key], f"allowed tables are {', '.join(f'[{t}]' for t in TABLES)}")
@@ -396,7 +396,7 @@ def load_space(path: str | Path, out: str | Path | None = None, table: str | Pat
                  joint=tuple(tuple(j) for j in joint), reference=reference)
 
 
-def _readings(src: _Source, base: ModelParams, fixed: dict[str, Any]) -> dict[str, dict[str, Any]]:
+def _readings(src: TomlSource, base: ModelParams, fixed: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """[readings.NAME] tables: each a non-empty set of GROUP.FIELD values the model accepts
     on top of the preset and [set], none of them a key [set] fixes."""
     out = {}
@@ -417,11 +417,11 @@ def _inside(dim: Dimension, value: Any) -> bool:
     if dim.choices:
         return any(value == c and isinstance(value, bool) == isinstance(c, bool)
                    for c in dim.choices)
-    return _is_number(value) and dim.low <= value <= dim.high and \
+    return is_number(value) and dim.low <= value <= dim.high and \
         (not dim.integer or isinstance(value, int))
 
 
-def _points(src: _Source, base: ModelParams, fixed: dict[str, Any], dims: Sequence[Dimension],
+def _points(src: TomlSource, base: ModelParams, fixed: dict[str, Any], dims: Sequence[Dimension],
             readings: dict[str, dict[str, Any]]) -> tuple[tuple[str, dict[str, Any]], ...]:
     """[[points]]: each a ``name`` and a value inside its dimension for every searched key."""
     table = src.doc.get("points", [])
