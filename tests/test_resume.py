@@ -182,11 +182,12 @@ def test_default_parameters_are_the_default_preset_read_at_call_time(monkeypatch
 
 
 def test_sweep_and_pcrit_reuse_only_a_complete_run_of_the_same_inputs(tmp_path):
+    """And run_or_resume (every sweep, study and search point) and a worker's run_point."""
     from taichi_adhesion.params import ModelParams
     from taichi_adhesion.studies.pcrit import find_pcrit
     from taichi_adhesion.io.tree import first_difference
     from taichi_adhesion.simulate.driver import run
-    from taichi_adhesion.simulate.sweep import run_path, sweep
+    from taichi_adhesion.simulate.sweep import run_or_resume, run_path, run_point, sweep
     from taichi_adhesion.scene import paper
 
     params = ModelParams().replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0})
@@ -204,6 +205,11 @@ def test_sweep_and_pcrit_reuse_only_a_complete_run_of_the_same_inputs(tmp_path):
         sweep([-5.0], tmp_path, other, scene, progress=False)
     with pytest.raises(ValueError, match=r"scene.phases.00.duration = 0.4 \(requested 0.2\)"):
         find_pcrit(params, paper(-5.0).truncated(0.2), tmp_path, lo=-5.0, hi=0.0, progress=False)
+    assert run_or_resume(path, params, scene, progress=False) == "complete"  # reused as it is
+    assert run_point(path, params, scene) == ""
+    assert run_point(path, other, scene) == (
+        f"ValueError: {path} is a complete run of other parameters (model.bonds.K0 = 1.0 "
+        f"(requested 7.0)): delete it or choose another output directory")
     assert path.read_bytes() == before
 
 

@@ -3,7 +3,6 @@ and sweeps of loads, one run after another, in parallel processes, or as one bat
 """
 from __future__ import annotations
 
-import errno
 import os
 import sys
 from pathlib import Path
@@ -27,16 +26,33 @@ def is_complete(path: str | Path) -> bool:
 
 def run_or_resume(path: str | Path, params: ModelParams, scene: Scene, progress: bool = True,
                   label: str | None = None) -> str:
-    """Run ``scene`` into ``path``; if ``path`` holds an unfinished run of the same model, scene
-    and precision with a checkpoint, resume it instead of starting again, and if it holds any
-    other unfinished run (failed, or of other inputs), start anew over it. A complete run is
-    not this function's to replace: see :func:`reusable`. Returns the status."""
+    """Run ``scene`` into ``path``, the one way every sweep, study and search runs a point: a
+    complete run of the same inputs is reused as it is (a complete run of other inputs is a
+    ValueError naming the difference, :func:`reusable`: it is never overwritten); an
+    unfinished run of the same model, scene and precision with a checkpoint is resumed; over
+    any other unfinished run (failed, or of other inputs) the run starts anew. Returns the
+    status."""
     path = Path(path)
+    if reusable(path, params, scene):
+        return "complete"
     if resumable(path, params, scene, runtime.current().precision):
         return resume(path, progress=progress).status
-    if is_complete(path):
-        raise FileExistsError(errno.EEXIST, "a complete run is never overwritten", str(path))
     return run(path, params, scene, progress=progress, label=label, overwrite=True).status
+
+
+def run_point(path: str | Path, params: ModelParams, scene: Scene,
+              rt: tuple[str, str, int | None] | None = None) -> str:
+    """:func:`run_or_resume` in a worker of a study or search, Taichi initialised first with
+    ``rt`` (arch, precision, threads; None: as this process has it): '' when the run is
+    complete, else why not as one line (``RunFailed: ...``, ``run interrupted``), so that the
+    caller records the point's failure and goes on with the others."""
+    try:
+        if rt is not None:
+            runtime.init(*rt)
+        status = run_or_resume(path, params, scene, progress=False)
+        return "" if status == "complete" else f"run {status}"
+    except Exception as e:  # noqa: BLE001 - any failure is the point's, the others go on
+        return f"{type(e).__name__}: {e}"
 
 
 def run_path(out_dir: Path, scene: Scene, load: float) -> Path:

@@ -49,7 +49,7 @@ import numpy as np
 
 from ..analysis import stickslip
 from ..io.h5md import Run, open_run
-from ..io.tree import resumable, reusable
+from ..io.tree import reusable
 from ..params import ModelParams, flat_settings, is_number, split_setting
 from ..presets import DEFAULT, preset
 from ..scene import BUILTIN, Scene, line_of, resolve, tomllib
@@ -299,22 +299,12 @@ class RuntimeArgs(NamedTuple):
 
 def _run_point(path: str, point: Point, rt: RuntimeArgs, slab: None = None) -> str:
     """Run one point in this process (Taichi initialised here on first use; a process keeps
-    it); '' or the error text. A file left by a killed or interrupted run of the same point
-    is resumed from its last checkpoint. ``slab``: the result of ``_relax``, only so that Dask
-    runs the point after its slab is cached."""
-    from .. import runtime
-    from ..simulate.driver import resume, run
+    it): simulate.sweep.run_point, '' or the error text. A file left by a killed or
+    interrupted run of the same point is resumed from its last checkpoint. ``slab``: the
+    result of ``_relax``, only so that Dask runs the point after its slab is cached."""
+    from ..simulate.sweep import run_point
 
-    try:
-        runtime.init(*rt)
-        if resumable(path, point.params, point.scene, runtime.current().precision):
-            resume(path, progress=False)
-        else:
-            run(path, point.params, point.scene, progress=False, slab_ftol=SLAB_FTOL,
-                overwrite=True)  # an unfinished file of this point (complete ones are skipped)
-        return ""
-    except Exception as e:  # noqa: BLE001 - any failure is the point's, the study goes on
-        return f"{type(e).__name__}: {e}"
+    return run_point(path, point.params, point.scene, rt)
 
 
 def _relax(params: ModelParams, rt: RuntimeArgs) -> None:

@@ -1,7 +1,7 @@
 """Running the points of a calibration search: a ``Point`` (one setting on one protocol, its
 run directory named by a hash of its inputs), the runs it needs (``point_runs``), and the
 ``Runner`` that makes the missing ones in worker processes (each through
-``simulate.sweep.run_or_resume``) and scores the point (``validation.evaluate_directory``).
+``simulate.sweep.run_point``) and scores the point (``validation.evaluate_directory``).
 """
 from __future__ import annotations
 
@@ -134,16 +134,13 @@ def _relax_task(params: ModelParams) -> str:
 
 
 def _run_task(path: str, params: ModelParams, scene: Scene) -> tuple[str, float, float]:
-    """One run (resumed if it was interrupted): ('' or the error, wall seconds, CPU seconds of
-    this process: on a shared machine the wall time says little of what a run costs)."""
-    from ...simulate.sweep import run_or_resume
+    """One run (simulate.sweep.run_point: resumed if it was interrupted): ('' or the error,
+    wall seconds, CPU seconds of this process: on a shared machine the wall time says little
+    of what a run costs)."""
+    from ...simulate.sweep import run_point
 
     t0, c0 = time.monotonic(), time.process_time()
-    try:
-        status = run_or_resume(path, params, scene, progress=False)
-        error = "" if status == "complete" else f"run {status}"
-    except Exception as e:  # noqa: BLE001 - a run that blows up fails its point only
-        error = f"{type(e).__name__}: {e}"
+    error = run_point(path, params, scene)
     return error, time.monotonic() - t0, time.process_time() - c0
 
 
