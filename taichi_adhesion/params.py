@@ -67,14 +67,28 @@ def split_setting(key: str, value: Any, keys: str = SETTING_KEYS) -> tuple[str, 
     return group, name
 
 
+def setting_problem(group: str, name: str) -> str:
+    """What is wrong with the setting ``group.name`` of the model parameters ('' if nothing):
+    the one wording of ``--set``, study and space files for a group or field that does not
+    exist (the groups, or the group's fields, in their order)."""
+    groups = {f.name: f.default_factory for f in dataclasses.fields(ModelParams)}
+    if group not in groups:
+        return f"{group!r} is no parameter group; groups: {', '.join(groups)}"
+    fields = [f.name for f in dataclasses.fields(groups[group])]
+    return "" if name in fields else f"unknown field of {group}; fields: {', '.join(fields)}"
+
+
 def setting_groups(settings: Mapping[str, Any], keys: str = SETTING_KEYS,
                    groups: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, dict[str, Any]]:
     """GROUP.FIELD settings as ``ModelParams.replace``'s groups, on top of a copy of ``groups``
-    (ValueError, ``split_setting``'s, naming a key that is not GROUP.FIELD; ``replace`` names
-    an unknown group or field)."""
+    (ValueError naming a key that is not GROUP.FIELD, ``split_setting``, or names no group or
+    field, ``setting_problem``)."""
     out = {k: dict(v) for k, v in (groups or {}).items()}
     for key, value in settings.items():
         group, name = split_setting(key, value, keys)
+        problem = setting_problem(group, name)
+        if problem:
+            raise ValueError(f"{key} = {value!r} is invalid: {problem}")
         out.setdefault(group, {})[name] = value
     return out
 

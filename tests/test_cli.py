@@ -243,7 +243,7 @@ def test_run_vx_sets_the_pull_speed_and_records_it(env, tmp_path):
     (["run", "--arch", "tpu", "--out", "{tmp}/x.h5"], "arch = 'tpu' is invalid"),
     (["run", "--scene", "moon", "--out", "{tmp}/x.h5"], "unknown scene 'moon'"),
     (["run", "--out", "/nonexistent/dir/x.h5"], "directory /nonexistent/dir does not exist"),
-    (["run", "--set", "bonds.K9=1", "--out", "{tmp}/x.h5"], "Bonds.K9 = 1 is invalid: unknown field"),
+    (["run", "--set", "bonds.K9=1", "--out", "{tmp}/x.h5"], "--set bonds.K9=1: unknown field of bonds; fields: model, K0"),
     (["run", "--scene", "{tmp}/bad.toml", "--out", "{tmp}/x.h5"], r"bad.toml:3: unknown key 'lod'"),
     (["sweep", "--loads", "1,a", "--out-dir", "{tmp}"], "--loads must be comma-separated numbers"),
     (["info", "{tmp}/none.h5"], "none.h5"),

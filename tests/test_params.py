@@ -119,5 +119,7 @@ def test_settings_are_read_one_way():
     for key in ("x", "ball.", ".R", "ball.R.x"):
         with pytest.raises(ValueError, match=rf"{re.escape(key)} = 1 is invalid: keys are GROUP.FIELD"):
             ModelParams().with_settings({key: 1})
-    with pytest.raises(ValueError, match="unknown field; fields are R, "):
+    with pytest.raises(ValueError, match="ball.R9 = 1 is invalid: unknown field of ball; fields: R, U0rep, "):
         ModelParams().with_settings({"ball.R9": 1})
+    with pytest.raises(ValueError, match="bond.K0 = 1 is invalid: 'bond' is no parameter group; groups: slab, "):
+        ModelParams().with_settings({"bond.K0": 1})

@@ -182,7 +182,7 @@ def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
 
 @pytest.mark.parametrize("body,match", [
     ('[grid]\n"ball.U0adh" = [-0.1, 0.5]\n', r"s.toml:9: Ball.U0adh = 0.5 is invalid: must be <= 0"),
-    ("[grid]\nball.R9 = [1]\n", r"s.toml:9: Ball.R9 = 1 is invalid: unknown field; fields are R, "),
+    ("[grid]\nball.R9 = [1]\n", r"s.toml:9: ball.R9 = 1 is invalid: unknown field of ball; fields: R, U0rep, "),
     ("[grid]\nscene.speed = [1]\n", r"s.toml:9: scene.speed = 1 is invalid: scene keys are load, vx, t_end"),
     ("[grid]\nscene.load = 3\n", r"s.toml:9: scene.load = 3 is invalid: a \[grid\] entry is a non-empty list"),
     ("[grid]\nscene.vx = [1, 0]\n", r"s.toml:9: phase 'pull': vx = 0 is invalid: a 'pull' phase needs vx != 0"),

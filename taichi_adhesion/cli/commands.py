@@ -13,7 +13,6 @@ output on stdout.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -130,14 +129,13 @@ def _runtime(args, arch: str = "cpu", precision: str = "f64", threads: int | Non
 
 
 def _model(args) -> tuple:
-    from ..params import ModelParams
+    from ..params import setting_problem
     from ..scene import SceneError, resolve
 
-    known = [f.name for f in dataclasses.fields(ModelParams)]
     for group, name, value in args.settings:
-        if group not in known:
-            raise UsageError(f"--set {group}.{name}={value!r}: {group!r} is no parameter group; "
-                             f"groups: {', '.join(known)}")
+        problem = setting_problem(group, name)
+        if problem:
+            raise UsageError(f"--set {group}.{name}={value!r}: {problem}")
     _runtime(args)
     load = getattr(args, "load", None)
     try:

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from ...analysis import validation
-from ...params import ModelParams, flat_settings, is_number
+from ...params import SETTING_KEYS, ModelParams, flat_settings, is_number, setting_problem
 from ...presets import DEFAULT, PRESETS, preset
 from ...scene import Scene, paper
 from ..study import TomlSource
@@ -189,13 +189,13 @@ def _entries(src: TomlSource, name: str) -> dict[str, Any]:
 
 
 def _check_key(src: TomlSource, key: str, value: Any) -> None:
-    groups = {f.name: f.type for f in dataclasses.fields(ModelParams)}
+    """Refuse a key that is not GROUP.FIELD of the model, naming its line (params' wording)."""
     group, dot, name = key.partition(".")
-    if not (dot and name) or group not in groups:
-        src.fail(key, value, f"keys are GROUP.FIELD with GROUP one of {', '.join(groups)}")
-    known = [f.name for f in dataclasses.fields(getattr(ModelParams(), group))]
-    if name not in known:
-        src.fail(key, value, f"unknown field of {group}; fields are {', '.join(known)}")
+    if not (dot and group and name) or "." in name:
+        src.fail(key, value, f"keys are {SETTING_KEYS}")
+    problem = setting_problem(group, name)
+    if problem:
+        src.fail(key, value, problem)
 
 
 def _try(src: TomlSource, key: str, base: ModelParams, settings: dict[str, Any]) -> None:
