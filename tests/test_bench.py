@@ -83,3 +83,13 @@ def test_the_cli_hands_bench_its_arguments(capsys):
     with pytest.raises(SystemExit) as e:
         main(["bench", "--help"])
     assert e.value.code == 0 and "--t-end" in capsys.readouterr().out
+
+
+def test_a_relative_error_of_zero_against_zero_is_zero():
+    """Two runs whose ball left the slab alike (Fx 0 over the pull in both) agree: 0, not the
+    NaN of 0/0; a difference against a zero scale is infinite, never hidden."""
+    from taichi_adhesion.studies.bench import relative
+
+    assert relative(0.0, 0.0) == 0.0
+    assert relative(1e-3, 0.0) == float("inf")
+    assert relative(1.0, 4.0) == 0.25

@@ -162,11 +162,19 @@ def observable_errors(path: Path, ref_path: Path) -> dict[str, float]:
             out[name] = out[f"mean {name}"] = float("nan")
             continue
         ya, yb = np.interp(grid, a.time, a.value), np.interp(grid, b.time, b.value)
-        out[name] = float(np.sqrt(np.mean((ya - yb) ** 2)) / np.sqrt(np.mean(yb ** 2)))
+        out[name] = relative(np.sqrt(np.mean((ya - yb) ** 2)), np.sqrt(np.mean(yb ** 2)))
         if pull.any():
             mb = yb[pull].mean()
-            out[f"mean {name}"] = float(abs(ya[pull].mean() - mb) / abs(mb))
+            out[f"mean {name}"] = relative(abs(ya[pull].mean() - mb), abs(mb))
     return out
+
+
+def relative(difference: float, scale: float) -> float:
+    """``difference / scale``, 0 where the difference is 0 (e.g. two runs whose ball left the
+    slab alike: Fx 0 over the pull in both), infinite where only the scale is 0."""
+    if difference == 0:
+        return 0.0
+    return float(difference / scale) if scale else float("inf")
 
 
 def force_error(forces: np.ndarray, ref: np.ndarray) -> float:
