@@ -67,7 +67,21 @@ def test_the_speed_study_file_holds_the_issue_protocol():
     for load in (25.0, -5.0):
         speeds = sorted(dict(p.values)["scene.vx"] for p in sweep if p.scene.load == load)
         assert len(speeds) == 8 and np.log10(speeds[-1] / speeds[0]) >= 1.5
-    for p in study.points:
+    _same_protocol(study.points)
+    assert len(study.points) == 18
+    checks = load_study(Path(__file__).parents[1] / "examples" / "speed_sweep_checks.toml")
+    _same_protocol(checks.points)  # the checks beside it: R = 60 or 400 columns, at P = 25
+    for p in checks.points:
+        values = dict(p.values)
+        assert p.scene.load == 25.0 and (values["ball.R"], values["slab.columns"]) in ((60.0, 200), (30.0, 400))
+        twin = [q for q in study.points if q.scene.load == 25.0 and dict(q.values)["scene.vx"] == values["scene.vx"]
+                and dict(q.values)["slab.columns"] == 200 and dict(q.values)["numerics.dt"] == values["numerics.dt"]]
+        assert len(twin) == 1 and twin[0].scene == p.scene  # the sweep's point at its speed, but R or width
+
+
+def _same_protocol(points) -> None:
+    """Each point pulled D = 40, recorded every max(1, floor(steps per a/V / 20)) steps."""
+    for p in points:
         pull = [ph for ph in p.scene.phases if ph.ball == "pull"][-1]
         dt = p.params.numerics.dt
         assert pull.vx * round(pull.duration / dt) * dt == pytest.approx(40.0, abs=pull.vx * dt)  # a step
@@ -75,7 +89,6 @@ def test_the_speed_study_file_holds_the_issue_protocol():
         every = max(1, int(per_spacing / 20))  # the file's rule: >= 20 per a/V where dt allows
         assert p.scene.record_every == p.scene.contact_every == every
         assert per_spacing / every >= 17.5  # the issue asks >= 10
-    assert len(study.points) == 18
 
 
 def test_friction_figures_reads_the_contact_growth_and_the_checks():
@@ -101,3 +114,10 @@ def test_friction_figures_reads_the_contact_growth_and_the_checks():
                                "friction_sem": se, "A_span": 50.0, "tau_span": f / 50.0}
     table = ff.checks([row("sweep", 11.30, 0.03), row("dt/2", 11.33, 0.04), row("wide", 11.46, 0.03)])
     assert table[3].endswith("| 0.6 | yes |") and table[4].endswith("| 3.77 | no |")
+    other = {**row("sweep", 11.46, 0.03), "ball.R": 60.0, "slab.columns": 200, "regime": "steady", "regime_x0.5": "steady",
+             "regime_x2": "steady", "ss_events": 0, "lattice_events": 139, "washboard_fraction": 0.3,
+             "peak_frequency": 1.0}
+    base = {**other, **row("sweep", 11.30, 0.04), "ball.R": 30.0}
+    lines = ff.beside([base, {**base, "kind": "dt/2", "friction": 99.0}], [other])
+    assert len(lines) == 4 and "the sweep's" in lines[2] and "| 1 | 30 | 200 | 11.3 |" in lines[2]  # the sweep's point, not dt/2
+    assert "| 60 | 200 | 11.46 |" in lines[3] and "| 3.2 |" in lines[3]  # 0.16 / hypot(0.03, 0.04)
