@@ -43,18 +43,24 @@ FLAT_VY = 0.05
 own opening while its state holds (tests/test_adhesive_contact.py), so its work runs between its
 end states and the rule's thresholds whatever the path; its peak is where the free sides' peel
 reaches the middle."""
-CASES = {"sliding": ((30.0, 0.02), (30.0, 0.01), (60.0, 0.02), (120.0, 0.02))}
-"""(R, vy) per preset: the default at three radii (the pull-off ∝ R^(1/3)), and at R = 30 at
-half the speed (the quasi-static check). `paper` and `calibrated` are not run (see the doc)."""
+RADII_SPEEDS = ((30.0, 0.02), (30.0, 0.01), (60.0, 0.02), (120.0, 0.02))
+CASES = {"sliding": RADII_SPEEDS, "paper": RADII_SPEEDS, "calibrated": RADII_SPEEDS}
+"""(R, vy) per preset: each at three radii (the pull-off ∝ R^(1/3)), and at R = 30 at half
+the speed (the quasi-static check)."""
 DEPTH = 2.0
 """The ball's deepest point below the undeformed surface."""
-RISE = {30.0: 4.0, 60.0: 5.0, 120.0: 5.0}
-"""How far above the undeformed surface the retreat ends, per R: past full separation."""
-DEEP = {"sliding": ((30.0, 0.02), (120.0, 0.02))}
+RISE = {"sliding": {30.0: 4.0, 60.0: 5.0, 120.0: 5.0},
+        "paper": {30.0: 10.0, 60.0: 10.0, 120.0: 10.0},
+        "calibrated": {30.0: 10.0, 60.0: 10.0, 120.0: 10.0}}
+"""How far above the undeformed surface the retreat ends, per preset and R: past full
+separation (the K0 = 1 slab, 30 times softer, stretches farther before its bonds break)."""
+FLAT_RISE = {"sliding": 10.0, "paper": 30.0, "calibrated": 30.0}
+"""How far above the undeformed surface the flat's retreat ends, per preset."""
+DEEP = {"sliding": ((30.0, 0.02), (120.0, 0.02)), "paper": (), "calibrated": ()}
 """(R, vy) per preset on its slab made DEEP_ROWS thick (the finite-thickness check: at R = 120
-the contact's c/h as at R = 30 on the preset's slab)."""
+the contact's c/h as at R = 30 on the preset's slab); the K0 = 1 presets' not run (time)."""
 DEEP_ROWS = {"sliding": 80}
-EFFECTIVE = {"sliding": 44.2}
+EFFECTIVE = {"sliding": 44.2, "paper": 4.41, "calibrated": 4.41}
 """The contact modulus the finite slab's indentation implies (docs/indentation.md: the fit of
 the depth response to the finite layer's, all depths, thin wall Rrep = 0.1)."""
 
@@ -71,7 +77,7 @@ def traced(kind: str, name: str, R: float, vy: float, runs: Path, reuse: bool,
     from taichi_adhesion.presets import preset
 
     stem = runs / {"flat": f"flat_{name}", "ball": f"{name}_R{R:g}_vy{vy:g}",
-                   "deep": f"{name}_R{R:g}_vy{vy:g}_rows{DEEP_ROWS[name]}"}[kind]
+                   "deep": f"{name}_R{R:g}_vy{vy:g}_rows{DEEP_ROWS.get(name)}"}[kind]
     samples, run_file = Path(f"{stem}.npz"), Path(f"{stem}.h5")
     if reuse and samples.exists():
         return dict(np.load(samples))
@@ -82,10 +88,10 @@ def traced(kind: str, name: str, R: float, vy: float, runs: Path, reuse: bool,
     runs.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     if kind == "flat":
-        trace, band = s.flat(preset(name), FLAT_VY, run_file)
+        trace, band = s.flat(preset(name), FLAT_VY, run_file, rise=FLAT_RISE[name])
         extra = {"band": band}
     else:
-        trace = s.run(slab(name, kind).replace(ball={"R": R}), DEPTH, RISE[R], vy, run_file)
+        trace = s.run(slab(name, kind).replace(ball={"R": R}), DEPTH, RISE[name][R], vy, run_file)
         extra = {}
     out = {**dataclasses.asdict(trace), **extra, "wall": time.time() - t0}
     np.savez(samples, **out)
