@@ -8,6 +8,12 @@ import taichi as ti
 
 ARCHS = ("cpu", "gpu", "cuda", "vulkan", "metal")
 PRECISIONS = ("f32", "f64")
+CACHE_LIMIT = 1 << 30
+"""The size in bytes Taichi's disk cache of compiled kernels may reach before Taichi drops a
+quarter of it, least recently used first, when a program ends (its
+``offline_cache_max_size_of_files``; the default, 100 MiB, is less than the test suite's ~2500
+kernels, so that a warm suite compiled again what its last reset dropped: docs/performance.md).
+The environment variable TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES overrides it."""
 
 
 @dataclass(frozen=True)
@@ -65,6 +71,8 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None) 
                   log_level=os.environ.get("TAICHI_ADHESION_LOG", "warn"))
     if threads is not None:
         kwargs["cpu_max_num_threads"] = threads
+    if "TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES" not in os.environ:
+        kwargs["offline_cache_max_size_of_files"] = CACHE_LIMIT
     ti.init(**kwargs)
     backend = ti.lang.impl.current_cfg().arch.name
     if arch != "cpu" and backend in ("x64", "arm64"):

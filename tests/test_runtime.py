@@ -41,3 +41,21 @@ def test_missing_gpu_is_an_error_not_a_silent_cpu_fallback():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300).stdout
     # On a machine with CUDA this reports the backend; without one it must say so clearly.
     assert out.startswith("OK cuda") or "no such device" in out, out
+
+
+def test_the_disk_cache_holds_the_suite_and_the_environment_overrides_it(taichi_runtime):
+    """Taichi's disk cache may grow to runtime.CACHE_LIMIT (its 100 MiB default is less than
+    the suite's kernels: past it every reset drops a quarter of them); the environment's
+    TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES, where set, is Taichi's own to apply."""
+    import os
+
+    import taichi as ti
+
+    if "TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES" not in os.environ:
+        assert ti.lang.impl.current_cfg().offline_cache_max_size_of_files == runtime.CACHE_LIMIT
+    assert runtime.CACHE_LIMIT > 100 * 2**20
+    env = dict(os.environ, TI_OFFLINE_CACHE_MAX_SIZE_OF_FILES="12345678")
+    out = subprocess.run([sys.executable, "-c", "from taichi_adhesion import runtime; runtime.init(); "
+                          "import taichi as ti; print(ti.lang.impl.current_cfg().offline_cache_max_size_of_files)"],
+                         env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split()[-1] == "12345678"
