@@ -140,7 +140,8 @@ def test_a_worker_killed_mid_run_does_not_lose_the_study(tmp_path):
                     run = open_run(path)
                 except (OSError, ValueError):
                     continue
-                if run.status == "running" and len(run.observables["Fx"].step) >= 5:
+                # a checkpoint committed: before it the rerun starts anew, with nothing to resume
+                if run.status == "running" and run.checkpoint_step is not None:
                     pid = holder(path, client.run(os.getpid).values())
                     if pid is not None:
                         os.kill(pid, signal.SIGKILL)
