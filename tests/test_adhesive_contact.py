@@ -121,10 +121,48 @@ def test_law_reads_a_threshold_rule_s_two_branches():
         ac.law(opening[1500:], traction[1500:], held[1500:], np.ones(1, bool), 2.0, True)
 
 
+def test_separation_work_is_the_area_under_the_pull():
+    """A flat pressed (P = −10h below the surface), then pulled by a linear spring that breaks
+    at h = 1 (P = −3h): the work from P = 0 to the end is ∫3h dh = 1.5, per 2 of surface;
+    the break's jump within one sampling step (3·dh per 2 of surface) bounds the trapezoid's error."""
+    h = np.linspace(-0.5, 2.0, 2501)
+    P = np.where(h < 0, -10.0 * h, np.where(h <= 1.0, -3.0 * h, 0.0))
+    assert ac.separation_work(h, P, 2.0) == pytest.approx(0.75, abs=3.0 * (h[1] - h[0]) / 2.0)
+    # the compression before the pull does not count: from P = 0 on, wherever the retreat starts
+    assert ac.separation_work(h[200:], P[200:], 2.0) == ac.separation_work(h, P, 2.0)
+    with pytest.raises(ValueError, match="never pulls"):
+        ac.separation_work(h, np.abs(P), 2.0)
+    with pytest.raises(ValueError, match="starts in tension"):
+        ac.separation_work(h[1000:], P[1000:], 2.0)
+
+
 def test_the_zone_half_width_counts_a_spacing_per_automaton():
     x = np.arange(-3, 4) * 1.0
     assert ac.zone_half_width(x, np.abs(x) <= 2, 1.0) == pytest.approx(2.5)
     assert ac.zone_half_width(x, np.zeros(7, bool), 1.0) == 0.0
+
+
+@pytest.mark.parametrize("rule, detach", [("glue", "displacement"), ("tether", "stretch")])
+def test_the_sampler_s_pulls_sum_to_the_ball_force(rule, detach):
+    """The sampler's pull of each automaton on the ball (what its traction projects) summed over
+    every automaton is the engine's ball force (Eq. 14) with automata held: a glued one carries
+    the slab's force on it, any other minus the ball's force on it. Reading a glued automaton
+    as a tethered one (the ball's force on it is zero) misses the glued contact's pull."""
+    from cases import small_params
+    from taichi_adhesion import Simulation
+    from taichi_adhesion.studies.adhesive_contact import _Sampler
+
+    params = small_params(adhesion={"rule": rule, "detach": detach, "dv_crit": math.inf})
+    sim = Simulation(params)
+    x = sim.lattice.positions
+    sim.set_ball((x[:, 0].mean(), x[:, 1].max() + params.ball.R + 0.3))
+    sim.step(3)
+    assert sim.attached.sum() >= 3
+    sampler = _Sampler(np.arange(sim.n), params.ball.R, 0.0, glue=rule == "glue")
+    np.testing.assert_allclose(sampler.pull(sim).sum(axis=0), sim.ball_force(), rtol=1e-9, atol=1e-9)
+    if rule == "glue":
+        as_tethered = -sim.state.f_ball.to_numpy().sum(axis=0)
+        assert not np.allclose(as_tethered, sim.ball_force(), atol=1e-3)
 
 
 @pytest.fixture(scope="module")

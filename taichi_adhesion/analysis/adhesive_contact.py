@@ -12,6 +12,7 @@ flat's approach and retreat (studies/adhesive_contact.py).
 - ``law``: w, the peak traction and the range of one branch (approach: loading; retreat:
   unloading) of the per-automaton force against opening that the model's Eqs. 6–7 and its
   adhesion rule (Eqs. 11–12) produce.
+- ``separation_work``: the work per unit length a retreat does from zero load to its end.
 - ``zone_half_width``: the half-width of a zone of automata (bonded, compressed).
 - ``agreement``: a model curve P(a) against a theory, as one number.
 """
@@ -148,6 +149,24 @@ def law(opening: np.ndarray, traction: np.ndarray, attached: np.ndarray, surface
     return Law(w=float(work) / length, peak=float(total.max()) / length, opening0=d0,
                range=float(reach.mean()) - d0 if reach.size else math.nan,
                w_bound=float(bound) / length)
+
+
+def separation_work(height: np.ndarray, load: np.ndarray, length: float) -> float:
+    """A retreat's work of separation per unit length: −∫P dh (the trapezoid rule over the
+    samples, in time order, of the ball's height h and load P, > 0 compressive) from its last
+    sample at P ≥ 0 before the pull to its end, over ``length``. For a flat it is the law's
+    work plus what the slab stored and lost at the breaks; with a glued interface, whose
+    automata keep their opening while held, the only work the pull does."""
+    h, P = np.asarray(height, dtype=float), np.asarray(load, dtype=float)
+    tensile = np.flatnonzero(P < 0)
+    if tensile.size == 0:
+        raise ValueError("separation_work: the retreat never pulls (no tensile load)")
+    before = np.flatnonzero(P[: tensile[0]] >= 0)
+    if before.size == 0:
+        raise ValueError("separation_work: the retreat starts in tension (no compressive sample "
+                         "before the pull)")
+    h, P = h[before[-1]:], P[before[-1]:]
+    return float(-np.sum(0.5 * (P[1:] + P[:-1]) * np.diff(h)) / length)
 
 
 def zone_half_width(x: np.ndarray, inside: np.ndarray, spacing: float) -> float:

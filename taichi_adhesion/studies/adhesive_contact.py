@@ -89,14 +89,22 @@ class _Sampler:
         self.rows: dict[str, list] = {k: [] for k in ("time", "height", "load", "n_attached", "vy",
                                                     "x", "opening", "traction", "attached")}
 
+    def pull(self, sim) -> np.ndarray:
+        """Each band automaton's force on the ball, ndarray [band, 2]: minus the ball's Eqs. 6–7
+        and tether on it, or, glued, the slab's force on it (carried to the ball whole: Eq. 14
+        as the engine sums it)."""
+        on_ball = -sim.state.f_ball.to_numpy()[self.band]
+        if self.glue:
+            held = sim.attached[self.band]
+            on_ball[held] = sim.state.f.to_numpy()[self.band][held]
+        return on_ball
+
     def __call__(self, sim) -> None:
         X = sim.ball.position
         d = sim.positions[self.band] - X
         r = np.linalg.norm(d, axis=1)
         held = sim.attached[self.band]
-        on_ball = -sim.state.f_ball.to_numpy()[self.band]  # each automaton's force on the ball
-        if self.glue:
-            on_ball[held] = sim.state.f.to_numpy()[self.band][held]
+        on_ball = self.pull(sim)
         row = self.rows
         row["time"].append(sim.time)
         row["height"].append(X[1] - self.R - self.surface)
