@@ -3,7 +3,7 @@
 Writes docs/adhesive_contact.md and docs/figures/adhesive_contact_<preset>.png:
 
     python scripts/adhesive_contact.py [--out docs/adhesive_contact.md] [--jobs 2]
-                                       [--presets sliding] [--reuse] [--runs DIR]
+                                       [--presets sliding,paper,calibrated] [--reuse] [--runs DIR]
 
 Per preset: the interface law by a flat (studies/adhesive_contact.py's ``flat``: a ball of
 radius 1e6 approached to and retreated from the preset's slab) read on each branch (w, peak
@@ -165,6 +165,12 @@ class Theory:
 BRANCHES = ("loading", "unloading")
 
 
+def adhesive(law: ac.Law) -> bool:
+    """Whether a branch's law is an adhesive one the theories take: w, peak and range > 0 (a
+    branch that never pulls has w = 0; a glued flat's may have w < 0, its work in the slab)."""
+    return law.w > 0 and law.peak > 0 and law.range > 0
+
+
 def branches(trace) -> dict[str, np.ndarray]:
     """The samples in contact (c > 0) of each pass: 'loading' (approach), 'unloading'."""
     c = trace.bonded()
@@ -201,6 +207,10 @@ def agreement_rows(name: str, R: float, vy: float, trace, laws: dict, moduli: di
     rows = []
     for branch, sel in branches(trace).items():
         for label, E in moduli.items():
+            if not adhesive(laws[branch]):
+                rows.append(f"| {name} | {R:g} | {vy:g} | {branch} | {label} {E:.4g} | — | "
+                            f"{np.count_nonzero(sel)} | " + " | ".join(["—"] * 6) + " |")
+                continue
             th, mean = Theory(E, laws[branch], R), Theory(E, laws[branch], R, mean=True)
             scale = abs(th.md_pulloff)
             on = sel & (a > 0)
@@ -221,19 +231,26 @@ def agreement_rows(name: str, R: float, vy: float, trace, laws: dict, moduli: di
 
 def pulloff_row(name: str, R: float, vy: float, trace, laws: dict, moduli: dict) -> str:
     """The model's pull-off, where (height, c, a) and with how many automata held, against JKR
-    and Maugis–Dugdale at each modulus."""
+    and Maugis–Dugdale at each modulus (at the unloading law, where it is adhesive), and JKR at
+    the Born modulus and the flat's work of separation ``laws['w_sep']``."""
     c, a = half_widths(trace, laws)
     k = pulloff(trace)
     P = float(trace.load[k])
-    cells = []
+    cells, L = [], laws["unloading"]
     for E in moduli.values():
-        th, mean = Theory(E, laws["unloading"], R), Theory(E, laws["unloading"], R, mean=True)
+        if not adhesive(L):
+            cells.append("—")
+            continue
+        th, mean = Theory(E, L, R), Theory(E, L, R, mean=True)
         cells.append(f"{th.jkr_pulloff:.1f} / {th.md_pulloff:.1f} / {mean.md_pulloff:.1f} "
                      f"({P / th.jkr_pulloff:.2f} / {P / th.md_pulloff:.2f} / "
                      f"{P / mean.md_pulloff:.2f})")
-    a_c = ac.jkr_critical_half_width(R, next(iter(moduli.values())), laws["unloading"].w)
+    E = moduli["Born"]
+    a_c = f"{ac.jkr_critical_half_width(R, E, L.w):.2f}" if adhesive(L) else "—"
+    sep = ac.jkr_pulloff(R, E, laws["w_sep"])
     return (f"| {name} | {R:g} | {vy:g} | {P:.1f} | {trace.height[k]:+.2f} | {c[k]:.2f} | "
-            f"{a[k]:.2f} | {a_c:.2f} | " + " | ".join(cells) + f" | {int(trace.n_attached[k])} |")
+            f"{a[k]:.2f} | {a_c} | " + " | ".join(cells) + f" | {sep:.1f} ({P / sep:.2f}) | "
+            f"{int(trace.n_attached[k])} |")
 
 
 def quasi_static(slow, fast) -> dict:
@@ -282,6 +299,8 @@ def pinned(trace, laws: dict, E: float, R: float) -> tuple[float, float, float, 
     c, _ = half_widths(trace, laws)
     k = int(np.argmax(receding(trace, laws)))
     cmax = float(c[trace.retreating].max())
+    if not adhesive(laws["unloading"]):
+        return cmax, float(trace.load[k]), math.nan, math.nan
     th = Theory(E, laws["unloading"], R, mean=True)
     return cmax, float(trace.load[k]), float(th.md_of_c(np.array([cmax]))[0]), float(th.jkr(cmax))
 
@@ -292,12 +311,14 @@ def dep_row(label: str, R: float, t, laws: dict, E: float, spacing: float, h: fl
     where the edge recedes, against where the theory would have it recede)."""
     c, _ = half_widths(t, laws)
     k = pulloff(t)
-    a_c = ac.jkr_critical_half_width(R, E, laws["unloading"].w)
     cmax, P, md, jkr = pinned(t, laws, E, R)
-    return (f"| {label} | {R:g} | {h:.1f} | {c[k] / spacing:.1f} | {a_c / spacing:.1f} | "
+    usable = adhesive(laws["unloading"])
+    a_c = f"{ac.jkr_critical_half_width(R, E, laws['unloading'].w) / spacing:.1f}" if usable else "—"
+    theory = f"{md:.1f} / {jkr:.1f}" if usable else "—"
+    return (f"| {label} | {R:g} | {h:.1f} | {c[k] / spacing:.1f} | {a_c} | "
             f"{int(np.count_nonzero(t.attached[k] & t.surface))} | {c[k] / h:.3f} | "
             f"{steps(t, laws):.3f} | {hysteresis(t, laws):+.3f} | {cmax:.2f} | "
-            f"{float(t.load[t.retreating][0]):.1f} → {P:.1f} | {md:.1f} / {jkr:.1f} |")
+            f"{float(t.load[t.retreating][0]):.1f} → {P:.1f} | {theory} |")
 
 
 def steps(trace, laws: dict) -> float:
@@ -339,6 +360,8 @@ def figure(name: str, flat, band, laws: dict, cases: dict, moduli: dict, path: P
         front = flat.opening[sel][:, band & flat.surface].mean(axis=1)
         law_ax.plot(front, flat.traction[sel][:, band].sum(axis=1) / length, color=colours[branch],
                     lw=0.8, label=f"{branch}: w = {L.w:.3g}, σ_max = {L.peak:.3g}")
+        if not adhesive(L):
+            continue
         for sigma, h0, style in ((L.peak, L.dugdale_range, "--"), (L.dugdale_stress, L.range, ":")):
             law_ax.plot([L.opening0, L.opening0, L.opening0 + h0, L.opening0 + h0], [0, sigma, sigma, 0],
                         style, color=colours[branch], lw=0.8)
@@ -346,7 +369,8 @@ def figure(name: str, flat, band, laws: dict, cases: dict, moduli: dict, path: P
     law_ax.set(xlabel="surface opening Δ (top row, middle half)",
                ylabel="traction σ per unit length (> 0 adhesive)",
                title=f"{name}: the interface law (flat)\ndashed: Dugdale (w, σ_max); dotted: (w, range)",
-               xlim=(-0.8, 2.5))
+               xlim=(min(laws[b].opening0 for b in BRANCHES) - 0.3,
+                     max(laws[b].opening0 + np.nan_to_num(laws[b].range) for b in BRANCHES) + 1.3))
     law_ax.legend(fontsize=7)
     E = moduli["Born"]
     for ax, R in zip(axes[1:], radii):
@@ -368,6 +392,8 @@ def figure(name: str, flat, band, laws: dict, cases: dict, moduli: dict, path: P
             on = sel & (a > 0)
             ax.plot(a[on], trace.load[on], "x", ms=2, color=colours[branch], alpha=0.4,
                     label=f"model a, {branch}")
+            if not adhesive(laws[branch]):
+                continue
             th = Theory(E, laws[branch], R)
             grid = np.geomspace(0.05, 1.2 * top, 300)
             P, cc = th.md(grid)
@@ -391,19 +417,29 @@ def fall(trace, laws: dict) -> float:
     return float((trace.load[trace.retreating][0] - trace.load[k]) / abs(trace.load[pulloff(trace)]))
 
 
-def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: dict) -> str:
+def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: dict,
+            w_sep: float) -> str:
     """The departures in words, from the numbers above; ``deep``: R → (the preset's slab's
-    run, the deep slab's), ``h`` the two thicknesses."""
+    run, the deep slab's; may be empty), ``h`` the two thicknesses, ``w_sep`` the flat's work
+    of separation."""
     E, E_eff = moduli["Born"], moduli["effective"]
     L = laws["unloading"]
     radii = sorted(slowest)
     po = lambda t: float(t.load[pulloff(t)])  # noqa: E731
+    if not adhesive(L):
+        return (f"**{name}.** The flat's unloading law is no adhesive one (w = {L.w:.3f}, σ_max = "
+                f"{L.peak:.3f}, range {L.range:.3f}): no JKR or Maugis–Dugdale curve exists at its w. "
+                f"Its whole work of separation is W_sep = {w_sep:.3f} per unit length. The ball pulls "
+                f"off at " + " / ".join(f"{po(slowest[R]):.2f}" for R in radii) + " at R = "
+                + " / ".join(f"{r:g}" for r in radii) + ", "
+                + " / ".join(f"{po(slowest[R]) / ac.jkr_pulloff(R, E, w_sep):.2f}" for R in radii)
+                + " × JKR's at W_sep and the Born modulus.")
     jkr = lambda t, R, E=E: po(t) / ac.jkr_pulloff(R, E, L.w)  # noqa: E731
     born = " / ".join(f"{jkr(slowest[R], R):.2f}" for R in radii)
     eff = " / ".join(f"{jkr(slowest[R], R, E_eff):.2f}" for R in radii)
     need = " / ".join(f"{jkr(slowest[R], R) ** 1.5 * L.w:.2f}" for R in radii)
     beyond = all(jkr(slowest[R], R) > 1 for R in radii)
-    r0, r1 = min(radii), max(deep)
+    r0, r1 = min(radii), max(deep, default=None)
     thick = "; ".join(
         f"at R = {R:g} from {po(thin):.1f} to {po(deep_):.1f} ({po(deep_) / po(thin) - 1:+.1%}; "
         f"{jkr(thin, R):.2f} → {jkr(deep_, R):.2f} × JKR; c/h {thin.bonded()[pulloff(thin)] / h[0]:.3f} → "
@@ -414,12 +450,14 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
                "(JKR's, its λ → ∞ limit): no Dugdale law of this w and this modulus gives the "
                "model's pull-off. " if beyond else ". ")
             + f"JKR at the Born modulus would need w = {need} to match it (the flat measures "
-            f"{L.w:.2f} ± {L.w_bound:.2f}). The slab twice as thick (h {h[0]:.1f} → {h[1]:.1f}) moves "
-            f"the pull-off {thick}: the finite thickness's share of the excess. "
+            f"{L.w:.2f} ± {L.w_bound:.2f} for the interface, and {w_sep:.2f} for its whole work of "
+            f"separation, the slab's energy lost at the breaks included). "
+            + (f"The slab twice as thick (h {h[0]:.1f} → {h[1]:.1f}) moves the pull-off {thick}: "
+               "the finite thickness's share of the excess. " if deep else "")
             + (f"At about the same c/h, R = {r0:g} on the preset's slab and R = {r1:g} on the deep one "
                f"pull off at {jkr(slowest[r0], r0):.2f} and {jkr(deep[r1][1], r1):.2f} × JKR's: the "
                f"excess grows with R beyond what the thickness explains, and no departure measured "
-               f"here accounts for the rest. " if r0 in slowest and r1 in deep and r1 != r0 else "")
+               f"here accounts for the rest. " if deep and r1 != r0 else "")
             + "On unloading the bonded zone stays pinned at its largest half-width while the load "
             "falls by " + " / ".join(f"{fall(slowest[R], laws):.2f}" for R in radii) + " of |the "
             "pull-off| (table above), past where Maugis–Dugdale and JKR at the unloading law "
@@ -428,6 +466,113 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
             "pull-off is "
             + " / ".join(f"{slowest[r].bonded()[pulloff(slowest[r])] / laws['spacing']:.0f}" for r in radii)
             + " spacings.")
+
+
+def rule_words(p: ModelParams) -> str:
+    """The rule's capture and release thresholds in words (Eqs. 11–12 as the preset reads them)."""
+    a = p.adhesion
+    spread = f" (each drawn within ±{a.spread:.0%})" if a.spread else ""
+    if a.rule == "glue":
+        return (f"glued (moving with the ball) when captured within δR_crit = {a.dR_crit:g}, released "
+                f"at the displacement f_crit/k = {a.f_crit / a.k:g}{spread} from its place at capture")
+    anchor = {"surface": f"on the ball's surface, rest {a.rest:g}", "attach": "at its place at capture"}
+    opening = f" (the opening rest + f_crit/k = {a.rest + a.f_crit / a.k:.4g})" if a.anchor == "surface" else ""
+    return (f"captured within δR_crit = {a.dR_crit:g}, its tether (k = {a.k:g}, anchored "
+            f"{anchor.get(a.anchor, a.anchor)}) broken at the stretch f_crit/k = {a.f_crit / a.k:.4g}"
+            f"{opening}{spread}")
+
+
+def preset_report(name: str, done: dict, figures: Path) -> dict:
+    """One preset's rows of each table, its sentences, its figure (written to ``figures``) and
+    the agreement rows' best scores."""
+    from taichi_adhesion.presets import preset
+
+    p = preset(name)
+    out: dict = {k: [] for k in ("laws", "fits", "pulls", "qs", "deps", "rules", "exponents",
+                                  "moduli", "best")}
+    flat = as_trace(done[("flat", name, 0.0, 0.0)])
+    band = done[("flat", name, 0.0, 0.0)]["band"].astype(bool)
+    cases = {(R, vy): as_trace(done[("ball", name, R, vy)]) for R, vy in CASES[name]}
+    h = thickness(p)
+    deeps = {(R, vy): as_trace(done[("deep", name, R, vy)]) for R, vy in DEEP[name]}
+    h_deep = thickness(slab(name, "deep")) if deeps else math.nan
+    label = f"{name}, {p.slab.columns} × {p.slab.rows}"
+    deep_label = f"{name}, {p.slab.columns} × {DEEP_ROWS.get(name)}"
+    spacing = next(iter(cases.values())).spacing
+    laws: dict = {b: ac_law(flat, band, spacing, b == "unloading") for b in BRANCHES}
+    laws["spacing"] = spacing
+    ret = flat.retreating
+    w_sep = ac.separation_work(flat.height[ret], flat.load[ret],
+                               np.count_nonzero(flat.surface) * flat.spacing)
+    moduli = {"Born": born_modulus(p), "effective": EFFECTIVE[name]}
+    radii = sorted({R for R, _ in CASES[name]})
+    laws["w_sep"] = w_sep
+    for branch in BRANCHES:
+        L = laws[branch]
+        sep = f"{w_sep:.3f}" if branch == "unloading" else "—"
+        if adhesive(L):
+            lams = " / ".join(f"{ac.maugis_parameter(R, moduli['Born'], L.w, L.peak):.2f}" for R in radii)
+            lams_mean = " / ".join(f"{ac.maugis_parameter(R, moduli['Born'], L.w, L.dugdale_stress):.2f}"
+                                   for R in radii)
+            derived = f"{L.range:.3f} | {L.dugdale_range:.3f} | {L.dugdale_stress:.3f} | {lams} | {lams_mean}"
+        else:
+            derived = (f"{L.range:.3f} | — | — | — | — (no adhesive law)" if math.isfinite(L.range)
+                       else "— | — | — | — | — (never pulls)")
+        out["laws"].append(f"| {name} | {branch} | {L.w:.3f} ± {L.w_bound:.3f} | {sep} | {L.peak:.3f} | "
+                           f"{L.opening0:+.3f} | {derived} |")
+    for (R, vy), trace in cases.items():
+        out["fits"] += agreement_rows(label, R, vy, trace, laws, moduli, out["best"])
+        out["pulls"].append(pulloff_row(label, R, vy, trace, laws, moduli))
+    for (R, vy), trace in deeps.items():
+        out["fits"] += agreement_rows(deep_label, R, vy, trace, laws, moduli, out["best"])
+        out["pulls"].append(pulloff_row(deep_label, R, vy, trace, laws, moduli))
+    slowest = {R: cases[(R, min(vy for r, vy in CASES[name] if r == R))] for R in radii}
+    for R in radii:
+        speeds = sorted(vy for r, vy in CASES[name] if r == R)
+        for vy in speeds[1:]:
+            q = quasi_static(cases[(R, speeds[0])], cases[(R, vy)])
+            out["qs"].append(f"| {name} | {R:g} | {speeds[0]:g} / {vy:g} | {q['pulloff'][0]:.2f} / "
+                             f"{q['pulloff'][1]:.2f} ({q['pulloff'][1] / q['pulloff'][0] - 1:+.2%}) | "
+                             f"{q['loading']:.3f} | {q['unloading']:.3f} |")
+    E = moduli["Born"]
+    for R, t in slowest.items():
+        out["deps"].append(dep_row(label, R, t, laws, E, spacing, h))
+    for (R, _), trace in deeps.items():
+        out["deps"].append(dep_row(deep_label, R, trace, laws, E, spacing, h_deep))
+    pulls = [float(t.load[pulloff(t)]) for t in slowest.values()]
+    usable = [b for b in BRANCHES if adhesive(laws[b])]
+    md = (f", {exponent(radii, [Theory(E, laws['unloading'], R).md_pulloff for R in radii]):.3f} "
+          "(Maugis–Dugdale at the unloading law, σ0 = σ_max)" if "unloading" in usable else "")
+    out["exponents"].append(f"- {name}: n = {exponent(radii, pulls):.3f} (model){md}, 1/3 (JKR)")
+    lams = [ac.maugis_parameter(R, E, laws[b].w, s0) for R in radii for b in usable
+            for s0 in (laws[b].peak, laws[b].dugdale_stress)]
+    ratio = (f"w on unloading is {laws['unloading'].w / laws['loading'].w:.2f} × w on loading"
+             if len(usable) == 2 else "w on loading " + f"{laws['loading'].w:.3f}, on unloading "
+             f"{laws['unloading'].w:.3f}")
+    where = (f"λ from {min(lams):.2f} to {max(lams):.2f} over the radii, the adhesive branches "
+             "and the readings of σ0" if lams else "no adhesive branch, no λ")
+    out["rules"].append(f"- **{name}**: an automaton {rule_words(p)}. {ratio}; {where}.")
+    out["moduli"].append(f"  - {name}: the Born modulus {E:.4g} (docs/mechanics.md) and, as a "
+                         f"second reading, {EFFECTIVE[name]:g}; the top row's spacing {spacing:.4f}.")
+    out["summary"] = summary(name, laws, slowest, {R: (cases[(R, vy)], t) for (R, vy), t
+                                                   in deeps.items()}, (h, h_deep), moduli, w_sep)
+    figures.mkdir(parents=True, exist_ok=True)
+    figure(name, flat, band, laws, cases, moduli, figures / f"adhesive_contact_{name}.png",
+           deep={R: (f"{DEEP_ROWS[name]} rows, vy = {vy:g}", t) for (R, vy), t in deeps.items()})
+    return out
+
+
+def not_run(names: list[str]) -> str:
+    """What the report leaves out, in words."""
+    skipped = [n for n in names if not DEEP[n]]
+    missing = [n for n in CASES if n not in names]
+    lines = []
+    if skipped:
+        lines.append(f"The slab twice as thick for {', '.join(skipped)} (DEEP holds none for them), cut "
+                     "for time: its runs cost about three times the preset's slab's.")
+    if missing:
+        lines.append(f"{', '.join(missing)}: not asked for in this run (`--presets`).")
+    return "\n".join(lines) or "Nothing: every preset and case above was run."
 
 
 def cpu_model() -> str:
@@ -444,13 +589,12 @@ def main() -> None:
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "adhesive_contact.md")
     ap.add_argument("--jobs", type=int, default=2, help="processes, one run each (default 2)")
     ap.add_argument("--threads", type=int, default=1, help="Taichi threads per process")
-    ap.add_argument("--presets", default="sliding")
+    ap.add_argument("--presets", default="sliding,paper,calibrated",
+                    help="comma-separated presets (default: all three)")
     ap.add_argument("--runs", type=Path, default=RUNS, help="where the runs and samples go")
     ap.add_argument("--reuse", action="store_true",
                     help="read the samples of --runs where present instead of running again")
     args = ap.parse_args()
-    from taichi_adhesion.presets import preset
-
     t0 = time.time()
     names = args.presets.split(",")
     todo = [("flat", n, 0.0, 0.0) for n in names] + [("ball", n, R, vy) for n in names
@@ -465,68 +609,12 @@ def main() -> None:
             print(f"[adhesive_contact] {job}: {float(done[job]['wall']):.0f} s "
                   f"({time.time() - t0:.0f} s)", flush=True)
     runs_wall = sum(float(d["wall"]) for d in done.values())
-    law_rows, fit_rows, pull_rows, qs_rows, dep_rows, timing, summaries = [], [], [], [], [], [], []
-    best: list[float] = []
-    for name in names:
-        p = preset(name)
-        flat = as_trace(done[("flat", name, 0.0, 0.0)])
-        band = done[("flat", name, 0.0, 0.0)]["band"].astype(bool)
-        cases = {(R, vy): as_trace(done[("ball", name, R, vy)]) for R, vy in CASES[name]}
-        h = thickness(p)
-        deeps = {(R, vy): as_trace(done[("deep", name, R, vy)]) for R, vy in DEEP[name]}
-        h_deep = thickness(slab(name, "deep"))
-        label, deep_label = f"{name}, {p.slab.columns} × {p.slab.rows}", \
-            f"{name}, {p.slab.columns} × {DEEP_ROWS[name]}"
-        spacing = next(iter(cases.values())).spacing
-        laws: dict = {b: ac_law(flat, band, spacing, b == "unloading") for b in BRANCHES}
-        laws["spacing"] = spacing
-        moduli = {"Born": born_modulus(p), "effective": EFFECTIVE[name]}
-        radii = sorted({R for R, _ in CASES[name]})
-        for branch in BRANCHES:
-            L = laws[branch]
-            lams = " / ".join(f"{ac.maugis_parameter(R, moduli['Born'], L.w, L.peak):.2f}" for R in radii)
-            lams_mean = " / ".join(f"{ac.maugis_parameter(R, moduli['Born'], L.w, L.dugdale_stress):.2f}"
-                                   for R in radii)
-            law_rows.append(f"| {name} | {branch} | {L.w:.3f} ± {L.w_bound:.3f} | {L.peak:.3f} | "
-                            f"{L.opening0:+.3f} | {L.range:.3f} | {L.dugdale_range:.3f} | "
-                            f"{L.dugdale_stress:.3f} | {lams} | {lams_mean} |")
-        for (R, vy), trace in cases.items():
-            fit_rows += agreement_rows(label, R, vy, trace, laws, moduli, best)
-            pull_rows.append(pulloff_row(label, R, vy, trace, laws, moduli))
-        for (R, vy), trace in deeps.items():
-            fit_rows += agreement_rows(deep_label, R, vy, trace, laws, moduli, best)
-            pull_rows.append(pulloff_row(deep_label, R, vy, trace, laws, moduli))
-        slowest = {R: cases[(R, min(vy for r, vy in CASES[name] if r == R))] for R in radii}
-        for R in radii:
-            speeds = sorted(vy for r, vy in CASES[name] if r == R)
-            for vy in speeds[1:]:
-                q = quasi_static(cases[(R, speeds[0])], cases[(R, vy)])
-                qs_rows.append(f"| {name} | {R:g} | {speeds[0]:g} / {vy:g} | {q['pulloff'][0]:.2f} / "
-                               f"{q['pulloff'][1]:.2f} ({q['pulloff'][1] / q['pulloff'][0] - 1:+.2%}) | "
-                               f"{q['loading']:.3f} | {q['unloading']:.3f} |")
-        # where the model departs, measured
-        E = moduli["Born"]
-        pulls = [float(t.load[pulloff(t)]) for t in slowest.values()]
-        md = [Theory(E, laws["unloading"], R).md_pulloff for R in radii]
-        for R, t in slowest.items():
-            dep_rows.append(dep_row(label, R, t, laws, E, spacing, h))
-        for (R, _), trace in deeps.items():
-            dep_rows.append(dep_row(deep_label, R, trace, laws, E, spacing, h_deep))
-        exps = (f"{exponent(radii, pulls):.3f} (model), {exponent(radii, md):.3f} (Maugis–Dugdale at "
-                f"the unloading law, σ0 = σ_max), 1/3 (JKR)")
-        summaries.append(summary(name, laws, slowest, {R: (cases[(R, vy)], trace) for (R, vy), trace
-                                                        in deeps.items()}, (h, h_deep), moduli))
-        for job in todo:
-            if job[1] == name:
-                timing.append(f"{job[0]} {name}" + (f" R = {job[2]:g}, vy = {job[3]:g}" if job[0] != "flat"
-                                                     else "") + f": {float(done[job]['wall']):.0f} s")
-        figure_path = args.out.parent / "figures" / f"adhesive_contact_{name}.png"
-        figure_path.parent.mkdir(parents=True, exist_ok=True)
-        figure(name, flat, band, laws, cases, moduli, figure_path,
-               deep={R: (f"{DEEP_ROWS[name]} rows, vy = {vy:g}", t) for (R, vy), t in deeps.items()})
-        ratio = laws["unloading"].w / laws["loading"].w
-        lams = [ac.maugis_parameter(R, moduli["Born"], laws[b].w, s0) for R in radii for b in BRANCHES
-                for s0 in (laws[b].peak, laws[b].dugdale_stress)]
+    parts = [preset_report(name, done, args.out.parent / "figures") for name in names]
+    joined = {key: "\n".join(row for part in parts for row in part[key])
+              for key in ("laws", "fits", "pulls", "qs", "deps", "rules", "exponents", "moduli")}
+    best = [v for part in parts for v in part["best"]]
+    timing = [f"{job[0]} {job[1]}" + (f" R = {job[2]:g}, vy = {job[3]:g}" if job[0] != "flat" else "")
+              + f": {float(done[job]['wall']):.0f} s" for job in todo]
     command = "python scripts/adhesive_contact.py" + (
         "" if args.presets == ap.get_default("presets") else f" --presets {args.presets}") + (
         " --reuse" if args.reuse else "")
@@ -535,11 +623,13 @@ def main() -> None:
         wall=time.time() - t0, runs_wall=runs_wall,
         jobs="read back" if args.reuse else f"{args.jobs} at a time",
         reused=" (the runs' samples read back from runs/adhesive_contact/)" if args.reuse else "",
-        laws="\n".join(law_rows), fits="\n".join(fit_rows), pulls="\n".join(pull_rows),
-        qs="\n".join(qs_rows), deps="\n".join(dep_rows), exponents=exps, ratio=ratio,
-        lam_lo=min(lams), lam_hi=max(lams), best_lo=min(best), best_hi=max(best),
-        timing="; ".join(timing), flat_vy=FLAT_VY, depth=DEPTH, h=h, spacing=spacing,
-        E_born=moduli["Born"], E_eff=EFFECTIVE["sliding"], summary="\n\n".join(summaries),
+        **joined, best_lo=min(best), best_hi=max(best), timing="; ".join(timing),
+        flat_vy=FLAT_VY, depth=DEPTH,
+        flat_rise=", ".join(f"{FLAT_RISE[n]:g} ({n})" for n in names),
+        rise="; ".join(f"{n} " + " / ".join(f"{RISE[n][R]:g}" for R in sorted(RISE[n])) + " at R = "
+                       + " / ".join(f"{R:g}" for R in sorted(RISE[n])) for n in names),
+        summary="\n\n".join(part["summary"] for part in parts),
+        not_run=not_run(names),
         figures="\n".join(f"![{n}](figures/adhesive_contact_{n}.png)" for n in names))
     args.out.write_text(text)
     print(text)
@@ -565,9 +655,10 @@ adhesion: docs/indentation.md. Model units throughout; loads per unit length (pl
   `analysis/adhesive_contact.py` `law`). A ball of radius 1e6 (flat to 5e-4 over the slab)
   over the preset's slab cut to 60 columns (its own rows, so its surface as the contact's),
   every term and the adhesion rule on, lowered at speed {flat_vy:g} from 4 above the undeformed
-  surface to 1 below it and raised to 10 above it. Every step, for each automaton of the top 6
+  surface to 1 below it and raised to {flat_rise} above it. Every step, for each automaton of the top 6
   rows: its opening Δ (distance to the flat's surface), its traction t on the flat along the
-  normal (> 0 pulling: the tether and Eqs. 6–7 together) and whether the rule holds it; read
+  normal (> 0 pulling: the tether and Eqs. 6–7 together; for a glued automaton the slab's
+  force on it, carried to the ball whole) and whether the rule holds it; read
   on the middle half of the width, away from the free sides. **w** per branch is the work per
   unit length of surface, Σ_i ∫ t_i dΔ_i over the automata / length (the trapezoid rule where
   an automaton's state holds; where it changes, the new state's traction over the interval),
@@ -577,50 +668,54 @@ adhesion: docs/indentation.md. Model units throughout; loads per unit length (pl
   sample, sign reversed (what closing releases, the capture's jump included: a captured
   automaton's tether pulls at once with k·(δR_crit − rest)). "±" is how far w could move with
   each capture or break anywhere in its sampling step. Each automaton's traction is a function
-  of its own opening while its state holds (tests/test_adhesive_contact.py: to 1e-5 of the
-  closed form), so w does not depend on the flat's speed or path, only on Δ0 and the rule's
+  of its own opening while its state holds under a tether (tests/test_adhesive_contact.py: to
+  1e-5 of the closed form), so w does not depend on the flat's speed or path, only on Δ0 and the rule's
   thresholds; it is measured on each branch separately, never fitted to a curve below.
   **Range**: the top row's mean opening where its bonds break (unloading) or are captured
-  (loading), less Δ0 — the thresholds rest + f_crit/k = 1.216 and δR_crit = 1. **σ_max**:
+  (loading), less Δ0 — the rule's thresholds (below). **σ_max**:
   the largest mean traction of the middle half. On unloading it is where the peel from the
   flat's free sides reaches the middle (the rows there still rising when it arrives: figure,
   left), so it is a lower bound of the law's strength, not the law's own; hence two Dugdale
   laws of the measured w, σ0 = σ_max (h0 = w/σ_max) and σ0 = w/range (h0 = the range), and
-  Maugis parameters λ = 4σ0/(π²E*²w/R)^(1/3) for both.
+  Maugis parameters λ = 4σ0/(π²E*²w/R)^(1/3) for both. **W_sep**, the flat's work of
+  separation: −∫P dh per unit length of its surface over the retreat from zero load to its end
+  (`separation_work`): the interface's w plus what the slab stored and lost when its bonds
+  broke; with the glue reading (a glued automaton keeps its opening while held, so its ∫t dΔ
+  is zero) the only measure of the work the pull does.
 - **The ball** (`studies/adhesive_contact.py` `run`, the scene of
   `examples/adhesive_contact.toml`): the preset's minimised slab, the ball's bottom lowered at
   constant speed vy from 1.5 above the undeformed surface (the top row's mean height) to
-  {depth:g} below it and raised through pull-off (displacement control: the retreat is stable
+  {depth:g} below it and raised through pull-off to a height above it ({rise}) (displacement control: the retreat is stable
   past the least load, which is the pull-off at fixed load), observables every 20 steps: the
   load P (the slab's vertical force on the ball, > 0 compressive); **c**, the half-width of
   the zone the rule holds (the cohesive zone's outer edge, Maugis–Dugdale's c: its automata
-  open to the range before they break), each automaton counting one spacing ({spacing:.4f},
-  the top row's); **a**, the half-width of the top-row automata at most at the branch's Δ0
+  open to the range before they break), each automaton counting one spacing (the top row's,
+  below); **a**, the half-width of the top-row automata at most at the branch's Δ0
   (the compressed zone).
 - **Theory**: JKR's cylinder P = πE*a²/(4R) − √(2πE*w·a) (pull-off at fixed load
   −¾(4πE*w²R)^(1/3) at a_c = (2wR²/(πE*))^(1/3)); the Maugis–Dugdale cylinder of Baney & Hui
   (ContactEngineering's Adhesion, `Adhesion.ReferenceSolutions.BaneyHui`: its load and cohesive
   zone, checked in the tests against the half-plane's elasticity — the load is the pressure's
   integral and the surface opens by w/σ0 at c; the library's `_pressure`, π/2 too large for
-  its own load, is not used). Each branch against the theory at its own law's w (and σ0). E*:
-  the Born modulus {E_born:.4g} (docs/mechanics.md) and, as a second reading, {E_eff:g}, the
-  contact modulus the finite slab's depth response implies under a thin wall
-  (docs/indentation.md).
+  its own load, is not used). Each branch against the theory at its own law's w (and σ0). E*
+  per preset, the second reading the contact modulus the finite slab's depth response implies
+  under a thin wall (docs/indentation.md):
+{moduli}
 - **Agreement**: the RMS over a branch's samples in contact of (P − P_theory(x))/|P_pull-off|
   (Maugis–Dugdale's at that branch's law and σ0 = σ_max), x = c or a as the column says: 0 is
   the theory; 0.1 is a curve a tenth of the pull-off off on average.
 
 ## The interface law
 
-| preset | branch | w | σ_max | Δ0 | range | w/σ_max | w/range | λ (σ_max) at R = 30 / 60 / 120 | λ (w/range) at R = 30 / 60 / 120 |
-|---|---|---|---|---|---|---|---|---|---|
+| preset | branch | w | W_sep | σ_max | Δ0 | range | w/σ_max | w/range | λ (σ_max) at R = 30 / 60 / 120 | λ (w/range) at R = 30 / 60 / 120 |
+|---|---|---|---|---|---|---|---|---|---|---|
 {laws}
 
-The rule's hysteresis: w on unloading is {ratio:.2f} × w on loading (an automaton is captured
-at the opening δR_crit = 1 but its tether breaks only at rest + f_crit/k = 1.216, its stretch
-energy then the larger). λ from {lam_lo:.2f} to {lam_hi:.2f} over the radii, branches and
-readings of σ0: the contact lies between the JKR (λ → ∞) and DMT (λ → 0) limits, where
-Maugis–Dugdale is the reference.
+The rules and their hysteresis (a tether captured at one opening and broken at a larger one
+stores more energy at its break than it released at its capture), and where each preset's
+contact lies between the JKR (λ → ∞) and DMT (λ → 0) limits:
+
+{rules}
 
 ## Load against half-width
 
@@ -646,14 +741,17 @@ both moduli the model's P against half-width departs from Maugis–Dugdale and f
 ## Pull-off
 
 The retreat's least load against JKR / Maugis–Dugdale (σ_max) / Maugis–Dugdale (w/range) at
-the unloading law, the model over each in brackets; "held": automata held at the pull-off.
+the unloading law, the model over each in brackets (— where the law is no adhesive one); then
+JKR at the flat's whole work of separation W_sep, the bound the slab's lost energy sets;
+"held": automata held at the pull-off.
 
-| slab | R | vy | P model | height | c | a | JKR a_c (Born) | Born: JKR / MD / MD (model / each) | effective: JKR / MD / MD (model / each) | held |
-|---|---|---|---|---|---|---|---|---|---|---|
+| slab | R | vy | P model | height | c | a | JKR a_c (Born) | Born: JKR / MD / MD (model / each) | effective: JKR / MD / MD (model / each) | JKR at W_sep, Born (model / it) | held |
+|---|---|---|---|---|---|---|---|---|---|---|---|
 {pulls}
 
-Against the radius (the preset's slab, slowest run per R): |P| ∝ R^n with n =
-{exponents}.
+Against the radius (the preset's slab, slowest run per R): |P| ∝ R^n with
+
+{exponents}
 
 ## Quasi-static
 
@@ -684,12 +782,7 @@ unloading law give at c_max.
 
 ## Not run
 
-`paper` and `calibrated` (CASES and DEEP hold the default only), cut for time: each preset
-needs its own flat, its ball at three radii, the half-speed check and the deep slab, {runs_wall:.0f} s
-of one core for `sliding` (above), so the three would take over an hour on 2 cores; and the
-softer slab of the other two (E* = 1.15, c_s = 1.9 against `sliding`'s 34.6 and 10.6,
-docs/mechanics.md) would need its own check that these speeds are quasi-static. `calibrated`'s glue reading has no tether: its flat's traction is the slab's
-force on a glued automaton (`studies/adhesive_contact.py`'s sampler reads it so), untested here.
+{not_run}
 """
 
 

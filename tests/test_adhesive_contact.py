@@ -115,6 +115,15 @@ def test_law_reads_a_threshold_rule_s_two_branches():
     assert off.range == pytest.approx(1.5, abs=2e-3) and on.range == pytest.approx(1.0, abs=2e-3)
     assert off.w_bound < 1e-2 and off.dugdale_range == pytest.approx(off.w / off.peak)
     assert off.dugdale_stress == pytest.approx(off.w / off.range)
+    # a bond captured unstretched (its force k·(Δ − capture) compressive on the way in) never
+    # pulls on loading: w = 0, the contact closing at the capture
+    way_in = loading[0]
+    pushed = ac.law(way_in, 3.0 * np.minimum(way_in - 1.0, 0.0), way_in <= 1.0,
+                    np.ones(1, bool), 2.0, unloading=False)
+    assert pushed.w == 0.0 and pushed.peak == 0.0 and math.isnan(pushed.range)
+    assert pushed.opening0 == pytest.approx(1.0, abs=2e-3)
+    with pytest.raises(ValueError, match="never touches"):
+        ac.law(way_in, np.zeros_like(way_in), way_in <= 1.0, np.ones(1, bool), 2.0, False)
     # a retreat that starts in tension has no zero-traction opening to read w from
     opening, traction, held = unloading
     with pytest.raises(ValueError, match="starts in tension"):

@@ -115,14 +115,21 @@ def law(opening: np.ndarray, traction: np.ndarray, attached: np.ndarray, surface
     ∫t dΔ (the rule may hold several rows) by the trapezoid rule where the rule's state holds
     over an interval and, where it changes (a capture, a break), with the new state's traction
     over the whole interval (the jump at the interval's start, the automaton then moving
-    under its new force); w = Σ/length, σ = Σt/length."""
+    under its new force); w = Σ/length, σ = Σt/length. A branch that never pulls has w = 0,
+    no range, and Δ0 where its total traction first (loading) or last (unloading) is
+    compressive."""
     d = np.asarray(opening, dtype=float)
     t = np.asarray(traction, dtype=float)
     held = np.asarray(attached, dtype=bool)
+    top = np.asarray(surface, dtype=bool)
     total = t.sum(axis=1)
     tensile = np.flatnonzero(total > 0)
-    if tensile.size == 0:
-        raise ValueError("law: the branch never pulls (no adhesive traction)")
+    if tensile.size == 0:  # no adhesion on this branch: w = 0, Δ0 where the contact closes/opens
+        pressed = np.flatnonzero(total < 0)
+        if pressed.size == 0:
+            raise ValueError("law: the branch never touches (no traction at all)")
+        k = pressed[-1] if unloading else pressed[0]
+        return Law(w=0.0, peak=0.0, opening0=float(d[k, top].mean()), range=math.nan, w_bound=0.0)
     if unloading:
         before = np.flatnonzero(total[: tensile[0] + 1] <= 0)
         if before.size == 0:
@@ -139,7 +146,6 @@ def law(opening: np.ndarray, traction: np.ndarray, attached: np.ndarray, surface
     step = np.diff(d, axis=0)
     work = np.sum(np.where(same, 0.5 * (t[1:] + t[:-1]), t[1:]) * step) * (1.0 if unloading else -1.0)
     bound = np.sum(np.where(same, 0.0, np.abs((t[1:] - t[:-1]) * step)))
-    top = np.asarray(surface, dtype=bool)
     d0 = float(d[0 if unloading else -1, top].mean())
     # each surface automaton's opening at its break (last held sample) or capture (last free one)
     ever = held[:, top].any(axis=0)
