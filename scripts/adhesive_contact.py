@@ -199,6 +199,12 @@ def pulloff(trace) -> int:
     return int(np.argmin(np.where(trace.retreating, trace.load, np.inf)))
 
 
+def reached(trace) -> bool:
+    """Whether the retreat passed its least load: else the load was still falling at its end
+    and the pull-off lies beyond it."""
+    return pulloff(trace) < np.flatnonzero(trace.retreating)[-1]
+
+
 def agreement_rows(name: str, R: float, vy: float, trace, laws: dict, moduli: dict,
                    best: list | None = None) -> list[str]:
     """Per branch × modulus: λ and the RMS of P against MD(c), MD(a), JKR(c), JKR(a); ``name``
@@ -250,7 +256,9 @@ def pulloff_row(name: str, R: float, vy: float, trace, laws: dict, moduli: dict)
     sep = ac.jkr_pulloff(R, E, laws["w_sep"])
     return (f"| {name} | {R:g} | {vy:g} | {P:.1f} | {trace.height[k]:+.2f} | {c[k]:.2f} | "
             f"{a[k]:.2f} | {a_c} | " + " | ".join(cells) + f" | {sep:.1f} ({P / sep:.2f}) | "
-            f"{int(trace.n_attached[k])} |")
+            f"{int(trace.n_attached[k])}; {int(trace.n_attached[-1])} at the end"
+            + ("" if reached(trace) else " (the least load is the retreat's last: no pull-off "
+               "reached)") + " |")
 
 
 def quasi_static(slow, fast) -> dict:
@@ -426,14 +434,22 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
     L = laws["unloading"]
     radii = sorted(slowest)
     po = lambda t: float(t.load[pulloff(t)])  # noqa: E731
+    unreached = [R for R in radii if not reached(slowest[R])]
+    beyond_end = ("" if not unreached else
+                  " At R = " + " / ".join(f"{R:g}" for R in unreached) + " the retreat ends (at "
+                  + " / ".join(f"{slowest[R].height[-1]:+.1f}" for R in unreached) + " above the "
+                  "surface) with the load still falling, at " + " / ".join(
+                      f"{slowest[R].load[-1]:.1f} with {int(slowest[R].n_attached[-1])} automata held"
+                      for R in unreached) + ": no pull-off was reached there, and its figures "
+                  "below are the retreat's end, a bound (|P| larger still).")
     if not adhesive(L):
         return (f"**{name}.** The flat's unloading law is no adhesive one (w = {L.w:.3f}, σ_max = "
                 f"{L.peak:.3f}, range {L.range:.3f}): no JKR or Maugis–Dugdale curve exists at its w. "
-                f"Its whole work of separation is W_sep = {w_sep:.3f} per unit length. The ball pulls "
-                f"off at " + " / ".join(f"{po(slowest[R]):.2f}" for R in radii) + " at R = "
-                + " / ".join(f"{r:g}" for r in radii) + ", "
+                f"Its whole work of separation is W_sep = {w_sep:.3f} per unit length. The ball's "
+                f"least load on its retreat is " + " / ".join(f"{po(slowest[R]):.2f}" for R in radii)
+                + " at R = " + " / ".join(f"{r:g}" for r in radii) + ", "
                 + " / ".join(f"{po(slowest[R]) / ac.jkr_pulloff(R, E, w_sep):.2f}" for R in radii)
-                + " × JKR's at W_sep and the Born modulus.")
+                + " × JKR's pull-off at W_sep and the Born modulus." + beyond_end)
     jkr = lambda t, R, E=E: po(t) / ac.jkr_pulloff(R, E, L.w)  # noqa: E731
     born = " / ".join(f"{jkr(slowest[R], R):.2f}" for R in radii)
     eff = " / ".join(f"{jkr(slowest[R], R, E_eff):.2f}" for R in radii)
@@ -465,16 +481,19 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
             "against c moves in steps of one automaton (figure): the bonded zone's half-width at "
             "pull-off is "
             + " / ".join(f"{slowest[r].bonded()[pulloff(slowest[r])] / laws['spacing']:.0f}" for r in radii)
-            + " spacings.")
+            + " spacings." + beyond_end)
 
 
 def rule_words(p: ModelParams) -> str:
     """The rule's capture and release thresholds in words (Eqs. 11–12 as the preset reads them)."""
     a = p.adhesion
     spread = f" (each drawn within ±{a.spread:.0%})" if a.spread else ""
+    spread += ("; released, it may be captured again from the next step (rearm 'immediate')"
+               if a.rearm == "immediate" else "; released, it is disarmed until it has left the "
+               "capture belt (rearm 'leave')")
     if a.rule == "glue":
         return (f"glued (moving with the ball) when captured within δR_crit = {a.dR_crit:g}, released "
-                f"at the displacement f_crit/k = {a.f_crit / a.k:g}{spread} from its place at capture")
+                f"at the displacement f_crit/k = {a.f_crit / a.k:g} from its place at capture{spread}")
     anchor = {"surface": f"on the ball's surface, rest {a.rest:g}", "attach": "at its place at capture"}
     opening = f" (the opening rest + f_crit/k = {a.rest + a.f_crit / a.k:.4g})" if a.anchor == "surface" else ""
     return (f"captured within δR_crit = {a.dR_crit:g}, its tether (k = {a.k:g}, anchored "
@@ -543,7 +562,10 @@ def preset_report(name: str, done: dict, figures: Path) -> dict:
     usable = [b for b in BRANCHES if adhesive(laws[b])]
     md = (f", {exponent(radii, [Theory(E, laws['unloading'], R).md_pulloff for R in radii]):.3f} "
           "(Maugis–Dugdale at the unloading law, σ0 = σ_max)" if "unloading" in usable else "")
-    out["exponents"].append(f"- {name}: n = {exponent(radii, pulls):.3f} (model){md}, 1/3 (JKR)")
+    bounds = [R for R in radii if not reached(slowest[R])]
+    bound = (" — a fit to bounds: no pull-off reached at R = " + " / ".join(f"{R:g}" for R in bounds)
+             if bounds else "")
+    out["exponents"].append(f"- {name}: n = {exponent(radii, pulls):.3f} (model{bound}){md}, 1/3 (JKR)")
     lams = [ac.maugis_parameter(R, E, laws[b].w, s0) for R in radii for b in usable
             for s0 in (laws[b].peak, laws[b].dugdale_stress)]
     ratio = (f"w on unloading is {laws['unloading'].w / laws['loading'].w:.2f} × w on loading"
@@ -743,7 +765,7 @@ both moduli the model's P against half-width departs from Maugis–Dugdale and f
 The retreat's least load against JKR / Maugis–Dugdale (σ_max) / Maugis–Dugdale (w/range) at
 the unloading law, the model over each in brackets (— where the law is no adhesive one); then
 JKR at the flat's whole work of separation W_sep, the bound the slab's lost energy sets;
-"held": automata held at the pull-off.
+"held": automata held at the pull-off, and at the retreat's end (0: separated).
 
 | slab | R | vy | P model | height | c | a | JKR a_c (Born) | Born: JKR / MD / MD (model / each) | effective: JKR / MD / MD (model / each) | JKR at W_sep, Born (model / it) | held |
 |---|---|---|---|---|---|---|---|---|---|---|---|
