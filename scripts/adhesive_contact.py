@@ -591,7 +591,7 @@ def not_run(names: list[str]) -> str:
     lines = []
     if skipped:
         lines.append(f"The slab twice as thick for {', '.join(skipped)} (DEEP holds none for them), cut "
-                     "for time: its runs cost about three times the preset's slab's.")
+                     "for time: on `sliding` its runs cost 1.4–3.7 times the preset's slab's.")
     if missing:
         lines.append(f"{', '.join(missing)}: not asked for in this run (`--presets`).")
     return "\n".join(lines) or "Nothing: every preset and case above was run."
