@@ -73,14 +73,21 @@ def born_modulus(p: ModelParams) -> float:
 def traced(kind: str, name: str, R: float, vy: float, runs: Path, reuse: bool,
            threads: int) -> dict:
     """The samples of one run (``flat`` when kind is 'flat', else ``run``), from ``runs`` when
-    ``reuse`` and there, with the run's wall time."""
+    ``reuse`` and there (refused when their retreat ends elsewhere than RISE or FLAT_RISE now
+    asks: the file's name holds no rise), with the run's wall time."""
     from taichi_adhesion.presets import preset
 
     stem = runs / {"flat": f"flat_{name}", "ball": f"{name}_R{R:g}_vy{vy:g}",
                    "deep": f"{name}_R{R:g}_vy{vy:g}_rows{DEEP_ROWS.get(name)}"}[kind]
     samples, run_file = Path(f"{stem}.npz"), Path(f"{stem}.h5")
+    rise = FLAT_RISE[name] if kind == "flat" else RISE[name][R]
     if reuse and samples.exists():
-        return dict(np.load(samples))
+        out = dict(np.load(samples))
+        end = float(out["height"][-1])
+        if abs(end - rise) > 1e-3:
+            raise ValueError(f"{samples}: its retreat ends at {end:+.3f} above the surface, not at the "
+                             f"{rise:g} this script asks (RISE, FLAT_RISE): run it again without --reuse")
+        return out
     import taichi_adhesion as ta
     from taichi_adhesion.studies import adhesive_contact as s
 
@@ -88,10 +95,10 @@ def traced(kind: str, name: str, R: float, vy: float, runs: Path, reuse: bool,
     runs.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     if kind == "flat":
-        trace, band = s.flat(preset(name), FLAT_VY, run_file, rise=FLAT_RISE[name])
+        trace, band = s.flat(preset(name), FLAT_VY, run_file, rise=rise)
         extra = {"band": band}
     else:
-        trace = s.run(slab(name, kind).replace(ball={"R": R}), DEPTH, RISE[name][R], vy, run_file)
+        trace = s.run(slab(name, kind).replace(ball={"R": R}), DEPTH, rise, vy, run_file)
         extra = {}
     out = {**dataclasses.asdict(trace), **extra, "wall": time.time() - t0}
     np.savez(samples, **out)
