@@ -24,6 +24,9 @@ def read(path: str) -> tuple[float, dict[str, float]]:
 
 def main(before: str, after: str) -> None:
     runs = {k: [read(p) for p in sorted(glob.glob(pattern))] for k, pattern in (("before", before), ("after", after))}
+    for k, pattern in (("before", before), ("after", after)):
+        if not runs[k]:
+            sys.exit(f"suite_compare: no junit file matches {pattern!r} ({k})")
     common = set.intersection(*(set(cases) for rs in runs.values() for _, cases in rs))
     median = {}
     for k, rs in runs.items():
@@ -35,4 +38,6 @@ def main(before: str, after: str) -> None:
 
 
 if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit("usage: python benchmarks/suite_compare.py 'BEFORE_GLOB' 'AFTER_GLOB'")
     main(*sys.argv[1:3])

@@ -432,13 +432,12 @@ def fall(trace, laws: dict) -> float:
     return float((trace.load[trace.retreating][0] - trace.load[k]) / abs(trace.load[pulloff(trace)]))
 
 
-def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: dict,
-            w_sep: float) -> str:
+def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: dict) -> str:
     """The departures in words, from the numbers above; ``deep``: R → (the preset's slab's
-    run, the deep slab's; may be empty), ``h`` the two thicknesses, ``w_sep`` the flat's work
-    of separation."""
+    run, the deep slab's; may be empty), ``h`` the two thicknesses; ``laws['w_sep']`` the
+    flat's work of separation."""
     E, E_eff = moduli["Born"], moduli["effective"]
-    L = laws["unloading"]
+    L, w_sep = laws["unloading"], laws["w_sep"]
     radii = sorted(slowest)
     po = lambda t: float(t.load[pulloff(t)])  # noqa: E731
     unreached = [R for R in radii if not reached(slowest[R])]
@@ -576,15 +575,15 @@ def preset_report(name: str, done: dict, figures: Path) -> dict:
     lams = [ac.maugis_parameter(R, E, laws[b].w, s0) for R in radii for b in usable
             for s0 in (laws[b].peak, laws[b].dugdale_stress)]
     ratio = (f"w on unloading is {laws['unloading'].w / laws['loading'].w:.2f} × w on loading"
-             if len(usable) == 2 else "w on loading " + f"{laws['loading'].w:.3f}, on unloading "
-             f"{laws['unloading'].w:.3f}")
+             if len(usable) == 2 else
+             f"w on loading {laws['loading'].w:.3f}, on unloading {laws['unloading'].w:.3f}")
     where = (f"λ from {min(lams):.2f} to {max(lams):.2f} over the radii, the adhesive branches "
              "and the readings of σ0" if lams else "no adhesive branch, no λ")
     out["rules"].append(f"- **{name}**: an automaton {rule_words(p)}. {ratio}; {where}.")
     out["moduli"].append(f"  - {name}: the Born modulus {E:.4g} (docs/mechanics.md) and, as a "
                          f"second reading, {EFFECTIVE[name]:g}; the top row's spacing {spacing:.4f}.")
     out["summary"] = summary(name, laws, slowest, {R: (cases[(R, vy)], t) for (R, vy), t
-                                                   in deeps.items()}, (h, h_deep), moduli, w_sep)
+                                                   in deeps.items()}, (h, h_deep), moduli)
     figures.mkdir(parents=True, exist_ok=True)
     figure(name, flat, band, laws, cases, moduli, figures / f"adhesive_contact_{name}.png",
            deep={R: (f"{DEEP_ROWS[name]} rows, vy = {vy:g}", t) for (R, vy), t in deeps.items()})
