@@ -51,15 +51,17 @@ DEPTH = 2.0
 """The ball's deepest point below the undeformed surface."""
 RISE = {"sliding": {30.0: 4.0, 60.0: 5.0, 120.0: 5.0},
         "paper": {30.0: 10.0, 60.0: 10.0, 120.0: 10.0},
-        "calibrated": {30.0: 10.0, 60.0: 10.0, 120.0: 10.0}}
+        "calibrated": {30.0: 30.0, 60.0: 30.0, 120.0: 30.0}}
 """How far above the undeformed surface the retreat ends, per preset and R: past full
-separation (the K0 = 1 slab, 30 times softer, stretches farther before its bonds break)."""
+separation (the K0 = 1 slab, 30 times softer, stretches farther before its bonds break;
+calibrated's glue, re-glued at once, still holds the ball at 10 and lets go near 17 at R = 30)."""
 FLAT_RISE = {"sliding": 10.0, "paper": 30.0, "calibrated": 30.0}
 """How far above the undeformed surface the flat's retreat ends, per preset."""
-DEEP = {"sliding": ((30.0, 0.02), (120.0, 0.02)), "paper": (), "calibrated": ()}
+DEEP = {"sliding": ((30.0, 0.02), (120.0, 0.02)), "paper": ((30.0, 0.02),), "calibrated": ()}
 """(R, vy) per preset on its slab made DEEP_ROWS thick (the finite-thickness check: at R = 120
-the contact's c/h as at R = 30 on the preset's slab); the K0 = 1 presets' not run (time)."""
-DEEP_ROWS = {"sliding": 80}
+the contact's c/h as at R = 30 on the preset's slab); paper's at R = 30 only, calibrated's
+not run (time: its retreat to 30 on a slab twice as thick is the longest run of all)."""
+DEEP_ROWS = {"sliding": 80, "paper": 80}
 EFFECTIVE = {"sliding": 44.2, "paper": 4.41, "calibrated": 4.41}
 """The contact modulus the finite slab's indentation implies (docs/indentation.md: the fit of
 the depth response to the finite layer's, all depths, thin wall Rrep = 0.1)."""
