@@ -131,6 +131,7 @@ def _glued_and_slab_force(f_crit: float):
     return sim, sim.attached.copy(), np.linalg.norm(sim.compute_forces(slab_terms), axis=1)
 
 
+@pytest.mark.slow
 def test_glue_force_criterion_uses_the_slab_force():
     _, glued, f_slab = _glued_and_slab_force(f_crit=1e6)
     # Releases about half of them: a threshold midway between two of the forces, not on one
@@ -164,6 +165,7 @@ def _glued_shear(f_shear: float, f_crit: float, spread: float = 0.0):
     return sim, glued, n, t
 
 
+@pytest.mark.slow
 def test_glue_shear_criterion_splits_the_slab_force_along_the_ball_normal():
     """The slab's own forces on the glued top row press them into the ball (f·n < 0) with
     tangential parts that differ between automata: a shear threshold midway between two of

@@ -15,6 +15,7 @@ def trees() -> int:
     return impl.get_runtime().prog.get_snode_tree_size()
 
 
+@pytest.mark.slow
 def test_a_simulation_takes_one_tree_and_close_gives_it_back():
     """A Simulation holds one SNode tree; closed, with the pool emptied (pool.POOL keeps free
     engines for reuse), its tree's slot is taken by the next one. ``trees()`` counts the slots

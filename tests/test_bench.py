@@ -12,6 +12,7 @@ from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
 
 
+@pytest.mark.slow
 def test_run_from_a_given_initial_slab(tmp_path):
     """simulate.driver.run(initial=...) starts from those positions (bench: one start for all
     settings)."""

@@ -475,6 +475,7 @@ def test_in_process_runs_need_this_process_runtime(tmp_path):
 
 # --------------------------------------------------------------- a real search, tiny slab
 
+@pytest.mark.slow
 def test_real_search_on_a_tiny_slab_in_this_process(tmp_path, monkeypatch):
     """Two trials, one load each (the 40 × 8 slab, t = 13); run again, nothing is run."""
     text = TINY.format(t_end=13.0, jobs=1, threads=2).replace("loads = [-10, 25]", "loads = [25]")

@@ -20,6 +20,7 @@ SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8"
 
 
 
+@pytest.mark.slow
 def test_run_records_on_the_trigger(env, tmp_path):
     out = tmp_path / "r.h5"
     res = cli(env, "run", "--load", "25", "--t-end", "3", "--out", str(out), *SMALL)
@@ -111,6 +112,7 @@ def test_reading_commands_do_not_import_taichi_and_print_only_their_output(env, 
     assert res.stdout.strip() == "[]", res.stdout + res.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(os.name != "posix", reason="needs SIGKILL")
 def test_a_sigkilled_run_opens_in_plain_h5py_after_repair(env, tmp_path):
     """The README's one line: `taichi-adhesion repair FILE`; every committed record kept; the
@@ -156,7 +158,7 @@ def test_a_sigkilled_run_opens_in_plain_h5py_after_repair(env, tmp_path):
     assert again.returncode == 0 and "left as it is" in again.stdout
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+@pytest.mark.parametrize("sig", [pytest.param(signal.SIGINT, marks=pytest.mark.slow), signal.SIGKILL])
 def test_killed_run_leaves_a_readable_file(env, tmp_path, sig):
     out = tmp_path / f"killed_{sig.name}.h5"
     # Make sure the equilibrium is cached so that the run is stepping when we kill it.
@@ -183,6 +185,7 @@ def test_killed_run_leaves_a_readable_file(env, tmp_path, sig):
         assert proc.returncode == 130 and run.status == "interrupted"
 
 
+@pytest.mark.slow
 def test_sweep_skips_complete_runs(env, tmp_path):
     d = tmp_path / "sweep"
     args = ["sweep", "--loads", "0,25", "--t-end", "2.2", "--out-dir", str(d), *SMALL]
@@ -372,6 +375,7 @@ def test_snapshot_trigger_is_independent_of_the_record_trigger(env, tmp_path):
     assert np.array_equal(run.observables["Fx"].step, np.arange(0, 101, 10))
 
 
+@pytest.mark.slow
 def test_pcrit_bisection_brackets_the_critical_load(env, tmp_path):
     d = tmp_path / "pcrit"
     args = ["pcrit", "--lo", "-120", "--hi", "10", "--tol", "20", "--t-end", "9", "--out-dir", str(d),

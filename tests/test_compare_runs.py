@@ -83,6 +83,7 @@ def runs(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow
 def test_same_inputs_give_zero_and_a_change_shows(runs):
     same = compare(runs / "a", runs / "b")
     assert same.returncode == 0, same.stderr
@@ -94,6 +95,7 @@ def test_same_inputs_give_zero_and_a_change_shows(runs):
     assert largest > 1e-3
 
 
+@pytest.mark.slow
 def test_provenance_differs_yet_bitwise(runs):
     with h5py.File(runs / "a" / RUN, "r") as fa, h5py.File(runs / "b" / RUN, "r") as fb:
         for group, key in PROVENANCE:
@@ -112,6 +114,7 @@ def test_provenance_differs_yet_bitwise(runs):
     assert res.returncode == 0 and row(res.stdout, RUN)[1] == "bitwise", res.stdout
 
 
+@pytest.mark.slow
 def test_changed_parameter_is_not_bitwise(runs):
     res = compare(runs / "c", runs / "a", "--details")
     assert res.returncode == 1, res.stdout + res.stderr
@@ -129,6 +132,7 @@ def test_changed_parameter_is_not_bitwise(runs):
     assert compare(runs / "c", runs / "a", "--tolerance", "1e-3").returncode == 1
 
 
+@pytest.mark.slow
 def test_a_file_in_one_directory_only_is_listed(runs, tmp_path):
     d = tmp_path / "d"
     d.mkdir()

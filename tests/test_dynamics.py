@@ -1,6 +1,7 @@
 """Integrator properties: momentum conservation, second-order energy error, dissipation, and
 a minimised slab that keeps its shape."""
 import numpy as np
+import pytest
 
 from taichi_adhesion import Simulation
 from cases import perturbed_case, small_params
@@ -48,6 +49,7 @@ def test_velocity_verlet_energy_error_is_second_order():
     assert all(1.8 <= q <= 2.2 for q in orders), (errs, orders)
 
 
+@pytest.mark.slow
 def test_dissipation_never_increases_the_energy():
     """Glued bottom row, plate, pair terms, bonds, dissipation, no ball: no external work, so the
     energy may only fall. Tolerance: the same integrator's energy error without dissipation."""
@@ -72,6 +74,7 @@ def test_dissipation_never_increases_the_energy():
     assert e[-1] < e[0] - 10 * tol  # and it really dissipates
 
 
+@pytest.mark.slow
 def test_minimised_slab_keeps_its_shape_for_t20():
     params = small_params(slab={"columns": 30, "rows": 10},
                           pair={"repulsion_cutoff": 3.5, "attraction_cutoff": 30.0},
@@ -90,6 +93,7 @@ def test_minimised_slab_keeps_its_shape_for_t20():
     assert abs(np.ptp(x[:, 0]) - width) < 0.01 * width
 
 
+@pytest.mark.slow
 def test_minimisation_lowers_the_energy_to_a_force_free_state():
     params = small_params(slab={"columns": 12, "rows": 6})
     sim = Simulation(params)

@@ -78,6 +78,7 @@ print(json.dumps(out))
 """
 
 
+@pytest.mark.slow
 def test_kernels_match_oracle_f32():
     """f32 kernels agree with the f64 oracle to < 1e-4 relative (run in a fresh process).
     Scales below 1e-3 (forces are O(1–10) here) count as 1e-3, so a term that is ~1e-28 on

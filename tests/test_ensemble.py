@@ -49,6 +49,7 @@ def state_of(sim: Simulation) -> dict[str, np.ndarray]:
             "K": sim.kinetic_energies()}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rule,attraction", [("tether", "direct"), ("glue", "pm")])
 def test_members_step_bitwise_as_their_runs_alone(rule, attraction):
     params = engine_params(rule, attraction)
@@ -124,6 +125,7 @@ SUMS = ("potential_energy", "kinetic_energy")
 """The observables that are sums over the automata (the rest are read off one state)."""
 
 
+@pytest.mark.slow
 def test_ensemble_files_equal_the_single_runs(tmp_path):
     params = small_params(**RUN_PARAMS)
     scene = short_scene()

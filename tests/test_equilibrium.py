@@ -7,6 +7,7 @@ from taichi_adhesion.simulate.equilibrium import cache_key, relaxed_slab
 from cases import small_params
 
 
+@pytest.mark.slow
 def test_relaxed_slab_is_force_free_and_cached(tmp_path, monkeypatch):
     monkeypatch.setenv("TAICHI_ADHESION_CACHE", str(tmp_path))
     params = small_params(slab={"columns": 16, "rows": 6}, bonds={"K0": 10.0})

@@ -34,6 +34,7 @@ def custom_load_run(workdir):
     return workdir / "custom_load.h5", out
 
 
+@pytest.mark.slow
 def test_custom_load_and_speed(custom_load_run):
     path, out = custom_load_run
     m = re.search(r"P = 40, Vx = 0.5: steady Fx = (\S+), contact length A = (\S+),", out)
@@ -44,6 +45,7 @@ def test_custom_load_and_speed(custom_load_run):
     assert run.parameters["scene"]["phases"]["02"]["vx"] == 0.5
 
 
+@pytest.mark.slow
 def test_custom_scene_from_toml(workdir):
     out = example(workdir, EXAMPLES / "custom_scene.py")
     assert "custom_scene.h5: complete" in out and ("contact lost" in out or "still in contact" in out)
@@ -53,6 +55,7 @@ def test_custom_scene_from_toml(workdir):
     assert run.parameters["model"]["ball"]["U0adh"] == -0.2           # the file's [params.ball]
 
 
+@pytest.mark.slow
 def test_plot_run_needs_only_h5py_numpy_matplotlib(custom_load_run, workdir):
     path, _ = custom_load_run
     png = workdir / "run.png"

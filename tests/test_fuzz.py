@@ -189,6 +189,7 @@ def phases():
         lambda ps: tuple(phase(i, *p) for i, p in enumerate(ps)))
 
 
+@pytest.mark.slow
 @fuzz(5)
 @given(phases(), st.floats(-1e3, 1e3), st.none() | st.floats(-100, 200), st.floats(-8, 30),
        st.integers(1, 7), st.integers(0, 7), st.floats(1e-3, 0.06))

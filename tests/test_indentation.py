@@ -35,6 +35,7 @@ def test_no_adhesion_term_acts(params):
     assert not {"ball_adhesion", "tether", "dissipation"} & set(TERMS)
 
 
+@pytest.mark.slow
 def test_the_load_grows_with_depth_and_every_depth_converged(curve):
     assert np.all(np.diff(curve.load) > 0) and curve.load[0] > 0
     assert np.all(np.diff(curve.half_width) > 0)

@@ -23,7 +23,8 @@ def rms(a):
 
 # (spacing, RMS bound, max bound): measured 4.6e-5/9.3e-5 (h = 2) and 2.6e-6/5.7e-6 (h = 1) on
 # this 360-automaton slab, where edge automata (~2x the interior error) are a large fraction.
-@pytest.mark.parametrize("h,rms_bound,max_bound", [(2.0, 1e-4, 2e-4), (1.0, 5e-6, 1e-5)])
+@pytest.mark.parametrize("h,rms_bound,max_bound", [
+    (2.0, 1e-4, 2e-4), pytest.param(1.0, 5e-6, 1e-5, marks=pytest.mark.slow)])
 def test_pm_force_matches_uncut_direct_sum(h, rms_bound, max_bound):
     params, (lat, x, v, ball, att, anc), sim = pm_case(h)
     ref = reference.term_forces(params.replace(pair=UNCUT), lat.bonds, sim.positions, v, ball,
@@ -40,6 +41,7 @@ def test_pm_energy_matches_uncut_direct_sum():
     assert abs(sim.potential_energy(["attraction"]) - e_ref) < 1e-5 * abs(e_ref)
 
 
+@pytest.mark.slow
 def test_pm_forces_sum_to_zero_and_pair_is_antisymmetric():
     params, _, sim = pm_case(2.0)
     f = sim.compute_forces(["attraction"])
@@ -59,6 +61,7 @@ def test_pm_forces_sum_to_zero_and_pair_is_antisymmetric():
     assert np.abs(f - exact).max() < 2e-4 * np.abs(exact).max()
 
 
+@pytest.mark.slow
 def test_single_automaton_feels_no_self_force():
     one = small_params(slab={"columns": 2, "rows": 2}, pair={"attraction": "pm"},
                        numerics={"margin": 100.0})

@@ -43,6 +43,7 @@ def assert_same(a: dict, b: dict) -> None:
         assert np.array_equal(a[name], b[name]), name
 
 
+@pytest.mark.slow
 def test_a_reused_engine_runs_bitwise_as_a_fresh_one():
     POOL.clear()
     first = Simulation(PARAMS)
@@ -55,6 +56,7 @@ def test_a_reused_engine_runs_bitwise_as_a_fresh_one():
     second.close()
 
 
+@pytest.mark.slow
 def test_a_collected_simulation_gives_its_engine_back():
     POOL.clear()
     sim = Simulation(PARAMS)
@@ -63,6 +65,7 @@ def test_a_collected_simulation_gives_its_engine_back():
     assert Simulation(PARAMS).state is state
 
 
+@pytest.mark.slow
 def test_a_simulation_in_a_reference_cycle_gives_its_engine_back_when_collected():
     POOL.clear()
     holder = {"sim": Simulation(PARAMS)}
@@ -73,6 +76,7 @@ def test_a_simulation_in_a_reference_cycle_gives_its_engine_back_when_collected(
     assert Simulation(PARAMS).state is state
 
 
+@pytest.mark.slow
 def test_live_simulations_never_share_an_engine():
     a = Simulation(PARAMS)
     b = Simulation(PARAMS)
@@ -110,6 +114,7 @@ class Compiles:
         monkeypatch.setattr(kernel_impl.Kernel, "materialize", counted)
 
 
+@pytest.mark.slow
 def test_other_values_of_the_same_structure_compile_nothing_and_run_as_on_a_fresh_engine(
         monkeypatch):
     assert Structure.of(OTHER_VALUES) == Structure.of(PARAMS)
@@ -132,6 +137,7 @@ def test_other_values_of_the_same_structure_compile_nothing_and_run_as_on_a_fres
     back.close()
 
 
+@pytest.mark.slow
 def test_another_structure_gets_another_engine():
     for other in (PARAMS.replace(adhesion={"slip": "none"}),         # a reading
                   PARAMS.replace(slab={"columns": 16}),              # automata
@@ -177,6 +183,7 @@ def test_the_pool_frees_the_oldest_beyond_its_limit():
     assert engines[2].arena._tree is None
 
 
+@pytest.mark.slow
 def test_a_restart_drops_the_engines_built_before_it():
     POOL.clear()
     kept = Simulation(PARAMS)          # alive across the restart, collected after it

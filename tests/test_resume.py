@@ -40,6 +40,7 @@ def assert_same_records(a, b) -> None:
                                               err_msg=f"{kind} {name} {part}")
 
 
+@pytest.mark.slow
 def test_two_runs_of_the_same_inputs_are_bitwise_equal(env, tmp_path, reference):
     out = tmp_path / "again.h5"
     res = cli(env, *RUN, "--out", str(out))
@@ -49,6 +50,7 @@ def test_two_runs_of_the_same_inputs_are_bitwise_equal(env, tmp_path, reference)
     assert_same_records(again, reference)
 
 
+@pytest.mark.slow
 def test_sigkilled_run_resumes_bitwise(env, tmp_path, reference):
     out = tmp_path / "killed.h5"
     proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", *RUN, "--out", str(out)],
@@ -131,6 +133,7 @@ w.write_checkpoint(20, {{"x": np.full((2, 2), 2.0), "n": np.arange(3) + 5}})
         np.testing.assert_array_equal(f["taichi_adhesion/checkpoint/slot1/x"][()], 2.0)
 
 
+@pytest.mark.slow
 def test_sweep_resumes_an_interrupted_run_of_the_same_inputs(tmp_path, capsys):
     """A run stopped by Ctrl-C after its checkpoint at step 500 is resumed by the sweep (not
     started again) and ends as the uninterrupted run."""

@@ -78,6 +78,7 @@ def run_file(tmp_path, name, params, scene, **kw):
     return open_run(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("load", [100.0, 150.0])
 def test_heavy_indentation_settles_at_the_load(tmp_path, load):
     r = run_file(tmp_path, f"indent{load:g}", SLAB, indent(load))
@@ -99,6 +100,7 @@ def test_ball_flying_away_ends_cleanly(tmp_path):
     assert last[:, 1].max() < first[:, 1].max() + 1.0  # no automaton carried off by the ball
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset", ["paper", "calibrated", "sliding"])
 def test_pulling_at_vx_10(tmp_path, preset):
     from taichi_adhesion.presets import preset as named
@@ -113,6 +115,7 @@ def test_pulling_at_vx_10(tmp_path, preset):
     assert r["Fx"][pull].mean() < 0  # friction against the pull
 
 
+@pytest.mark.slow
 def test_dt_below_and_at_the_limit_is_stable(tmp_path):
     for factor in (0.5, 1.0):
         p = THICK.replace(numerics={"dt": factor * dt_limit(THICK)})
@@ -154,6 +157,7 @@ print(json.dumps({k: float(r[k][late].mean()) for k in ("Fz", "indentation", "n_
 """
 
 
+@pytest.mark.slow
 def test_f32_against_f64_over_t_200(tmp_path, env_cache):
     """Indentation at P = 25 to t = 200 (10^4 steps), the f32 run started from the f64 run's
     slab (a slab minimised in f32 stops elsewhere within FIRE's force tolerance, 2 % off in
@@ -177,6 +181,7 @@ def test_f32_against_f64_over_t_200(tmp_path, env_cache):
         assert c[key] == pytest.approx(a[key], rel=1e-4), (key, a, c)
 
 
+@pytest.mark.slow
 def test_automaton_carried_out_of_the_grid_is_a_clear_failure(tmp_path):
     """Glue that never lets go, and a ball lifted kinematically: the glued automata leave the
     cell grid; the run stops with the engine's message (what left, where, what to change)."""
@@ -191,6 +196,7 @@ def test_automaton_carried_out_of_the_grid_is_a_clear_failure(tmp_path):
     assert r.status == "failed" and r.diagnosis["kind"] == "grid" and r.checkpoint_step is not None
 
 
+@pytest.mark.slow
 def test_margin_too_small_to_relax_the_slab_is_a_clear_failure(tmp_path):
     with pytest.raises(RunFailed, match=r"relaxing the starting slab failed .*left the grid"):
         run(tmp_path / "m.h5", SLAB.replace(numerics={"margin": 0.3}), paper(), progress=False)

@@ -75,6 +75,7 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
+@pytest.mark.slow
 def test_grid_on_a_local_cluster_then_resumes_without_work(tmp_path, capsys):
     path = study_file(tmp_path, '"scene.vx" = 0.5\n\n[grid]\nscene.load = [10, 40]\n'
                                 '"ball.U0adh" = [-0.1, -0.3]\n')
@@ -123,6 +124,7 @@ def holder(path, pids):
     return None
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="finds the writer through /proc")
 def test_a_worker_killed_mid_run_does_not_lose_the_study(tmp_path):
     """SIGKILL the worker writing a point's file mid-run: Dask reruns its task on a restarted
@@ -220,6 +222,7 @@ def test_bad_input_through_the_command_line_is_one_line(tmp_path, capsys, flags,
     assert not (tmp_path / "s").exists()  # nothing ran
 
 
+@pytest.mark.slow
 def test_changed_fixed_settings_do_not_reuse_old_runs(tmp_path):
     """A complete run of other parameters under a point's name is an error, not reused."""
     path = study_file(tmp_path, "[grid]\nscene.load = [10]\n", pull=0.2)
@@ -257,6 +260,7 @@ def pulled(tmp_path_factory, slab_cache, taichi_runtime):
     return study, rows
 
 
+@pytest.mark.slow
 def test_the_summary_has_the_stick_slip_analysis_of_the_last_pull(pulled):
     """The columns are stickslip's on the same run, over the pull phase from slide_skip / Vx
     after its start; summary.h5 holds numbers as floats and text as strings."""
@@ -299,6 +303,7 @@ def test_the_summary_has_the_stick_slip_analysis_of_the_last_pull(pulled):
                 assert h5[c][1] == pytest.approx(float(row[c]), nan_ok=True), c
 
 
+@pytest.mark.slow
 def test_a_scene_without_a_pull_phase_has_no_stick_slip_columns(pulled):
     """The point cut before the pull: its other columns filled, these NaN and ''."""
     study, rows = pulled
@@ -309,6 +314,7 @@ def test_a_scene_without_a_pull_phase_has_no_stick_slip_columns(pulled):
         assert (row[c] == "") if c in TEXT_COLUMNS else math.isnan(row[c]), c
 
 
+@pytest.mark.slow
 def test_slide_skip_sets_the_span(pulled):
     """The same runs summarised at slide_skip = 3 (1.5 in time): the friction of that span;
     at 8 (in time 4, the whole pull) too few records are left: NaN, no error."""
@@ -330,6 +336,7 @@ def test_slide_skip_sets_the_span(pulled):
     assert past["regime"] == ""
 
 
+@pytest.mark.slow
 def test_a_failing_analysis_keeps_the_row(pulled, monkeypatch):
     """The row keeps its other columns, and says why in ``error``."""
     study, _ = pulled

@@ -370,6 +370,7 @@ def tiny_slabs(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_real_slab_shape_fails_soft_and_passes_stiff(tiny_slabs):
     soft, stiff = by_key(V.evaluate(tiny_slabs[1.0])), by_key(V.evaluate(tiny_slabs[30.0]))
     assert soft["slab_size"].margin < -1 and soft["slab_flat"].margin < 0

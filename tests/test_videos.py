@@ -20,6 +20,7 @@ def read_mp4(path) -> tuple[int, tuple[int, ...], dict]:
     return n, shape, meta
 
 
+@pytest.mark.slow
 def test_synthetic_run_makes_a_readable_h264_video(tmp_path):
     run = synthetic_run(tmp_path / "dense.h5", t_end=20.0, n_snapshots=101)
     info = write_video(run, tmp_path / "v.mp4", title="Video test", width_px=641, dpi=80,

@@ -45,6 +45,7 @@ class Probe:
                           moment.sim.positions.shape))
 
 
+@pytest.mark.slow
 def test_a_user_writer_is_called_on_its_trigger_and_sees_the_state(tmp_path):
     params = small_params(**PARAMS)
     scene = dataclasses.replace(paper(25.0).truncated(2.4), record_every=10, snapshot_every=0)
