@@ -457,7 +457,12 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
                 f"least load on its retreat is " + " / ".join(f"{po(slowest[R]):.2f}" for R in radii)
                 + " at R = " + " / ".join(f"{r:g}" for r in radii) + ", "
                 + " / ".join(f"{po(slowest[R]) / ac.jkr_pulloff(R, E, w_sep):.2f}" for R in radii)
-                + " × JKR's pull-off at W_sep and the Born modulus." + beyond_end)
+                + " × JKR's pull-off at W_sep and the Born modulus, at " + " / ".join(
+                    f"{slowest[R].height[pulloff(slowest[R])]:+.1f}" for R in radii)
+                + " above the surface with " + " / ".join(
+                    f"{int(slowest[R].n_attached[pulloff(slowest[R])])}" for R in radii)
+                + " automata glued: the ball draws the slab's surface up with it before it lets go."
+                + beyond_end)
     jkr = lambda t, R, E=E: po(t) / ac.jkr_pulloff(R, E, L.w)  # noqa: E731
     born = " / ".join(f"{jkr(slowest[R], R):.2f}" for R in radii)
     eff = " / ".join(f"{jkr(slowest[R], R, E_eff):.2f}" for R in radii)
@@ -598,7 +603,7 @@ def not_run(names: list[str]) -> str:
     missing = [n for n in CASES if n not in names]
     lines = []
     if skipped:
-        lines.append(f"The slab twice as thick for {', '.join(skipped)} (DEEP holds none for them), cut "
+        lines.append(f"The slab twice as thick for {', '.join(skipped)} (DEEP holds none for {'it' if len(skipped) == 1 else 'them'}), cut "
                      "for time: on `sliding` its runs cost 1.4–3.7 times the preset's slab's.")
     if missing:
         lines.append(f"{', '.join(missing)}: not asked for in this run (`--presets`).")
