@@ -5,7 +5,12 @@
     python benchmarks/suite_compare.py 'before_*.xml' 'after_*.xml'
 
 Prints each tree's suite times and the sum over the test ids both trees have, and the ratio of
-their medians (after / before)."""
+their medians (after / before).
+
+    python benchmarks/suite_compare.py --longest 25 A.xml B.xml …
+
+prints the 25 longest tests of each junit file side by side, a Markdown table (docs/performance.md,
+"The default suite and the slow tier")."""
 from __future__ import annotations
 
 import glob
@@ -37,7 +42,24 @@ def main(before: str, after: str) -> None:
     print(f"the common tests, after / before: {median['after'] / median['before']:.3f}")
 
 
+def longest(n: int, paths: list[str]) -> None:
+    """The n longest tests of each junit file, one column each."""
+    columns = []
+    for path in paths:
+        total, cases = read(path)
+        top = sorted(cases.items(), key=lambda kv: -kv[1])[:n]
+        columns.append([f"{t:.2f}s {name.removeprefix('tests.')}" for name, t in top])
+    print("| # | " + " | ".join(f"{p} ({read(p)[0]:.0f} s)" for p in paths) + " |")
+    print("|---|" + "---|" * len(paths))
+    for i in range(n):
+        print(f"| {i + 1} | " + " | ".join(c[i] if i < len(c) else "" for c in columns) + " |")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("usage: python benchmarks/suite_compare.py 'BEFORE_GLOB' 'AFTER_GLOB'")
-    main(*sys.argv[1:3])
+    if len(sys.argv) >= 4 and sys.argv[1] == "--longest" and sys.argv[2].isdigit():
+        longest(int(sys.argv[2]), sys.argv[3:])
+    elif len(sys.argv) == 3 and not sys.argv[1].startswith("--"):
+        main(*sys.argv[1:3])
+    else:
+        sys.exit("usage: python benchmarks/suite_compare.py 'BEFORE_GLOB' 'AFTER_GLOB'\n"
+                 "       python benchmarks/suite_compare.py --longest N A.xml [B.xml …]")

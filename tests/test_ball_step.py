@@ -63,6 +63,7 @@ def test_glued_damping_matches_the_velocity_derivative():
     assert W > 0 and abs(W - fd) < 1e-8 * fd, (W, fd)
 
 
+@pytest.mark.slow
 def test_stiff_glued_contact_settles_at_the_load():
     """Glued contact on a stiff slab: γ·dt·K ≫ 2 and γ·W > 1 (an explicit step diverges); the
     implicit step settles with the slab's force equal to the load."""

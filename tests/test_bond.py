@@ -106,6 +106,7 @@ def test_a_peeled_automaton_stays_released_until_it_leaves_the_belt(rearm):
         assert sim.attached[held].all()
 
 
+@pytest.mark.slow
 def test_replaced_contact_leaves_the_bond_as_the_only_ball_force_on_a_bonded_automaton():
     terms = ("ball_repulsion", "ball_adhesion", "tether")
     forces = {}
@@ -121,6 +122,7 @@ def test_replaced_contact_leaves_the_bond_as_the_only_ball_force_on_a_bonded_aut
     assert np.allclose(f[free], f_kept[free], rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_the_disarmed_state_and_the_bond_energy_survive_a_checkpoint():
     params = bond_params(f_crit=0.45)
     sim, held = captured(params)

@@ -15,8 +15,9 @@ def _driven(params):
     return sim
 
 
-@pytest.mark.parametrize("adhesion", [{"rule": "glue", "detach": "displacement"},
-                                      {"rule": "tether", "detach": "stretch"}])
+@pytest.mark.parametrize("adhesion", [
+    {"rule": "glue", "detach": "displacement"},
+    pytest.param({"rule": "tether", "detach": "stretch"}, marks=pytest.mark.slow)])
 def test_restore_continues_bitwise(adhesion):
     params = small_params(adhesion={**adhesion, "spread": 0.3})
     a = _driven(params)

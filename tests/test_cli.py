@@ -88,6 +88,7 @@ def test_an_existing_run_is_never_overwritten(env, tmp_path):
     assert res.returncode == 2 and f"--out {plain} exists" in res.stderr and plain.read_text() == "mine"
 
 
+@pytest.mark.slow
 def test_reading_commands_do_not_import_taichi_and_print_only_their_output(env, tmp_path):
     out = tmp_path / "read.h5"
     assert cli(env, "run", "--t-end", "0.2", "--out", str(out), *SMALL).returncode == 0
@@ -209,6 +210,7 @@ def test_sweep_skips_complete_runs(env, tmp_path):
                for f in files)
 
 
+@pytest.mark.slow
 def test_run_vx_sets_the_pull_speed_and_records_it(env, tmp_path):
     """`run --vx V`: every pull phase at V, in the file's scene tree and in the ball's motion;
     friction_signal reads the speed back; a resumed run refuses it; `info` lists the scene's
@@ -363,6 +365,7 @@ def test_acceptance_command_full_size(env, tmp_path):
     assert run["indentation"][-1] > 0
 
 
+@pytest.mark.slow
 def test_snapshot_trigger_is_independent_of_the_record_trigger(env, tmp_path):
     toml = tmp_path / "s.toml"
     toml.write_text('[scene]\nname = "s"\nrecord_every = 10\nsnapshot_every = 25\n'
@@ -394,6 +397,7 @@ def test_pcrit_bisection_brackets_the_critical_load(env, tmp_path):
     assert res.returncode == 2 and "does not bracket" in res.stderr
 
 
+@pytest.mark.slow
 def test_a_failing_run_does_not_stop_the_sweep(env, tmp_path):
     """dt far above the stability limit: every run blows up; each still gets its file with the
     diagnosis, and the sweep exits 3 naming them."""

@@ -75,6 +75,7 @@ def test_members_step_bitwise_as_their_runs_alone(rule, attraction):
             np.testing.assert_array_equal(got[name][k], want[name][0], err_msg=f"{name}, member {k}")
 
 
+@pytest.mark.slow
 def test_a_members_checkpoint_continues_alone():
     params = engine_params("glue", "pm")
     with Simulation(params, members=len(LOADS)) as ens:
@@ -156,6 +157,7 @@ def test_ensemble_files_equal_the_single_runs(tmp_path):
             np.testing.assert_array_equal(ca[1][name], cb[1][name], err_msg=f"checkpoint {name}")
 
 
+@pytest.mark.slow
 def test_a_failing_member_leaves_the_others_resumable(tmp_path, monkeypatch):
     """The second member's stability guard fails at step 40 (the implicit ball step holds even
     at P = 1e8, so the failure is injected); the ensemble stops, that member's file holds the

@@ -79,6 +79,7 @@ def test_sigkilled_run_resumes_bitwise(env, tmp_path, reference):
     assert not list(tmp_path.glob("*.resuming"))
 
 
+@pytest.mark.slow
 def test_resuming_a_complete_run_does_nothing(env, reference, tmp_path):
     before = os.stat(reference.path).st_mtime_ns
     res = cli(env, "run", "--resume", reference.path)
@@ -86,6 +87,7 @@ def test_resuming_a_complete_run_does_nothing(env, reference, tmp_path):
     assert os.stat(reference.path).st_mtime_ns == before
 
 
+@pytest.mark.slow
 def test_resume_refuses_to_change_the_run(env, reference):
     res = cli(env, "run", "--resume", reference.path, "--dt", "0.01", "--set", "ball.R=5")
     assert res.returncode == 2
@@ -184,6 +186,7 @@ def test_default_parameters_are_the_default_preset_read_at_call_time(monkeypatch
     assert default_params() == ModelParams()
 
 
+@pytest.mark.slow
 def test_sweep_and_pcrit_reuse_only_a_complete_run_of_the_same_inputs(tmp_path):
     """And run_or_resume (every sweep, study and search point) and a worker's run_point."""
     from taichi_adhesion.params import ModelParams

@@ -90,6 +90,7 @@ def test_heavy_indentation_settles_at_the_load(tmp_path, load):
     assert x[:, 1].min() > 0  # nothing pushed through the plate
 
 
+@pytest.mark.slow
 def test_ball_flying_away_ends_cleanly(tmp_path):
     """P = −50: the ball rises at γ·|P| = 5 and leaves the slab where it was."""
     r = run_file(tmp_path, "lift", SLAB, lift(-50.0))
@@ -123,6 +124,7 @@ def test_dt_below_and_at_the_limit_is_stable(tmp_path):
         assert r.complete and np.isfinite(r["kinetic_energy"]).all()
 
 
+@pytest.mark.slow
 def test_dt_above_the_limit_fails_naming_dt_and_the_limit(tmp_path):
     dt = 1.5 * dt_limit(THICK)
     out = tmp_path / "dt1.5.h5"

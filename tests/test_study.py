@@ -166,6 +166,7 @@ def test_a_worker_killed_mid_run_does_not_lose_the_study(tmp_path):
     assert {name for name, run in runs.items() if "resumed_from_step" in run.metadata} == set(killed)
 
 
+@pytest.mark.slow
 def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
     """dt = 0.5 is far above the stability limit: that point blows up, the other completes."""
     path = study_file(tmp_path, '[[points]]\nnumerics.dt = 0.02\n\n[[points]]\nnumerics.dt = 0.5\n')

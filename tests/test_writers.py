@@ -69,6 +69,7 @@ def test_a_user_writer_is_called_on_its_trigger_and_sees_the_state(tmp_path):
         np.testing.assert_array_equal(run_with.snapshots[name].value, series.value)
 
 
+@pytest.mark.slow
 def test_the_contact_map_records_the_top_row_and_the_ball_and_changes_nothing(tmp_path):
     """contact_every = 5: the top row's positions, velocities and attachment and the ball, at
     every 5th step, equal to the snapshots and records at the steps they share; the rest of

@@ -83,16 +83,16 @@ class Layer:
 
     def __init__(self, lam: float, mu: float, h: float, width: float, R: float,
                  window: float, fine: float = 0.25, fine_depth: float | None = None) -> None:
-        from scipy.linalg import cholesky
-        from scipy.sparse.linalg import splu
-        from skfem import Basis, ElementTriP1, ElementVector, MeshTri, asm
-        from skfem.models.elasticity import linear_elasticity
-
         if not (lam > -mu and mu > 0):
             raise ValueError(f"Layer: lam = {lam}, mu = {mu} is not a stable solid (need mu > 0, "
                              f"lam + mu > 0)")
         if not (0 < window < width / 2):
             raise ValueError(f"Layer: window = {window} must lie in (0, width/2 = {width / 2})")
+        from scipy.linalg import cholesky
+        from scipy.sparse.linalg import splu
+        from skfem import Basis, ElementTriP1, ElementVector, MeshTri, asm
+        from skfem.models.elasticity import linear_elasticity
+
         self.lam, self.mu, self.h, self.width, self.R, self.window = lam, mu, h, width, R, window
         half = graded(width / 2, fine, window)
         xs = np.concatenate([-half[:0:-1], half])
