@@ -457,12 +457,11 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
                 f"least load on its retreat is " + " / ".join(f"{po(slowest[R]):.2f}" for R in radii)
                 + " at R = " + " / ".join(f"{r:g}" for r in radii) + ", "
                 + " / ".join(f"{po(slowest[R]) / ac.jkr_pulloff(R, E, w_sep):.2f}" for R in radii)
-                + " × JKR's pull-off at W_sep and the Born modulus, at " + " / ".join(
-                    f"{slowest[R].height[pulloff(slowest[R])]:+.1f}" for R in radii)
-                + " above the surface with " + " / ".join(
-                    f"{int(slowest[R].n_attached[pulloff(slowest[R])])}" for R in radii)
-                + " automata glued: the ball draws the slab's surface up with it before it lets go."
-                + beyond_end)
+                + " × JKR's pull-off at W_sep and the Born modulus" + ("." + beyond_end if beyond_end else (
+                    ", at " + " / ".join(f"{slowest[R].height[pulloff(slowest[R])]:+.1f}" for R in radii)
+                    + " above the surface with " + " / ".join(
+                        f"{int(slowest[R].n_attached[pulloff(slowest[R])])}" for R in radii)
+                    + " automata glued: the ball draws the slab's surface up with it before it lets go.")))
     jkr = lambda t, R, E=E: po(t) / ac.jkr_pulloff(R, E, L.w)  # noqa: E731
     born = " / ".join(f"{jkr(slowest[R], R):.2f}" for R in radii)
     eff = " / ".join(f"{jkr(slowest[R], R, E_eff):.2f}" for R in radii)
