@@ -44,12 +44,13 @@ def main(before: str, after: str) -> None:
 
 def longest(n: int, paths: list[str]) -> None:
     """The n longest tests of each junit file, one column each."""
-    columns = []
+    totals, columns = [], []
     for path in paths:
         total, cases = read(path)
         top = sorted(cases.items(), key=lambda kv: -kv[1])[:n]
+        totals.append(total)
         columns.append([f"{t:.2f}s {name.removeprefix('tests.')}" for name, t in top])
-    print("| # | " + " | ".join(f"{p} ({read(p)[0]:.0f} s)" for p in paths) + " |")
+    print("| # | " + " | ".join(f"{p} ({t:.0f} s)" for p, t in zip(paths, totals)) + " |")
     print("|---|" + "---|" * len(paths))
     for i in range(n):
         print(f"| {i + 1} | " + " | ".join(c[i] if i < len(c) else "" for c in columns) + " |")
