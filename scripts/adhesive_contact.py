@@ -451,17 +451,18 @@ def summary(name: str, laws: dict, slowest: dict, deep: dict, h: tuple, moduli: 
                       for R in unreached) + ": no pull-off was reached there, and its figures "
                   "below are the retreat's end, a bound (|P| larger still).")
     if not adhesive(L):
+        lets_go = ("." + beyond_end if unreached else
+                   ", at " + " / ".join(f"{slowest[R].height[pulloff(slowest[R])]:+.1f}" for R in radii)
+                   + " above the surface with " + " / ".join(
+                       f"{int(slowest[R].n_attached[pulloff(slowest[R])])}" for R in radii)
+                   + " automata glued: the ball draws the slab's surface up with it before it lets go.")
         return (f"**{name}.** The flat's unloading law is no adhesive one (w = {L.w:.3f}, σ_max = "
                 f"{L.peak:.3f}, range {L.range:.3f}): no JKR or Maugis–Dugdale curve exists at its w. "
                 f"Its whole work of separation is W_sep = {w_sep:.3f} per unit length. The ball's "
                 f"least load on its retreat is " + " / ".join(f"{po(slowest[R]):.2f}" for R in radii)
                 + " at R = " + " / ".join(f"{r:g}" for r in radii) + ", "
                 + " / ".join(f"{po(slowest[R]) / ac.jkr_pulloff(R, E, w_sep):.2f}" for R in radii)
-                + " × JKR's pull-off at W_sep and the Born modulus" + ("." + beyond_end if beyond_end else (
-                    ", at " + " / ".join(f"{slowest[R].height[pulloff(slowest[R])]:+.1f}" for R in radii)
-                    + " above the surface with " + " / ".join(
-                        f"{int(slowest[R].n_attached[pulloff(slowest[R])])}" for R in radii)
-                    + " automata glued: the ball draws the slab's surface up with it before it lets go.")))
+                + " × JKR's pull-off at W_sep and the Born modulus" + lets_go)
     jkr = lambda t, R, E=E: po(t) / ac.jkr_pulloff(R, E, L.w)  # noqa: E731
     born = " / ".join(f"{jkr(slowest[R], R):.2f}" for R in radii)
     eff = " / ".join(f"{jkr(slowest[R], R, E_eff):.2f}" for R in radii)
