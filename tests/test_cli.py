@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cases import sigint_default
-from clirun import cli
+from clirun import cli, cli_here
 from taichi_adhesion.io.h5md import open_run
 
 SMALL = ["--preset", "paper", "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
@@ -56,7 +56,7 @@ def test_run_records_on_the_trigger(env, tmp_path):
     assert "ETA -" not in res.stderr and "60s" not in res.stderr
 
 
-def test_an_existing_run_is_never_overwritten(env, tmp_path):
+def test_an_existing_run_is_never_overwritten(env, tmp_path, capsys):
     """A second `run --out` onto a complete run, and `export --out` onto the run file (any
     format), leave it bitwise unchanged; --overwrite replaces it."""
     out = tmp_path / "keep.h5"
@@ -67,16 +67,16 @@ def test_an_existing_run_is_never_overwritten(env, tmp_path):
     assert res.returncode == 2 and len(lines) == 1, res.stderr
     assert "is a run file (status complete)" in lines[0] and "--overwrite" in lines[0]
     for fmt in ("xyz", "xdmf", "h5md"):
-        res = cli(env, "export", str(out), "--format", fmt, "--out", str(out))
+        res = cli_here(capsys, "export", str(out), "--format", fmt, "--out", str(out))
         assert res.returncode == 2 and "is the run file" in res.stderr and res.stdout == "", res.stderr
         link = tmp_path / f"other_name_{fmt}.h5"
         os.link(out, link)  # the same file by another name
-        res = cli(env, "export", str(out), "--format", fmt, "--out", str(link))
+        res = cli_here(capsys, "export", str(out), "--format", fmt, "--out", str(link))
         assert res.returncode == 2 and "is the run file" in res.stderr, res.stderr
         link.unlink()
     other = tmp_path / "other.h5"
     assert cli(env, "run", "--t-end", "0.2", "--out", str(other), *SMALL).returncode == 0
-    res = cli(env, "export", str(out), "--format", "xyz", "--out", str(other))
+    res = cli_here(capsys, "export", str(out), "--format", "xyz", "--out", str(other))
     assert res.returncode == 2 and "is an existing run file" in res.stderr
     assert out.read_bytes() == before
     res = cli(env, "run", "--t-end", "0.2", "--out", str(out), "--overwrite", *SMALL)
@@ -301,10 +301,10 @@ def test_unwritable_output(env, tmp_path):
     assert "taichi_adhesion_test.h5" in lines[0] or "permission denied" in lines[0]
 
 
-def test_export_xdmf_and_xyz(env, tmp_path):
+def test_export_xdmf_and_xyz(env, tmp_path, capsys):
     out = tmp_path / "e.h5"
     assert cli(env, "run", "--t-end", "1", "--out", str(out), *SMALL).returncode == 0
-    res = cli(env, "export", str(out), "--format", "xdmf")
+    res = cli_here(capsys, "export", str(out), "--format", "xdmf")
     assert res.returncode == 0, res.stderr
     tree = ET.parse(tmp_path / "e.xdmf")
     with h5py.File(out, "r") as f:
@@ -313,11 +313,11 @@ def test_export_xdmf_and_xyz(env, tmp_path):
             if ":" in text:
                 path = text.split(":", 1)[1]
                 assert path in f, path
-    res = cli(env, "export", str(out), "--format", "xyz")
+    res = cli_here(capsys, "export", str(out), "--format", "xyz")
     assert res.returncode == 0, res.stderr
     first = (tmp_path / "e.xyz").read_text().splitlines()[0]
     assert first.strip() == "240"
-    res = cli(env, "export", str(out), "--format", "h5md", "--every", "2")
+    res = cli_here(capsys, "export", str(out), "--format", "h5md", "--every", "2")
     assert res.returncode == 0, res.stderr
     with h5py.File(tmp_path / "e.h5md", "r") as f:
         assert f["particles/trajectory/position/value"].shape == (1, 240, 3)
