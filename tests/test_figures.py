@@ -2,6 +2,7 @@
 synthetic run files (no simulation), and the --quick pipeline end to end in a subprocess."""
 from __future__ import annotations
 
+import importlib
 import math
 import os
 import subprocess
@@ -220,7 +221,8 @@ def run_script(name: str, *args: str, env: dict[str, str], timeout: float = 400)
 
 
 @pytest.mark.slow
-def test_make_figures_quick(tmp_path_factory):
+def test_make_figures_quick(tmp_path_factory, monkeypatch):
+    """The figures' 20 runs (whatever the videos' test, which shares `runs`, wrote before)."""
     runs, env = quick_dirs(tmp_path_factory)
     out = tmp_path_factory.mktemp("figures")
     first = run_script("make_figures.py", "--quick", "--runs", str(runs), "--out", str(out),
@@ -229,11 +231,19 @@ def test_make_figures_quick(tmp_path_factory):
         png, pdf = out / f"fig{n}.png", out / f"fig{n}.pdf"
         assert png.stat().st_size > 50_000, png
         assert pdf.stat().st_size > 20_000, pdf
-    from taichi_adhesion.presets import DEFAULT
-    made = runs / DEFAULT / "quick"
-    assert len(list(made.glob("*.h5"))) == 20  # 12 for the figures, 8 for validation:
-    assert (made / "paper_P-30.h5").exists() and (made / "paper_P-20.h5").exists()  # levitation
-    assert len(list(made.glob("hold_P*.h5"))) == 5 and (made / "still_P+0.h5").exists()
+    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
+    figures_script = importlib.import_module("make_figures")
+    made = figures_script.runs_dir(runs, True)
+    wanted = {job.path for jobs in figures_script.figure_jobs(made, True).values() for job in jobs}
+    wanted |= {job.path for job in figures_script.validation_jobs(made, True)}
+    assert len(wanted) == 20  # 12 for the figures, 8 for validation:
+    assert made / "paper_P-30.h5" in wanted and made / "paper_P-20.h5" in wanted  # levitation
+    assert len([p for p in wanted if p.name.startswith("hold_P")]) == 5 and made / "still_P+0.h5" in wanted
+    written = set(made.glob("*.h5"))
+    assert wanted <= written and all(open_run(p).complete for p in wanted)
+    # Nothing else but the videos' runs: under xdist their test may have run first into `runs`.
+    videos = {job.path for job in importlib.import_module("make_videos").video_jobs(made, True).values()}
+    assert written - wanted <= videos, sorted(p.name for p in written - wanted - videos)
     assert "runs to simulate" in first.stdout
     # A second call re-simulates nothing.
     again = run_script("make_figures.py", "--quick", "--runs", str(runs), "--out", str(out),
