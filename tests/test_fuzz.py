@@ -212,5 +212,7 @@ def test_accepted_model_parameters_run_cleanly(cs):
         params = TINY.replace(**changed)
     except ValueError:
         assume(False)
-    runs_cleanly(params, Scene("fuzz", (Phase("rest", 0.1), Phase("load", 0.2, "load"),
-                                        Phase("pull", 0.2, "pull", vx=1.0))))
+    scene = Scene("fuzz", (Phase("rest", 0.1), Phase("load", 0.2, "load"), Phase("pull", 0.2, "pull", vx=1.0)))
+    # A few steps, as for the scenes above: a drawn dt of 1e-14 is a valid run of 5e13 steps.
+    assume(sum(round(p.duration / params.numerics.dt) for p in scene.phases) <= 60)
+    runs_cleanly(params, scene)
