@@ -53,6 +53,17 @@ def test_tabulated_gaussian_is_within_its_stated_error(name, intervals):
         assert errors["force:repulsion"] > 1e-3 * eps
 
 
+
+@pytest.mark.parametrize("groups", [{"pair": {"repulsion_cutoff": 5.6e-9}},
+                                    {"dissipation": {"cutoff": 1e-8}}], ids=["repulsion", "dissipation"])
+def test_a_table_of_a_tiny_reach_is_zero_beyond_it(groups):
+    """A cutoff of 1e-8 (the fuzzed model parameters drew 5.6e-9) makes the table's scale
+    M/rc² ~ 1e20, and r²·scale overflows the index's i32: the lookup clamps before it casts,
+    so the term is 0 beyond its reach as the oracle says (it read out of bounds and crashed)."""
+    errors = oracle_errors(small_params(**{**groups, "numerics": {"gaussian_table": 16384}}), seed=1)
+    bad = {k: v for k, v in errors.items() if not v < 1e-6}
+    assert not bad, bad
+
 def test_kernels_match_oracle_without_ball():
     """Ball far away: no ball force at all, slab terms still match."""
     params = small_params(**_exact({}))

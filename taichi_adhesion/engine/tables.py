@@ -37,7 +37,9 @@ class RadialTable:
 
     @ti.func
     def at(self, r2):
-        t = r2 * self.scale[None]
-        k = ti.min(ti.cast(t, ti.i32), self.last)
+        # Clamped before the cast: r²·scale may exceed the i32 range (a reach of 1e-8 gives a
+        # scale of ~1e20), and the cast of such a float is undefined (a negative index).
+        t = ti.min(r2 * self.scale[None], self.last)
+        k = ti.cast(t, ti.i32)
         e = self.entries[k]
         return e[0] + (t - k) * e[1]
