@@ -177,6 +177,11 @@ def runs_cleanly(params: ModelParams, scene: Scene) -> str:
         return "complete"
 
 
+def few_steps(phases, dt: float) -> bool:
+    """Whether a run of these phases at dt takes at most 60 steps (a fuzzed run stays short)."""
+    return sum(round(p.duration / dt) for p in phases) <= 60
+
+
 def phases():
     def phase(i, ball, duration, load, vx, vy, drop):
         vx = vx if ball != "pull" or vx else 1.0  # a pull needs vx != 0, a lift vy != 0
@@ -197,7 +202,7 @@ def test_accepted_scenes_run_cleanly(phases, load, ball_x, ball_gap, record_ever
                                      snapshot_every, dt):
     scene = Scene("fuzz", phases, load=load, ball_x=ball_x, ball_gap=ball_gap,
                   record_every=record_every, snapshot_every=snapshot_every)
-    assume(sum(round(p.duration / dt) for p in phases) <= 60)  # a few steps
+    assume(few_steps(phases, dt))
     runs_cleanly(TINY.replace(numerics={"dt": dt}), scene)
 
 
@@ -213,6 +218,5 @@ def test_accepted_model_parameters_run_cleanly(cs):
     except ValueError:
         assume(False)
     scene = Scene("fuzz", (Phase("rest", 0.1), Phase("load", 0.2, "load"), Phase("pull", 0.2, "pull", vx=1.0)))
-    # A few steps, as for the scenes above: a drawn dt of 1e-14 is a valid run of 5e13 steps.
-    assume(sum(round(p.duration / params.numerics.dt) for p in scene.phases) <= 60)
+    assume(few_steps(scene.phases, params.numerics.dt))  # a drawn dt = 1e-14 is 5e13 steps
     runs_cleanly(params, scene)
