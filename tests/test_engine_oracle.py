@@ -53,7 +53,6 @@ def test_tabulated_gaussian_is_within_its_stated_error(name, intervals):
         assert errors["force:repulsion"] > 1e-3 * eps
 
 
-
 @pytest.mark.parametrize("groups", [{"pair": {"repulsion_cutoff": 5.6e-9}},
                                     {"dissipation": {"cutoff": 1e-8}}], ids=["repulsion", "dissipation"])
 def test_a_table_of_a_tiny_reach_is_zero_beyond_it(groups):
@@ -63,6 +62,7 @@ def test_a_table_of_a_tiny_reach_is_zero_beyond_it(groups):
     errors = oracle_errors(small_params(**{**groups, "numerics": {"gaussian_table": 16384}}), seed=1)
     bad = {k: v for k, v in errors.items() if not v < 1e-6}
     assert not bad, bad
+
 
 def test_kernels_match_oracle_without_ball():
     """Ball far away: no ball force at all, slab terms still match."""
