@@ -118,15 +118,15 @@ def compare(trees: dict[str, Path], envs: dict[str, dict[str, str]], out: Path, 
         common = {m: v for m, v in common.items() if v and (only is None or Path(m).name in only)}
         if only is not None and (missing := only - {Path(m).name for m in common}):
             sys.exit(f"suite_ab: --modules names {sorted(missing)}, which the two trees do not share")
+        shared = sum(len(v) for v in common.values())
         for k in trees:
-            left = sum(len(v) for m, v in ids[k].items()) - sum(len(v) for v in common.values())
-            print(f"{k} ({trees[k]}): {sum(len(v) for v in ids[k].values())} tests, {left} not in both "
-                  f"(left out)", flush=True)
+            total = sum(len(v) for v in ids[k].values())
+            print(f"{k} ({trees[k]}): {total} tests, {total - shared} not in both (left out)", flush=True)
         if not out.exists():
             with out.open("w", newline="") as f:
                 csv.DictWriter(f, FIELDS).writeheader()
         plan = [s for s in schedule(list(common), a, b) if s not in done]
-        print(f"{len(common)} modules, {sum(len(v) for v in common.values())} common tests; "
+        print(f"{len(common)} modules, {shared} common tests; "
               f"{len(plan)} runs to go ({len(done)} in {out} already)", flush=True)
         for n, (module, tree, rep) in enumerate(plan, 1):
             # A module whose tests are all common runs as a file, one with some left out by id.
