@@ -24,6 +24,7 @@ ANCHOR_PLACES = ("attach", "surface")
 SLIP_RULES = ("none", "tangential")
 REARM_RULES = ("immediate", "leave")
 CONTACT_TERMS = ("kept", "replaced")
+KINETICS = ("none", "bell")
 
 MIN_LENGTH, MAX_LENGTH = 1e-12, 1e12  # the model's lengths are O(1e-5 … 1e3)
 MAX_AUTOMATA = 10_000_000
@@ -335,6 +336,15 @@ class Adhesion:
     ``rearm``: ``"immediate"`` (default) lets a released automaton attach again in the next
     step; ``"leave"`` only once it has been farther than δR_crit from the ball surface — a
     peeled automaton stays released until the slab carries it out of the belt and back.
+
+    ``kinetics`` (docs/kinetics.md): ``"none"`` (default): a bond forms in the step its capture
+    test passes and lasts until a detachment criterion releases it. ``"bell"``: bonds form and
+    break at rates (Bell, Science 200, 618, 1978). A free automaton that passes the capture
+    test binds with probability 1 − exp(−``k_on``·dt) per step; a bound one unbinds with
+    probability 1 − exp(−``k_off``·exp(|f|/``f_beta``)·dt), f its bond's force (the tether's
+    spring force; for glue the slab's force on it); the detachment criterion stays as a
+    deterministic cap. The draws come from Philox4x32-10 keyed on (``seed``, automaton within
+    its member, step), a stream apart from ``spread``'s.
     """
 
     rule: str = "tether"
@@ -352,9 +362,19 @@ class Adhesion:
     slip: str = "none"
     rearm: str = "immediate"
     contact: str = "kept"
+    kinetics: str = "none"
+    k_on: float = 2.0
+    k_off: float = 0.05
+    f_beta: float = 0.5
 
     def __post_init__(self) -> None:
         _choice(self, "rule", ADHESION_RULES)
+        _choice(self, "kinetics", KINETICS)
+        _non_negative(self, "k_on", "k_off")
+        _positive(self, "f_beta")
+        if self.kinetics != "none" and self.rule == "off":
+            _fail("Adhesion", "kinetics", self.kinetics, "needs a bond: Adhesion.rule = 'tether' "
+                  "or 'glue', not 'off'; use kinetics='none'")
         _choice(self, "detach", DETACH_CRITERIA)
         _choice(self, "anchor", ANCHOR_PLACES)
         _choice(self, "slip", SLIP_RULES)

@@ -23,6 +23,13 @@ q·f_shear, at a fixed distance from the ball's centre. With ``Adhesion.rearm = 
 released automaton is disarmed until it has been farther than δR_crit from the ball surface.
 A capture onto a surface anchor starts with a stretched spring; the energy so put in is summed per
 member (``made``) for the energy balance of the run's guard (stability.py).
+
+With ``Adhesion.kinetics = "bell"`` (docs/kinetics.md) a capture that passes every test above
+binds only if an Exp(1) draw E is below k_on·dt, and a bond that no criterion releases unbinds
+if E < k_off·exp(|f|/f_β)·dt, f the bond's force (``bond_force``): it survives a step with
+probability exp(−k_off·e^(|f|/f_β)·dt) exactly. E = −ln(1 − u), u from Philox4x32-10 (philox.py)
+with counter (automaton within its member, step) and key (seed, KINETICS_STREAM); an automaton
+draws at most once per step (it is either bound or free).
 """
 
 import math
@@ -30,6 +37,7 @@ import math
 import taichi as ti
 
 from ..params import ModelParams
+from . import philox
 from .arena import Arena, Values
 from .state import State
 from .structure import Structure
@@ -37,7 +45,9 @@ from .structure import Structure
 
 # The run-time values the rule reads (``AdhesionRule.v``), from ``configure``.
 VALUES = ("R", "dR", "dv2", "limit", "slip_limit", "f_crit", "f_shear", "spread", "refractory",
-          "k", "rest")
+          "k", "rest", "k_on", "k_off", "f_beta")
+KINETICS_STREAM = 0x4B696E65
+"""The second key word of the kinetics' draws ("Kine"): a stream apart from any other."""
 
 
 @ti.data_oriented
@@ -54,8 +64,10 @@ class AdhesionRule:
         self.on_surface = st.anchor == "surface"
         self.slip = st.slip == "tangential"
         self.rearm_on_leaving = st.rearm == "leave"
+        self.bell = st.kinetics == "bell"
         self.v = Values(arena, state.real, VALUES)
         self.salt = arena.value(ti.u32)  # the hash's seed
+        self.seed = arena.value(ti.u32)  # the kinetics' first key word
 
     def configure(self, params: ModelParams) -> list[tuple[object, float]]:
         """The run-time values' (field, number) pairs for ``Arena.write_values``."""
@@ -66,8 +78,10 @@ class AdhesionRule:
                              limit=a.f_crit / a.k,  # stretch at which k·|Δr| = f_crit
                              slip_limit=a.f_shear / a.k,  # tangential stretch at f_shear
                              f_crit=a.f_crit, f_shear=a.f_shear, spread=a.spread,
-                             refractory=a.refractory, k=a.k, rest=a.rest)
-        return pairs + [(self.salt, (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32)]
+                             refractory=a.refractory, k=a.k, rest=a.rest, k_on=a.k_on,
+                             k_off=a.k_off, f_beta=a.f_beta)
+        return pairs + [(self.salt, (a.seed * 0x27D4EB2F + 0x165667B1) % 2**32),
+                        (self.seed, a.seed)]
 
     @ti.func
     def uniform(self, i, k):
@@ -80,6 +94,39 @@ class AdhesionRule:
         h *= ti.u32(0x297A2D39)
         h ^= h >> 15
         return ti.cast(h >> 8, ti.f64) / 16777216.0
+
+    @ti.func
+    def exponential(self, i, m, lo, hi) -> ti.f64:
+        """The Exp(1) draw of automaton i of member m at the step of words (lo, hi): keyed on
+        the index within the member, so that an ensemble's member draws as its run alone."""
+        u = philox.uniform(ti.cast(i - m * self.state.per, ti.u32), lo, hi, ti.u32(0),
+                           self.seed[None], ti.u32(KINETICS_STREAM))
+        return -ti.log(1.0 - u)
+
+    @ti.func
+    def bond_force(self, i, m) -> ti.f64:
+        """|f| of automaton i's bond: the tether's spring force k·|r − X − anchor|, or for glue
+        the slab's force on it."""
+        s = self.state
+        f = 0.0
+        if ti.static(self.glue):
+            f = ti.cast(self.slab_force(i).norm(), ti.f64)
+        else:
+            f = ti.cast(self.v.k[None] * (s.x[i] - s.ball_x[m] - s.anchor[i]).norm(), ti.f64)
+        return f
+
+    @ti.func
+    def unbinds(self, i, m, dt, lo, hi):
+        """Bell's rupture: E < k_off·exp(|f|/f_β)·dt."""
+        v = self.v
+        rate = ti.cast(v.k_off[None], ti.f64) * ti.exp(self.bond_force(i, m)
+                                                      / ti.cast(v.f_beta[None], ti.f64))
+        return self.exponential(i, m, lo, hi) < rate * ti.cast(dt, ti.f64)
+
+    @ti.func
+    def binds(self, i, m, dt, lo, hi):
+        """Binding at rate k_on: E < k_on·dt."""
+        return self.exponential(i, m, lo, hi) < ti.cast(self.v.k_on[None] * dt, ti.f64)
 
     @ti.func
     def slab_force(self, i):
@@ -136,14 +183,19 @@ class AdhesionRule:
                 s.anchor[i] = rho * (ti.sqrt(1.0 - sin * sin) * n + sin * t)
 
     @ti.func
-    def update(self, i, m, dt):
+    def update(self, i, m, dt, lo, hi):
         """Attach or detach automaton i (not fixed) of member m for the current positions and
-        that member's ball, at the end of a step of length dt."""
+        that member's ball, at the end of a step of length dt, the step's index in the words
+        (lo, hi)."""
         s, v = self.state, self.v
         if s.attached[i] == 1:
             if ti.static(self.slip):
                 self.slide(i, m)
-            if self.should_detach(i, m):
+            release = self.should_detach(i, m)
+            if ti.static(self.bell):
+                if not release:
+                    release = self.unbinds(i, m, dt, lo, hi)
+            if release:
                 s.attached[i] = 0
                 s.wait[i] = v.refractory[None]  # 0 (the default): free from the next step
                 if ti.static(self.rearm_on_leaving):
@@ -167,7 +219,11 @@ class AdhesionRule:
             if ti.static(self.criterion == "origin"):
                 # Eq. 11 as one condition: both of its factors hold for a captured automaton.
                 near_origin = (s.x[i] - s.x_origin[i]).norm_sqr() <= v.limit[None] ** 2
-            if close and slow and armed and near_origin:
+            capture = close and slow and armed and near_origin
+            if ti.static(self.bell):
+                if capture:
+                    capture = self.binds(i, m, dt, lo, hi)
+            if capture:
                 s.attached[i] = 1
                 s.anchor[i] = dx
                 if ti.static(self.on_surface):

@@ -67,9 +67,9 @@ class Integrator:
         self.state.v[i] = self.state.v[i] + h * (self.v.inv_m[None] * self.state.f[i])
 
     @ti.func
-    def move(self, i, m, dt, kick0):
-        """Step 2 for automaton i of member m: (attached?, squared displacement since the list
-        was built)."""
+    def move(self, i, m, dt, kick0, lo, hi):
+        """Step 2 for automaton i of member m, in the step of index words (lo, hi): (attached?,
+        squared displacement since the list was built)."""
         s = self.state
         if self.moves_freely(i):
             if kick0 > 0.0:
@@ -82,16 +82,19 @@ class Integrator:
                 s.v[i] = s.ball_v[m]
         if ti.static(self.use_rule):
             if s.fixed[i] == 0:
-                self.rule.update(i, m, dt)
+                self.rule.update(i, m, dt, lo, hi)
         return s.attached[i], self.grid.displacement2(i)
 
     @ti.kernel
     def advance(self, dt: float, kick0: float, vx: float, vy_set: float,
-                vertical: ti.i32) -> float:
-        """Steps 1–2, after the deferred half kick kick0 (dt/2, or 0 at the start of a chunk).
-        Returns the largest squared displacement since the neighbour list was built (each
-        member's in ``grid.moved``)."""
+                vertical: ti.i32, step: ti.i64) -> float:
+        """Steps 1–2, after the deferred half kick kick0 (dt/2, or 0 at the start of a chunk),
+        of the run's step ``step`` (0 first; the adhesion kinetics' counter). Returns the
+        largest squared displacement since the neighbour list was built (each member's in
+        ``grid.moved``)."""
         s = self.state
+        lo = ti.cast(step & ti.i64(0xFFFFFFFF), ti.u32)
+        hi = ti.cast(step >> ti.i64(32), ti.u32)
         ti.loop_config(serialize=True)
         for m in range(s.members):  # Eq. 13: (1/γ)·dY/dt = −(P − F_y), or Y moves at vy_set
             vy = vy_set
@@ -108,7 +111,7 @@ class Integrator:
                 count = 0
                 d2 = 0.0
                 for i in range(m * s.per, (m + 1) * s.per):
-                    a, di = self.move(i, m, dt, kick0)
+                    a, di = self.move(i, m, dt, kick0, lo, hi)
                     count += a
                     d2 = ti.max(d2, di)
                 s.n_attached[m] = count
@@ -117,7 +120,7 @@ class Integrator:
             self.attached_sum[None] = 0
             self.grid.farthest[None] = 0.0
             for i in range(s.n):
-                a, di = self.move(i, 0, dt, kick0)
+                a, di = self.move(i, 0, dt, kick0, lo, hi)
                 self.attached_sum[None] += a
                 ti.atomic_max(self.grid.farthest[None], di)
             s.n_attached[0] = self.attached_sum[None]
@@ -128,7 +131,7 @@ class Integrator:
                 self.grid.moved[m] = 0.0
             for i in range(s.n):
                 m = s.member(i)
-                a, di = self.move(i, m, dt, kick0)
+                a, di = self.move(i, m, dt, kick0, lo, hi)
                 s.n_attached[m] += a
                 ti.atomic_max(self.grid.moved[m], di)
         return self.grid.largest_move()

@@ -359,7 +359,7 @@ class Simulation:
         dt, skin = self.dt, self.params.numerics.skin
         for k in range(n):
             d2 = self.integrator.advance(dt, 0.5 * dt if k else 0.0, self.vx, self.vy,
-                                         int(self.vertical))
+                                         int(self.vertical), self.steps)
             self.grid.update(skin, d2)
             self.forces.evaluate(self._mask, jacobian=self.vertical)
             self.steps += 1

@@ -6,7 +6,7 @@ reuses a pooled engine and compiles nothing (pool.py). What stays compile-time, 
 (docs/architecture.md, "Engine"):
 
 - the readings (bond model, attraction method, adhesion rule, detachment criterion, anchor,
-  slip, re-arming, contact): each selects code, and a branch taken per automaton and step on a
+  slip, re-arming, contact, kinetics): each selects code, and a branch taken per automaton and step on a
   run-time choice would cost what a compile saves only once per process;
 - the shapes of fields: the neighbour list's radius (short cutoff + skin: it sets the cell
   side and so the number of cells), its slots per automaton, the particle-mesh spacing and its
@@ -44,6 +44,7 @@ class Structure:
     slip: str
     rearm: str
     contact: str
+    kinetics: str
 
     @classmethod
     def of(cls, params: ModelParams) -> "Structure":
@@ -66,4 +67,4 @@ class Structure:
                    neighbour_slots=p.neighbour_slots, dissipative=dissipative,
                    table=p.numerics.gaussian_table, rep_power=power, rule=a.rule,
                    detach=a.detach, anchor=a.anchor, slip=a.slip, rearm=a.rearm,
-                   contact=a.contact)
+                   contact=a.contact, kinetics=a.kinetics)
