@@ -21,11 +21,12 @@ SHIFT = np.array([[0.0, 0.0], [2.3, 0.1], [-1.7, -0.2]])
 so that their neighbour lists are rebuilt at different steps."""
 
 
-def engine_params(rule: str, attraction: str):
+def engine_params(rule: str, attraction: str, kinetics: str = "none"):
     detach = "stretch" if rule == "tether" else "force"
     return small_params(slab={"columns": 24, "rows": 8}, ball={"R": 8.0},
                         pair={"attraction": attraction, "pm_spacing": 2.0, "d": 4.0},
-                        adhesion={"rule": rule, "detach": detach, "spread": 0.5})
+                        adhesion={"rule": rule, "detach": detach, "spread": 0.5,
+                                  "kinetics": kinetics, "k_off": 0.5, "seed": 3})
 
 
 def ball_start(sim_or_params, lattice_positions: np.ndarray, R: float) -> np.ndarray:
@@ -50,9 +51,12 @@ def state_of(sim: Simulation) -> dict[str, np.ndarray]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rule,attraction", [("tether", "direct"), ("glue", "pm")])
-def test_members_step_bitwise_as_their_runs_alone(rule, attraction):
-    params = engine_params(rule, attraction)
+@pytest.mark.parametrize("rule,attraction,kinetics", [("tether", "direct", "none"),
+                                                      ("glue", "pm", "none"),
+                                                      ("tether", "direct", "bell")])
+def test_members_step_bitwise_as_their_runs_alone(rule, attraction, kinetics):
+    """Bell kinetics too: its draws are keyed on the automaton's index within its member."""
+    params = engine_params(rule, attraction, kinetics)
     singles, builds = [], []
     for k, load in enumerate(LOADS):
         with Simulation(params) as sim:
