@@ -242,3 +242,23 @@ def test_caps_change_the_friction_the_expected_way(dt):
 def test_bad_input_names_the_bad_value(call, name):
     with pytest.raises(ValueError, match=name):
         call()
+
+
+def test_kernel_mode_finds_a_symmetric_peak_and_weights_count_as_repeats():
+    x = np.random.default_rng(3).normal(2.0, 0.3, 4000)
+    assert abs(bk.kernel_mode(x, 0.1) - 2.0) < 0.08   # sd of the estimate ~0.02
+    support = np.array([1.0, 2.0, 3.0, 4.0])
+    repeats = np.repeat(support, [1, 5, 2, 1])
+    assert bk.kernel_mode(repeats, 0.3) == bk.kernel_mode(support, 0.3, np.array([1, 5, 2, 1.0]))
+    with pytest.raises(ValueError, match="width"):
+        bk.kernel_mode(x, 0.0)
+
+
+def test_lifetime_ks_is_zero_for_the_law_itself_and_counts_survivors():
+    forces = np.full(50, 1.0)
+    pmf, tail = bk.discrete_rupture(forces, 0.05, 0.5, 0.2)
+    counts = np.round(pmf * 1e5).astype(int)
+    life = np.concatenate([np.repeat(np.arange(1, 51), counts),
+                           np.full(int(round(tail * 1e5)), 51)])
+    assert bk.lifetime_ks(life, forces, 0.05, 0.5, 0.2) < 1e-4
+    assert bk.lifetime_ks(np.full(len(life), 51), forces, 0.05, 0.5, 0.2) > 0.9  # all held

@@ -16,14 +16,15 @@ import pytest
 import taichi as ti
 
 from cases import small_params
-from taichi_adhesion import ModelParams, Simulation
+from taichi_adhesion import Simulation
 from taichi_adhesion.analysis import bond_kinetics as bk
 from taichi_adhesion.engine import philox
+from taichi_adhesion.studies.kinetics import (EVERYWHERE, dragged_friction, independent_bonds,
+                                              lifetimes)
 
 K = 3.0          # the tether's stiffness (Adhesion.k's default)
 K_OFF, F_BETA = 0.05, 0.5
-COLUMNS, ROWS = 100, 34   # 3400 independent bonds per run, three seeds: ~10⁴
-SEEDS = (1, 2, 3)
+SEEDS = (1, 2, 3)  # of 3400 independent bonds each (studies/kinetics.py): ~10⁴
 KS_CRITICAL = 1.95        # × 1/sqrt(N): the KS distance's 0.1 % level
 
 # Random123's tests/kat_vectors for philox4x32 10: counter, key, output.
@@ -61,37 +62,13 @@ def test_philox_gives_random123s_known_answers_in_numpy_and_taichi():
     assert np.all((u >= 0) & (u < 1)) and np.any((u * 2.0 ** 24) % 1 != 0)
 
 
-def bonds(seed: int, dt: float = 0.02, **adhesion) -> Simulation:
-    """Independent tethers: every automaton bound with a zero stretch (anchors at their offsets),
-    only the tether term on."""
-    rates = {"kinetics": "bell", "k_on": 0.0, "k_off": K_OFF, "f_beta": F_BETA, "k": K,
-             "f_crit": 1e6, "dv_crit": math.inf, "seed": seed, **adhesion}
-    params = ModelParams().replace(slab={"columns": COLUMNS, "rows": ROWS, "anchor": "free",
-                                         "mass": 1e12},
-                                   pair={"attraction": "off"}, adhesion=rates,
-                                   numerics={"dt": dt})
-    sim = Simulation(params)
-    sim.set_terms(["tether"])
-    sim.set_attachment(np.ones(sim.n, bool))
-    return sim
-
-
-def lifetimes(sim: Simulation, steps: int) -> np.ndarray:
-    """The check at which each bond broke (1 = the first step), steps + 1 if it held."""
-    out = np.full(sim.n, steps + 1)
-    held = np.ones(sim.n, bool)
-    for j in range(1, steps + 1):
-        sim.step()
-        now = sim.attached
-        out[held & ~now] = j
-        held &= now
-    return out
+def bonds(seed: int, dt: float = 0.02, **adhesion):
+    """The independent tethers of these tests: the module's rates, k = K."""
+    return independent_bonds(seed, dt, k_off=K_OFF, f_beta=F_BETA, k=K, **adhesion)
 
 
 def ks(life: np.ndarray, forces: np.ndarray, beta: float, dt: float) -> float:
-    """The KS distance of the lifetimes (in checks) from the discrete law of the checks' forces."""
-    pmf, _ = bk.discrete_rupture(forces, K_OFF, beta, dt)
-    return bk.ks_distance(life, np.arange(1, len(forces) + 1), pmf)
+    return bk.lifetime_ks(life, forces, K_OFF, beta, dt)
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +108,8 @@ def test_bound_fraction_at_rest_is_k_on_over_k_on_plus_k_off():
     k_on, k_off, dt = 1.0, 0.5, 0.02
     fractions = []
     for seed in SEEDS:
-        with bonds(seed, dt, k_on=k_on, k_off=k_off, dR_crit=1e4) as sim:
+        with independent_bonds(seed, dt, k_on=k_on, k_off=k_off, f_beta=F_BETA,
+                               dR_crit=EVERYWHERE) as sim:
             sim.step(100)
             samples = []
             for _ in range(40):
@@ -140,7 +118,7 @@ def test_bound_fraction_at_rest_is_k_on_over_k_on_plus_k_off():
             fractions.append(np.mean(samples))
     got = float(np.mean(fractions))
     # sd of one step's fraction sqrt(π(1 − π)/N), N = 10⁴; ~400/(2·33) independent steps.
-    se = math.sqrt(got * (1 - got) / (len(SEEDS) * COLUMNS * ROWS)) / math.sqrt(400 / 66)
+    se = math.sqrt(got * (1 - got) / (len(SEEDS) * sim.n)) / math.sqrt(400 / 66)
     assert abs(got - bk.bound_fraction(k_on, k_off, dt)) < 4.5 * se
     assert abs(bk.bound_fraction(k_on, k_off) - k_on / (k_on + k_off)) < 1e-15
     assert abs(got - bk.bound_fraction(k_on, 1.2 * k_off, dt)) > 4.5 * se   # k_off 20 % off
@@ -180,11 +158,7 @@ def test_ramp_rupture_follows_the_discrete_bell_evans_law(ramps):
 
 
 def kde_mode(forces: np.ndarray, weights: np.ndarray | None = None) -> float:
-    """The mode of a Gaussian kernel density of width 0.4 f_β of rupture forces (weighted:
-    a law's pmf on its support)."""
-    grid = np.linspace(0.0, forces.max(), 2000)
-    kernel = np.exp(-0.5 * ((grid[:, None] - forces[None, :]) / (0.4 * F_BETA)) ** 2)
-    return float(grid[np.argmax(kernel @ (np.ones(len(forces)) if weights is None else weights))])
+    return bk.kernel_mode(forces, 0.4 * F_BETA, weights)
 
 
 def test_the_rupture_force_mode_grows_as_f_beta_ln_r(ramps):
@@ -212,17 +186,7 @@ def test_dragged_bonds_give_the_mean_field_friction(speed):
     renewal process), on the rising side, near the maximum (V* = 0.49) and past it. 700 steps
     after 300 (≥ 3 bound times); the standard error over the independent sites."""
     k_on, dt = 2.0, 0.02
-    with bonds(SEEDS[0], dt, k_on=k_on, dR_crit=1e4) as sim:
-        sim.set_attachment(np.zeros(sim.n, bool))
-        sim.drive(vx=speed)
-        sim.step(300)
-        per_site = np.zeros(sim.n)
-        for _ in range(700):
-            sim.step()
-            pull = -K * (sim.positions - sim.ball.position - sim.anchors)[:, 0] * sim.attached
-            per_site += pull / 700
-        assert math.isclose(-sim.ball_force()[0], pull.sum(), rel_tol=1e-9)
-    got, se = per_site.mean(), per_site.std() / math.sqrt(sim.n)
+    got, se, _ = dragged_friction(speed, SEEDS[0], dt, k_on=k_on, k_off=K_OFF, f_beta=F_BETA, k=K)
     want = bk.mean_field(speed, K, k_on, K_OFF, F_BETA, dt=dt).friction
     assert abs(got - want) < 4.5 * se, (got, want, se)
     assert abs(got - bk.mean_field(speed, K, k_on, K_OFF, 1.2 * F_BETA, dt=dt).friction) > 4.5 * se

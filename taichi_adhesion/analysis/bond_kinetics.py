@@ -169,6 +169,24 @@ def ks_distance(samples: np.ndarray, forces: np.ndarray, pmf: np.ndarray) -> flo
     return float(np.max(np.abs(empirical - np.cumsum(pmf))))
 
 
+def lifetime_ks(lifetimes: np.ndarray, forces: np.ndarray, k_off: float, f_beta: float,
+                dt: float) -> float:
+    """:func:`ks_distance` of bond lifetimes counted in checks (1, 2, …; past ``len(forces)``:
+    held) from the discrete law of the checks' ``forces``, which may repeat (constant force)."""
+    pmf, _ = discrete_rupture(forces, k_off, f_beta, dt)
+    return ks_distance(lifetimes, np.arange(1, len(pmf) + 1), pmf)
+
+
+def kernel_mode(forces: np.ndarray, width: float, weights: np.ndarray | None = None) -> float:
+    """The mode of a Gaussian kernel density of ``width`` over rupture ``forces`` (optionally
+    ``weights``: a law's pmf on its support), on 2000 points from 0 to the largest force. The
+    smoothing shifts a skewed law's mode: compare samples with the same kernel over the law."""
+    forces = np.asarray(forces, float)
+    grid = np.linspace(0.0, forces.max(), 2000)
+    kernel = np.exp(-0.5 * ((grid[:, None] - forces[None, :]) / _check("width", width, True)) ** 2)
+    return float(grid[np.argmax(kernel @ (np.ones(len(forces)) if weights is None else weights))])
+
+
 def ks_pvalue(distance: float, n: int) -> float:
     """Asymptotic p-value of a KS distance from n samples: Q(λ) = 2Σ(−1)^{k−1}e^{−2k²λ²} with
     λ = (√n + 0.12 + 0.11/√n)·D (Stephens 1970). Exact for continuous laws; for discrete ones
