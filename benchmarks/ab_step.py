@@ -1,7 +1,15 @@
-"""Before/after timing of the engine at two (or more) commits, in one run.
+"""Before/after timing of the engine at two (or more) commits, or of two (or more) parameter
+sets in one process, in one run.
 
     python benchmarks/ab_step.py COMMIT [COMMIT ...] [--rounds 3] [--threads 2]
     (WORKTREE stands for the working tree as it is, uncommitted changes included)
+    python benchmarks/ab_step.py --settings none: bell:adhesion.kinetics=bell [--preset sliding]
+
+``--settings LABEL:KEY=VALUE,...``: each a parameter set (the preset's, with GROUP.FIELD
+settings), all simulated in this one process (one engine each), pressed in as below and timed
+in turn, chunk by chunk (A B A B ...: 2·rounds chunks of 20 steps each), so that the machine's
+drift falls on every set alike; prints each set's median step, the ratio to the first set with
+the spread of the per-round ratios, and the bonded automata.
 
 Each commit is checked out into a temporary git worktree; the rounds alternate between them
 (A B A B ...) so that the machine's load drifts over all of them alike. A round is one fresh
@@ -53,12 +61,70 @@ print(json.dumps({"evaluate_ms": 1e3 * float(np.median(ev)), "step_ms": 1e3 * fl
 """
 
 
+def parameter_set(text: str, preset_name: str):
+    """``LABEL:KEY=VALUE,...`` as (label, ModelParams)."""
+    from taichi_adhesion.params import read_value
+    from taichi_adhesion.presets import preset
+
+    label, _, settings = text.partition(":")
+    pairs = dict(item.split("=", 1) for item in settings.split(",") if item)
+    return label, preset(preset_name).with_settings({k: read_value(v) for k, v in pairs.items()})
+
+
+def compare_settings(sets: list[str], preset_name: str, rounds: int, threads: int) -> None:
+    import dataclasses
+    import time
+
+    import taichi as ti
+    import taichi_adhesion as ta
+    from taichi_adhesion.lattice import triangular
+    from taichi_adhesion.simulate.equilibrium import relaxed_slab
+
+    ta.runtime.init(threads=threads)
+    sims = {}
+    for text in sets:
+        label, p = parameter_set(text, preset_name)
+        x0 = relaxed_slab(p, ftol=1e-3, verbose=False)
+        sim = ta.Simulation(p, lattice=dataclasses.replace(triangular(p.slab), positions=x0))
+        sim.set_ball((x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]),
+                      x0[sim.lattice.top, 1].mean() + p.ball.R + 0.5))
+        sim.drive(load=25.0, vertical=True)
+        sim.step(300)
+        sim.drive(load=25.0, vx=1.0, vertical=True)
+        sim.step(20)
+        sims[label] = sim
+    times = {label: [] for label in sims}
+    bonded = {label: [] for label in sims}
+    for _ in range(rounds):
+        for label, sim in sims.items():
+            t0 = time.perf_counter()
+            sim.step(20)
+            ti.sync()
+            times[label].append((time.perf_counter() - t0) / 20)
+            bonded[label].append(sim.n_attached)
+    first = next(iter(sims))
+    print(f"| set | step (ms) | ratio to {first} (± sd of the rounds' ratios) | bonded |\n"
+          "|---|---|---|---|")
+    for label in sims:
+        ratio = np.array(times[label]) / np.array(times[first])
+        print(f"| {label} | {1e3 * np.median(times[label]):.2f} | {np.median(ratio):.3f} ± "
+              f"{np.std(ratio, ddof=1):.3f} | {np.mean(bonded[label]):.1f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("commits", nargs="+")
+    ap.add_argument("commits", nargs="*")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--settings", nargs="+", metavar="LABEL:KEY=VALUE,...",
+                    help="parameter sets timed in turn in this process (instead of commits)")
+    ap.add_argument("--preset", default="sliding", help="the --settings' base preset")
     args = ap.parse_args()
+    if args.settings:
+        compare_settings(args.settings, args.preset, args.rounds, args.threads)
+        return
+    if not args.commits:
+        ap.error("give COMMITs or --settings")
     with tempfile.TemporaryDirectory() as tmp:
         trees = {}
         for c in args.commits:
