@@ -124,6 +124,14 @@ def rupture_density(f: np.ndarray | float, k_off: float, f_beta: float,
     return a / f_beta * np.exp(x - a * np.expm1(x))
 
 
+def rupture_probability(f: np.ndarray | float, k_off: float, f_beta: float,
+                        rate: float) -> np.ndarray:
+    """The continuous law's CDF, P(rupture force ≤ f) = 1 − exp[a(1 − e^{f/f_beta})]: the
+    limit of :func:`rupture_cdf` as dt → 0 (its error is O(r·dt))."""
+    a = _ramp(k_off, f_beta, rate)
+    return -np.expm1(-a * np.expm1(np.asarray(f, float) / f_beta))
+
+
 def rupture_mode(k_off: float, f_beta: float, rate: float) -> float:
     """The most probable rupture force (the density's maximum): f_beta·ln(r/(k_off·f_beta)) for
     r > k_off·f_beta, else 0 (Evans & Ritchie 1997)."""
