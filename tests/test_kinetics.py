@@ -278,3 +278,18 @@ def test_a_bell_run_file_is_the_same_at_one_and_two_threads_and_records_its_seed
                                       runs["two"].observables[name].value, err_msg=name)
     assert not np.array_equal(runs["one"].observables["Fx"].value,
                               runs["other"].observables["Fx"].value)
+
+
+def test_surface_stiffness_is_linear_and_grows_with_the_bonds():
+    """A small stiff slab: the same k_s at pulls of 0.01 and 0.02 (the linear response: 24.008 at
+    both, where a one-sided difference read 21.7 and 22.8, its drift uncancelled), and a
+    slab of twice the bond stiffness stiffer by ~2 (the harmonic bonds dominate its shear)."""
+    from taichi_adhesion.studies.kinetics import surface_stiffness
+
+    def k_s(K0: float, pull: float) -> float:
+        params = small_params(slab={"columns": 30, "rows": 10}, bonds={"K0": K0})
+        return surface_stiffness(params, pull)
+
+    soft = k_s(30.0, 0.01)
+    assert soft > 0 and abs(k_s(30.0, 0.02) / soft - 1.0) < 1e-3
+    assert 1.6 < k_s(60.0, 0.01) / soft < 2.05

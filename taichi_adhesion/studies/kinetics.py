@@ -78,9 +78,11 @@ def dragged_friction(speed: float, seed: int, dt: float = 0.02, skip: int = 300,
 def surface_stiffness(params: ModelParams, pull: float = 0.05, ftol: float = 1e-7) -> float:
     """The tangential stiffness k_s of the minimised slab's surface at one automaton: the
     middle automaton of the top row held by a tether of the rule's k whose anchor sits
-    ``pull`` ahead of it along x, the slab minimised with the tether (FIRE, its conservative
-    terms, the ball out of reach), u the automaton's displacement along x: k·(pull − u) = k_s·u.
-    A bond of the contact loads the slab in series with it: κ = 1/(1/k + 1/k_s)."""
+    ``pull`` ahead of its place along x, the slab minimised with it (FIRE, its conservative
+    terms, the ball out of reach), then with the anchor ``pull`` behind; u half the automaton's
+    x between the two (a central difference: the minimisations' common drift, ~1e-4 on a small
+    slab minimised to SLAB_FTOL, cancels): k·(pull − u) = k_s·u. A bond of the contact loads
+    the slab in series with it: κ = 1/(1/k + 1/k_s)."""
     import dataclasses
 
     from ..lattice import triangular
@@ -91,11 +93,14 @@ def surface_stiffness(params: ModelParams, pull: float = 0.05, ftol: float = 1e-
     with Simulation(params, lattice=lattice) as sim:
         top = lattice.top
         i = top[np.argsort(x0[top, 0])[len(top) // 2]]
-        terms = [t for t in sim.available_terms if t in SLAB_TERMS] + ["tether"]
-        sim.set_terms(terms)
+        sim.set_terms([t for t in sim.available_terms if t in SLAB_TERMS] + ["tether"])
         attached = np.zeros(sim.n, bool)
         attached[i] = True
-        sim.set_attachment(attached, x0 - sim.ball.position + [pull, 0.0])
-        sim.minimise(ftol=ftol, max_steps=200_000)
-        u = sim.positions[i, 0] - x0[i, 0]
+        ends = []
+        for sign in (1.0, -1.0):
+            sim.set_state(x0)
+            sim.set_attachment(attached, x0 - sim.ball.position + [sign * pull, 0.0])
+            sim.minimise(ftol=ftol, max_steps=200_000)
+            ends.append(sim.positions[i, 0])
+    u = 0.5 * (ends[0] - ends[1])
     return params.adhesion.k * (pull - u) / u
