@@ -11,11 +11,11 @@ T = np.arange(0.0, 200.0, 0.05)  # 20 records per a/V, as the issue asks (at lea
 PERIOD = 2.5  # a slip of 2.5 a: no lattice multiple
 
 
-def sawtooth(slip_times: np.ndarray, amplitude: float = 1.0) -> np.ndarray:
+def sawtooth(slip_times: np.ndarray, amplitude: float = 1.0, t: np.ndarray = T) -> np.ndarray:
     """A force rising linearly between slips and falling by ``amplitude`` at each slip."""
-    edges = np.concatenate([[T[0] - 1e-9], slip_times, [T[-1] + 1.0]])
-    k = np.searchsorted(slip_times, T, side="right")
-    return amplitude * (T - edges[k]) / (edges[k + 1] - edges[k])
+    edges = np.concatenate([[t[0] - 1e-9], slip_times, [t[-1] + 1.0]])
+    k = np.searchsorted(slip_times, t, side="right")
+    return amplitude * (t - edges[k]) / (edges[k + 1] - edges[k])
 
 
 def noise(sigma: float, seed: int = 0) -> np.ndarray:
@@ -100,6 +100,62 @@ def test_a_washboard_of_two_falls_per_spacing_is_not_stick_slip():
     stretched = ss.analyse(T, shape(1.5 * A), V, A)
     assert stretched.classification == "periodic" and not stretched.lattice.any()
     assert stretched.period == pytest.approx(0.75 * A / V, rel=1e-3)
+
+
+B = 4.7  # a stick–slip of 4.7 spacings on the washboard
+
+
+def washboard(shape: str, length: float = A, seed: int = 0) -> np.ndarray:
+    """The lattice's ripple at f = V/length (a random phase): a sine or a sawtooth, each falling
+    by 0.4 per period (on the slips' ramp 0.3–0.4, 4–9× the threshold)."""
+    x = V * T / length + np.random.default_rng(seed).uniform()
+    return 0.2 * np.sin(2 * np.pi * x) if shape == "sine" else 0.4 * (x % 1.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("shape", ["sine", "sawtooth"])
+def test_a_stick_slip_on_the_washboard_is_periodic_at_its_own_period(shape, seed):
+    """Slips of b = 4.7 a (drops of 1) on the ripple at f = V/a: every fall of the ripple is an
+    event, the lattice's, and those between two slips do not cut their interval of 4.7 a/V
+    (consecutive events' intervals, 0.1–1 a/V, read periodic at ≈ a/V or steady). The must-fail
+    case: the sawtooth ripple at 1.37 a is no lattice's; its falls are slips, irregular."""
+    slips = sawtooth(np.arange(B, T[-1], B))
+    r = ss.analyse(T, slips + washboard(shape, seed=seed) + noise(0.005, seed), V, A)
+    assert r.classification == "periodic" and r.period == pytest.approx(B, rel=0.03)
+    assert abs(len(r.stick_slip_intervals) - T[-1] / B) <= 2 and r.cv < 0.1
+    assert r.lattice.sum() > 150 and np.median(r.drops[1:][r.lattice]) > 4 * r.threshold
+    assert r.stick_slip_drops.min() > 0.8  # no fall of the ripple counted as a slip
+    off = ss.analyse(T, slips + washboard("sawtooth", 1.37 * A, seed) + noise(0.005, seed), V, A)
+    assert off.classification == "irregular" and len(off.stick_slip_intervals) > 150
+
+
+def marginal_ar1(phi: float, n: int, seed: int) -> np.ndarray:
+    """AR(1) of unit marginal standard deviation."""
+    return ar1(phi, n, seed) * np.sqrt(1.0 - phi ** 2)
+
+
+@pytest.mark.parametrize("phi", [0.9, 0.95])
+def test_red_noise_is_steady_and_slips_in_it_are_not(phi):
+    """AR(1) about a constant, 5 records of 10⁴ samples and one of 10⁵: its σ from second
+    differences is 0.27 (φ = 0.9), 0.18 (0.95) of the marginal σ, so it swings by 8 of it all the
+    time (irregular before), but no faster than its spread at each lag: steady, at ×2 too. The
+    must-fail cases, in the same noise: slips of 10 marginal σ at b = 2.5 a are periodic, at
+    lognormal intervals (CV ≈ 0.9) irregular."""
+    for seed, n in [(0, 10 ** 4), (1, 10 ** 4), (2, 10 ** 4), (3, 10 ** 4), (4, 10 ** 4),
+                    (5, 10 ** 5)]:
+        x = marginal_ar1(phi, n, seed)
+        r = ss.analyse(np.arange(n) * 0.05, 5.0 + x, V, A)
+        assert r.classification == "steady" and r.noise < 0.3, seed
+    t = np.arange(10 ** 4) * 0.05
+    x = marginal_ar1(phi, len(t), 0)
+    assert ss.sensitivity(t, x, V, A)[2.0] == "steady"
+    periodic = ss.analyse(t, x + sawtooth(np.arange(PERIOD, t[-1], PERIOD), 10.0, t), V, A)
+    assert periodic.classification == "periodic"
+    assert periodic.period == pytest.approx(PERIOD, rel=0.02)
+    times = np.cumsum(np.random.default_rng(1).lognormal(np.log(PERIOD), 0.8, 1000))
+    irregular = ss.analyse(t, x + sawtooth(times[times < t[-1]], 10.0, t), V, A)
+    assert irregular.classification == "irregular" and irregular.cv > 0.5
+    assert len(irregular.stick_slip_intervals) > 100
 
 
 def test_bad_input_is_refused():
