@@ -44,6 +44,8 @@ ROWS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     ("capture after a release", "not stated", ("adhesion.rearm", "adhesion.refractory")),
     ("thresholds per bond", "not stated (one)", ("adhesion.spread",)),
     ("Eqs. 6–7 on a bonded segment", "not stated", ("adhesion.contact",)),
+    ("bond kinetics; k_on, k_off, f_β", "not stated (a bond forms and breaks at once)",
+     ("adhesion.kinetics", "adhesion.k_on", "adhesion.k_off", "adhesion.f_beta")),
     ("dt", "not stated", ("numerics.dt",)),
 )
 
@@ -62,6 +64,9 @@ WHY = {
     "adhesion.f_shear": "the calibration search's best point (docs/calibration_readings.md)",
     "adhesion.rearm": "the sliding bond (docs/model.md, \"A bond that slides\")",
     "adhesion.spread": "the glue search (docs/model.md, Calibration)",
+    "adhesion.kinetics": "`kinetic`: bonds with a lifetime (docs/kinetics.md); its rates, cap "
+                         "and anchor the kinetic search's best confirmed point "
+                         "(docs/calibration_kinetic.md)",
 }
 
 
