@@ -23,6 +23,10 @@ def test_points_group_by_load_and_speed_with_the_spread_over_seeds():
     assert math.isclose(fast.tau, 0.4) and math.isclose(fast.tau_sd, 0.1)
     assert fast.regimes == ("steady", "periodic", "steady")   # in seed order
     assert math.isnan(pts[0].tau_sd)                            # one seed: no spread
+    # the one seed that drops (by the sawtooth's 2.7, 2.6 as sampled) against 0.4 per 3 bonds
+    drop = spans[4][3].stick_slip.drop_median
+    assert 2.5 < drop < 2.7 and math.isclose(fast.drop_bonds, drop / (0.4 / 3))
+    assert math.isnan(pts[0].drop_bonds)                        # no drop at all
 
 
 def test_shape_is_the_largest_over_the_smallest_and_their_gap_in_spreads():

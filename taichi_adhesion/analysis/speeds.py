@@ -49,7 +49,9 @@ def span(run: Run, slide_skip: float) -> Span:
 @dataclass(frozen=True)
 class SpeedPoint:
     """A (load, speed) over its seeds: τ and the friction's mean and standard deviation over the
-    seeds, the mean contact length and bonded automata, every seed's regime (in seed order)."""
+    seeds, the mean contact length and bonded automata, every seed's regime (in seed order),
+    and the median stick–slip drop in bonds: over the seeds, the median drop over the mean
+    force per bond F/bonded (≈ 1: single bonds letting go; ≫ 1: many at once; NaN: no drop)."""
 
     load: float
     speed: float
@@ -61,6 +63,12 @@ class SpeedPoint:
     contact_length: float
     bonded: float
     regimes: tuple[str, ...]
+    drop_bonds: float
+
+
+def _drop_bonds(s: Span) -> float:
+    per_bond = s.friction / s.bonded if s.bonded > 0 else math.nan
+    return s.stick_slip.drop_median / per_bond
 
 
 def over_seeds(points: list[tuple[float, float, int, Span]]) -> list[SpeedPoint]:
@@ -79,7 +87,10 @@ def over_seeds(points: list[tuple[float, float, int, Span]]) -> list[SpeedPoint]
                               sd(frictions),
                               float(np.mean([s.contact_length for _, s in members])),
                               float(np.mean([s.bonded for _, s in members])),
-                              tuple(s.stick_slip.classification for _, s in members)))
+                              tuple(s.stick_slip.classification for _, s in members),
+                              float(np.nanmedian([_drop_bonds(s) for _, s in members]))
+                              if any(np.isfinite(_drop_bonds(s)) for _, s in members)
+                              else math.nan))
     return out
 
 
