@@ -280,6 +280,7 @@ def test_a_bell_run_file_is_the_same_at_one_and_two_threads_and_records_its_seed
                               runs["other"].observables["Fx"].value)
 
 
+@pytest.mark.slow
 def test_surface_stiffness_is_linear_and_grows_with_the_bonds():
     """A small stiff slab: the same k_s at pulls of 0.01 and 0.02 (the linear response: 24.008 at
     both, where a one-sided difference read 21.7 and 22.8, its drift uncancelled), and a
