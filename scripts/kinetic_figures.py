@@ -104,7 +104,8 @@ def regime_map(found, main, out: Path) -> list[str]:
 
 
 def mean_field(params, grid: np.ndarray) -> tuple[np.ndarray, float, float, float]:
-    """τ of the mean field per top-row site over ``grid``, with the κ, k_s and site spacing."""
+    """τ of the mean field per top-row site over the speeds ``grid``, with κ, k_s and the site
+    spacing."""
     a = params.adhesion
     k_s = surface_stiffness(params)
     kappa = 1.0 / (1.0 / a.k + 1.0 / k_s)
@@ -141,13 +142,14 @@ def figure(pts, grid, tau_mf, out: Path) -> None:
         fig.savefig(out / f"fig9.{ext}", dpi=150)
 
 
-def table(pts) -> list[str]:
-    rows = ["| P | Vx | seeds | τ (± sd over seeds) | F (± sd) | A | bonded | regimes | "
-            "median drop (bonds) |", "|---|---|---|---|---|---|---|---|---|"]
+def table(pts, tau_mf: dict[float, float]) -> list[str]:
+    rows = ["| P | Vx | seeds | τ (± sd over seeds) | mean field τ | F (± sd) | A | bonded | "
+            "regimes | median drop (bonds) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for p in pts:
         rows.append(f"| {p.load:g} | {p.speed:g} | {len(p.seeds)} | {p.tau:.4g} ± {p.tau_sd:.2g} | "
-                    f"{p.friction:.4g} ± {p.friction_sd:.2g} | {p.contact_length:.4g} | "
-                    f"{p.bonded:.3g} | {', '.join(p.regimes)} | {p.drop_bonds:.2g} |")
+                    f"{tau_mf[p.speed]:.4g} | {p.friction:.4g} ± {p.friction_sd:.2g} | "
+                    f"{p.contact_length:.4g} | {p.bonded:.3g} | {', '.join(p.regimes)} | "
+                    f"{p.drop_bonds:.2g} |")
     return rows
 
 
@@ -162,8 +164,11 @@ def main() -> None:
     pts = speeds.over_seeds([(load, v, seed, s) for load, v, seed, _, s in found])
     params = study.points[0].params
     shear_speed = mechanics.born(params, mechanics.equilibrium_spacing(params)).shear_speed
-    grid = np.geomspace(min(p.speed for p in pts), max(p.speed for p in pts), 60)
-    tau_mf, kappa, k_s, spacing = mean_field(params, grid)
+    measured = sorted({p.speed for p in pts})
+    grid = np.geomspace(measured[0], measured[-1], 60)
+    tau_mf, kappa, k_s, spacing = mean_field(params, np.concatenate([grid, measured]))
+    at_speed = dict(zip(measured, tau_mf[len(grid):]))
+    tau_mf = tau_mf[:len(grid)]
     (args.out / "figures").mkdir(parents=True, exist_ok=True)
     figure(pts, grid, tau_mf, args.out / "figures")
     a = params.adhesion
@@ -183,7 +188,7 @@ def main() -> None:
         ratio, spreads = speeds.shape(row)
         lines.append(f"- P = {load:g}: the largest τ over the smallest {ratio:.3g}, their "
                      f"difference {spreads:.3g} times the larger spread over seeds.")
-    lines += ["", "## τ per speed", "", *table(pts), "",
+    lines += ["", "## τ per speed", "", *table(pts, at_speed), "",
               f"## Fronts where it sticks and slips (c_s = {shear_speed:.4g})", "",
               *fronts(found, study.slide_skip, shear_speed), ""]
     regimes = load_study(args.regimes)
