@@ -29,6 +29,7 @@ from taichi_adhesion.analysis import bond_kinetics as bk
 from taichi_adhesion.analysis import contact_map as cm
 from taichi_adhesion.analysis import mechanics, speeds
 from taichi_adhesion.io.h5md import open_run
+from taichi_adhesion.plot.contact_video import write_contact_video
 from taichi_adhesion.simulate.equilibrium import relaxed_slab
 from taichi_adhesion.studies.kinetics import surface_stiffness
 from taichi_adhesion.studies.study import load_study
@@ -74,6 +75,29 @@ def fronts(found, slide_skip: float, shear_speed: float) -> list[str]:
         rows.append(f"| {load:g} | {v:g} | {seed} | {s.stick_slip.classification} | "
                     f"{s.stick_slip.period * v:.3g} | " + " | ".join(cells) + " |")
     return rows if len(rows) > 2 else ["No run reads periodic or irregular: no fronts to follow."]
+
+
+VIDEO_SPACINGS = 6.0
+"""The video's window: this many spacings slid from the analysed span's start."""
+
+
+def video(found, slide_skip: float, out: Path) -> list[str]:
+    """videos/K1_kinetic.mp4: the contact of the run whose falls are the largest in bonds (the
+    median drop over the force per bond) among those that read periodic or irregular."""
+    ranked = [(s.stick_slip.drop_median * s.bonded / s.friction, load, v, seed, path)
+              for load, v, seed, path, s in found
+              if s.stick_slip.classification != "steady" and s.bonded > 0]
+    if not ranked:
+        return ["No run reads periodic or irregular: no video."]
+    bonds, load, v, seed, path = max(ranked)
+    name = out / "K1_kinetic.mp4"
+    info = write_contact_video(path, name, skip=slide_skip / v, duration=VIDEO_SPACINGS / v,
+                               title=f"kinetic, P = {load:g}, Vx = {v:g}, seed {seed}")
+    return [f"`videos/{name.name}` ({info.frames} frames, {info.width}×{info.height}): the run "
+            f"at P = {load:g}, Vx = {v:g}, seed {seed}, whose median fall is the largest in "
+            f"bonds ({bonds:.3g}), over {VIDEO_SPACINGS:g} spacings from the analysed span's "
+            "start: the top row's tangential velocity (in Vx) and its bonded automata against "
+            "ξ = x − X_ball, above the friction with the frame's time marked."]
 
 
 def regime_map(found, main, out: Path) -> list[str]:
@@ -158,6 +182,7 @@ def main() -> None:
     ap.add_argument("--study", type=Path, default=ROOT / "examples" / "kinetic_speeds.toml")
     ap.add_argument("--regimes", type=Path, default=ROOT / "examples" / "kinetic_regimes.toml")
     ap.add_argument("--out", type=Path, default=ROOT / "docs")
+    ap.add_argument("--videos", type=Path, default=ROOT / "videos")
     args = ap.parse_args()
     study = load_study(args.study)
     found, missing = runs(study)
@@ -190,7 +215,8 @@ def main() -> None:
                      f"difference {spreads:.3g} times the larger spread over seeds.")
     lines += ["", "## τ per speed", "", *table(pts, at_speed), "",
               f"## Fronts where it sticks and slips (c_s = {shear_speed:.4g})", "",
-              *fronts(found, study.slide_skip, shear_speed), ""]
+              *fronts(found, study.slide_skip, shear_speed), "", "## The video", "",
+              *video(found, study.slide_skip, args.videos), ""]
     regimes = load_study(args.regimes)
     mapped, unmapped = runs(regimes)
     if mapped:
