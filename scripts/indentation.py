@@ -35,7 +35,7 @@ from taichi_adhesion.params import ModelParams
 
 ROOT = Path(__file__).resolve().parent.parent
 
-DEPTHS = {"sliding": (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0),
+DEPTHS = {"sliding, kinetic": (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0),
           "paper, calibrated": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0)}
 """The ball's depths below the undeformed surface per slab: up to P ≈ 100 on `sliding` (the
 paper's largest load); the soft slab of `paper` to the same half-widths."""
