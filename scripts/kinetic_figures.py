@@ -100,20 +100,29 @@ def video(found, slide_skip: float, out: Path) -> list[str]:
             "ξ = x − X_ball, above the friction with the frame's time marked."]
 
 
+def _regime(s: speeds.Span) -> str:
+    """The stick–slip class, or 'detached' where the contact was lost (no contact length)."""
+    return "detached" if not s.contact_length > 0 else s.stick_slip.classification
+
+
 def regime_map(found, main, out: Path) -> list[str]:
     """Figure 10 and its table: each (P, Vx)'s regime and τ; the full-width seed 0 beside."""
-    fig = Figure(figsize=(7.0, 4.0))
+    fig = Figure(figsize=(8.0, 3.6))
     ax = fig.add_subplot()
-    colours = {"steady": "tab:blue", "periodic": "tab:orange", "irregular": "tab:red"}
+    colours = {"steady": "tab:blue", "periodic": "tab:orange", "irregular": "tab:red",
+               "detached": "lightgrey"}
+    loads = sorted({load for load, *_ in found})
     for load, v, _, _, s in found:
-        regime = s.stick_slip.classification
-        ax.scatter(v, load, s=220, marker="s", color=colours.get(regime, "lightgrey"))
-        ax.annotate(f"{s.tau:.2f}", (v, load), ha="center", va="center", fontsize=6)
+        regime = _regime(s)
+        ax.scatter(v, loads.index(load), s=260, marker="s", color=colours[regime])
+        ax.annotate("—" if regime == "detached" else f"{s.tau:.2f}", (v, loads.index(load)),
+                    ha="center", va="center", fontsize=6)
     for regime, colour in colours.items():
         ax.scatter([], [], marker="s", color=colour, label=regime)
-    ax.set(xscale="log", xlabel="Vx", ylabel="P", title="Figure 10: regimes of the kinetic "
-           "preset (half width; τ in each cell)")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_yticks(range(len(loads)), [f"{p:g}" for p in loads])
+    ax.set(xscale="log", xlabel="Vx", ylabel="P", ylim=(-0.6, len(loads) - 0.4),
+           title="Figure 10: regimes of the kinetic preset (half width; τ in each cell)")
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     for ext in ("png", "pdf"):
         fig.savefig(out / f"fig10.{ext}", dpi=150)
@@ -122,8 +131,8 @@ def regime_map(found, main, out: Path) -> list[str]:
             "|---|---|---|---|---|---|"]
     for load, v, _, _, s in sorted(found, key=lambda r: (r[0], r[1])):
         f = full.get((load, v))
-        rows.append(f"| {load:g} | {v:g} | {s.stick_slip.classification} | {s.tau:.3g} | "
-                    + (f"{f.stick_slip.classification} | {f.tau:.3g} |" if f else "— | — |"))
+        rows.append(f"| {load:g} | {v:g} | {_regime(s)} | {s.tau:.3g} | "
+                    + (f"{_regime(f)} | {f.tau:.3g} |" if f else "— | — |"))
     return rows
 
 
