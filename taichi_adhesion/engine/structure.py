@@ -6,8 +6,8 @@ reuses a pooled engine and compiles nothing (pool.py). What stays compile-time, 
 (docs/architecture.md, "Engine"):
 
 - the readings (bond model, attraction method, adhesion rule, detachment criterion, anchor,
-  slip, re-arming, contact, kinetics): each selects code, and a branch taken per automaton and step on a
-  run-time choice would cost what a compile saves only once per process;
+  slip, re-arming, contact, kinetics): each selects code, and a branch taken per automaton and
+  step on a run-time choice would cost what a compile saves only once per process;
 - the shapes of fields: the neighbour list's radius (short cutoff + skin: it sets the cell
   side and so the number of cells), its slots per automaton, the particle-mesh spacing and its
   kernel's half-width in nodes, the tables' intervals; whether there is a dissipation table

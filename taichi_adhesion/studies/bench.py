@@ -163,8 +163,11 @@ def observable_errors(path: Path, ref_path: Path) -> dict[str, float]:
             continue
         ya, yb = np.interp(grid, a.time, a.value), np.interp(grid, b.time, b.value)
         out[name] = relative(np.sqrt(np.mean((ya - yb) ** 2)), np.sqrt(np.mean(yb ** 2)))
-        mb = yb[pull].mean() if pull.any() else float("nan")  # a run that ends before the pull
-        out[f"mean {name}"] = relative(abs(ya[pull].mean() - mb), abs(mb)) if pull.any() else mb
+        if pull.any():
+            mb = yb[pull].mean()
+            out[f"mean {name}"] = relative(abs(ya[pull].mean() - mb), abs(mb))
+        else:  # a run that ends before the pull
+            out[f"mean {name}"] = float("nan")
     return out
 
 
