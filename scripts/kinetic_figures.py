@@ -84,8 +84,7 @@ VIDEO_SPACINGS = 6.0
 def video(found, slide_skip: float, out: Path) -> list[str]:
     """videos/K1_kinetic.mp4: the contact of the run whose falls are the largest in bonds (the
     median drop over the force per bond) among those that read periodic or irregular."""
-    ranked = [(s.stick_slip.drop_median * s.bonded / s.friction, load, v, seed, path)
-              for load, v, seed, path, s in found
+    ranked = [(speeds.drop_bonds(s), load, v, seed, path) for load, v, seed, path, s in found
               if s.stick_slip.classification != "steady" and s.bonded > 0]
     if not ranked:
         return ["No run reads periodic or irregular: no video."]

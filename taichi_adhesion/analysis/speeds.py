@@ -66,7 +66,9 @@ class SpeedPoint:
     drop_bonds: float
 
 
-def _drop_bonds(s: Span) -> float:
+def drop_bonds(s: Span) -> float:
+    """The median stick–slip drop over the mean force per bond F/bonded (NaN: no drop or no
+    bond)."""
     per_bond = s.friction / s.bonded if s.bonded > 0 else math.nan
     return s.stick_slip.drop_median / per_bond
 
@@ -82,14 +84,14 @@ def over_seeds(points: list[tuple[float, float, int, Span]]) -> list[SpeedPoint]
         taus = np.array([s.tau for _, s in members])
         frictions = np.array([s.friction for _, s in members])
         sd = (lambda x: float(np.std(x, ddof=1)) if len(x) > 1 else math.nan)
+        drops = np.array([drop_bonds(s) for _, s in members])
         out.append(SpeedPoint(load, speed, tuple(seed for seed, _ in members),
                               float(np.mean(taus)), sd(taus), float(np.mean(frictions)),
                               sd(frictions),
                               float(np.mean([s.contact_length for _, s in members])),
                               float(np.mean([s.bonded for _, s in members])),
                               tuple(s.stick_slip.classification for _, s in members),
-                              float(np.nanmedian([_drop_bonds(s) for _, s in members]))
-                              if any(np.isfinite(_drop_bonds(s)) for _, s in members)
+                              float(np.nanmedian(drops)) if np.isfinite(drops).any()
                               else math.nan))
     return out
 
