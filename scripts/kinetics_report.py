@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from taichi_adhesion.analysis import bond_kinetics as bk
-from taichi_adhesion.studies.kinetics import (EVERYWHERE, dragged_friction, independent_bonds,
-                                              lifetimes)
+from taichi_adhesion.studies.kinetics import (EVERYWHERE, censored_mean_lifetime,
+                                              dragged_friction, independent_bonds, lifetimes)
 
 K, K_OFF, F_BETA, DT = 3.0, 0.05, 0.5, 0.02
 SEEDS = (1, 2, 3)
@@ -44,13 +44,10 @@ def constant_force() -> list[str]:
         steps = int(math.ceil(4.6 / (k * DT)))   # survival 1 % at the end
 
         def make(seed, f=f):
-            sim = independent_bonds(seed, DT, k_off=K_OFF, f_beta=F_BETA, k=K)
-            sim.set_attachment(np.ones(sim.n, bool), sim.positions - sim.ball.position - [f / K, 0])
-            return sim
+            return independent_bonds(seed, DT, force=f, k_off=K_OFF, f_beta=F_BETA, k=K)
         life = pooled(make, steps)
         forces = np.full(steps, f)
-        tail = math.exp(-steps * k * DT) / -math.expm1(-k * DT)   # the censored checks, exactly
-        mean = DT * (np.minimum(life, steps).sum() / len(life) + tail)
+        mean = censored_mean_lifetime(life, steps, k, DT)
         ks = [bk.lifetime_ks(life, forces, K_OFF, b, DT) for b in (F_BETA, 1.2 * F_BETA, 1e9)]
         rows.append(f"| {f:g} | {len(life)} | {ks[0]:.4f} | {ks[1]:.4f} | {ks[2]:.4f} | "
                     f"{1.95 / math.sqrt(len(life)):.4f} | {mean:.3f} ± {1 / (k * math.sqrt(len(life))):.3f} | "

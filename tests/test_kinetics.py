@@ -19,8 +19,8 @@ from cases import small_params
 from taichi_adhesion import Simulation
 from taichi_adhesion.analysis import bond_kinetics as bk
 from taichi_adhesion.engine import philox
-from taichi_adhesion.studies.kinetics import (EVERYWHERE, dragged_friction, independent_bonds,
-                                              lifetimes)
+from taichi_adhesion.studies.kinetics import (EVERYWHERE, censored_mean_lifetime,
+                                              dragged_friction, independent_bonds, lifetimes)
 
 K = 3.0          # the tether's stiffness (Adhesion.k's default)
 K_OFF, F_BETA = 0.05, 0.5
@@ -77,9 +77,7 @@ def constant_force():
     f, steps = 1.0, 600
     out = []
     for seed in SEEDS:
-        with bonds(seed) as sim:
-            sim.set_attachment(np.ones(sim.n, bool),
-                               sim.positions - sim.ball.position - [f / K, 0.0])
+        with bonds(seed, force=f) as sim:
             out.append(lifetimes(sim, steps))
     return f, steps, np.concatenate(out)
 
@@ -95,7 +93,7 @@ def test_survival_at_constant_force_is_the_discrete_law_exactly(constant_force):
     # The mean lifetime tends to e^(−f/f_β)/k_off as dt → 0: the discrete one is dt/(1 − e^(−k·dt)),
     # 1/k + dt/2 to O(dt²); the censored tail (S(600) = 1.2 %) is added back exactly.
     k = K_OFF * math.exp(f / F_BETA)
-    mean = dt * (np.minimum(life, steps).sum() / n + math.exp(-steps * k * dt) / (1 - math.exp(-k * dt)))
+    mean = censored_mean_lifetime(life, steps, k, dt)
     sd = 1.0 / (k * math.sqrt(n))
     assert abs(mean - bk.mean_lifetime(f, K_OFF, F_BETA, dt)) < 4.5 * sd
     assert abs(bk.mean_lifetime(f, K_OFF, F_BETA) - math.exp(-f / F_BETA) / K_OFF) < 1e-12

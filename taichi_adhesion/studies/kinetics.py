@@ -5,7 +5,7 @@ analysis/bond_kinetics.py.
 The bonds are tethers of a slab of heavy automata (mass 1e12: under forces of order one they
 move by ~1e-10 over 10³ steps, so every bond's force is what the ball's motion sets) with every
 term but the tether off: the engine's own rule (engine/adhesion.py) on bonds that do not
-interact. Set by hand with zero stretch (``independent_bonds``), or captured from a belt that
+interact. Set by hand at a given force (``independent_bonds``), or captured from a belt that
 holds every automaton (δR_crit = 10⁴) and dragged at V over them (``dragged_friction``): the
 rigid surface of the mean field.
 """
@@ -25,11 +25,12 @@ EVERYWHERE = 1e4
 """A capture belt δR_crit that holds every automaton of the slab."""
 
 
-def independent_bonds(seed: int, dt: float = 0.02, bound: bool = True,
+def independent_bonds(seed: int, dt: float = 0.02, bound: bool = True, force: float = 0.0,
                       **adhesion) -> Simulation:
     """A Simulation of COLUMNS × ROWS independent heavy tethers with Bell kinetics (k_on = 0,
     f_crit = 10⁶, no velocity test unless ``adhesion`` says otherwise), only the tether term on;
-    every automaton bound with zero stretch if ``bound``. Close it (or use ``with``)."""
+    every automaton bound if ``bound``, its anchor ``force``/k behind it along x (its spring
+    force ``force``). Close it (or use ``with``)."""
     rates = {"kinetics": "bell", "k_on": 0.0, "f_crit": 1e6, "dv_crit": math.inf, "seed": seed,
              **adhesion}
     params = ModelParams().replace(slab={"columns": COLUMNS, "rows": ROWS, "anchor": "free",
@@ -38,7 +39,8 @@ def independent_bonds(seed: int, dt: float = 0.02, bound: bool = True,
                                    numerics={"dt": dt})
     sim = Simulation(params)
     sim.set_terms(["tether"])
-    sim.set_attachment(np.full(sim.n, bound))
+    stretch = [force / params.adhesion.k, 0.0]
+    sim.set_attachment(np.full(sim.n, bound), sim.positions - sim.ball.position - stretch)
     return sim
 
 
@@ -53,6 +55,14 @@ def lifetimes(sim: Simulation, steps: int) -> np.ndarray:
         out[held & ~now] = j
         held &= now
     return out
+
+
+def censored_mean_lifetime(lifetimes: np.ndarray, steps: int, rate: float, dt: float) -> float:
+    """The mean lifetime (in time) of bonds breaking at ``rate`` observed for ``steps`` checks
+    (:func:`lifetimes`; steps + 1: held): the observed checks, and for the bonds still held the
+    law's expected checks beyond, e^(−steps·rate·dt)/(1 − e^(−rate·dt)) per bond, exactly."""
+    observed = np.minimum(lifetimes, steps).sum() / len(lifetimes)
+    return dt * (observed + math.exp(-steps * rate * dt) / -math.expm1(-rate * dt))
 
 
 def dragged_friction(speed: float, seed: int, dt: float = 0.02, skip: int = 300,
