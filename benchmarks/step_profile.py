@@ -75,7 +75,7 @@ def main() -> None:
             builds[label][0] += sim.grid.builds - b0
             builds[label][1] += args.steps + 1
             add("advance kernel", label,
-                timed(lambda: sim.integrator.advance(0.0, 0.0, 0.0, 0.0, 0, 0), 100))
+                timed(lambda: sim.integrator.advance(0.0, 0.0, 0.0, 0.0, 0, 0, 0, 0.0, 0.0, 0.0), 100))
             mask = sim._mask
             add("force kernel, all terms", label, timed(lambda: sim.forces.evaluate(mask, False), 50))
             for name in sim.terms:

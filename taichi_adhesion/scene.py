@@ -21,8 +21,12 @@ from .terms import TERMS
 
 BALL_MODES = ("rest", "load", "pull", "lift")
 """rest: the ball is held still; load: overdamped vertical motion under the load P (Eq. 13);
-pull: prescribed horizontal speed vx with Eq. 13 acting vertically; lift: prescribed vertical
-speed vy (kinematic, no Eq. 13)."""
+pull: horizontal speed vx (of the ball, or of the drive's stage) with Eq. 13 acting
+vertically; lift: prescribed vertical speed vy (kinematic, no Eq. 13)."""
+
+DRIVES = ("rigid", "spring")
+"""How a pull phase moves the ball horizontally: rigid, at exactly vx; spring, through a spring
+of stiffness k_drive from a stage moving at vx (docs/model.md, "The spring drive")."""
 
 
 class SceneError(ValueError):
@@ -44,6 +48,8 @@ class Phase:
     duration: simulated time (> 0). ball: one of BALL_MODES. load: P for 'load'/'pull' (None =
     the scene's load). vx: horizontal speed for 'pull'. vy: vertical speed for 'lift'.
     drop: physics terms this phase does not need (e.g. the ball terms while it is far away).
+    drive: one of DRIVES, for 'pull'; a spring takes k_drive (> 0), and optionally the ball's
+    mass ball_mass (0: overdamped) and its horizontal mobility (None: Eq. 13's γ).
     """
 
     name: str
@@ -53,6 +59,10 @@ class Phase:
     vx: float = 0.0
     vy: float = 0.0
     drop: tuple[str, ...] = ()
+    drive: str = "rigid"
+    k_drive: float | None = None
+    ball_mass: float = 0.0
+    mobility: float | None = None
 
     def __post_init__(self) -> None:
         where = f"phase {self.name!r}"
@@ -71,10 +81,29 @@ class Phase:
             _fail(where, "vx", self.vx, "a 'pull' phase needs vx != 0")
         if self.ball == "lift" and self.vy == 0:
             _fail(where, "vy", self.vy, "a 'lift' phase needs vy != 0")
+        self._check_drive(where)
         object.__setattr__(self, "drop", tuple(self.drop))
         for t in self.drop:
             if t not in TERMS:
                 _fail(where, "drop", t, f"unknown term; terms are {', '.join(TERMS)}")
+
+    def _check_drive(self, where: str) -> None:
+        if self.drive not in DRIVES:
+            _fail(where, "drive", self.drive, f"allowed values are {', '.join(DRIVES)}")
+        if self.drive == "rigid":
+            for k, default in (("k_drive", None), ("ball_mass", 0.0), ("mobility", None)):
+                if getattr(self, k) != default:
+                    _fail(where, k, getattr(self, k), "only a drive = 'spring' phase takes it")
+            return
+        if self.ball != "pull":
+            _fail(where, "drive", self.drive, "only a 'pull' phase is driven through a spring")
+        if not (_number(self.k_drive) and self.k_drive > 0):
+            _fail(where, "k_drive", self.k_drive, "a spring drive needs a finite k_drive > 0")
+        if not (_number(self.ball_mass) and self.ball_mass >= 0):
+            _fail(where, "ball_mass", self.ball_mass, "must be a finite number >= 0")
+        if self.mobility is not None and not (_number(self.mobility) and self.mobility > 0):
+            _fail(where, "mobility", self.mobility, "must be a finite number > 0, or absent "
+                  "(Eq. 13's γ)")
 
 
 @dataclass(frozen=True)
@@ -140,6 +169,25 @@ class Scene:
             _fail(f"scene {self.name!r}", "vx", vx, "the scene has no pull phase")
         return dataclasses.replace(self, phases=tuple(
             dataclasses.replace(p, vx=vx) if p.ball == "pull" else p for p in self.phases))
+
+    @property
+    def spring(self) -> bool:
+        """Whether a phase pulls the ball through the drive's spring."""
+        return any(p.drive == "spring" for p in self.phases)
+
+    def with_drive(self, k_drive: float, ball_mass: float = 0.0,
+                   mobility: float | None = None) -> "Scene":
+        """The scene with every pull phase driven through a spring of stiffness ``k_drive``
+        (math.inf: the rigid drive) from a ball of mass ``ball_mass`` and ``mobility``
+        (SceneError if it has no pull phase, or for a bad value)."""
+        if not any(p.ball == "pull" for p in self.phases):
+            _fail(f"scene {self.name!r}", "k_drive", k_drive, "the scene has no pull phase")
+        drive = ({"drive": "rigid", "k_drive": None, "ball_mass": 0.0, "mobility": None}
+                 if k_drive == math.inf else
+                 {"drive": "spring", "k_drive": k_drive, "ball_mass": ball_mass,
+                  "mobility": mobility})
+        return dataclasses.replace(self, phases=tuple(
+            dataclasses.replace(p, **drive) if p.ball == "pull" else p for p in self.phases))
 
     def truncated(self, t_end: float) -> "Scene":
         """The scene cut at t_end (the last phase shortened, later ones dropped)."""

@@ -32,9 +32,10 @@ PARAMS = preset("paper").replace(slab={"columns": 30, "rows": 8}, ball={"R": 8.0
 # Three phases of 0.4 (20 steps each at dt = 0.02); a snapshot every 7 steps, which divides no
 # phase: the final state (step 60) is a snapshot of its own; times such as 35 * 0.02 =
 # 0.7000000000000001 must come out as step * dt. A contact map every 3 steps: the readers
-# must open a file that has one.
+# must open a file that has one, and the pull's spring drive observables.
 SCENE = dataclasses.replace(paper(25.0), snapshot_every=7, record_every=5, contact_every=3, phases=(
-    Phase("relax", 0.4), Phase("load", 0.4, "load"), Phase("pull", 0.4, "pull", vx=1.0)))
+    Phase("relax", 0.4), Phase("load", 0.4, "load"),
+    Phase("pull", 0.4, "pull", vx=1.0, drive="spring", k_drive=5.0)))
 STEPS = [0, 7, 14, 21, 28, 35, 42, 49, 56, 60]
 
 
@@ -104,9 +105,10 @@ def test_h5py_and_pyh5md_read_the_run_file_bitwise(files):
             np.testing.assert_array_equal(element.value[()], run.snapshots[name].value)
             np.testing.assert_array_equal(element.time[()], run.snapshots[name].time)
             np.testing.assert_array_equal(element.step[()], run.snapshots[name].step)
-        fx = pyh5md.element(f["observables"], "Fx")
-        np.testing.assert_array_equal(fx.value[()], run["Fx"])
-        np.testing.assert_array_equal(fx.time[()], run.observables["Fx"].time)
+        for name in ("Fx", "drive_stage", "drive_extension"):
+            element = pyh5md.element(f["observables"], name)
+            np.testing.assert_array_equal(element.value[()], run[name])
+            np.testing.assert_array_equal(element.time[()], run.observables[name].time)
 
 
 def test_vtk_reads_the_xdmf_sidecar_bitwise_with_its_times(files):

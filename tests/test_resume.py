@@ -52,14 +52,32 @@ def test_two_runs_of_the_same_inputs_are_bitwise_equal(env, tmp_path, reference)
 
 @pytest.mark.slow
 def test_sigkilled_run_resumes_bitwise(env, tmp_path, reference):
+    killed_and_resumed(env, tmp_path, RUN, 200, reference)
+
+
+@pytest.mark.slow
+def test_sigkilled_spring_driven_run_resumes_bitwise(env, tmp_path):
+    """Killed in the pull (steps 600-1000), where the stage and the spring hold state."""
+    spring = [*RUN, "--t-end", "20", "--drive", "spring", "--k-drive", "20", "--ball-mass", "5"]
+    out = tmp_path / "spring.h5"
+    res = cli(env, *spring, "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    reference = open_run(out)
+    assert "drive_stage" in reference.observables
+    killed_and_resumed(env, tmp_path, spring, 640, reference)
+
+
+def killed_and_resumed(env, tmp_path, args: list[str], at: int, reference) -> None:
+    """A run of ``args`` SIGKILLed once its checkpoint is at step ``at`` or later, resumed, gives
+    bitwise ``reference``'s records."""
     out = tmp_path / "killed.h5"
-    proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", *RUN, "--out", str(out)],
+    proc = subprocess.Popen([sys.executable, "-m", "taichi_adhesion.cli", *args, "--out", str(out)],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
     while time.time() < deadline and proc.poll() is None:
         time.sleep(0.05)
         try:
-            if (open_run(out).checkpoint_step or 0) >= 200:
+            if (open_run(out).checkpoint_step or 0) >= at:
                 break
         except (OSError, ValueError, KeyError):
             pass
@@ -67,7 +85,7 @@ def test_sigkilled_run_resumes_bitwise(env, tmp_path, reference):
     proc.wait(timeout=60)
     killed = open_run(out)
     assert not killed.complete, "the run ended before it was killed: lengthen RUN"
-    assert killed.checkpoint_step >= 200
+    assert killed.checkpoint_step >= at
     assert killed.observables["Fx"].step[-1] >= killed.checkpoint_step  # records past it: dropped
     info = cli(env, "info", str(out))
     assert f"checkpoint at step {killed.checkpoint_step} (continue with: taichi-adhesion run --resume" in info.stdout

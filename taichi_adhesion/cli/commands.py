@@ -13,6 +13,7 @@ output on stdout.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
@@ -32,6 +33,17 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--vx", type=number("--vx"), default=None,
                    help="pull speed of every pull phase (non-zero; default: the scene's, "
                         "1 in paper)")
+    p.add_argument("--drive", choices=("rigid", "spring"), default=None,
+                   help="how every pull phase moves the ball: rigid (at exactly --vx) or spring "
+                        "(through a spring of stiffness --k-drive from a stage at --vx; "
+                        "docs/model.md, 'The spring drive'; default: the scene's)")
+    p.add_argument("--k-drive", type=number("--k-drive"), default=None,
+                   help="the spring drive's stiffness (> 0; with --drive spring)")
+    p.add_argument("--ball-mass", type=number("--ball-mass"), default=None,
+                   help="the ball's mass under the spring drive (default 0: overdamped)")
+    p.add_argument("--mobility", type=number("--mobility"), default=None,
+                   help="the ball's horizontal mobility under the spring drive (default: "
+                        "Eq. 13's ball.gamma)")
     p.add_argument("--t-end", type=number("--t-end"), default=None,
                    help="stop at this simulated time (default: the scene's duration)")
     p.add_argument("--dt", type=number("--dt"), default=None, help="time step (default 0.02)")
@@ -46,7 +58,8 @@ def _add_model_args(p: argparse.ArgumentParser) -> None:
 
 
 _MODEL_FLAGS = {"scene": "--scene", "preset": "--preset", "vx": "--vx", "t_end": "--t-end",
-                "dt": "--dt", "settings": "--set", "load": "--load"}
+                "dt": "--dt", "settings": "--set", "load": "--load", "drive": "--drive",
+                "k_drive": "--k-drive", "ball_mass": "--ball-mass", "mobility": "--mobility"}
 """Flags that define a run (which ``run --resume`` takes from the file instead)."""
 
 
@@ -142,6 +155,7 @@ def _model(args) -> tuple:
         scene, overrides = resolve(args.scene or "paper", load)
         if args.vx is not None:
             scene = scene.with_vx(args.vx)
+        scene = _drive(args, scene)
     except SceneError as e:
         raise UsageError(str(e)) from None
     from .. import presets
@@ -155,6 +169,20 @@ def _model(args) -> tuple:
     except (ValueError, TypeError) as e:
         raise UsageError(str(e)) from None
     return params, scene
+
+
+def _drive(args, scene):
+    """``scene`` with the pull phases' drive of --drive, --k-drive, --ball-mass, --mobility."""
+    spring = {"--k-drive": args.k_drive, "--ball-mass": args.ball_mass,
+              "--mobility": args.mobility}
+    given = [flag for flag, value in spring.items() if value is not None]
+    if args.drive != "spring":
+        if given:
+            raise UsageError(f"{given[0]} is a setting of the spring drive: give --drive spring")
+        return scene if args.drive is None else scene.with_drive(math.inf)
+    if args.k_drive is None:
+        raise UsageError("--drive spring needs --k-drive K (the spring's stiffness, > 0)")
+    return scene.with_drive(args.k_drive, args.ball_mass or 0.0, args.mobility)
 
 
 def cmd_run(args) -> int:

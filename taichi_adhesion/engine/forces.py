@@ -310,24 +310,28 @@ class Forces:
         return f_slab, f_ball, e
 
     @ti.func
-    def pair_hessian_yy(self, dx, dudr, d2udr2):
-        """yy component of the Hessian of a radial pair potential with U′ = dudr, U″ = d2udr2."""
+    def pair_hessian(self, dx, dudr, d2udr2, axis: ti.template()):
+        """The diagonal component (axis, axis) of the Hessian of a radial pair potential with
+        U′ = dudr, U″ = d2udr2."""
         r = dx.norm()
-        ny2 = dx[1] * dx[1] / (r * r)
-        return d2udr2 * ny2 + dudr / r * (1.0 - ny2)
+        n2 = dx[axis] * dx[axis] / (r * r)
+        return d2udr2 * n2 + dudr / r * (1.0 - n2)
 
     @ti.kernel
-    def ball_jacobian(self, mask: ti.i32):
+    def ball_jacobian(self, mask: ti.i32, horizontal: ti.i32):
         """K = −∂F_y/∂Y (automata held, glued ones carried) and W = −∂F_y/∂V_y (the dissipation
-        the glued automata feel) of the slab's force on the ball, for the implicit ball step."""
+        the glued automata feel) of the slab's force on the ball, for the implicit ball step;
+        horizontal: also K_x = −∂F_x/∂X, for the spring drive (integrate.py)."""
         for m in range(self.state.members):
-            self.jacobian(mask, m)
+            self.jacobian(mask, m, horizontal)
 
     @ti.func
-    def jacobian(self, mask: ti.i32, m):
-        """``ball_jacobian``'s body for member m, serial (a fixed summation order)."""
+    def jacobian(self, mask: ti.i32, m, horizontal: ti.i32):
+        """``ball_jacobian``'s body for member m, serial (a fixed summation order). The
+        dissipation's W is isotropic: it is −∂F_x/∂V_x as well."""
         s, v = self.state, self.v
         K = 0.0
+        Kx = 0.0
         W = 0.0
         for i in range(m * s.per, (m + 1) * s.per):
             if self.glued(i) == 1:
@@ -341,7 +345,9 @@ class Forces:
                             if (mask & REP) and r2 < v.rc_rep2[None]:
                                 d1, d2 = pot.gaussian_curvature(r2, v.C[None], v.inv_c2[None],
                                                                 v.rep_fc[None])
-                                K += self.pair_hessian_yy(dx, d1, d2)
+                                K += self.pair_hessian(dx, d1, d2, 1)
+                                if horizontal:
+                                    Kx += self.pair_hessian(dx, d1, d2, 0)
                             if (mask & DISS) and r2 < v.rc_diss2[None]:
                                 W += v.eta[None] * self.weight(r2)
                 if ti.static(self.harmonic):
@@ -353,7 +359,9 @@ class Forces:
                                     dx = xi - s.x[j]
                                     d1, d2 = pot.bond_harmonic_curvature(dx.norm(), v.K0[None],
                                                                          v.a[None])
-                                    K += self.pair_hessian_yy(dx, d1, d2)
+                                    K += self.pair_hessian(dx, d1, d2, 1)
+                                    if horizontal:
+                                        Kx += self.pair_hessian(dx, d1, d2, 0)
                 if mask & PLATE:
                     _, d2 = pot.plate_curvature(xi[1], v.plate_C[None], v.plate_inv_c[None])
                     K += d2
@@ -375,15 +383,21 @@ class Forces:
                         d1 += u1
                         d2 += u2
                     K += d2 * ny2 + d1 / r * (1.0 - ny2)
+                    if horizontal:
+                        Kx += d2 * (1.0 - ny2) + d1 / r * ny2
                 if ti.static(self.tether):
                     if (mask & TETHER) and s.attached[i] == 1:
                         K += v.k[None]
+                        Kx += v.k[None]
         s.ball_k[m] = K
         s.ball_w[m] = W
+        if horizontal:
+            s.ball_kx[m] = Kx
 
-    def evaluate(self, mask: int, jacobian: bool = True) -> None:
+    def evaluate(self, mask: int, jacobian: int = 1) -> None:
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14);
-        jacobian: also the ball's K and W (``ball_jacobian``) at the new positions."""
+        jacobian: 1, also the ball's K and W (``ball_jacobian``) at the new positions; 2, and
+        K_x (the spring drive)."""
         if self.pm is not None and mask & ATT:
             self.pm.prepare(energy=False)
         self._evaluate(mask, int(jacobian))
@@ -414,7 +428,7 @@ class Forces:
                     total -= s.f_ball[i]
             s.ball_f[m] = total
             if jacobian:
-                self.jacobian(mask, m)
+                self.jacobian(mask, m, jacobian > 1)
 
     @ti.kernel
     def _potential_energy(self, mask: ti.i32):

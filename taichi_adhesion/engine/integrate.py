@@ -1,11 +1,14 @@
 """Velocity Verlet for the automata (Eqs. 8, 10) and the overdamped ball (Eq. 13).
 
 Order of one step (forces f(t) known):
-1. ball: X += Vx·dt (prescribed); if vertical motion is on, Eq. 13 dY/dt = γ·(F_y − P) by a
-   linearised implicit Euler step, V_y = γ·(F_y + W·V_y,old − P)/(1 + γ·W + γ·dt·K), with K the
-   contact stiffness −∂F_y/∂Y and W the damping −∂F_y/∂V_y of the glued automata (an explicit
-   step is unstable once γ·dt·K > 2 or γ·W > 1; the fixed point F_y = P is unchanged); else Y
-   moves at a prescribed Vy;
+1. ball: X += Vx·dt, Vx prescribed (the rigid drive) or set by the spring drive (below); if
+   vertical motion is on, Eq. 13 dY/dt = γ·(F_y − P) by a linearised implicit Euler step,
+   V_y = γ·(F_y + W·V_y,old − P)/(1 + γ·W + γ·dt·K), with K the contact stiffness −∂F_y/∂Y and
+   W the damping −∂F_y/∂V_y of the glued automata (an explicit step is unstable once
+   γ·dt·K > 2 or γ·W > 1; the fixed point F_y = P is unchanged); else Y moves at a prescribed Vy;
+   the spring drive (docs/model.md, "The spring drive"): a stage at S moves at vx and pulls the
+   ball through a spring, M·dVx/dt = F_x + k_drive·(S − X) − Vx/γ_d, by the same linearised
+   implicit step (``spring_velocity``; M = 0: overdamped, Eq. 13 along x with mobility γ_d);
 2. per automaton: free ones v += f/m·dt/2, x += v·dt; glued ones follow the ball; then the
    adhesion rule (``adhesion.py``) and the displacement since the neighbour list was built;
 3. forces f(t + dt), with the dissipation evaluated at the half-step velocities;
@@ -24,6 +27,17 @@ from .arena import Arena, Values
 from .grid import CellGrid
 from .state import State
 from .structure import Structure
+
+
+@ti.func
+def spring_velocity(force, v, lag, stiffness, damping, k_drive, mobility, mass, dt):
+    """The ball's new Vx under the spring drive: one linearised implicit Euler step of
+    M·(V′ − V)/dt = F + W·V − (W + dt·K)·V′ + k_drive·(lag − dt·V′) − V′/γ_d, with F the slab's
+    force F_x, K = −∂F_x/∂X (``stiffness``), W = −∂F_x/∂V_x (``damping``), lag = S_new − X the
+    spring's extension before the ball moves, γ_d the ``mobility`` and M the ``mass``."""
+    inertia = mass / dt
+    return mobility * (force + (damping + inertia) * v + k_drive * lag) / (
+        1.0 + mobility * (dt * (stiffness + k_drive) + damping + inertia))
 
 
 @ti.data_oriented
@@ -87,11 +101,13 @@ class Integrator:
 
     @ti.kernel
     def advance(self, dt: float, kick0: float, vx: float, vy_set: float,
-                vertical: ti.i32, step: ti.i64) -> float:
+                vertical: ti.i32, step: ti.i64, spring: ti.i32, k_drive: float,
+                mobility: float, mass: float) -> float:
         """Steps 1–2, after the deferred half kick kick0 (dt/2, or 0 at the start of a chunk),
-        of the run's step ``step`` (0 first; the adhesion kinetics' counter). Returns the
-        largest squared displacement since the neighbour list was built (each member's in
-        ``grid.moved``)."""
+        of the run's step ``step`` (0 first; the adhesion kinetics' counter); vx is the ball's
+        speed, or with ``spring`` the stage's (pulling through k_drive, with the ball's
+        mobility and mass). Returns the largest squared displacement since the neighbour list
+        was built (each member's in ``grid.moved``)."""
         s = self.state
         lo = ti.cast(step & ti.i64(0xFFFFFFFF), ti.u32)
         hi = ti.cast(step >> ti.i64(32), ti.u32)
@@ -104,7 +120,13 @@ class Integrator:
                 f0 = s.ball_f[m][1] + w * s.ball_v[m][1]
                 g = self.v.gamma[None]
                 vy = g * (f0 - self.load[m]) / (1.0 + g * (dt * k + w))
-            s.ball_v[m] = ti.Vector([vx, vy])
+            v_ball = vx
+            if spring:
+                s.stage[m] += dt * vx
+                v_ball = spring_velocity(s.ball_f[m][0], s.ball_v[m][0],
+                                         s.stage[m] - s.ball_x[m][0], ti.max(s.ball_kx[m], 0.0),
+                                         s.ball_w[m], k_drive, mobility, mass, dt)
+            s.ball_v[m] = ti.Vector([v_ball, vy])
             s.ball_x[m] += dt * s.ball_v[m]
         if ti.static(self.by_member):
             for m in range(s.members):

@@ -82,6 +82,9 @@ class Simulation:
         self.vx = 0.0
         self.vy = 0.0
         self.vertical = False
+        self.k_drive = math.inf  # the rigid drive
+        self.ball_mass = 0.0
+        self.mobility: float | None = None  # the spring drive's γ_d (None: Eq. 13's γ)
         self._ready = False
         if ball_position is None:
             top = lat.positions[:, 1].max()
@@ -212,7 +215,9 @@ class Simulation:
         for m, cp in enumerate(out):
             cp["clock"] = np.array([self.time, self.dt], dtype=np.float64)
             cp["counters"] = np.array([self.steps, counts[m], self._mask], dtype=np.int64)
-            cp["drive"] = np.array([self.loads[m], self.vx, self.vy, float(self.vertical)])
+            cp["drive"] = np.array([self.loads[m], self.vx, self.vy, float(self.vertical),
+                                    self.k_drive, self.ball_mass,
+                                    math.nan if self.mobility is None else self.mobility])
         return out
 
     def restore(self, checkpoint: dict[str, np.ndarray]) -> None:
@@ -229,7 +234,13 @@ class Simulation:
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
         self.steps, self._mask = steps, mask
         self.state.n_attached.from_numpy(np.array([n_attached], dtype=np.int32))
-        load, vx, vy, vertical = (float(v) for v in checkpoint["drive"])
+        # Checkpoints written before the spring drive hold the first four: a rigid drive.
+        load, vx, vy, vertical, k_drive, mass, mobility = (
+            float(v) for v in (*checkpoint["drive"], math.inf, 0.0, math.nan)[:7])
+        # The stage comes from the checkpoint: set the drive as it was, without the fresh
+        # spring's relaxed start.
+        self.k_drive, self.ball_mass = k_drive, mass
+        self.mobility = None if math.isnan(mobility) else mobility
         self.drive(load=load, vx=vx, vy=vy, vertical=bool(vertical))
         self.grid.build()  # forces stay as saved: they hold the half-step dissipation
 
@@ -301,7 +312,7 @@ class Simulation:
         """(K, W): −∂F_y/∂Y and −∂F_y/∂V_y of the slab's force on the ball at the current state
         (automata held; glued ones carried with the ball), as used by the implicit ball step."""
         self._single("ball_stiffness")
-        self.forces.ball_jacobian(self._mask)
+        self.forces.ball_jacobian(self._mask, int(self.spring))
         return float(self.state.ball_k[0]), float(self.state.ball_w[0])
 
     def ball_force(self) -> tuple[float, float]:
@@ -326,12 +337,29 @@ class Simulation:
         """The load P: a number, or ndarray(shape=[members]) for an ensemble."""
         return float(self.loads[0]) if self.members == 1 else self.loads.copy()
 
+    @property
+    def spring(self) -> bool:
+        """Whether the ball is pulled through the drive's spring (a finite ``k_drive``)."""
+        return math.isfinite(self.k_drive)
+
+    def stages(self) -> np.ndarray:
+        """The x of each member's drive stage, ndarray(shape=[members]) (the spring drive)."""
+        return self.state.stage.to_numpy().astype(np.float64)
+
     def drive(self, load: float | Iterable[float] | None = None, vx: float | None = None,
-              vertical: bool | None = None, vy: float | None = None) -> None:
+              vertical: bool | None = None, vy: float | None = None,
+              k_drive: float | None = None, ball_mass: float | None = None,
+              mobility: float | None = None) -> None:
         """Set the ball's protocol: load P (Eq. 13, positive presses down; an ensemble takes
-        one per member, or one for all), prescribed horizontal speed vx, whether the vertical
+        one per member, or one for all), horizontal speed vx, whether the vertical
         overdamped motion (Eq. 13) is on, and otherwise the prescribed vertical speed vy
-        (0: the ball's height is held)."""
+        (0: the ball's height is held).
+
+        The horizontal drive: k_drive = inf (the default) prescribes the ball's speed vx (a
+        rigid drive); a finite k_drive > 0 pulls the ball through a spring from a stage moving
+        at vx (integrate.py; docs/model.md, "The spring drive"), with the ball's mass
+        ``ball_mass`` (0: overdamped) and mobility ``mobility`` (0 or None: Eq. 13's γ). A
+        spring that starts (from a rigid drive) starts relaxed: each stage at its ball."""
         if load is not None:
             values = np.ravel(np.asarray(load, dtype=object))
             if values.size == 1:
@@ -345,9 +373,22 @@ class Simulation:
             self.vx = _finite("vx", vx)
         if vy is not None:
             self.vy = _finite("vy", vy)
+        if ball_mass is not None:
+            self.ball_mass = _at_least("ball_mass", ball_mass, 0.0)
+        if mobility is not None:
+            self.mobility = _at_least("mobility", mobility, 0.0) or None
+        if k_drive is not None:
+            k = _at_least("k_drive", k_drive, 0.0, finite=False)
+            if k == 0.0:
+                raise ValueError(f"k_drive = {k_drive!r} is invalid: must be > 0 (inf: rigid)")
+            starts = math.isfinite(k) and not self.spring
+            self.k_drive = k
+            if starts:  # relaxed; K_x is kept current only while a spring pulls
+                self.state.stage.from_numpy(self.state.ball_x.to_numpy()[:, 0].copy())
+                self.forces.ball_jacobian(self._mask, 1)
         if vertical is not None:
             if vertical and not self.vertical:  # K and W are kept current only while vertical
-                self.forces.ball_jacobian(self._mask)
+                self.forces.ball_jacobian(self._mask, int(self.spring))
             self.vertical = bool(vertical)
 
     def step(self, n: int = 1) -> None:
@@ -357,11 +398,16 @@ class Simulation:
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise ValueError(f"dt = {self.dt!r} is invalid: must be a finite number > 0")
         dt, skin = self.dt, self.params.numerics.skin
+        spring = int(self.spring)
+        k_drive = self.k_drive if spring else 0.0
+        mobility = self.mobility or self.params.ball.gamma
+        jacobian = 2 if spring else int(self.vertical)
         for k in range(n):
             d2 = self.integrator.advance(dt, 0.5 * dt if k else 0.0, self.vx, self.vy,
-                                         int(self.vertical), self.steps)
+                                         int(self.vertical), self.steps, spring, k_drive,
+                                         mobility, self.ball_mass)
             self.grid.update(skin, d2)
-            self.forces.evaluate(self._mask, jacobian=self.vertical)
+            self.forces.evaluate(self._mask, jacobian=jacobian)
             self.steps += 1
             self.time += dt
         if n:
@@ -400,6 +446,18 @@ def _finite(name: str, value: float) -> float:
         raise ValueError(f"{name} = {value!r} is invalid: must be a finite number") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} = {value!r} is invalid: must be a finite number")
+    return v
+
+
+def _at_least(name: str, value: float, low: float, finite: bool = True) -> float:
+    """``value`` as a float >= low (finite unless ``finite`` is False: inf allowed)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if math.isnan(v) or v < low or (finite and not math.isfinite(v)):
+        what = "a finite number" if finite else "a number"
+        raise ValueError(f"{name} = {value!r} is invalid: must be {what} >= {low:g}")
     return v
 
 

@@ -38,8 +38,10 @@ class State:
     attachment's threshold factor, the attachments so far (the hash counter), the time left
     before it may attach again, 0 while released and not yet out of the belt.
     ball_x, ball_v, ball_f: the ball's centre, velocity and the force the slab exerts on it;
-    ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y; made: the spring
-    energy put in by captures; n_attached: the automata attached; shape [members].
+    ball_k, ball_w: that force's stiffness −∂F_y/∂Y and damping −∂F_y/∂V_y; ball_kx: its
+    stiffness −∂F_x/∂X (kept only under the spring drive); stage: the x of the drive's stage
+    (the spring drive, integrate.py); made: the spring energy put in by captures; n_attached:
+    the automata attached; shape [members].
 
     A checkpoint is these fields (``rows``/``restore``) and the Simulation's clock and drive.
     """
@@ -70,6 +72,8 @@ class State:
         self.ball_f = a.vector(2, real, members)
         self.ball_k = a.field(real, members)  # −∂F_y/∂Y, for the implicit ball step
         self.ball_w = a.field(real, members)  # −∂F_y/∂V_y through glued automata
+        self.ball_kx = a.field(real, members)  # −∂F_x/∂X, for the spring drive
+        self.stage = a.field(real, members)
         self.made = a.field(real, members)
         self.n_attached = a.field(ti.i32, members)
 
@@ -133,7 +137,10 @@ AUTOMATON_ROWS = {"x": "x", "v": "v", "f": "f", "f_ball": "f_ball", "attached": 
                   "anchor": "anchor", "x_attach": "x_attach", "factor": "rule_factor",
                   "captures": "rule_count", "wait": "rule_wait", "armed": "rule_armed"}
 MEMBER_ROWS = {"ball_x": "ball_x", "ball_v": "ball_v", "ball_f": "ball_f", "ball_k": "ball_k",
-               "ball_w": "ball_w", "made": "rule_made"}
-# Rows that checkpoints written before Adhesion.refractory, .rearm and .anchor lack, and the
-# value they stand for (no countdown, every automaton armed, no energy put in).
-OPTIONAL_ROWS = {"rule_wait": 0.0, "rule_armed": 1, "rule_made": 0.0}
+               "ball_w": "ball_w", "ball_kx": "ball_kx", "stage": "drive_stage",
+               "made": "rule_made"}
+# Rows that checkpoints written before Adhesion.refractory, .rearm and .anchor, and before the
+# spring drive, lack, and the value they stand for (no countdown, every automaton armed, no
+# energy put in; a rigid pull, which reads neither ball_kx nor the stage).
+OPTIONAL_ROWS = {"rule_wait": 0.0, "rule_armed": 1, "rule_made": 0.0, "ball_kx": 0.0,
+                 "drive_stage": 0.0}

@@ -37,12 +37,17 @@ def stored_scene(tree: dict[str, Any]) -> Scene:
     """The scene of a run file's ``parameters["scene"]`` (encoded by :func:`encoding.encode_tree`)."""
     phases = tree["phases"]
     phases = [phases[k] for k in sorted(phases)] if isinstance(phases, dict) else list(phases)
-    return Scene.from_dict(_none({**tree, "phases": [_none(p, "load") for p in phases]}, "ball_x"))
+    return Scene.from_dict(_none({**tree, "phases": [_none(p, *OPTIONAL_PHASE_KEYS)
+                                                     for p in phases]}, "ball_x"))
 
 
-def _none(d: dict, key: str) -> dict:
-    """``d`` with the NONE stored for an optional ``key`` back as None."""
-    return {**d, key: None} if d.get(key) == NONE else d
+OPTIONAL_PHASE_KEYS = ("load", "k_drive", "mobility")
+"""The phase settings that may be None."""
+
+
+def _none(d: dict, *keys: str) -> dict:
+    """``d`` with the NONE stored for each optional key of ``keys`` back as None."""
+    return {**d, **{key: None for key in keys if d.get(key) == NONE}}
 
 
 def first_difference(parameters: dict, params: ModelParams, scene: Scene) -> str | None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import errno
+import math
 import os
 import signal
 import sys
@@ -29,7 +30,7 @@ from ..lattice import triangular
 from ..params import ModelParams
 from ..scene import Phase, Scene, paper
 from .equilibrium import SLAB_FTOL, relaxed_slab
-from .observables import OBSERVABLES, Reference, measure_members
+from .observables import Reference, declared, measure_members
 from .progress import Progress
 from .provenance import metadata as provenance
 from .stability import Guard, Unstable, check_start, dt_limit
@@ -59,6 +60,9 @@ def _apply_phase(sim, phase: Phase, scenes: list[Scene]) -> None:
     """Drive ``sim`` (one member per scene) as ``phase`` says; each member takes its scene's
     load unless the phase sets one."""
     load = [scene.load if phase.load is None else phase.load for scene in scenes]
+    spring = phase.drive == "spring"
+    sim.drive(k_drive=phase.k_drive if spring else math.inf, ball_mass=phase.ball_mass,
+              mobility=phase.mobility or 0.0)
     if phase.ball == "rest":
         sim.drive(load=load, vx=0.0, vy=0.0, vertical=False)
     elif phase.ball == "load":
@@ -278,7 +282,7 @@ def _run_file(path: Path, sim, scene: Scene, parameters: dict, metadata: dict,
         print(f"warning: no XDMF sidecar for {target}: {xdmf} is a run file", file=sys.stderr)
         xdmf = None
     return RunWriter(path, n_particles=sim.per, box=np.stack([sim.grid.lo, sim.grid.hi]),
-                     parameters=parameters, metadata=metadata, observables=OBSERVABLES,
+                     parameters=parameters, metadata=metadata, observables=declared(scene),
                      snapshot_fields=SNAPSHOT_FIELDS, checkpoint=checkpoint, overwrite=overwrite,
                      xdmf=xdmf, xdmf_target=target,
                      contact=sim.lattice.top if scene.contact_every else None)
@@ -397,7 +401,7 @@ def _drive(sim, scenes: list[Scene], ref: Reference, writers: list[Writer], chec
     def moment(k: int, end: int | None) -> Moment:
         s = sim.steps
         return Moment(sim, s, _time(sim), scene.phases[k].name, k, s == end,
-                      s == end and k == len(scene.phases) - 1, lambda: measure_members(sim, ref, k))
+                      s == end and k == len(scene.phases) - 1, lambda: measure_members(sim, ref, k, drive=scene.spring))
 
     first = moment(0, None)
     for writer in writers if fresh else [checks]:  # the guards' balance starts here

@@ -30,6 +30,15 @@ OBSERVABLES: dict[str, tuple[int, ...]] = {
 }
 """Name → per-record shape of everything a run records."""
 
+DRIVE_OBSERVABLES: dict[str, tuple[int, ...]] = {"drive_stage": (), "drive_extension": ()}
+"""What a run whose scene pulls through a spring records besides (Scene.spring): the stage's x
+and the spring's extension S − X (under a rigid drive, the ball's x and 0)."""
+
+
+def declared(scene) -> dict[str, tuple[int, ...]]:
+    """The observables a run of ``scene`` records."""
+    return {**OBSERVABLES, **DRIVE_OBSERVABLES} if scene.spring else OBSERVABLES
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -53,10 +62,11 @@ def indentation(ball_y: float, ref: Reference) -> float:
     return ref.surface_y - (ball_y - ref.R)
 
 
-def measure_members(sim, ref: Reference, phase: int,
-                    with_energy: bool = True) -> list[dict[str, float | np.ndarray]]:
-    """One record of every observable in OBSERVABLES per member of a Simulation (one read of
-    the state and one energy evaluation for all members)."""
+def measure_members(sim, ref: Reference, phase: int, with_energy: bool = True,
+                    drive: bool = False) -> list[dict[str, float | np.ndarray]]:
+    """One record of every observable in OBSERVABLES (and with ``drive`` DRIVE_OBSERVABLES)
+    per member of a Simulation (one read of the state and one energy evaluation for all
+    members)."""
     x, attached, per = sim.positions, sim.attached, sim.per
     ball = sim.ball
     position = np.reshape(ball.position, (-1, 2))
@@ -65,6 +75,7 @@ def measure_members(sim, ref: Reference, phase: int,
     kinetic = sim.kinetic_energies()
     potential = sim.potential_energies() if with_energy else np.full(sim.members, np.nan)
     bond = sim.bond_energies()
+    stage = sim.stages() if sim.spring else position[:, 0]
     out = []
     for m in range(sim.members):
         rows = slice(m * per, (m + 1) * per)
@@ -83,4 +94,7 @@ def measure_members(sim, ref: Reference, phase: int,
             "bond_energy": float(bond[m]),
             "phase": float(phase),
         })
+        if drive:
+            out[-1].update(drive_stage=float(stage[m]),
+                           drive_extension=float(stage[m] - position[m, 0]))
     return out

@@ -56,7 +56,10 @@ from ..scene import BUILTIN, Scene, line_of, resolve, tomllib
 from ..simulate.equilibrium import SLAB_FTOL, cache_key
 
 SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every",
-              "contact_every")
+              "contact_every", "k_drive", "ball_mass", "mobility")
+DRIVE_KEYS = ("k_drive", "ball_mass", "mobility")
+"""The scene keys of the spring drive: k_drive (inf: rigid) turns every pull phase to a spring
+drive with the ball's mass and mobility (``Scene.with_drive``)."""
 KEYS = "GROUP.FIELD (e.g. bonds.K0) or scene.KEY"
 """What a study's setting keys are, as its errors say it."""
 STUDY_KEYS = ("scene", "preset", "out", "window", "slide_skip", "plot", "plot_by")
@@ -183,7 +186,8 @@ def load_study(path: str | Path, out: str | Path | None = None,
         key = next((k for k in fixed if _failure(params, scene, {k: fixed[k]})), "set")
         raise ValueError(f"{src.where(key)}: {error}")
     for key, value, occurrence in singles:
-        error = _failure(params, scene, {**fixed, key: value})
+        error = _failure(params, scene, {**fixed, **_needed(key, keys, combos, occurrence),
+                                         key: value})
         if error:
             raise ValueError(f"{src.where(key, occurrence)}: {error}")
     points = []
@@ -259,6 +263,16 @@ def _sweep(src: TomlSource) -> tuple[tuple[str, ...], list[tuple[Any, ...]], lis
     return keys, combos, singles
 
 
+def _needed(key: str, keys: tuple[str, ...], combos: list[tuple[Any, ...]],
+            occurrence: int) -> dict[str, Any]:
+    """The swept setting that ``key`` is checked with: scene.k_drive (its point's, or the
+    grid's first) for the other spring-drive keys, which mean nothing without it."""
+    if key[len("scene."):] not in DRIVE_KEYS or "scene.k_drive" not in keys:
+        return {}
+    combo = combos[min(occurrence, len(combos) - 1)]
+    return {"scene.k_drive": combo[keys.index("scene.k_drive")]}
+
+
 def _failure(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> str:
     """Why ``_apply`` refuses these settings ('' if it does not)."""
     try:
@@ -282,7 +296,14 @@ def _apply(params: ModelParams, scene: Scene, settings: dict[str, Any]) -> tuple
             model[key] = value
     if "vx" in changes:
         scene = scene.with_vx(changes["vx"])
-    scene = dataclasses.replace(scene, **{k: v for k, v in changes.items() if k not in ("vx", "t_end")})
+    drive = {k: changes[k] for k in DRIVE_KEYS if k in changes}
+    if drive:
+        if "k_drive" not in drive:
+            raise ValueError(f"scene.{next(iter(drive))} is a setting of the spring drive: the "
+                             f"point needs scene.k_drive too")
+        scene = scene.with_drive(**drive)
+    scene = dataclasses.replace(scene, **{k: v for k, v in changes.items()
+                                          if k not in ("vx", "t_end", *DRIVE_KEYS)})
     if "t_end" in changes:
         scene = scene.truncated(changes["t_end"])
     return params.with_settings(model, KEYS), scene
