@@ -214,7 +214,9 @@ def resume(path: str | Path, *, progress: bool = True, writers: Sequence[Writer]
     with _simulation(params, x0) as sim:  # closed after the run: arena.py
         sim.restore(arrays)
         scratch = path.with_name(path.name + ".resuming")
-        checkpoint = {**arrays, LATTICE: x0}
+        # The restored state in this version's layout (a checkpoint from before a row existed
+        # gains it, at the value restore gave it).
+        checkpoint = {**sim.checkpoint(), LATTICE: x0}
         file = _run_file(scratch, sim, scene, old.parameters, {**old.metadata, "resumed_from_step": step},
                          checkpoint, overwrite=True, target=path)  # a scratch left by a killed resume
         file.append_history(old, step)

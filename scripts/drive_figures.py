@@ -1,0 +1,162 @@
+"""docs/drive.md, Figure 11 and videos/K2_drive.mp4 from the spring drive's stiffness study
+(issue 38; the computations: studies/drive.py and analysis/drive.py).
+
+    taichi-adhesion study examples/drive_stiffness.toml            # ~40 min on 2 cores
+    taichi-adhesion study examples/drive_stiffness_sliding.toml    # ~3 min
+    python scripts/drive_figures.py [--out docs]
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import platform
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from taichi_adhesion.plot.contact_video import write_contact_video
+from taichi_adhesion.plot.drive import drive_figure
+from taichi_adhesion.studies import drive as sd
+from taichi_adhesion.studies.study import load_study
+
+ROOT = Path(__file__).resolve().parent.parent
+STUDIES = {"kinetic": "examples/drive_stiffness.toml",
+           "sliding": "examples/drive_stiffness_sliding.toml"}
+MAIN = ("kinetic", 5.3367, 1.0)
+"""The set of Figure 11 and the video: `kinetic` where its friction falls, mobility 1."""
+
+
+def _q(x: np.ndarray) -> str:
+    if not len(x):
+        return "—"
+    q = np.percentile(x, [25, 50, 75])
+    return f"{q[1]:.3g} [{q[0]:.3g}–{q[2]:.3g}]"
+
+
+def rigid_rows(name: str, rigids: list[sd.RigidPoint]) -> list[str]:
+    by = defaultdict(list)
+    for r in rigids:
+        by[r.vx].append(r)
+    rows = []
+    for vx, rs in sorted(by.items()):
+        f = np.array([r.friction for r in rs])
+        m = np.array([r.memory for r in rs])
+        sd_ = (lambda a: f" ± {np.std(a, ddof=1):.2g}" if len(a) > 1 else "")
+        rows.append(f"| {name} | {vx:g} | {len(rs)} | {f.mean():.4g}{sd_(f)} | "
+                    f"{m.mean():.3g}{sd_(m)} |")
+    return rows
+
+
+def spring_rows(name: str, springs: list[sd.SpringPoint]) -> list[str]:
+    by = defaultdict(list)
+    for s in springs:
+        by[(s.vx, s.mobility, s.k_drive)].append(s)
+    rows = []
+    for (vx, mob, k), ss in sorted(by.items()):
+        ss.sort(key=lambda s: s.seed)
+        lengths = np.concatenate([s.motion.slip_lengths for s in ss])
+        peaks = np.concatenate([s.motion.slip_peaks for s in ss])
+        rows.append(
+            f"| {name} | {vx:g} | {mob:g} | {k:g} | {len(ss)} | "
+            f"{', '.join(s.motion.regime for s in ss)} | "
+            f"{', '.join(s.friction_regime for s in ss)} | "
+            f"{np.mean([s.motion.stick_fraction for s in ss]):.2f} | "
+            f"{sum(s.motion.slips for s in ss)} | {_q(lengths)} | {_q(peaks)} | "
+            f"{np.mean([s.friction for s in ss]):.4g} | "
+            f"{np.nanmean([s.static_friction for s in ss]):.4g} | "
+            f"{np.nanmean([s.breakaway for s in ss]):.3g} | "
+            f"{np.mean([s.start for s in ss]):.3g} |")
+    return rows
+
+
+def critical_rows(name: str, springs, rigids) -> list[str]:
+    by = defaultdict(list)
+    for s in springs:
+        by[(s.vx, s.mobility)].append(s)
+    rows = []
+    for (vx, mob), ss in sorted(by.items()):
+        c = sd.measured_critical(ss)
+        try:
+            e = sd.estimate(rigids, vx, mob)
+        except ValueError as err:  # the rigid pulls are not all run
+            rows.append(f"| {name} | {vx:g} | {mob:g} | {err} | | | | | |")
+            continue
+        measured = ("none" if math.isnan(c.k_c) else
+                    f"> {c.below:g}" if math.isinf(c.k_c) else
+                    f"{c.k_c:.3g} ({c.below:g}–{c.above:g})")
+        rows.append(f"| {name} | {vx:g} | {mob:g} | {e.slope:.3g} ({e.chord:.3g}) | "
+                    f"{e.memory:.3g} | {1 / mob + e.slope:.3g} | "
+                    f"{e.k_c:.3g} | {measured} | {'yes' if c.monotone else 'no'} |")
+    return rows
+
+
+def figure_and_video(springs: list[sd.SpringPoint], out: Path, videos: Path) -> list[str]:
+    """Figure 11 (softest, nearest the measured k_c, stiffest; seed 0) and the video of one
+    stick–slip cycle of the run with the longest median slip."""
+    main = [s for s in springs if (s.vx, s.mobility) == MAIN[1:]]
+    c = sd.measured_critical(main)
+    ks = sorted({s.k_drive for s in main})
+    near = min(ks, key=lambda k: abs(math.log(k / c.k_c))) if math.isfinite(c.k_c) else c.below
+    picks = [min(ks), near, max(ks)]
+    seed0 = {s.k_drive: s for s in main if s.seed == 0}
+    drive_figure([(f"k_drive = {k:g}", seed0[k].path) for k in picks], out / "fig11",
+                 title=f"Figure 11: kinetic, P = 25, Vx = {MAIN[1]:g}, mobility {MAIN[2]:g}")
+    best = min((s for s in main if s.motion.slips >= 3),
+               key=lambda s: np.std(np.diff(s.motion.slip_times)) / np.mean(
+                   np.diff(s.motion.slip_times)))
+    times = best.motion.slip_times - best.pull_start
+    cycle = float(np.diff(times).mean())
+    info = write_contact_video(best.path, videos / "K2_drive.mp4",
+                               skip=float(times[0] - 0.25 * cycle), duration=1.5 * cycle,
+                               title=f"spring drive k = {best.k_drive:g}, Vx = {best.vx:g}, "
+                                     f"seed {best.seed}")
+    return [f"Figure 11 (`docs/figures/fig11.png`): k_drive = "
+            f"{', '.join(f'{k:g}' for k in picks)} (the softest, the nearest the measured k_c, "
+            f"the stiffest), seed 0.",
+            f"`videos/K2_drive.mp4` ({info.frames} frames, {info.width}×{info.height}): "
+            f"k_drive = {best.k_drive:g}, seed {best.seed}, the run of 3 slips or more whose "
+            f"slips are the most regular, over 1.5 cycles (cycle {cycle:.3g}) from a quarter "
+            f"cycle before a slip: the top row's tangential velocity and its bonded automata, "
+            f"above Fx."]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "docs")
+    args = ap.parse_args()
+    found = {}
+    for name, path in STUDIES.items():
+        study = load_study(ROOT / path)
+        springs, rigids, missing = sd.points(study)
+        found[name] = (springs, rigids)
+        print(f"{path}: {len(springs)} spring and {len(rigids)} rigid runs, {missing} missing")
+    head = "| preset | Vx | mobility | k_drive | seeds | ball: regime per seed | " \
+        "Fx: regime per seed | stuck share | slips | slip length, median [q25–q75] | " \
+        "slip peak V/Vx | friction | breakaway: peak friction | its slip | window from |"
+    lines = ["## Every spring-driven point", "", head, "|" + "---|" * 15]
+    for name, (springs, _) in found.items():
+        lines += spring_rows(name, springs)
+    lines += ["", "## The rigid pulls", "",
+              "| preset | Vx | seeds | friction F (± sd) | memory θ (± sd) |", "|---|---|---|---|---|"]
+    for name, (_, rigids) in found.items():
+        lines += rigid_rows(name, rigids)
+    lines += ["", "## Critical stiffness", "",
+              "| preset | Vx | mobility γ | dF/dV (chord) | θ | 1/γ + dF/dV | k_c, Rice–Ruina | "
+              "k_c, measured (between) | stick–slip below only |", "|" + "---|" * 9]
+    for name, (springs, rigids) in found.items():
+        lines += critical_rows(name, springs, rigids)
+    figures = args.out / "figures"
+    lines += ["", "## Figure and video", ""] + figure_and_video(
+        found[MAIN[0]][0], figures, ROOT / "videos")
+    stamp = (f"Generated by `python scripts/drive_figures.py` on {datetime.date.today()} "
+             f"({platform.processor() or platform.machine()}, {platform.system()}).")
+    (args.out / "drive_tables.md").write_text(
+        "# The spring drive's stiffness study: tables\n\n" + stamp + "\n\n"
+        + "\n".join(lines) + "\n")
+    print(f"wrote {args.out / 'drive_tables.md'}")
+
+
+if __name__ == "__main__":
+    main()
