@@ -329,9 +329,18 @@ class Forces:
     def jacobian(self, mask: ti.i32, m, horizontal: ti.i32):
         """``ball_jacobian``'s body for member m, serial (a fixed summation order). The
         dissipation's W is isotropic: it is −∂F_x/∂V_x as well."""
+        K, W = self.curvature(mask, m, 1)
+        self.state.ball_k[m] = K
+        self.state.ball_w[m] = W
+        if horizontal:
+            Kx, _ = self.curvature(mask, m, 0)
+            self.state.ball_kx[m] = Kx
+
+    @ti.func
+    def curvature(self, mask: ti.i32, m, axis: ti.template()):
+        """(−∂F/∂X along ``axis``, and for axis 1 W) of the slab's force on member m's ball."""
         s, v = self.state, self.v
         K = 0.0
-        Kx = 0.0
         W = 0.0
         for i in range(m * s.per, (m + 1) * s.per):
             if self.glued(i) == 1:
@@ -345,11 +354,10 @@ class Forces:
                             if (mask & REP) and r2 < v.rc_rep2[None]:
                                 d1, d2 = pot.gaussian_curvature(r2, v.C[None], v.inv_c2[None],
                                                                 v.rep_fc[None])
-                                K += self.pair_hessian(dx, d1, d2, 1)
-                                if horizontal:
-                                    Kx += self.pair_hessian(dx, d1, d2, 0)
-                            if (mask & DISS) and r2 < v.rc_diss2[None]:
-                                W += v.eta[None] * self.weight(r2)
+                                K += self.pair_hessian(dx, d1, d2, axis)
+                            if ti.static(axis == 1):
+                                if (mask & DISS) and r2 < v.rc_diss2[None]:
+                                    W += v.eta[None] * self.weight(r2)
                 if ti.static(self.harmonic):
                     if mask & BONDS:
                         for b in ti.static(range(MAX_BONDS)):
@@ -359,18 +367,18 @@ class Forces:
                                     dx = xi - s.x[j]
                                     d1, d2 = pot.bond_harmonic_curvature(dx.norm(), v.K0[None],
                                                                          v.a[None])
-                                    K += self.pair_hessian(dx, d1, d2, 1)
-                                    if horizontal:
-                                        Kx += self.pair_hessian(dx, d1, d2, 0)
-                if mask & PLATE:
-                    _, d2 = pot.plate_curvature(xi[1], v.plate_C[None], v.plate_inv_c[None])
-                    K += d2
+                                    K += self.pair_hessian(dx, d1, d2, axis)
+                if ti.static(axis == 1):  # the plate (Eq. 4) acts along y only
+                    if mask & PLATE:
+                        _, d2 = pot.plate_curvature(xi[1], v.plate_C[None],
+                                                    v.plate_inv_c[None])
+                        K += d2
             else:
                 dx = s.x[i] - s.ball_x[m]
                 r = dx.norm()
                 sep = r - v.R[None]
                 if sep < v.ball_cut[None] and not self.bond_holds(i):
-                    ny2 = dx[1] * dx[1] / (r * r)
+                    n2 = dx[axis] * dx[axis] / (r * r)
                     d1, d2 = 0.0, 0.0
                     if mask & BALL_REP:
                         u1, u2 = pot.ball_repulsion_curvature(sep, v.U0rep[None],
@@ -382,17 +390,11 @@ class Forces:
                                                              v.inv_Radh2[None], v.badh_fc[None])
                         d1 += u1
                         d2 += u2
-                    K += d2 * ny2 + d1 / r * (1.0 - ny2)
-                    if horizontal:
-                        Kx += d2 * (1.0 - ny2) + d1 / r * ny2
+                    K += d2 * n2 + d1 / r * (1.0 - n2)
                 if ti.static(self.tether):
                     if (mask & TETHER) and s.attached[i] == 1:
                         K += v.k[None]
-                        Kx += v.k[None]
-        s.ball_k[m] = K
-        s.ball_w[m] = W
-        if horizontal:
-            s.ball_kx[m] = Kx
+        return K, W
 
     def evaluate(self, mask: int, jacobian: int = 1) -> None:
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14);
