@@ -34,16 +34,24 @@ def test_ball_obeys_eq13_when_nothing_touches_it():
 
 
 def test_attach_within_dR_and_below_dv():
+    """Eq. 11's speed test is on the speed relative to the ball, |v_i − V| <= δv_crit: with the
+    ball sliding at V = 1.5 > δv_crit = 1, an automaton moving with the ball attaches, one at
+    rest in the lab (relative speed 1.5) does not, nor one at 2.5 relative to the ball."""
     params = small_params(numerics={"dt": TINY})
     sim = ball_over_surface(params, gap=0.3)
-    v = np.zeros((sim.n, 2))
-    fast = np.arange(sim.n) % 2 == 0
-    v[fast] = [0.0, 2.5]  # faster than dv_crit = 1 relative to the resting ball
+    V = np.array([1.5, 0.0])
+    sim.drive(vx=V[0])
+    kind = np.arange(sim.n) % 3
+    v = np.zeros((sim.n, 2))  # kind 2: at rest in the lab, 1.5 relative to the ball
+    v[kind == 0] = V + [0.0, 2.5]  # fast relative to the ball, and in the lab
+    v[kind == 1] = V  # at rest relative to the ball, 1.5 > dv_crit in the lab
     sim.set_state(sim.positions, v)
     s = surface_distance(sim)
     sim.step()
-    expected = (np.abs(s) <= params.adhesion.dR_crit) & ~fast & ~sim.lattice.fixed
-    assert expected.sum() >= 3
+    assert np.allclose(sim.ball.velocity, V)
+    close = (np.abs(s) <= params.adhesion.dR_crit) & ~sim.lattice.fixed
+    expected = close & (kind == 1)
+    assert expected.sum() >= 3 and (close & (kind == 2)).sum() >= 3
     assert np.array_equal(sim.attached, expected)
     assert sim.n_attached == expected.sum()
 
@@ -116,10 +124,13 @@ def test_refractory_time_keeps_a_released_automaton_free():
     history = np.array(history)  # [step, automaton]
     released = np.argmin(history, axis=0)  # first step each is free
     assert (history[released, np.arange(len(glued))] == 0).all()
+    assert released.max() + 27 < len(history)
     for k, r in enumerate(released):
-        assert not history[r:r + 26, k].any(), (k, history[r:r + 30, k])
-    again = [history[r + 26:, k].any() for k, r in enumerate(released) if r + 26 < len(history)]
-    assert any(again)
+        # Free in the release step and the 26 after it (0.255 / 0.01 rounded up), glued again
+        # in the 27th after it (at rest relative to the ball and within dR_crit): a
+        # refractory time counted too long or too short moves that step.
+        back = r + np.flatnonzero(history[r:, k])
+        assert back.size and back[0] == r + 27, (k, r, history[r:r + 30, k])
 
 
 def _glued_and_slab_force(f_crit: float):
