@@ -131,9 +131,51 @@ def toml_text(doc: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+PHASE_DEFAULTS = {f.name: f.default for f in dataclasses.fields(Phase)
+                  if f.default is not dataclasses.MISSING}
+
+
+def explanations(doc: dict) -> list[str]:
+    """What a refusal of this scene document may say, one cause each: an unknown key by name,
+    a key and its bad value as the file gave it (``k = v!r is invalid``; a default that the
+    phase's other keys make bad, a pull's vx = 0.0, counts), a required key missing by name,
+    no phase at all, repeated phase names. Words that every refusal contains are none of them."""
+    found = []
+    tables = [doc["scene"], *doc["phase"]]
+    for table in tables:
+        found += [f"unknown key {k!r}" for k in table if k in UNKNOWN]
+    for k, v in doc["scene"].items():
+        found.append(f"{k} = {v!r} is invalid")
+    for ph in doc["phase"]:
+        for k, v in {**PHASE_DEFAULTS, **ph}.items():
+            if k == "drop" and not isinstance(v, (int, float, bool)):
+                found += [f"drop = {t!r} is invalid" for t in v]  # each term is checked
+            else:
+                found.append(f"{k} = {v!r} is invalid")
+        missing = [k for k in ("name", "duration") if k not in ph]
+        if missing:
+            found.append("missing %d required positional argument%s: %s" % (
+                len(missing), "s" if len(missing) > 1 else "",
+                " and ".join(repr(k) for k in missing)))
+        if "drop" in ph and isinstance(ph["drop"], (int, float, bool)):
+            # Known gap (reported with issue 39): tuple(drop) fails before Phase names the key.
+            found.append(f"{type(ph['drop']).__name__!r} object is not iterable")
+    if not doc["phase"]:
+        found.append("a scene file needs at least one [[phase]] table")
+    names = [ph.get("name") for ph in doc["phase"]]
+    if len(set(map(repr, names))) < len(names):
+        found.append("phase names must be unique")
+    return found
+
+
 @fuzz(50)
 @given(scene_doc())
 @example({"scene": {}, "phase": [], "params": {"slab": {"columns": "\x7f"}}})  # DEL: escaped
+@example({"scene": {}, "phase": [{"name": "relax", "duration": -1.0}], "params": {}})
+@example({"scene": {"load": "glue"}, "phase": [{"name": "p", "duration": 1.0}], "params": {}})
+@example({"scene": {}, "phase": [{"name": "p", "duration": 1.0, "ball": "pull"}], "params": {}})
+@example({"scene": {}, "phase": [{"name": "p", "vx": 2.0}], "params": {}})
+@example({"scene": {"lod": 1.0}, "phase": [{"name": "p", "duration": 1.0}], "params": {}})
 def test_scene_files_are_accepted_or_refused_naming_the_key(doc):
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "s.toml"
@@ -142,9 +184,9 @@ def test_scene_files_are_accepted_or_refused_naming_the_key(doc):
             scene, overrides = load_toml(path)
         except SceneError as e:
             message = str(e)
-            keys = {*doc["scene"], *(k for ph in doc["phase"] for k in ph), "phase", "duration", "name"}
             assert message.startswith(str(path)), message
-            assert any(k in message for k in keys), (doc, message)
+            causes = explanations(doc)
+            assert any(c in message for c in causes), (doc, message, causes)
             return
     assert set(overrides) == set(doc["params"])
     try:
@@ -194,16 +236,31 @@ def phases():
         lambda ps: tuple(phase(i, *p) for i, p in enumerate(ps)))
 
 
+def gentle(phases, load: float, ball_gap: float, dt: float) -> bool:
+    """Whether a scene asks only what every sound run does: loads and speeds of the paper's
+    order, the ball starting clear of the slab, all terms on, dt at most the default."""
+    loads = [load] + [p.load for p in phases if p.load is not None]
+    return (all(abs(x) <= 100 for x in loads) and ball_gap >= 0 and dt <= 0.02
+            and all(abs(p.vx) <= 5 and abs(p.vy) <= 5 and not p.drop for p in phases))
+
+
 @pytest.mark.slow
 @fuzz(5)
 @given(phases(), st.floats(-1e3, 1e3), st.none() | st.floats(-100, 200), st.floats(-8, 30),
        st.integers(1, 7), st.integers(0, 7), st.floats(1e-3, 0.06))
+@example((Phase("p0", 0.1, "load"), Phase("p1", 0.2, "pull", vx=1.0), Phase("p2", 0.1, "lift", vy=2.0)),
+         25.0, None, 0.5, 3, 2, 0.01)
 def test_accepted_scenes_run_cleanly(phases, load, ball_x, ball_gap, record_every,
                                      snapshot_every, dt):
+    """Every accepted scene ends complete, failed with a diagnosis or refused naming the cause;
+    a gentle one (see ``gentle``; the explicit example is one) ends complete."""
     scene = Scene("fuzz", phases, load=load, ball_x=ball_x, ball_gap=ball_gap,
                   record_every=record_every, snapshot_every=snapshot_every)
     assume(few_steps(phases, dt))
-    runs_cleanly(TINY.replace(numerics={"dt": dt}), scene)
+    outcome = runs_cleanly(TINY.replace(numerics={"dt": dt}), scene)
+    assert outcome in ("complete", "failed", "refused")
+    if gentle(phases, load, ball_gap, dt):
+        assert outcome == "complete", (scene, dt)
 
 
 @pytest.mark.slow
@@ -211,7 +268,11 @@ def test_accepted_scenes_run_cleanly(phases, load, ball_x, ball_gap, record_ever
 @given(st.lists(st.sampled_from([gf for gf in FIELDS if gf[0] != "slab" or gf[1] in
                                  ("mass", "spacing", "bottom_y", "anchor")]).flatmap(
     lambda gf: st.tuples(st.just(gf[0]), st.just(gf[1]), plausible(*gf))), min_size=1, max_size=2))
+@example([("ball", "gamma", 0.11), ("slab", "mass", 0.11)])
 def test_accepted_model_parameters_run_cleanly(cs):
+    """Every accepted parameter set ends complete, failed with a diagnosis or refused naming
+    the cause; one whose every change is within 20 % of its (non-zero) default ends complete
+    (the explicit example is one)."""
     changed = {g: {f: v for g2, f, v in cs if g2 == g} for g, _, _ in cs}
     try:
         params = TINY.replace(**changed)
@@ -219,4 +280,9 @@ def test_accepted_model_parameters_run_cleanly(cs):
         assume(False)
     scene = Scene("fuzz", (Phase("rest", 0.1), Phase("load", 0.2, "load"), Phase("pull", 0.2, "pull", vx=1.0)))
     assume(few_steps(scene.phases, params.numerics.dt))  # a drawn dt = 1e-14 is 5e13 steps
-    runs_cleanly(params, scene)
+    outcome = runs_cleanly(params, scene)
+    assert outcome in ("complete", "failed", "refused")
+    near = [getattr(getattr(TINY, g), f) for g, f, _ in cs]
+    if all(isinstance(d, float) and d != 0 and not isinstance(v, bool) and isinstance(v, (int, float))
+           and 0.8 <= v / d <= 1.25 for d, (_, _, v) in zip(near, cs)):
+        assert outcome == "complete", changed
