@@ -36,12 +36,23 @@ def test_hertz_half_width_inverts_hertz_load():
     assert layer.hertz_half_width(P, R, 34.6) == pytest.approx(a, rel=1e-14)
 
 
-def test_graded_coordinates():
-    x = layer.graded(100.0, 0.25, 5.0)
-    assert x[0] == 0.0 and x[-1] == 100.0
-    assert np.allclose(np.diff(x[x <= 5.0]), 0.25)
+@pytest.mark.parametrize("length,fine,zone,growth", [(100.0, 0.25, 5.0, 1.15),
+                                                      (50.0, 0.5, 2.0, 1.3)])
+def test_graded_coordinates(length, fine, zone, growth):
+    """Spacing ``fine`` on [0, zone], then each cell ``growth`` times the one before, but the
+    last, stretched or shrunk (by less than half a cell) to land on ``length``."""
+    x = layer.graded(length, fine, zone, growth)
+    assert x[0] == 0.0 and x[-1] == length
     steps = np.diff(x)
-    assert np.all(steps > 0) and steps.max() < 0.25 * 1.15 ** len(x)
+    n_fine = int(round(zone / fine))
+    assert np.allclose(steps[:n_fine], fine, rtol=0, atol=1e-12)
+    assert x[n_fine] == pytest.approx(zone, abs=1e-12)
+    ratios = steps[n_fine:] / steps[n_fine - 1:-1]
+    assert len(ratios) >= 4
+    assert np.allclose(ratios[:-1], growth, rtol=1e-12)
+    # the last: at least half the cell it replaces (growth·previous), or that one merged with
+    # the remainder (under half a cell more) when the remainder was the smaller
+    assert 0.5 * growth <= ratios[-1] < growth * (1 + 0.5 * growth)
     with pytest.raises(ValueError, match="fine"):
         layer.graded(10.0, 2.0, 1.0)
 
