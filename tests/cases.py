@@ -63,17 +63,39 @@ def relative_error(a: np.ndarray, b: np.ndarray, floor: float = 0.0) -> float:
     return 0.0 if scale == 0 and diff == 0 else diff / max(scale, 1e-300)
 
 
-def oracle_errors(params: ModelParams, seed: int = 0, floor: float = 0.0) -> dict[str, float]:
+FULL_TERMS = ("repulsion", "attraction", "plate", "bonds", "ball_repulsion", "ball_adhesion",
+              "tether", "dissipation")
+"""The terms that ``small_params()`` (the tether rule, an attraction, η > 0) switches on: all
+eight, written out here rather than read from the engine, so that a term the engine leaves out
+of its defaults is missed by the comparison (and named)."""
+GLUE_TERMS = tuple(t for t in FULL_TERMS if t != "tether")
+"""rule = 'glue': no tether spring."""
+NO_ATTRACTION_TERMS = tuple(t for t in FULL_TERMS if t != "attraction")
+"""pair.attraction = 'off'."""
+
+
+def check_terms(sim: Simulation, expected) -> None:
+    """The engine's active terms are exactly ``expected`` (an explicit list of the test's)."""
+    assert sorted(sim.terms) == sorted(expected), (
+        f"active terms {sim.terms}, expected {tuple(expected)}: missing "
+        f"{sorted(set(expected) - set(sim.terms))}, extra {sorted(set(sim.terms) - set(expected))}")
+
+
+def oracle_errors(params: ModelParams, terms, seed: int = 0, floor: float = 0.0) -> dict[str, float]:
     """Relative error of engine vs NumPy oracle: each term's force and energy, totals, ball force.
-    ``floor``: force and energy scales below it count as ``floor`` (see ``relative_error``)."""
+    ``terms``: the terms these parameters must switch on, the test's explicit list (FULL_TERMS,
+    …), not the engine's: the engine's active terms must be exactly these, and the oracle sums
+    these. ``floor``: force and energy scales below it count as ``floor`` (see
+    ``relative_error``)."""
     case = perturbed_case(params, seed)
     lat, x, v, ball, attached, anchor = case
     sim = engine_for(params, case)
+    check_terms(sim, terms)
     x, v = sim.positions, sim.velocities  # the engine's (possibly f32-rounded) state
     ball = sim.ball.position
     args = (params, lat.bonds, x, v, ball, attached, anchor)
     eargs = (params, lat.bonds, x, ball, attached, anchor)
-    active = sim.terms
+    active = tuple(terms)
     err = {}
     for t in active:
         ref = reference.term_forces(*args, t)

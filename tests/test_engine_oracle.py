@@ -8,7 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from cases import engine_for, oracle_errors, perturbed_case, small_params
+from cases import (FULL_TERMS, GLUE_TERMS, NO_ATTRACTION_TERMS, check_terms, engine_for,
+                   oracle_errors, perturbed_case, small_params)
 
 CONFIGS = {
     "harmonic-tether": {},
@@ -19,6 +20,10 @@ CONFIGS = {
     "eq5-literal": {"bonds": {"model": "eq5"}},
     "no-attraction": {"pair": {"attraction": "off"}},
 }
+TERMS_OF = {"harmonic-tether": FULL_TERMS, "harmonic-bond": FULL_TERMS, "harmonic-glue": GLUE_TERMS,
+            "eq5-tether": FULL_TERMS, "eq5-glue": GLUE_TERMS, "eq5-literal": FULL_TERMS,
+            "no-attraction": NO_ATTRACTION_TERMS}
+"""Each configuration's active terms, written out (not the engine's choice)."""
 
 
 def _exact(groups: dict) -> dict:
@@ -28,7 +33,7 @@ def _exact(groups: dict) -> dict:
 
 @pytest.mark.parametrize("name", sorted(CONFIGS))
 def test_kernels_match_oracle_f64(name):
-    errors = oracle_errors(small_params(**_exact(CONFIGS[name])), seed=1)
+    errors = oracle_errors(small_params(**_exact(CONFIGS[name])), TERMS_OF[name], seed=1)
     bad = {k: v for k, v in errors.items() if not v < 1e-10}
     assert not bad, bad
 
@@ -45,7 +50,7 @@ def test_tabulated_gaussian_is_within_its_stated_error(name, intervals):
     span = max((params.dissipation.cutoff / params.dissipation.cv) ** 2,
                (params.pair.repulsion_cutoff / params.pair.c) ** 2)
     eps = (span / intervals) ** 2 / 8
-    errors = oracle_errors(params, seed=1)
+    errors = oracle_errors(params, TERMS_OF[name], seed=1)
     bad = {k: v for k, v in errors.items() if not v < 5 * eps + 1e-10}
     assert not bad, (eps, bad)
     if intervals == 256:
@@ -59,7 +64,8 @@ def test_a_table_of_a_tiny_reach_is_zero_beyond_it(groups):
     """A cutoff of 1e-8 (the fuzzed model parameters drew 5.6e-9) makes the table's scale
     M/rc² ~ 1e20, and r²·scale overflows the index's i32: the lookup clamps before it casts,
     so the term is 0 beyond its reach as the oracle says (it read out of bounds and crashed)."""
-    errors = oracle_errors(small_params(**{**groups, "numerics": {"gaussian_table": 16384}}), seed=1)
+    errors = oracle_errors(small_params(**{**groups, "numerics": {"gaussian_table": 16384}}),
+                           FULL_TERMS, seed=1)
     bad = {k: v for k, v in errors.items() if not v < 1e-6}
     assert not bad, bad
 
@@ -69,10 +75,11 @@ def test_kernels_match_oracle_without_ball():
     params = small_params(**_exact({}))
     lat, x, v, _, attached, anchor = perturbed_case(params, seed=2)
     sim = engine_for(params, (lat, x, v, np.array([0.0, 500.0]), np.zeros(lat.n, bool), anchor))
+    check_terms(sim, FULL_TERMS)
     assert sim.ball_force() == (0.0, 0.0)
     from taichi_adhesion import reference
     ref = reference.forces(params, lat.bonds, x, v, np.array([0.0, 500.0]), np.zeros(lat.n, bool),
-                           anchor, sim.terms)
+                           anchor, FULL_TERMS)
     assert np.abs(sim.compute_forces() - ref).max() < 1e-10 * np.abs(ref).max()
 
 
@@ -83,8 +90,8 @@ from taichi_adhesion import runtime
 runtime.init(precision="f32")
 from cases import oracle_errors, small_params
 out = {{}}
-for name, groups in json.loads({configs!r}).items():
-    out[name] = oracle_errors(small_params(**groups), seed=1, floor=1e-3)
+for name, (groups, terms) in json.loads({configs!r}).items():
+    out[name] = oracle_errors(small_params(**groups), terms, seed=1, floor=1e-3)
 print(json.dumps(out))
 """
 
@@ -94,7 +101,7 @@ def test_kernels_match_oracle_f32():
     """f32 kernels agree with the f64 oracle to < 1e-4 relative (run in a fresh process).
     Scales below 1e-3 (forces are O(1–10) here) count as 1e-3, so a term that is ~1e-28 on
     every automaton is judged by its absolute error."""
-    configs = {k: CONFIGS[k] for k in ("harmonic-tether", "harmonic-glue", "eq5-tether")}
+    configs = {k: (CONFIGS[k], TERMS_OF[k]) for k in ("harmonic-tether", "harmonic-glue", "eq5-tether")}
     script = F32_SCRIPT.format(tests=os.path.dirname(__file__), configs=json.dumps(configs))
     res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-2000:]

@@ -5,7 +5,7 @@ import pytest
 from taichi_adhesion import Simulation, reference
 from taichi_adhesion.engine.pm import corrected_kernels
 from taichi_adhesion.lattice import triangular
-from cases import engine_for, perturbed_case, small_params
+from cases import FULL_TERMS, check_terms, engine_for, perturbed_case, small_params
 
 UNCUT = {"attraction": "direct", "attraction_cutoff": 1e4}
 
@@ -85,7 +85,8 @@ def test_corrected_kernel_is_even_and_its_derivative_odd():
 
 def test_full_model_with_pm_matches_oracle_with_uncut_attraction():
     params, (lat, x, v, ball, att, anc), sim = pm_case(2.0, seed=2)
+    check_terms(sim, FULL_TERMS)  # the full model, attraction by the particle mesh
     ref = reference.forces(params.replace(pair=UNCUT), lat.bonds, sim.positions, v, ball, att,
-                           anc, sim.terms)
+                           anc, FULL_TERMS)
     f = sim.compute_forces()
     assert np.abs(f - ref).max() < 1e-5 * np.abs(ref).max()
