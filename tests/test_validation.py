@@ -497,11 +497,24 @@ def test_field_claim_holds_in_most_snapshots():
     assert not against.passed and against.margin == pytest.approx(F.front_compression(swell)[1])
 
 
+FIELD_FILES = {"fig3_vortices": "paper_P+25.h5", "fig3_front": "paper_P+25.h5",
+               "fig3_wake": "paper_P+25.h5", "fig4_pair": "indent_P+100_snap20.h5",
+               "fig4_compression": "indent_P+100_snap20.h5",
+               "fig5_pairs": "lift_P-40_snap20.h5", "fig5_maxima": "lift_P-40_snap20.h5"}
+"""The seven field claims (Figures 3–5) and the run file each is drawn from (scripts/make_runs.py),
+written out."""
+
+
 def test_missing_field_runs_are_not_evaluated(tmp_path):
+    """In an empty directory each of the seven field claims is not evaluated, naming the run
+    file of its own figure (and no other's)."""
     claims = V.evaluate_fields(tmp_path)
     assert [c.key for c in claims] == [c.spec.key for c in F.FIELD_CHECKS]
-    assert all(c.status == "not evaluated" and "indent_P+100_snap20.h5" in c.measured
-               for c in claims if c.regime == "6 (Fig. 4)")
+    assert sorted(c.key for c in claims) == sorted(FIELD_FILES)
+    for c in claims:
+        assert c.status == "not evaluated", (c.key, c.status)
+        assert c.measured.startswith(f"not evaluated: {FIELD_FILES[c.key]}: "), (c.key, c.measured)
+        assert c.regime == f"6 (Fig. {c.key[3]})", (c.key, c.regime)
 
 
 def test_field_thresholds_rise_to_the_null_sets_quantile():
