@@ -290,6 +290,85 @@ def test_plate_and_ball_directions() -> None:
         assert abs(e) < 1e-8, term
 
 
+# Closed forms, hand-evaluated from docs/model.md (the paper's Eqs. 4-7 and the tether) at
+# BASE's parameters: literals, so that a formula wrong in its energy and its force alike (which
+# force = -grad E cannot see) is caught.
+
+def _one(x: tuple[float, float], attached: bool = False, anchor=(0.0, 0.0)):
+    """One automaton at x, no bonds, the ball at the origin."""
+    return (-np.ones((1, 6), np.int32), np.array([x], float), np.zeros((1, 2)), np.zeros(2),
+            np.array([attached]), np.array([anchor], float))
+
+
+def test_plate_closed_form() -> None:
+    """Eq. 4, U = C·exp(−y/c), C = 10, c = 0.8: at y = 0.7, U = 10·e^(−0.875) = 4.16862 and
+    f_y = U/c = 5.21078; at y = 2.3, 0.564161 and 0.705202 (summed over automata)."""
+    p = make_params()
+    assert (p.plate.C, p.plate.c) == (10.0, 0.8)
+    x = np.array([[0.3, 0.7], [5.0, 2.3]])
+    args = (-np.ones((2, 6), np.int32), x, np.zeros((2, 2)), np.array([0.0, 1e6]),
+            np.zeros(2, bool), np.zeros((2, 2)))
+    e = ref.term_energy(p, *args[:2], *args[3:], "plate")
+    assert e == pytest.approx(4.168620196785085 + 0.5641613950377737, rel=1e-12)
+    f = ref.term_forces(p, *args, "plate")
+    np.testing.assert_allclose(f, [[0.0, 5.210775245981355], [0.0, 0.7052017437972171]],
+                               rtol=1e-12, atol=0)
+
+
+def test_eq5_bond_closed_form() -> None:
+    """Eq. 5, U = K0·[1 − (r/a)²]·exp(−(r/R0)²), K0 = 1.3, a = 1.05, R0 = 2, at r = 1.2:
+    U = 1.3·(1 − 1.306122)·e^(−0.36) = −0.277647; dU/dr = K0·e^(−(r/R0)²)·[−2r/a² −
+    (2r/R0²)(1 − (r/a)²)] = −1.807789, so f_0 = dU/dr·x̂ on the automaton at the origin (its
+    partner at +x) and the opposite on the partner."""
+    p = make_params(bonds={"model": "eq5", "R0": 2.0})
+    assert (p.bonds.K0, p.bonds.a, p.bonds.R0) == (1.3, 1.05, 2.0)
+    bonds, x, v, ball, att, anc = _two(p, 1.2, bonded=True)
+    assert ref.term_energy(p, bonds, x, ball, att, anc, "bonds") == pytest.approx(
+        -0.2776467011915327, rel=1e-12)
+    f = ref.term_forces(p, bonds, x, v, ball, att, anc, "bonds")
+    np.testing.assert_allclose(f, [[-1.8077885210915352, 0.0], [1.8077885210915352, 0.0]],
+                               rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("term,energy,push", [
+    # Eq. 6, U0rep = 1, Rrep = 0.9: U(s) = e^(−s/0.9); U_sf(0.5) = U(0.5) − U(3) − (0.5 − 3)·U'(3)
+    # = 0.573753 − 0.035674 − 0.099095; outward −(U'(0.5) − U'(3)) = 0.637503 − 0.039638.
+    ("ball_repulsion", 0.43898500142559027, 0.5978660304335337),
+    # Eq. 7, U0adh = −0.5, Radh = 1.2: U(s) = −0.5·e^(−(s/1.2)²); U_sf(0.5) = −0.420316 +
+    # 0.000965 + 2.5·0.004022; outward −(U'(0.5) − U'(3)) = −(0.291886 − 0.004022): inward.
+    ("ball_adhesion", -0.4092921959729528, -0.2878614647628955),
+], ids=["eq6", "eq7"])
+def test_ball_terms_closed_form(term: str, energy: float, push: float) -> None:
+    """Eqs. 6-7 shifted-force at s = Ball.cutoff = 3, on a free automaton at s = 0.5 from the
+    surface of the ball R = 4 (at the origin), in the direction (0.6, 0.8)."""
+    p = make_params()
+    b = p.ball
+    assert (b.R, b.cutoff, b.U0rep, b.Rrep, b.U0adh, b.Radh) == (4.0, 3.0, 1.0, 0.9, -0.5, 1.2)
+    args = _one((0.6 * 4.5, 0.8 * 4.5))
+    assert ref.term_energy(p, *args[:2], *args[3:], term) == pytest.approx(energy, rel=1e-12)
+    f = ref.term_forces(p, *args, term)
+    np.testing.assert_allclose(f, [[0.6 * push, 0.8 * push]], rtol=1e-12, atol=0)
+    # the ball feels the opposite of both terms together
+    both = 0.5978660304335337 - 0.2878614647628955
+    np.testing.assert_allclose(ref.ball_force(p, *args), [-0.6 * both, -0.8 * both], rtol=1e-12)
+
+
+def test_tether_closed_form() -> None:
+    """The tether, U = k/2·|r − X − anchor|², k = 2.5: stretched by e = (0.3, −0.4) from its
+    anchor (0, 10) of the ball at X = (1, 2), U = 1.25·0.25 = 0.3125, f = −k·e = (−0.75, 1.0),
+    and the ball pulled by +k·e = (0.75, −1.0) (the automaton beyond the reach of Eqs. 6-7)."""
+    p = make_params()
+    assert p.adhesion.k == 2.5 and p.adhesion.rule == "tether"
+    ball = np.array([1.0, 2.0])
+    x = np.array([[1.3, 11.6], [4.0, 40.0]])  # the second one free
+    args = (-np.ones((2, 6), np.int32), x, np.zeros((2, 2)), ball, np.array([True, False]),
+            np.array([[0.0, 10.0], [0.0, 3.0]]))
+    assert ref.term_energy(p, *args[:2], *args[3:], "tether") == pytest.approx(0.3125, rel=1e-12)
+    np.testing.assert_allclose(ref.term_forces(p, *args, "tether"), [[-0.75, 1.0], [0.0, 0.0]],
+                               rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(ref.ball_force(p, *args), [0.75, -1.0], rtol=1e-12, atol=1e-15)
+
+
 def test_dissipation_properties() -> None:
     p = make_params()
     bonds, x, v, ball, attached, anchor = make_state(p)
