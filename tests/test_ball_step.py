@@ -65,9 +65,10 @@ def test_glued_damping_matches_the_velocity_derivative():
 
 @pytest.mark.slow
 def test_stiff_glued_contact_settles_at_the_load():
-    """Glued contact on a stiff slab: γ·dt·K ≫ 2 and γ·W > 1 (an explicit step diverges); the
-    implicit step settles with the slab's force equal to the load."""
-    params = small_params(slab={"columns": 40, "rows": 8}, bonds={"K0": 30.0},
+    """Glued contact on a stiff slab: γ·dt·K > 2 and γ·W > 1 (an explicit step diverges); the
+    implicit step settles with the slab's force equal to the load. (K0 = 60: at 30, γ·dt·K was
+    1.46, and only γ·W > 1 held.)"""
+    params = small_params(slab={"columns": 40, "rows": 8}, bonds={"K0": 60.0},
                           ball={"R": 12.0},
                           adhesion={"rule": "glue", "detach": "displacement", "k": 0.5},
                           numerics={"dt": 0.02})
@@ -79,7 +80,8 @@ def test_stiff_glued_contact_settles_at_the_load():
     sim.step(50)
     K, W = sim.ball_stiffness()
     gamma = params.ball.gamma
-    assert sim.n_attached >= 5 and (gamma * sim.dt * K > 2 or gamma * W > 1), (K, W)
+    assert sim.n_attached >= 5, sim.n_attached
+    assert gamma * sim.dt * K > 2 and gamma * W > 1, (gamma * sim.dt * K, gamma * W)
     sim.step(1500)
     fy = [sim.ball_force()[1] for _ in range(20) if sim.step(5) is None]
     assert np.all(np.isfinite(fy)) and abs(np.mean(fy) - 30.0) < 0.05 * 30.0, np.mean(fy)
