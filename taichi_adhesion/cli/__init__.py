@@ -8,7 +8,7 @@ from typing import Any
 
 _LAZY = {"main": "commands", "build_parser": "commands", "EXPORTS": "commands",
          "UsageError": "args", "EXIT_USAGE": "args", "EXIT_FAILED": "args",
-         "EXIT_INTERRUPTED": "args"}
+         "EXIT_WRITE": "args", "EXIT_INTERRUPTED": "args"}
 
 
 def __getattr__(name: str) -> Any:

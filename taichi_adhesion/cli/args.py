@@ -15,7 +15,10 @@ from ..params import read_value, setting_groups
 
 PROG = "taichi-adhesion"
 
-EXIT_USAGE, EXIT_FAILED, EXIT_INTERRUPTED = 2, 3, 130
+EXIT_USAGE, EXIT_FAILED, EXIT_WRITE, EXIT_INTERRUPTED = 2, 3, 4, 130
+"""Bad input; a run that blew up (or a study with a failed point); a run file that the file
+system refused to write (a full disk, the file-size limit: the file keeps what it committed);
+Ctrl-C."""
 
 
 class UsageError(Exception):
@@ -115,18 +118,24 @@ def output_dir(text: str) -> Path:
 _DRIVER = __name__.rsplit(".", 2)[0] + ".simulate.driver"
 """The module of RunFailed; looked up among the loaded modules, not imported (it loads Taichi,
 which the reading commands never need; a run failure implies that it is loaded)."""
+_WRITER = __name__.rsplit(".", 2)[0] + ".io.writer"
+"""The module of WriteError, looked up the same way."""
 
 
 def dispatch(args: argparse.Namespace) -> int:
     """Run ``args.handler(args)`` (each subcommand sets its handler with ``set_defaults``) and
     turn its errors into one line on stderr and an exit status: bad input 2, a failed run 3,
-    Ctrl-C 130."""
+    a run file that cannot be written 4, Ctrl-C 130."""
     try:
         return args.handler(args)
     except UsageError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except OSError as e:
+        writer = sys.modules.get(_WRITER)
+        if writer is not None and isinstance(e, writer.WriteError):
+            print(f"{PROG}: run stopped: {e}", file=sys.stderr)
+            return EXIT_WRITE
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except Exception as e:  # noqa: BLE001 - only RunFailed is handled

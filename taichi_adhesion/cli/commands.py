@@ -6,7 +6,9 @@ bench), in ``cli.studies``; each sets its handler (``set_defaults(handler=...)``
 
 Bad input exits with status 2 and a one-line message naming the value and what to do; a run
 that blows up exits with 3 (its file keeps what it had, its last good checkpoint and the
-diagnosis); Ctrl-C exits with 130 after marking the file interrupted (`run --resume` goes on).
+diagnosis); a run file the file system refuses to write (a full disk, the file-size limit) exits
+with 4, the file keeping every record it committed (`run --resume` goes on once there is space);
+Ctrl-C exits with 130 after marking the file interrupted (`run --resume` goes on).
 The reading commands (`info`, `export`, `repair`) never import Taichi and print only their
 output on stdout.
 """
@@ -19,8 +21,8 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .args import (Parser, UsageError, count, dispatch, grouped, load_list, number, output_dir,
-                   setting, writable)
+from .args import (EXIT_WRITE, PROG, Parser, UsageError, count, dispatch, grouped, load_list,
+                   number, output_dir, setting, writable)
 from .studies import REGISTER
 
 def _add_model_args(p: argparse.ArgumentParser) -> None:
@@ -198,10 +200,13 @@ def cmd_run(args) -> int:
     params, scene = _model(args)
     every = {k: v for k, v in (("guard_every", args.guard_every),
                                ("checkpoint_every", args.checkpoint_every)) if v is not None}
+    from ..io.writer import WriteError
     try:
         result = run(out, params, scene, progress=not args.quiet, overwrite=args.overwrite, **every)
     except ValueError as e:  # inputs only the run can check (e.g. a ball started inside the slab)
         raise UsageError(str(e)) from None
+    except WriteError as e:
+        return _stopped(e, out)
     if not args.quiet:
         print(f"{result.path}: {result.status}, {result.steps} steps in {result.wall_s:.1f} s")
     return 0
@@ -221,20 +226,70 @@ def _resume(args) -> int:
                          f"scene and settings from {args.resume}): drop them, or start a new run with --out")
     path = Path(args.resume)
     try:
-        meta = open_run(path).metadata
+        old = open_run(path)
     except (OSError, ValueError) as e:
         raise UsageError(f"cannot resume {path}: {e}") from None
     writable(path)
+    meta = old.metadata
+    need, free, where = os.path.getsize(path), *_free_space(path)
+    if free < need and not old.complete:
+        print(f"{PROG}: run stopped: cannot resume {path}: resume writes a copy of the file "
+              f"({_mb(need)}) beside it before replacing it, and {where} allows {_mb(free)}: free "
+              f"at least {_mb(need)} (and more for the run to go on), then resume again; "
+              f"{path} is left as it was", file=sys.stderr)
+        return EXIT_WRITE
     threads = meta.get("threads")
     _runtime(args, arch=meta.get("arch", "cpu"), precision=meta.get("precision", "f64"),
              threads=threads if isinstance(threads, int) else None)
+    from ..io.writer import WriteError
     try:
         result = resume(path, progress=not args.quiet)
     except ValueError as e:
         raise UsageError(str(e)) from None
+    except WriteError as e:
+        return _stopped(e, path)
     if not args.quiet:
         print(f"{result.path}: {result.status}, at step {result.steps} after {result.wall_s:.1f} s")
     return 0
+
+
+def _stopped(e: OSError, path: Path) -> int:
+    """A run (or resume) of ``path`` stopped by a write the file system refused (``e``, a
+    WriteError): one line saying what the file keeps and what resume needs; exit 4."""
+    scratch = path.with_name(path.name + ".resuming")
+    if e.path == str(scratch):  # resume's copy: the file itself is as it was
+        scratch.unlink(missing_ok=True)
+        print(f"{PROG}: run stopped: cannot resume {path}: writing its copy failed ({e}); the "
+              f"copy is removed and {path} is left as it was: resume writes a copy of the file "
+              f"({_mb(os.path.getsize(path))}) before replacing it; free at least that much "
+              f"beside it, then resume again", file=sys.stderr)
+    elif not path.exists():  # the file could not be created: nothing was run
+        print(f"{PROG}: run stopped: {e}", file=sys.stderr)
+    else:
+        print(f"{PROG}: run stopped: {e} (open_run reads them); continue it with "
+              f"`{PROG} run --resume {path}` once there is space: resume writes a copy of the "
+              f"file ({_mb(os.path.getsize(path))}) before replacing it, so it needs that much "
+              f"free beside it, and more for the run to go on", file=sys.stderr)
+    return EXIT_WRITE
+
+
+def _free_space(path: Path) -> tuple[int, str]:
+    """The bytes a new file beside ``path`` may take, and what bounds them: the free space of
+    its file system, or this process's file-size limit (RLIMIT_FSIZE) if smaller."""
+    st = os.statvfs(path.parent if str(path.parent) else ".")
+    free, where = st.f_bavail * st.f_frsize, f"the file system of {path.parent or '.'}"
+    try:
+        import resource
+        limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    except (ImportError, OSError, ValueError):
+        return free, where
+    if limit != resource.RLIM_INFINITY and limit < free:
+        return limit, "the process's file-size limit (ulimit -f)"
+    return free, where
+
+
+def _mb(n: int) -> str:
+    return f"{n / 1e6:.2f} MB"
 
 
 def cmd_sweep(args) -> int:

@@ -24,7 +24,8 @@ A run file is HDF5 in the H5MD 1.1 layout::
     /parameters                 the parameters dict: groups and attributes (None is "none")
     /taichi_adhesion            format; metadata (group); status, message, diagnosis (JSON);
                                 committed record counts
-    /taichi_adhesion/checkpoint slot0/<name>, slot1/<name> (fixed arrays), slot_step (2,), current
+    /taichi_adhesion/checkpoint slot0/<name>, slot1/<name> (fixed arrays), slot_step (2,),
+                                slot_crc32 (2,), current
 
 The snapshot fields share one ``step`` and one ``time`` dataset (HDF5 hard links, as H5MD
 allows); so do the observables, and the contact map's elements (a few automata recorded

@@ -12,8 +12,10 @@ from __future__ import annotations
 import errno
 import json
 import os
+import sys
+import zlib
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import h5py
 import numpy as np
@@ -79,16 +81,68 @@ def open_run(path: str | os.PathLike) -> Run:
                    **_read_contact(f))
 
 
-def read_checkpoint(path: str | os.PathLike) -> tuple[int, dict[str, np.ndarray]] | None:
-    """The committed checkpoint of a run file as (step, arrays), or None if it has none."""
+def read_checkpoint(path: str | os.PathLike, warn: Callable[[str], None] | None = None
+                    ) -> tuple[int, dict[str, np.ndarray]] | None:
+    """The committed checkpoint of a run file as (step, arrays), or None if it has none.
+
+    Each slot's CRC32 (``slot_crc32``, io/writer.py) is verified: a committed slot that is
+    damaged (its bytes overwritten, or unreadable) gives way to the other slot, the checkpoint
+    before it, if that one is intact, and ``warn`` (default: a ``warning:`` line on stderr)
+    says so; with both damaged it is a ValueError saying why. A file written before slots
+    carried checksums is read unverified."""
     path = os.fspath(path)
     with open_file(path) as f:
         app = f[CREATOR]
         slot, step = _checkpoint_slot(app)
         if step is None:
             return None
-        group = app[f"{CHECKPOINT}/slot{slot}"]
-        return step, {name: ds[()] for name, ds in group.items()}
+        group = app[CHECKPOINT]
+        arrays, damage = _slot(group, slot, step)
+        if damage is None:
+            return step, arrays
+        other = 1 - slot
+        other_step = int(group["slot_step"][other])
+        if other_step < 0:
+            raise ValueError(f"{path}: its checkpoint (step {step}, slot {slot}) is damaged "
+                             f"({damage}) and there is no earlier one: the run cannot be resumed; "
+                             f"start it anew")
+        arrays, other_damage = _slot(group, other, other_step)
+        if other_damage is not None:
+            raise ValueError(f"{path}: both checkpoint slots are damaged (step {step}: {damage}; "
+                             f"step {other_step}: {other_damage}): the run cannot be resumed; "
+                             f"start it anew")
+        (warn or _warn)(f"{path}: the checkpoint at step {step} (slot {slot}) is damaged "
+                        f"({damage}); using the one before it, at step {other_step} (slot {other})")
+        return other_step, arrays
+
+
+def _slot(group: h5py.Group, slot: int, step: int) -> tuple[dict[str, np.ndarray], str | None]:
+    """The arrays of checkpoint ``slot`` and why it is damaged (None: its CRC32 matches, or
+    the file has none)."""
+    try:
+        arrays = {name: ds[()] for name, ds in group[f"slot{slot}"].items()}
+        if "slot_crc32" not in group:
+            return arrays, None
+        stored = int(group["slot_crc32"][slot])
+    except (OSError, RuntimeError, KeyError) as e:
+        return {}, f"unreadable: {_one_line(e)}"
+    crc = checkpoint_crc32(step, arrays)
+    if crc != stored:
+        return arrays, f"checksum mismatch: CRC32 {crc:#010x}, stored {stored & 0xFFFFFFFF:#010x}"
+    return arrays, None
+
+
+def checkpoint_crc32(step: int, arrays: dict[str, np.ndarray]) -> int:
+    """The CRC32 of a checkpoint slot: its step (int64), then its arrays' bytes in name order
+    (the writer stores it with the slot; :func:`read_checkpoint` computes it again)."""
+    crc = zlib.crc32(np.int64(step).tobytes())
+    for name in sorted(arrays):
+        crc = zlib.crc32(np.ascontiguousarray(arrays[name]).tobytes(), crc)
+    return crc
+
+
+def _warn(text: str) -> None:
+    print(f"warning: {text}", file=sys.stderr)
 
 
 def is_run_file(path: str | os.PathLike) -> bool:
@@ -100,10 +154,40 @@ def is_run_file(path: str | os.PathLike) -> bool:
         return False
 
 
+_ABANDONED: dict[str, tuple[int, int]] = {}
+"""The files that this process's writers abandoned after a refused write (io/writer.py), by
+real path: their (device, inode)."""
+
+
+def abandon(path: str) -> None:
+    """Record that this process's writer of ``path`` gave it up after a refused write."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return
+    _ABANDONED[os.path.realpath(path)] = (st.st_dev, st.st_ino)
+
+
+def abandoned(path: str | os.PathLike) -> bool:
+    """True if ``path`` is a file that this process's writer abandoned (HDF5 holds it open,
+    unclosable: this process cannot read it; another process can)."""
+    key = _ABANDONED.get(os.path.realpath(os.fspath(path)))
+    if key is None:
+        return False
+    try:
+        st = os.stat(path)
+    except OSError:
+        return False
+    return (st.st_dev, st.st_ino) == key
+
+
 def open_file(path: str) -> h5py.File:
     """Open a run file read-only as an SWMR reader (which also opens files never closed)."""
     if not os.path.lexists(path):
         raise FileNotFoundError(errno.ENOENT, "no such run file", path)
+    if abandoned(path):
+        raise ValueError(f"{path} cannot be read by this process: its writer here gave it up after "
+                         f"a refused write (HDF5 holds it open); another process reads it")
     if os.path.isdir(path):
         raise ValueError(f"{path} is a directory, not a run file (give the path of a .h5 run file)")
     try:

@@ -20,19 +20,31 @@ first snapshot on, rewritten (atomically) after every snapshot.
 
 A checkpoint (the arrays a run needs to continue) is kept in two fixed slots written in place:
 the new one goes to the slot not in use, is flushed, and only then does ``current`` point at
-it, so a writer killed while writing a checkpoint leaves the previous one readable.
+it, so a writer killed while writing a checkpoint leaves the previous one readable. Each slot
+carries a CRC32 of its step and arrays (``slot_crc32``, written with ``slot_step``), which
+``read_checkpoint`` verifies: a slot whose bytes were overwritten on disk is found, and the
+other slot used.
+
+A write that the file system refuses (a full disk, the process's file-size limit, an I/O
+error) raises :class:`WriteError`, an OSError naming the file, the step and the reason, and
+saying what the file keeps: every record committed before it (the two-phase commit holds for
+a refused write as for a kill). HDF5 cannot close a file whose flush failed (closing it
+fails, and the objects it leaves crash the interpreter at exit), so the writer then abandons
+the file: it is left open, as a killed writer leaves it, and ``run --resume`` continues it.
 
 NumPy and h5py only (no Taichi).
 """
 from __future__ import annotations
 
+import ctypes
 import errno
 import json
 import operator
 import os
+import re
 import socket
 import sys
-from typing import Any
+from typing import Any, Callable
 
 import h5py
 import numpy as np
@@ -41,7 +53,7 @@ from h5py import h5s, h5t
 from .encoding import encode_tree, write_tree
 from .layout import (CHECKPOINT, CONTACT, CONTACT_RECORDS, CREATOR, FORMAT, LIBVER, MESSAGE_BYTES,
                      STATUSES, UNIT, checked_name, utf8_prefix)
-from .reader import Run, Series
+from .reader import Run, Series, abandon, checkpoint_crc32
 from .xdmf import Sidecar
 
 _CHUNK_RECORDS = 512  # records per chunk of step, time and observable values
@@ -51,6 +63,38 @@ _FIELD_LAYOUTS: dict[str, tuple[tuple[int, ...], type]] = {"attached": ((), np.i
 _DEFAULT_LAYOUT: tuple[tuple[int, ...], type] = ((2,), np.float64)  # any other field: (N, 2) floats
 _UNITLESS_FIELDS = ("attached",)
 _CONTACT_CHUNK = 64  # records per chunk of the contact map (M·16 bytes each)
+
+
+class WriteError(OSError):
+    """A run file that the file system refused to write (``errno``: ENOSPC, EFBIG, EIO, ...):
+    the message names the file, the step and the reason, and what the file keeps.
+    ``committed``: whether the file holds any record (False: the file could not be created,
+    and nothing is left at its path)."""
+
+    def __init__(self, code: int | None, message: str, path: str = "", committed: bool = True) -> None:
+        super().__init__(code, message)
+        self.path, self.committed = path, committed
+
+    def __str__(self) -> str:
+        return self.strerror
+
+
+_ABANDONED: list[Any] = []
+"""The HDF5 objects of files abandoned after a refused write, kept alive to the end of the
+process: closing or freeing them crashes HDF5 (the list holds one reference more than Python
+counts, so it is never freed, not even at exit)."""
+ctypes.pythonapi.Py_IncRef(ctypes.py_object(_ABANDONED))
+
+
+def _reason(e: BaseException) -> tuple[int | None, str]:
+    """(errno, its text) of an error of the file system as h5py raises it (an OSError, or a
+    RuntimeError whose message holds HDF5's ``errno = 28, error message = '...'``)."""
+    found = re.search(r"errno = (\d+), error message = '([^']*)'", str(e))
+    if found:
+        return int(found.group(1)), found.group(2)
+    if isinstance(e, OSError) and e.errno is not None:
+        return e.errno, os.strerror(e.errno)
+    return None, " ".join(str(e).split())
 
 
 class RunWriter:
@@ -110,7 +154,21 @@ class RunWriter:
             raise FileExistsError(errno.EEXIST, "run file exists (a run is never overwritten "
                                   "silently): choose another path, or pass overwrite=True", self.path)
         self._sidecar = Sidecar(xdmf, xdmf_target or self.path, self.path) if xdmf is not None else None
-        self._file: h5py.File | None = h5py.File(self.path, "w" if overwrite else "x", libver=LIBVER)
+        self._failed: WriteError | None = None
+        existed = os.path.lexists(self.path)
+        try:
+            self._file: h5py.File | None = h5py.File(self.path, "w" if overwrite else "x", libver=LIBVER)
+        except FileExistsError:
+            raise
+        except (OSError, RuntimeError) as e:
+            if not existed and os.path.isfile(self.path):  # made by this call: removed
+                os.remove(self.path)
+            code, why = _reason(e)
+            raise WriteError(code, f"cannot create run file {self.path}: {why}", self.path,
+                             committed=False) from None
+        st = os.stat(self.path)
+        self._inode = (st.st_dev, st.st_ino)
+        self._target = os.fspath(xdmf_target) if xdmf_target is not None else self.path
         try:
             f = self._file
             _write_h5md_header(f, str(metadata["creator_version"]), str(metadata.get("author", "unknown")))
@@ -140,6 +198,13 @@ class RunWriter:
             f.swmr_mode = True
             if self._sidecar is not None:
                 self._sidecar.declare(slab, fields)
+        except (OSError, RuntimeError) as e:  # the file system refused the layout
+            self._abandon()
+            os.remove(self.path)
+            code, why = _reason(e)
+            raise WriteError(code, f"cannot create run file {self.path}: {why} (nothing was "
+                             f"written; the partial file is removed)", self.path,
+                             committed=False) from None
         except BaseException:
             self._file.close()
             os.remove(self.path)
@@ -152,12 +217,12 @@ class RunWriter:
     def write_observables(self, step: int, time: float, values: dict[str, Any]) -> None:
         """Append one record holding every declared observable."""
         self._require_open()
-        self._observables.append(step, time, values)
+        self._writing(step, self._observables.append, step, time, values)
 
     def write_snapshot(self, step: int, time: float, /, **fields: np.ndarray) -> None:
         """Append one snapshot holding every declared field, e.g. ``position=(N, 2) array``."""
         self._require_open()
-        self._snapshots.append(step, time, fields)
+        self._writing(step, self._snapshots.append, step, time, fields)
         self._sidecar_add([(operator.index(step), float(time))])
 
     def write_contact(self, step: int, time: float, /, **fields: np.ndarray) -> None:
@@ -166,7 +231,7 @@ class RunWriter:
         self._require_open()
         if self._contact is None:
             raise ValueError(f"run file {self.path} was created without a contact map")
-        self._contact.append(step, time, fields)
+        self._writing(step, self._contact.append, step, time, fields)
 
     def write_checkpoint(self, step: int, arrays: dict[str, np.ndarray]) -> None:
         """Replace the checkpoint by ``arrays`` (every declared name, of its shape), taken at
@@ -174,19 +239,19 @@ class RunWriter:
         self._require_open()
         if self._checkpoints is None:
             raise ValueError(f"run file {self.path} was created without a checkpoint template")
-        self._checkpoints.write(operator.index(step), arrays)
+        self._writing(step, self._checkpoints.write, operator.index(step), arrays)
 
     def append_history(self, run: Run, last_step: int) -> None:
         """Append the records of ``run`` (read by :func:`open_run`) up to ``last_step``: its
         observables and snapshots, which must be the ones this writer declares."""
         self._require_open()
-        self._observables.extend(run.observables, last_step)
-        n = self._snapshots.extend(run.snapshots, last_step)
         if (self._contact is None) != (not run.contact):
             raise ValueError(f"{run.path} {'has' if run.contact else 'has no'} contact map; "
                              f"this file {'declares none' if self._contact is None else 'declares one'}")
+        self._writing(last_step, self._observables.extend, run.observables, last_step)
+        n = self._writing(last_step, self._snapshots.extend, run.snapshots, last_step)
         if self._contact is not None:
-            self._contact.extend(run.contact, last_step)
+            self._writing(last_step, self._contact.extend, run.contact, last_step)
         if n:
             first = next(iter(run.snapshots.values()))
             self._sidecar_add(list(zip(first.step[:n].tolist(), first.time[:n].tolist())))
@@ -209,18 +274,64 @@ class RunWriter:
         if status not in STATUSES:
             raise ValueError(f"status = {status!r} is invalid: allowed are {', '.join(STATUSES)}")
         self._require_open()
-        self._message_ds[()] = np.bytes_(utf8_prefix(str(message), MESSAGE_BYTES))
-        self._diagnosis_ds[()] = np.bytes_(utf8_prefix(json.dumps(diagnosis) if diagnosis else "",
-                                                        MESSAGE_BYTES))
-        self._status_ds[()] = np.bytes_(status)
+
+        def write() -> None:
+            self._message_ds[()] = np.bytes_(utf8_prefix(str(message), MESSAGE_BYTES))
+            self._diagnosis_ds[()] = np.bytes_(utf8_prefix(json.dumps(diagnosis) if diagnosis else "",
+                                                            MESSAGE_BYTES))
+            self._status_ds[()] = np.bytes_(status)
+            self._file.flush()
+
+        self._writing(None, write)
         self._status = status
-        self._file.flush()
 
     def close(self) -> None:
-        """Flush and close the file (idempotent); the status is left as it is."""
+        """Flush and close the file (idempotent); the status is left as it is. A file abandoned
+        after a refused write (:class:`WriteError`) is left as it is on disk."""
         if self._file is not None:
             self._file.close()
             self._file = None
+
+    def _writing(self, step: int | None, write: Callable[..., Any], *args: Any) -> Any:
+        """``write(*args)``, a write of the record or checkpoint at ``step``; a write the file
+        system refuses abandons the file and raises :class:`WriteError`."""
+        try:
+            return write(*args)
+        except (OSError, RuntimeError) as e:  # h5py: OSError, or RuntimeError from a flush
+            code, why = _reason(e)
+            path = self._where()
+            self._failed = WriteError(code, f"cannot write run file {path}"
+                                      f"{'' if step is None else f' at step {step}'}: {why}; "
+                                      f"it keeps {self.committed()}", path, committed=True)
+            self._abandon()
+            raise self._failed from None
+
+    def _where(self) -> str:
+        """Where the file is now: its path, or the target it was renamed to (a resume writes a
+        scratch file, then moves it over the run's file)."""
+        for path in (self.path, self._target):
+            try:
+                st = os.stat(path)
+            except OSError:
+                continue
+            if (st.st_dev, st.st_ino) == self._inode:
+                return path
+        return self.path
+
+    def committed(self) -> str:
+        """What the file holds, in words: its committed records and checkpoint."""
+        records = self._observables.last_step
+        checkpoint = self._checkpoints.step if self._checkpoints is not None else None
+        return (f"{self._observables.count} records (to step {records})" if records is not None
+                else "no record") + \
+            (f" and its checkpoint at step {checkpoint}" if checkpoint is not None else ", no checkpoint")
+
+    def _abandon(self) -> None:
+        """Give up the file without closing it (a failed flush leaves HDF5 unable to close it:
+        :data:`_ABANDONED`); it stays on disk as a killed writer leaves it."""
+        _ABANDONED.append(self.__dict__.copy())
+        abandon(self._where())
+        self._file = None
 
     def __enter__(self) -> RunWriter:
         return self
@@ -239,6 +350,8 @@ class RunWriter:
             self.close()
 
     def _require_open(self) -> None:
+        if self._failed is not None:
+            raise self._failed
         if self._file is None:
             raise ValueError(f"run file {self.path} is closed")
 
@@ -300,9 +413,16 @@ class _Checkpoints:
         self._slots = [{name: _Whole(group.create_dataset(f"slot{k}/{name}", data=np.zeros(shape, dtype)))
                         for name, (shape, dtype) in layouts.items()} for k in (0, 1)]
         self._steps = np.array([-1, -1], dtype=np.int64)
+        self._crcs = np.zeros(2, dtype=np.int64)
         self._slot_step = _Whole(group.create_dataset("slot_step", data=self._steps))
+        self._slot_crc = _Whole(group.create_dataset("slot_crc32", data=self._crcs))
         self._current = _Whole(group.create_dataset("current", data=np.int64(-1)))
         self._in_use = -1
+
+    @property
+    def step(self) -> int | None:
+        """The committed checkpoint's step (None: none yet)."""
+        return int(self._steps[self._in_use]) if self._in_use >= 0 else None
 
     def write(self, step: int, arrays: dict[str, np.ndarray]) -> None:
         checked = _checked_record(arrays, self._layouts, "checkpoint array")
@@ -310,7 +430,9 @@ class _Checkpoints:
         for name, column in self._slots[slot].items():
             column.write(checked[name])
         self._steps[slot] = step
+        self._crcs[slot] = checkpoint_crc32(step, checked)
         self._slot_step.write(self._steps)
+        self._slot_crc.write(self._crcs)
         self._file.flush()  # the slot reaches the file before the pointer that makes it current
         self._current.write(slot)
         self._file.flush()
@@ -342,6 +464,11 @@ class _Elements:
                 value.attrs["unit"] = np.bytes_(UNIT)
             self._values[name] = _Column(value)
         self._count = 0
+        self.last_step: int | None = None  # the step of the last committed record
+
+    @property
+    def count(self) -> int:
+        return self._count
 
     def append(self, step: int, time: float, values: dict[str, Any]) -> None:
         """Write and commit one record (a partial record left by an error is overwritten)."""
@@ -352,6 +479,7 @@ class _Elements:
         for column, item in zip(self._clock, clock):
             column.write(self._count, item)
         self._commit(1)
+        self.last_step = clock[1]
 
     def extend(self, history: dict[str, Series], last_step: int, block: int = 64) -> int:
         """Write and commit the records of ``history`` (one Series per declared name, as read
@@ -373,6 +501,7 @@ class _Elements:
             for column, item in zip(self._clock, (first.time, first.step)):
                 column.write_block(self._count, item[lo:hi])
             self._commit(hi - lo)
+            self.last_step = int(first.step[hi - 1])
         return n
 
     def _commit(self, records: int) -> None:

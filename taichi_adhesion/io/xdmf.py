@@ -10,7 +10,7 @@ import h5py
 import numpy as np
 
 from .exports import check_output, snapshot_elements
-from .reader import open_file
+from .reader import abandoned, open_file
 
 
 def write_xdmf(h5_path: str | os.PathLike, xdmf_path: str | os.PathLike | None = None) -> str:
@@ -21,11 +21,15 @@ def write_xdmf(h5_path: str | os.PathLike, xdmf_path: str | os.PathLike | None =
     ``<name>_x`` and ``<name>_y`` scalars (ParaView wants three-component vectors), (N,) fields
     one scalar. ParaView opens files as a plain (not SWMR) HDF5 reader: a run still being
     written, or whose writer was killed, opens there after ``repair`` (io/repair.py).
-    ``xdmf_path`` may not be the run file or any other run file (ValueError).
+    ``xdmf_path`` may not be the run file or any other run file (ValueError). The sidecar of a
+    file that this process's writer abandoned after a refused write is left as that writer
+    kept it.
     """
     h5_path = os.fspath(h5_path)
     xdmf_path = os.fspath(xdmf_path) if xdmf_path is not None else sidecar_path(h5_path)
     check_output(xdmf_path, (h5_path,), "XDMF file")
+    if abandoned(h5_path) and os.path.exists(xdmf_path):
+        return xdmf_path  # its writer kept it up to date to the last snapshot it committed
     with open_file(h5_path) as f:
         elements, n = snapshot_elements(f, h5_path)
         position = elements["position"]
