@@ -6,8 +6,8 @@ import pytest
 import taichi as ti
 from taichi.lang import impl
 
-from cases import small_params
-from taichi_adhesion import Simulation
+from cases import FULL_TERMS, relative_error, small_params
+from taichi_adhesion import Simulation, reference
 from taichi_adhesion.engine.arena import Arena
 
 
@@ -43,14 +43,26 @@ def test_a_simulation_takes_one_tree_and_close_gives_it_back():
 
 
 def test_a_closed_simulation_frees_only_its_own_fields():
+    """Closing one Simulation leaves another's fields as they were: it steps on exactly like a
+    twin that no other Simulation disturbed (the twin takes the closed one's engine from the
+    pool), and its forces are the oracle's for its state (zeroed fields were finite too)."""
     params = small_params()
     keep = Simulation(params)
     keep.step(3)
-    x = keep.positions
     with Simulation(params) as other:
         other.step(1)
     keep.step(1)  # still usable (its kernels are recompiled after the other tree went)
-    assert np.isfinite(keep.positions).all() and keep.positions.shape == x.shape
+    with Simulation(params) as twin:
+        twin.step(3)
+        twin.step(1)
+        np.testing.assert_array_equal(keep.positions, twin.positions)
+        np.testing.assert_array_equal(keep.velocities, twin.velocities)
+        np.testing.assert_array_equal(keep.ball.position, twin.ball.position)
+    assert np.abs(keep.positions - keep.lattice.positions).max() > 1e-6  # it moved
+    lat = keep.lattice
+    expected = reference.forces(params, lat.bonds, keep.positions, keep.velocities,
+                                keep.ball.position, keep.attached, keep.anchors, FULL_TERMS)
+    assert relative_error(keep.compute_forces(FULL_TERMS), expected) < 1e-6
     keep.close()
 
 
