@@ -232,10 +232,17 @@ def test_ball_started_inside_the_slab(tmp_path):
     with pytest.raises(SceneError, match=r"ball_gap = -10.0 is invalid: .* deep inside the slab.*"
                                          r"raise ball_gap by at least"):
         run(tmp_path / "deep.h5", SLAB, dataclasses.replace(paper(), ball_gap=-10.0), progress=False)
-    r = run_file(tmp_path, "shallow", SLAB, dataclasses.replace(paper().truncated(3.0), ball_gap=-4.0))
+    r = run_file(tmp_path, "shallow", SLAB, dataclasses.replace(paper().truncated(3.0), ball_gap=-4.0,
+                                                                snapshot_every=100))
     assert r.complete
-    s = np.linalg.norm(r.snapshots["position"].value[0] - r["ball_position"][0], axis=1) - SLAB.ball.R
-    assert s.min() < -3.0  # it did start deep
+    snaps = r.snapshots["position"]
+    assert snaps.time.tolist() == [0.0, 2.0, 3.0]  # the start, the relaxation's end, the end
+    ball = r["ball_position"][0]  # at rest during the relaxation
+    s = [np.linalg.norm(x - ball, axis=1) - SLAB.ball.R for x in snaps.value[:2]]
+    assert s[0].min() < -3.0  # it did start deep (-4.7 inside)
+    # ... and the relaxation pushed the slab out to the contact's ordinary overlap (-0.94 at
+    # t = 2, of the order of Rrep = 1, as at any contact under the load to come)
+    assert s[1].min() > -1.5, s[1].min()
 
 
 @pytest.fixture(scope="module")
