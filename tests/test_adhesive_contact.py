@@ -176,18 +176,19 @@ def test_the_sampler_s_pulls_sum_to_the_ball_force(rule, detach):
 
 @pytest.fixture(scope="module")
 def flat_law(tmp_path_factory):
-    import os
-
+    """The flat's law, its slab cache in a fresh folder while this module's tests run (the
+    variable put back as it was afterwards: monkeypatch)."""
     from taichi_adhesion.presets import preset
     from taichi_adhesion.studies.adhesive_contact import flat, read_law
 
     tmp = tmp_path_factory.mktemp("flat")
-    os.environ["TAICHI_ADHESION_CACHE"] = str(tmp)
-    p = preset("sliding").replace(slab={"rows": 4})
-    trace, middle = flat(p, vy=0.1, out=tmp / "flat.h5", depth=0.5, rise=2.5, gap=2.5,
-                         sample_every=1, columns=12, rows=4)
-    return p, trace, middle, {unloading: read_law(trace, middle, 1.0, unloading)
-                              for unloading in (False, True)}
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("TAICHI_ADHESION_CACHE", str(tmp))
+        p = preset("sliding").replace(slab={"rows": 4})
+        trace, middle = flat(p, vy=0.1, out=tmp / "flat.h5", depth=0.5, rise=2.5, gap=2.5,
+                             sample_every=1, columns=12, rows=4)
+        yield p, trace, middle, {unloading: read_law(trace, middle, 1.0, unloading)
+                                 for unloading in (False, True)}
 
 
 def _wall(p, opening):
