@@ -1,5 +1,6 @@
 """Run files (H5MD 1.1 over HDF5 SWMR): round trip, layout, status, errors, writers killed by
 SIGKILL/SIGINT (real subprocesses), XDMF and extended-XYZ exports."""
+import contextlib
 import math
 import os
 import select
@@ -141,14 +142,18 @@ def test_status_lifecycle(tmp_path):
     (KeyboardInterrupt(), "interrupted", "KeyboardInterrupt"),
 ])
 def test_context_manager_sets_the_final_status(tmp_path, error, status, message):
+    """The status follows how the block ended, and the exception goes on out of it (the
+    writer records it, never swallows it)."""
     path = tmp_path / "run.h5"
-    try:
+    raised = (contextlib.nullcontext() if error is None
+              else pytest.raises(type(error), match="^boom$" if str(error) else "^$"))
+    with raised as info:
         with make_writer(path) as w:
             write_records(w, 1)
             if error is not None:
                 raise error
-    except (RuntimeError, KeyboardInterrupt):
-        pass
+    if error is not None:
+        assert info.value is error
     run = open_run(path)
     assert (run.status, run.message) == (status, message)
 
