@@ -1,4 +1,5 @@
 """The `taichi-adhesion` command line: runs, sweeps, info, export, and its error handling."""
+import errno
 import os
 import signal
 import subprocess
@@ -298,7 +299,14 @@ def test_unwritable_output(env, tmp_path):
     res = cli(env, "run", "--t-end", "0.1", "--out", target, *SMALL)
     lines = [line for line in res.stderr.splitlines() if line.strip() and not line.startswith("[Taichi]")]
     assert res.returncode == 2 and len(lines) == 1, res.stderr
-    assert "taichi_adhesion_test.h5" in lines[0] or "permission denied" in lines[0]
+    # The start's usage check (cli/args.writable), before any run: not a run stopped later.
+    head = f"taichi-adhesion: error: cannot write {target}: "
+    assert lines[0].startswith(head), lines[0]
+    if os.geteuid() == 0:  # the open itself refused: the system's reason
+        reasons = {os.strerror(e) for e in (errno.EACCES, errno.ENOENT, errno.EPERM, errno.EROFS)}
+        assert lines[0][len(head):] in reasons, lines[0]
+    else:
+        assert lines[0][len(head):] == "permission denied (choose a writable path)", lines[0]
 
 
 def test_export_xdmf_and_xyz(env, tmp_path, capsys):
