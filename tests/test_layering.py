@@ -6,6 +6,7 @@ layer: ``python -m taichi_adhesion.studies.study`` runs the CLI's study command.
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -171,9 +172,61 @@ def test_the_readme_module_table_covers_the_package():
         f"missing rows: {sorted(files - named)}; no such module: {sorted(named - files)}"
 
 
+def _outside_parentheses(text: str) -> str:
+    out, depth = [], 0
+    for ch in text:
+        depth += ch == "("
+        if depth == 0:
+            out.append(ch)
+        depth -= ch == ")" and depth > 0
+    return "".join(out)
+
+
+def layout_sections(layout: str) -> dict[str, set[str]]:
+    """The names docs/architecture.md's layout lists per package, dotted without the package
+    name ('' for the top level: its ``name.py`` files): each sub-package's line and its
+    continuation lines, the words outside parentheses (not the descriptions'); a nested
+    ``name/ (…)`` is a package of its own, its names inside those parentheses."""
+    text: dict[str, str] = {}
+    current = None
+    for line in layout.splitlines()[2:]:  # the fence, then taichi_adhesion/
+        head = re.match(r"^  (\w+)/\s+(.*)$", line)
+        if head:
+            current = head.group(1)
+            text[current] = head.group(2)
+        elif re.match(r"^  \S", line):
+            current = ""
+            text[""] = text.get("", "") + " " + line
+        elif current is not None:
+            text[current] += " " + line.strip()
+    sections: dict[str, set[str]] = {}
+    for package, body in text.items():
+        for nested in re.finditer(r"(\w+)/\s*\(", body):  # name/ (its modules)
+            start, depth = nested.end(), 1
+            end = start
+            while depth:
+                depth += {"(": 1, ")": -1}.get(body[end], 0)
+                end += 1
+            inner = _outside_parentheses(body[start:end - 1])
+            sections[f"{package}.{nested.group(1)}"] = set(re.findall(r"\w+", inner))
+        words = _outside_parentheses(body)
+        if package == "":
+            sections[""] = set(re.findall(r"(\w+)\.py\b", words))
+        else:
+            sections[package] = set(re.findall(r"\w+", words.replace("/", " ")))
+    return sections
+
+
 def test_the_architecture_layout_names_every_module():
+    """Each module by its whole name, in its own package's part of the layout (a name that is
+    only part of a word, or only in another package's line or a description, does not count)."""
     text = (ROOT.parent / "docs" / "architecture.md").read_text()
     layout = text[text.index("```"):text.index("```", text.index("```") + 3)]
+    sections = layout_sections(layout)
     for module in ALL:
         if module and not module.endswith("__main__"):
-            assert module.split(".")[-1] in layout, module
+            if ROOT.joinpath(*module.split(".")).is_dir():  # a package: its own line
+                assert module in sections, f"{module}/: no line of its own"
+                continue
+            package, _, name = module.rpartition(".")
+            assert name in sections.get(package, set()), (module, sorted(sections.get(package, ())))
