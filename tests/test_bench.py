@@ -29,10 +29,14 @@ SMALL = {"slab": {"columns": 60, "rows": 12}, "ball": {"R": 8.0}}
 KNOBS = ("default", "1 thread", "f32", "PM h 4", "dissipation cut 4", "skin 1.0")
 
 
+MEASURED = [s for s in bench.SETTINGS if s.label.split(" (")[0] in KNOBS]
+"""The settings of bench.SETTINGS these tests measure (the rest are left to the study)."""
+
+
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
-    settings = [s for s in bench.SETTINGS if s.label.split(" (")[0] in KNOBS]
+    settings = MEASURED
     assert len(settings) == len(KNOBS)
     with pytest.MonkeyPatch.context() as mp:  # the workers' own equilibrium cache
         mp.setenv("TAICHI_ADHESION_CACHE", str(tmp_path_factory.mktemp("cache")))
@@ -41,10 +45,14 @@ def results(tmp_path_factory):
 
 @pytest.mark.slow
 def test_every_knob_matches_the_reference_within_its_stated_error(results):
+    """Each of the measured settings (MEASURED: every one of them there, none skipped, and no
+    other) within its stated error."""
     _, res = results
-    for s in bench.SETTINGS:
-        if s.label not in res:
-            continue
+    labels = {label for label in res if not label.startswith("_") and label != bench.REFERENCE.label}
+    assert labels == {s.label for s in MEASURED}, (
+        f"missing: {sorted({s.label for s in MEASURED} - labels)}, "
+        f"unexpected: {sorted(labels - {s.label for s in MEASURED})}")
+    for s in MEASURED:
         r = res[s.label]
         assert r["status"] == "complete", (s.label, r)
         assert r["ms_per_step"] > 0
