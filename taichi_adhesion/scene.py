@@ -82,6 +82,8 @@ class Phase:
         if self.ball == "lift" and self.vy == 0:
             _fail(where, "vy", self.vy, "a 'lift' phase needs vy != 0")
         self._check_drive(where)
+        if not isinstance(self.drop, (list, tuple)):
+            _fail(where, "drop", self.drop, "must be a list of term names")
         object.__setattr__(self, "drop", tuple(self.drop))
         for t in self.drop:
             if t not in TERMS:
@@ -327,7 +329,7 @@ def load_toml(path: str | Path) -> tuple[Scene, dict[str, dict[str, Any]]]:
                 raise SceneError(f"{where(key, seen.get(key, 0))}: unknown key {key!r} in [[phase]] "
                                  f"(allowed: {', '.join(sorted(PHASE_KEYS))})")
         try:
-            phases.append(Phase(**{k: (tuple(v) if k == "drop" else v) for k, v in ph.items()}))
+            phases.append(Phase(**ph))
         except TypeError as e:
             raise SceneError(f"{path}: [[phase]] {ph.get('name', '?')!r}: {e}") from None
         except SceneError as e:

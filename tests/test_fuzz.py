@@ -148,7 +148,7 @@ def explanations(doc: dict) -> list[str]:
         found.append(f"{k} = {v!r} is invalid")
     for ph in doc["phase"]:
         for k, v in {**PHASE_DEFAULTS, **ph}.items():
-            if k == "drop" and not isinstance(v, (int, float, bool)):
+            if k == "drop" and isinstance(v, (list, tuple)):
                 found += [f"drop = {t!r} is invalid" for t in v]  # each term is checked
             else:
                 found.append(f"{k} = {v!r} is invalid")
@@ -157,9 +157,6 @@ def explanations(doc: dict) -> list[str]:
             found.append("missing %d required positional argument%s: %s" % (
                 len(missing), "s" if len(missing) > 1 else "",
                 " and ".join(repr(k) for k in missing)))
-        if "drop" in ph and isinstance(ph["drop"], (int, float, bool)):
-            # Known gap (reported with issue 39): tuple(drop) fails before Phase names the key.
-            found.append(f"{type(ph['drop']).__name__!r} object is not iterable")
     if not doc["phase"]:
         found.append("a scene file needs at least one [[phase]] table")
     names = [ph.get("name") for ph in doc["phase"]]
@@ -176,6 +173,8 @@ def explanations(doc: dict) -> list[str]:
 @example({"scene": {}, "phase": [{"name": "p", "duration": 1.0, "ball": "pull"}], "params": {}})
 @example({"scene": {}, "phase": [{"name": "p", "vx": 2.0}], "params": {}})
 @example({"scene": {"lod": 1.0}, "phase": [{"name": "p", "duration": 1.0}], "params": {}})
+@example({"scene": {}, "phase": [{"name": "p", "duration": 1.0, "drop": 5}], "params": {}})
+@example({"scene": {}, "phase": [{"name": "p", "duration": 1.0, "drop": "plate"}], "params": {}})
 def test_scene_files_are_accepted_or_refused_naming_the_key(doc):
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "s.toml"
