@@ -32,6 +32,12 @@ def test_a_ball_that_sticks_and_slips_reads_stick_slip_with_its_slip_lengths():
     creep = np.where(v == 0.0, 0.6 * vx, v)
     assert drive.motion(t, np.concatenate(([0.0], np.cumsum(creep[:-1]) * 0.01)), creep,
                         vx).regime == "irregular"
+    # And a ball that slips as often but sticks for one record a cycle (1 % of the time): its
+    # slips are counted, yet it hardly sticks, so it is not stick–slip.
+    n = np.arange(t.size) % 100
+    brief = np.where(n < 20, 5.0 * vx, np.where(n == 99, 0.0, vx))
+    m = drive.motion(t, np.concatenate(([0.0], np.cumsum(brief[:-1]) * 0.01)), brief, vx)
+    assert m.slips >= 2 and m.stick_fraction < drive.STUCK and m.regime == "irregular"
 
 
 def test_noisy_sliding_is_steady_and_short_jitter_is_no_slip():

@@ -23,6 +23,8 @@ SLIP = 2.0
 """The ball slips while its speed is above SLIP·vx (it jumps ahead of the stage)."""
 MIN_SLIPS = 2
 """Slips a stick–slip record needs (each ends in a stick): two."""
+STUCK = 0.05
+"""The share of the time a stick–slip record sticks at least, and a steady one less."""
 MIN_SLIP_LENGTH = 0.5
 """The least advance (in lattice spacings) of a slip: a shorter burst of speed is the ball's
 jitter as single bonds let go (at speed γ·Δf), not a slip of the contact."""
@@ -35,8 +37,9 @@ class Motion:
     run of speed > SLIP·vx, widened to where the speed crosses vx; bursts that advance the ball
     less than MIN_SLIP_LENGTH spacings are jitter and dropped; the rest, merged where the ball
     does not stick between them, are the slips: their lengths (the ball's advance), peak speeds
-    over vx, start and end times. The regime: 'stick-slip' (at least MIN_SLIPS slips), 'steady' (no
-    slip, and sticking less than 5 % of the time) or 'irregular'."""
+    over vx, start and end times. The regime: 'stick-slip' (at least MIN_SLIPS slips, and sticking
+    at least STUCK of the time), 'steady' (no slip, and sticking less than STUCK of the time) or
+    'irregular' (a ball that slips but hardly sticks, or sticks but does not slip)."""
 
     v_mean: float
     v_sd: float
@@ -97,9 +100,9 @@ def motion(t: np.ndarray, x: np.ndarray, v: np.ndarray, vx: float,
     u, x = sign * v / abs(vx), sign * x
     slips = _slips(x, u, spacing)
     stick = float(np.mean(u < STICK))
-    if len(slips) >= MIN_SLIPS:
+    if len(slips) >= MIN_SLIPS and stick >= STUCK:
         regime = "stick-slip"
-    elif not slips and stick < 0.05:
+    elif not slips and stick < STUCK:
         regime = "steady"
     else:
         regime = "irregular"
