@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import math
+import os
 import platform
 from collections import defaultdict
 from pathlib import Path
@@ -35,26 +36,26 @@ def _q(x: np.ndarray) -> str:
     return f"{q[1]:.3g} [{q[0]:.3g}–{q[2]:.3g}]"
 
 
-def rigid_rows(name: str, rigids: list[sd.RigidPoint]) -> list[str]:
+def _sd(a: np.ndarray) -> str:
+    return f" ± {np.std(a, ddof=1):.2g}" if len(a) > 1 else ""
+
+
+def _group(items, key) -> list[tuple]:
     by = defaultdict(list)
-    for r in rigids:
-        by[r.vx].append(r)
-    rows = []
-    for vx, rs in sorted(by.items()):
-        f = np.array([r.friction for r in rs])
-        m = np.array([r.memory for r in rs])
-        sd_ = (lambda a: f" ± {np.std(a, ddof=1):.2g}" if len(a) > 1 else "")
-        rows.append(f"| {name} | {vx:g} | {len(rs)} | {f.mean():.4g}{sd_(f)} | "
-                    f"{m.mean():.3g}{sd_(m)} |")
-    return rows
+    for item in items:
+        by[key(item)].append(item)
+    return sorted(by.items())
+
+
+def rigid_rows(name: str, rigids: list[sd.RigidPoint]) -> list[str]:
+    return [f"| {name} | {vx:g} | {len(rs)} | {np.mean(f := [r.friction for r in rs]):.4g}"
+            f"{_sd(f)} | {np.mean(m := [r.memory for r in rs]):.3g}{_sd(m)} |"
+            for vx, rs in _group(rigids, lambda r: r.vx)]
 
 
 def spring_rows(name: str, springs: list[sd.SpringPoint]) -> list[str]:
-    by = defaultdict(list)
-    for s in springs:
-        by[(s.vx, s.mobility, s.k_drive)].append(s)
     rows = []
-    for (vx, mob, k), ss in sorted(by.items()):
+    for (vx, mob, k), ss in _group(springs, lambda s: (s.vx, s.mobility, s.k_drive)):
         ss.sort(key=lambda s: s.seed)
         lengths = np.concatenate([s.motion.slip_lengths for s in ss])
         peaks = np.concatenate([s.motion.slip_peaks for s in ss])
@@ -63,6 +64,7 @@ def spring_rows(name: str, springs: list[sd.SpringPoint]) -> list[str]:
             f"{', '.join(s.motion.regime for s in ss)} | "
             f"{', '.join(s.friction_regime for s in ss)} | "
             f"{np.mean([s.motion.stick_fraction for s in ss]):.2f} | "
+            f"{np.mean([s.motion.v_sd for s in ss]):.2g} | "
             f"{sum(s.motion.slips for s in ss)} | {_q(lengths)} | {_q(peaks)} | "
             f"{np.mean([s.friction for s in ss]):.4g} | "
             f"{np.nanmean([s.static_friction for s in ss]):.4g} | "
@@ -72,11 +74,8 @@ def spring_rows(name: str, springs: list[sd.SpringPoint]) -> list[str]:
 
 
 def critical_rows(name: str, springs, rigids) -> list[str]:
-    by = defaultdict(list)
-    for s in springs:
-        by[(s.vx, s.mobility)].append(s)
     rows = []
-    for (vx, mob), ss in sorted(by.items()):
+    for (vx, mob), ss in _group(springs, lambda s: (s.vx, s.mobility)):
         c = sd.measured_critical(ss)
         try:
             e = sd.estimate(rigids, vx, mob)
@@ -87,25 +86,20 @@ def critical_rows(name: str, springs, rigids) -> list[str]:
                     f"> {c.below:g}" if math.isinf(c.k_c) else
                     f"{c.k_c:.3g} ({c.below:g}–{c.above:g})")
         rows.append(f"| {name} | {vx:g} | {mob:g} | {e.slope:.3g} ({e.chord:.3g}) | "
-                    f"{e.memory:.3g} | {1 / mob + e.slope:.3g} | "
+                    f"{e.memory:.3g} ± {e.memory_sd:.2g} | {1 / mob + e.slope:.3g} | "
                     f"{e.k_c:.3g} | {measured} | {'yes' if c.monotone else 'no'} |")
     return rows
 
 
 def figure_and_video(springs: list[sd.SpringPoint], out: Path, videos: Path) -> list[str]:
-    """Figure 11 (softest, nearest the measured k_c, stiffest; seed 0) and the video of one
-    stick–slip cycle of the run with the longest median slip."""
+    """Figure 11 (softest, nearest the measured k_c, stiffest; seed 0) and the video of 1.5
+    stick–slip cycles of the run (3 slips or more) whose slips come the most regularly."""
     main = [s for s in springs if (s.vx, s.mobility) == MAIN[1:]]
-    c = sd.measured_critical(main)
-    ks = sorted({s.k_drive for s in main})
-    near = min(ks, key=lambda k: abs(math.log(k / c.k_c))) if math.isfinite(c.k_c) else c.below
-    picks = [min(ks), near, max(ks)]
+    picks = sd.figure_stiffnesses(main)
     seed0 = {s.k_drive: s for s in main if s.seed == 0}
     drive_figure([(f"k_drive = {k:g}", seed0[k].path) for k in picks], out / "fig11",
                  title=f"Figure 11: kinetic, P = 25, Vx = {MAIN[1]:g}, mobility {MAIN[2]:g}")
-    best = min((s for s in main if s.motion.slips >= 3),
-               key=lambda s: np.std(np.diff(s.motion.slip_times)) / np.mean(
-                   np.diff(s.motion.slip_times)))
+    best = sd.most_regular(main)
     times = best.motion.slip_times - best.pull_start
     cycle = float(np.diff(times).mean())
     info = write_contact_video(best.path, videos / "K2_drive.mp4",
@@ -122,39 +116,38 @@ def figure_and_video(springs: list[sd.SpringPoint], out: Path, videos: Path) -> 
             f"above Fx."]
 
 
+def table(title: str, head: list[str], rows: list[str]) -> list[str]:
+    return ["", f"## {title}", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=ROOT / "docs")
     args = ap.parse_args()
     found = {}
     for name, path in STUDIES.items():
-        study = load_study(ROOT / path)
-        springs, rigids, missing = sd.points(study)
+        springs, rigids, missing = sd.points(load_study(ROOT / path))
         found[name] = (springs, rigids)
         print(f"{path}: {len(springs)} spring and {len(rigids)} rigid runs, {missing} missing")
-    head = "| preset | Vx | mobility | k_drive | seeds | ball: regime per seed | " \
-        "Fx: regime per seed | stuck share | slips | slip length, median [q25–q75] | " \
-        "slip peak V/Vx | friction | breakaway: peak friction | its slip | window from |"
-    lines = ["## Every spring-driven point", "", head, "|" + "---|" * 15]
-    for name, (springs, _) in found.items():
-        lines += spring_rows(name, springs)
-    lines += ["", "## The rigid pulls", "",
-              "| preset | Vx | seeds | friction F (± sd) | memory θ (± sd) |", "|---|---|---|---|---|"]
-    for name, (_, rigids) in found.items():
-        lines += rigid_rows(name, rigids)
-    lines += ["", "## Critical stiffness", "",
-              "| preset | Vx | mobility γ | dF/dV (chord) | θ | 1/γ + dF/dV | k_c, Rice–Ruina | "
-              "k_c, measured (between) | stick–slip below only |", "|" + "---|" * 9]
-    for name, (springs, rigids) in found.items():
-        lines += critical_rows(name, springs, rigids)
-    figures = args.out / "figures"
+    lines = table("Every spring-driven point", [
+        "preset", "Vx", "mobility", "k_drive", "seeds", "ball: regime per seed",
+        "Fx: regime per seed", "stuck share", "speed sd / Vx", "slips",
+        "slip length, median [q25–q75]", "slip peak V/Vx", "friction",
+        "breakaway: peak friction", "its slip", "window from"],
+        [r for name, (springs, _) in found.items() for r in spring_rows(name, springs)])
+    lines += table("The rigid pulls", ["preset", "Vx", "seeds", "friction F (± sd)",
+                                       "memory θ (± sd)"],
+                   [r for name, (_, rigids) in found.items() for r in rigid_rows(name, rigids)])
+    lines += table("Critical stiffness", [
+        "preset", "Vx", "mobility γ", "dF/dV (chord)", "θ (± sd)", "1/γ + dF/dV", "k_c, Rice–Ruina",
+        "k_c, measured (between)", "stick–slip below only"],
+        [r for name, (s, g) in found.items() for r in critical_rows(name, s, g)])
     lines += ["", "## Figure and video", ""] + figure_and_video(
-        found[MAIN[0]][0], figures, ROOT / "videos")
+        found[MAIN[0]][0], args.out / "figures", ROOT / "videos")
     stamp = (f"Generated by `python scripts/drive_figures.py` on {datetime.date.today()} "
-             f"({platform.processor() or platform.machine()}, {platform.system()}).")
+             f"({platform.machine()}, {os.cpu_count()} cores, {platform.system()}).")
     (args.out / "drive_tables.md").write_text(
-        "# The spring drive's stiffness study: tables\n\n" + stamp + "\n\n"
-        + "\n".join(lines) + "\n")
+        "# The spring drive's stiffness study: tables\n\n" + stamp + "\n" + "\n".join(lines) + "\n")
     print(f"wrote {args.out / 'drive_tables.md'}")
 
 

@@ -1,8 +1,10 @@
 """analysis/drive.py on synthetic records: a ball that sticks and slips, one that slides with
 noise, one that jitters in steps shorter than a spacing; the memory time of an AR(1) friction;
 the Rice–Ruina critical stiffness against the roots of the linearised motion; the slope of a
-logarithmic friction. Each with a twin that the same assertion rejects."""
+logarithmic friction; studies/drive.py's measured critical stiffness over seeds' votes and the
+runs Figure 11 and the video pick. Each with a twin that the same assertion rejects."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -109,3 +111,49 @@ def test_the_slope_of_a_logarithmic_friction():
 def test_loaded_finds_the_end_of_the_first_loading():
     e = np.concatenate((np.linspace(0, 10, 101), 10 + np.sin(np.arange(400))))
     assert drive.loaded(e) == 100
+
+
+def spring_point(k: float, seed: int, motion: drive.Motion):
+    from taichi_adhesion.studies.drive import SpringPoint
+    return SpringPoint(5.0, 1.0, k, seed, Path("run.h5"), motion, 80.0, 1.0, "steady", 12.0,
+                       1.0, 150.0, 3.0)
+
+
+def test_the_measured_critical_stiffness_and_the_runs_the_figure_shows():
+    from taichi_adhesion.studies import drive as sd
+    t, x, v = stick_slip(5, 3.0, 2.0)
+    sticky = drive.motion(t, x, v, 2.0)
+    steady = drive.motion(t, 2.0 * t, np.full(t.size, 2.0), 2.0)
+    irregular = drive.motion(t[:150], x[:150], v[:150], 2.0)   # one slip only
+    # Two seeds of three stick and slip at k = 1 and 4, one at 16: k_c between 4 and 16.
+    votes = {1.0: [sticky, sticky, steady], 4.0: [sticky, irregular, sticky],
+             16.0: [sticky, steady, steady], 64.0: [steady] * 3}
+    points = [spring_point(k, i, m) for k, ms in votes.items() for i, m in enumerate(ms)]
+    c = sd.measured_critical(points)
+    assert (c.stick_slip, c.below, c.above, c.monotone) == ((1.0, 4.0), 4.0, 16.0, True)
+    assert c.k_c == pytest.approx(8.0)
+    assert sd.figure_stiffnesses(points) == [1.0, 4.0, 64.0]   # ln 4 nearer ln 8 than ln 16
+    # The twin: stick–slip at the stiffest too (not monotone), and everywhere (k_c = inf).
+    c = sd.measured_critical(points + [spring_point(64.0, i, sticky) for i in range(3, 7)])
+    assert not c.monotone and c.below == 64.0 and math.isinf(c.k_c)
+    none = sd.measured_critical([p for p in points if p.motion is steady])
+    assert math.isnan(none.k_c) and none.stick_slip == ()
+    assert sd.figure_stiffnesses([p for p in points if p.motion is steady]) == [1.0, 16.0, 64.0]
+    # The most regular of the runs with 3 slips or more; none: a clear error.
+    jittered = drive.motion(*stick_slip_jittered(), 2.0)
+    best = sd.most_regular([spring_point(2.0, 0, jittered), spring_point(3.0, 0, sticky)])
+    assert best.k_drive == 3.0
+    with pytest.raises(ValueError, match="3 slips or more"):
+        sd.most_regular([spring_point(2.0, 0, irregular)])
+
+
+def stick_slip_jittered():
+    """Five cycles of stick_slip whose periods vary by ±30 %."""
+    ts, xs, vs, start = [], [], [], 0.0
+    for period in (3.0, 2.1, 3.9, 2.4, 3.6):
+        t, x, v = stick_slip(1, period, 2.0)
+        ts.append(t + start)
+        xs.append(x + (xs[-1][-1] + vs[-1][-1] * 0.01 if xs else 0.0))
+        vs.append(v)
+        start += period
+    return np.concatenate(ts), np.concatenate(xs), np.concatenate(vs)

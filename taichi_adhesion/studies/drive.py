@@ -168,3 +168,27 @@ def measured_critical(springs: list[SpringPoint]) -> Critical:
     monotone = sticky == ks[:len(sticky)]
     return Critical(tuple(sticky), below, above,
                     math.sqrt(below * above) if stiffer else math.inf, monotone)
+
+
+def figure_stiffnesses(springs: list[SpringPoint]) -> list[float]:
+    """The stiffnesses Figure 11 shows of spring points at one speed and mobility: the softest,
+    the one nearest the measured k_c (in ln k; the stiffest that sticks and slips where every
+    one does, the middle one where none does) and the stiffest."""
+    c = measured_critical(springs)
+    ks = sorted({s.k_drive for s in springs})
+    if math.isnan(c.k_c):
+        return [ks[0], ks[len(ks) // 2], ks[-1]]
+    near = min(ks, key=lambda k: abs(math.log(k / c.k_c))) if math.isfinite(c.k_c) else c.below
+    return [ks[0], near, ks[-1]]
+
+
+def most_regular(springs: list[SpringPoint], least: int = 3) -> SpringPoint:
+    """The spring point of ``least`` slips or more whose slips come the most regularly (the
+    least coefficient of variation of the times between them)."""
+    def cv(s: SpringPoint) -> float:
+        gaps = np.diff(s.motion.slip_times)
+        return float(np.std(gaps) / np.mean(gaps))
+    candidates = [s for s in springs if s.motion.slips >= least]
+    if not candidates:
+        raise ValueError(f"no spring point has {least} slips or more")
+    return min(candidates, key=cv)
