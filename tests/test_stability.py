@@ -249,3 +249,24 @@ def test_ball_started_inside_the_slab(tmp_path):
 def env_cache(tmp_path_factory):
     import os
     return {**os.environ, "TAICHI_ADHESION_CACHE": str(tmp_path_factory.mktemp("cache"))}
+
+
+def test_a_pull_past_the_slabs_edge_is_warned_of(tmp_path):
+    """The paper scene's 48 of pull from x = 5.6 cross the 40-column slab's right edge (48.9):
+    warned of at the start, naming where the pull ends and the edge (and the stage, for a
+    spring); a pull out and back is measured at its farthest."""
+    import warnings
+
+    from taichi_adhesion.simulate.stability import SlabEdgeWarning, pull_reach
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SlabEdgeWarning)
+        with pytest.raises(SlabEdgeWarning, match=r"carries the ball to x = 53.6\d, past the "
+                                                  r"slab's right edge at x = 48.9\d"):
+            run(tmp_path / "edge.h5", SLAB, paper(), progress=False)
+        with pytest.raises(SlabEdgeWarning, match="carries the stage to"):
+            run(tmp_path / "spring.h5", SLAB, paper().with_drive(5.0), progress=False)
+    back = dataclasses.replace(paper(), phases=paper().phases[:2] + (
+        Phase("out", 10.0, "pull", vx=1.0), Phase("back", 15.0, "pull", vx=-1.0)))
+    assert pull_reach(10.0, back) == 20.0 and pull_reach(10.0, paper()) == 58.0
+    assert pull_reach(10.0, back.truncated(20.0)) == 18.0   # 8 of the way out

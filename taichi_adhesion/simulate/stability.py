@@ -14,6 +14,7 @@ exceeds a tenth of the kinetic energy of the whole slab moving at the drive's sp
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -144,23 +145,48 @@ class Guard:
         raise Unstable(self.failure(kind, step, time, detail))
 
 
+class SlabEdgeWarning(UserWarning):
+    """A scene whose pull carries the ball (or the spring drive's stage) past the slab's edge."""
+
+
+def pull_reach(x0: float, scene: Scene) -> float:
+    """The x that the scene's pull phases carry the ball (with the spring drive: its stage) to
+    farthest from ``x0``, where it starts (x0 where it has no pull)."""
+    x, far = x0, x0
+    for p in scene.phases:
+        if p.ball == "pull":
+            x += p.vx * p.duration
+            far = max(far, x, key=lambda r: abs(r - x0))
+    return far
+
+
 def check_start(sim, params: ModelParams, scene: Scene) -> None:
     """Refuse a start whose forces are not finite (the engine cannot step it), and a ball that
     starts so deep in the slab that Eq. 6 moves an automaton by more than its range Ball.Rrep
     in the first step (F·dt²/m > Rrep, F = U0rep/Rrep·exp(depth/Rrep)): such a start flings
     automata out and blows the run up at once (at dt = 0.02: deeper than 5.5; the default
     start has its deepest automaton 2.1 inside). Shallower overlaps relax in the first phase.
-    dt counts up to the stability limit only: a larger dt is the guard's to diagnose."""
+    dt counts up to the stability limit only: a larger dt is the guard's to diagnose. A pull
+    that carries the ball or its stage past the slab's edge (:func:`pull_reach`) is warned of
+    (SlabEdgeWarning): the contact would leave the slab, and the run measures the edge."""
     bad = np.flatnonzero(~np.isfinite(sim.compute_forces()[:sim.per]).all(axis=1))
     if bad.size:
         x = sim.positions[bad[0]]
         raise ValueError(f"the starting slab has non-finite forces on {bad.size} automata (first "
                          f"{bad[0]}, at ({x[0]:.6g}, {x[1]:.6g})): two automata on top of each "
                          f"other, where Eq. 2 and the bonds have no direction? Separate them")
+    ball = np.reshape(sim.ball.position, (-1, 2))[0]  # every member starts alike
+    xs = sim.positions[:sim.per, 0]
+    lo, hi, reach = float(xs.min()), float(xs.max()), pull_reach(float(ball[0]), scene)
+    if not lo <= reach <= hi:
+        side, edge = ("right", hi) if reach > hi else ("left", lo)
+        warnings.warn(SlabEdgeWarning(
+            f"scene {scene.name!r}: its pull carries the {'stage' if scene.spring else 'ball'} "
+            f"to x = {reach:.4g}, past the slab's {side} edge at x = {edge:.4g}: the contact "
+            f"leaves the slab (shorten the pull, scene t_end, or widen the slab, "
+            f"slab.columns)"), stacklevel=2)
     b, m = params.ball, params.slab.mass
     dt = min(params.numerics.dt, dt_limit(params) or params.numerics.dt)
-    # Every member starts from the same slab and ball: the first one speaks for all.
-    ball = np.reshape(sim.ball.position, (-1, 2))[0]
     s = np.linalg.norm(sim.positions[:sim.per] - ball, axis=1) - b.R
     i = int(np.argmin(s))
     allowed = b.Rrep * math.log(max(b.Rrep * b.Rrep * m / (max(b.U0rep, 1e-300) * dt * dt), 1.0))
