@@ -1,7 +1,7 @@
 """docs/drive.md, Figure 11 and videos/K2_drive.mp4 from the spring drive's stiffness study
 (issue 38; the computations: studies/drive.py and analysis/drive.py).
 
-    taichi-adhesion study examples/drive_stiffness.toml            # ~40 min on 2 cores
+    taichi-adhesion study examples/drive_stiffness.toml            # ~45 min on 2 cores
     taichi-adhesion study examples/drive_stiffness_sliding.toml    # ~3 min
     python scripts/drive_figures.py [--out docs]
 """
@@ -30,14 +30,21 @@ MAIN = ("kinetic", 5.3367, 1.0)
 
 
 def _q(x: np.ndarray) -> str:
-    if not len(x):
-        return "—"
-    q = np.percentile(x, [25, 50, 75])
-    return f"{q[1]:.3g} [{q[0]:.3g}–{q[2]:.3g}]"
+    q = np.percentile(x, [25, 50, 75]) if len(x) else None
+    return "—" if q is None else f"{q[1]:.3g} [{q[0]:.3g}–{q[2]:.3g}]"
 
 
-def _sd(a: np.ndarray) -> str:
-    return f" ± {np.std(a, ddof=1):.2g}" if len(a) > 1 else ""
+def _pm(sd: float) -> str:
+    return f" ± {sd:.2g}" if np.isfinite(sd) else ""
+
+
+def _sd(a) -> str:
+    return _pm(np.std(a, ddof=1)) if len(a) > 1 else ""
+
+
+def _mean(a, digits: int) -> str:  # of the finite values; "—" where there is none
+    a = np.asarray(a, dtype=np.float64)
+    return f"{a[np.isfinite(a)].mean():.{digits}g}" if np.isfinite(a).any() else "—"
 
 
 def _group(items, key) -> list[tuple]:
@@ -57,19 +64,15 @@ def spring_rows(name: str, springs: list[sd.SpringPoint]) -> list[str]:
     rows = []
     for (vx, mob, k), ss in _group(springs, lambda s: (s.vx, s.mobility, s.k_drive)):
         ss.sort(key=lambda s: s.seed)
-        lengths = np.concatenate([s.motion.slip_lengths for s in ss])
-        peaks = np.concatenate([s.motion.slip_peaks for s in ss])
-        rows.append(
-            f"| {name} | {vx:g} | {mob:g} | {k:g} | {len(ss)} | "
-            f"{', '.join(s.motion.regime for s in ss)} | "
-            f"{', '.join(s.friction_regime for s in ss)} | "
-            f"{np.mean([s.motion.stick_fraction for s in ss]):.2f} | "
-            f"{np.mean([s.motion.v_sd for s in ss]):.2g} | "
-            f"{sum(s.motion.slips for s in ss)} | {_q(lengths)} | {_q(peaks)} | "
-            f"{np.mean([s.friction for s in ss]):.4g} | "
-            f"{np.nanmean([s.static_friction for s in ss]):.4g} | "
-            f"{np.nanmean([s.breakaway for s in ss]):.3g} | "
-            f"{np.mean([s.start for s in ss]):.3g} |")
+        m = [s.motion for s in ss]
+        cells = [name, f"{vx:g}", f"{mob:g}", f"{k:g}", str(len(ss)),
+                 ", ".join(x.regime for x in m), ", ".join(s.friction_regime for s in ss),
+                 f"{np.mean([x.stick_fraction for x in m]):.2f}", _mean([x.v_sd for x in m], 2),
+                 str(sum(x.slips for x in m)), _mean([x.interval_cv for x in m], 2), _q(np.concatenate([x.slip_lengths for x in m])),
+                 _q(np.concatenate([x.slip_peaks for x in m])), _mean([s.friction for s in ss], 4),
+                 _mean([s.static_friction for s in ss], 4), _mean([s.breakaway for s in ss], 3),
+                 _mean([s.start for s in ss], 3)]
+        rows.append("| " + " | ".join(cells) + " |")
     return rows
 
 
@@ -86,7 +89,7 @@ def critical_rows(name: str, springs, rigids) -> list[str]:
                     f"> {c.below:g}" if math.isinf(c.k_c) else
                     f"{c.k_c:.3g} ({c.below:g}–{c.above:g})")
         rows.append(f"| {name} | {vx:g} | {mob:g} | {e.slope:.3g} ({e.chord:.3g}) | "
-                    f"{e.memory:.3g} ± {e.memory_sd:.2g} | {1 / mob + e.slope:.3g} | "
+                    f"{e.memory:.3g}{_pm(e.memory_sd)} | {1 / mob + e.slope:.3g} | "
                     f"{e.k_c:.3g} | {measured} | {'yes' if c.monotone else 'no'} |")
     return rows
 
@@ -106,14 +109,12 @@ def figure_and_video(springs: list[sd.SpringPoint], out: Path, videos: Path) -> 
                                skip=float(times[0] - 0.25 * cycle), duration=1.5 * cycle,
                                title=f"spring drive k = {best.k_drive:g}, Vx = {best.vx:g}, "
                                      f"seed {best.seed}")
-    return [f"Figure 11 (`docs/figures/fig11.png`): k_drive = "
-            f"{', '.join(f'{k:g}' for k in picks)} (the softest, the nearest the measured k_c, "
-            f"the stiffest), seed 0.",
-            f"`videos/K2_drive.mp4` ({info.frames} frames, {info.width}×{info.height}): "
-            f"k_drive = {best.k_drive:g}, seed {best.seed}, the run of 3 slips or more whose "
-            f"slips are the most regular, over 1.5 cycles (cycle {cycle:.3g}) from a quarter "
-            f"cycle before a slip: the top row's tangential velocity and its bonded automata, "
-            f"above Fx."]
+    return [f"Figure 11 (`docs/figures/fig11.png`): k_drive = {', '.join(f'{k:g}' for k in picks)}"
+            f" (the softest, the nearest the measured k_c, the stiffest), seed 0.",
+            f"`videos/K2_drive.mp4` ({info.frames} frames, {info.width}×{info.height}): k_drive ="
+            f" {best.k_drive:g}, seed {best.seed}, the run of 3 slips or more whose slips are the"
+            f" most regular, over 1.5 cycles (cycle {cycle:.3g}) from a quarter cycle before a "
+            f"slip: the top row's tangential velocity and its bonded automata, above Fx."]
 
 
 def table(title: str, head: list[str], rows: list[str]) -> list[str]:
@@ -131,7 +132,7 @@ def main() -> None:
         print(f"{path}: {len(springs)} spring and {len(rigids)} rigid runs, {missing} missing")
     lines = table("Every spring-driven point", [
         "preset", "Vx", "mobility", "k_drive", "seeds", "ball: regime per seed",
-        "Fx: regime per seed", "stuck share", "speed sd / Vx", "slips",
+        "Fx: regime per seed", "stuck share", "speed sd / Vx", "slips", "slip interval CV",
         "slip length, median [q25–q75]", "slip peak V/Vx", "friction",
         "breakaway: peak friction", "its slip", "window from"],
         [r for name, (springs, _) in found.items() for r in spring_rows(name, springs)])
@@ -139,7 +140,8 @@ def main() -> None:
                                        "memory θ (± sd)"],
                    [r for name, (_, rigids) in found.items() for r in rigid_rows(name, rigids)])
     lines += table("Critical stiffness", [
-        "preset", "Vx", "mobility γ", "dF/dV (chord)", "θ (± sd)", "1/γ + dF/dV", "k_c, Rice–Ruina",
+        "preset", "Vx", "mobility γ", "dF/dV (chord)", "θ (± sd)", "1/γ + dF/dV",
+        "k_c, Rice–Ruina",
         "k_c, measured (between)", "stick–slip below only"],
         [r for name, (s, g) in found.items() for r in critical_rows(name, s, g)])
     lines += ["", "## Figure and video", ""] + figure_and_video(

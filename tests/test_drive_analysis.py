@@ -28,6 +28,8 @@ def test_a_ball_that_sticks_and_slips_reads_stick_slip_with_its_slip_lengths():
     assert m.regime == "stick-slip" and m.slips == 5
     np.testing.assert_allclose(m.slip_lengths[:-1], vx * period, rtol=0.01)  # the last one is cut
     np.testing.assert_allclose(np.diff(m.slip_times), period, rtol=1e-6)
+    assert m.interval_cv == pytest.approx(0.0, abs=1e-9)
+    assert math.isnan(drive.motion(t[:500], x[:500], v[:500], vx).interval_cv)  # 2 slips
     assert m.stick_fraction == pytest.approx(0.9, abs=0.01)
     assert drive.motion(t, -x, -v, -vx).regime == "stick-slip"  # pulled the other way
     # The twin: the same slips without the sticks between them (the ball never below vx/2).
@@ -142,7 +144,7 @@ def test_the_measured_critical_stiffness_and_the_runs_the_figure_shows():
     # The most regular of the runs with 3 slips or more; none: a clear error.
     jittered = drive.motion(*stick_slip_jittered(), 2.0)
     best = sd.most_regular([spring_point(2.0, 0, jittered), spring_point(3.0, 0, sticky)])
-    assert best.k_drive == 3.0
+    assert best.k_drive == 3.0 and jittered.interval_cv == pytest.approx(0.25, abs=0.05)
     with pytest.raises(ValueError, match="3 slips or more"):
         sd.most_regular([spring_point(2.0, 0, irregular)])
 

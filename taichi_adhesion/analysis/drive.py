@@ -54,6 +54,13 @@ class Motion:
     def slips(self) -> int:
         return len(self.slip_lengths)
 
+    @property
+    def interval_cv(self) -> float:
+        """The coefficient of variation of the times between slips (0: periodic; NaN with
+        fewer than 3 slips)."""
+        gaps = np.diff(self.slip_times)
+        return float(gaps.std() / gaps.mean()) if len(gaps) >= 2 else math.nan
+
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """The maximal runs of True in ``mask`` as (first, last + 1)."""

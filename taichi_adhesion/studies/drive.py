@@ -185,10 +185,7 @@ def figure_stiffnesses(springs: list[SpringPoint]) -> list[float]:
 def most_regular(springs: list[SpringPoint], least: int = 3) -> SpringPoint:
     """The spring point of ``least`` slips or more whose slips come the most regularly (the
     least coefficient of variation of the times between them)."""
-    def cv(s: SpringPoint) -> float:
-        gaps = np.diff(s.motion.slip_times)
-        return float(np.std(gaps) / np.mean(gaps))
     candidates = [s for s in springs if s.motion.slips >= least]
     if not candidates:
         raise ValueError(f"no spring point has {least} slips or more")
-    return min(candidates, key=cv)
+    return min(candidates, key=lambda s: s.motion.interval_cv)
