@@ -43,17 +43,9 @@ SLIDING_TAU = {25.0: ((0.1, 0.178, 0.316, 0.562, 1.0, 1.778, 3.162, 5.623),
 
 def runs(study):
     """(load, speed, seed, run file, Span) of the study's complete runs, and how many are not."""
-    found, missing = [], 0
-    for p in study.points:
-        path = study.path(p)
-        run = open_run(path) if path.exists() else None
-        if run is None or not run.complete:
-            missing += 1
-            continue
-        seed = p.params.adhesion.seed
-        found.append((p.scene.load, p.scene.phases[-1].vx, seed, path,
-                      speeds.span(run, study.slide_skip)))
-    return found, missing
+    complete, missing = study.complete_runs()
+    return [(p.scene.load, p.scene.phases[-1].vx, p.params.adhesion.seed, study.path(p),
+             speeds.span(run, study.slide_skip)) for p, run in complete], missing
 
 
 def fronts(found, slide_skip: float, shear_speed: float) -> list[str]:

@@ -114,3 +114,26 @@ def sigint_default() -> None:
     the background without job control inherits SIGINT ignored, and a Python started with it
     ignored never raises KeyboardInterrupt."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+STUDY_SCENE = """[scene]
+name = "short"
+record_every = 10
+snapshot_every = 100
+
+[[phase]]
+name = "relax"
+duration = 0.4
+
+[[phase]]
+name = "load"
+duration = 2.0
+ball = "load"
+
+[[phase]]
+name = "pull"
+duration = {pull}
+ball = "pull"
+vx = 1.0
+"""
+"""A short scene file for studies (`{pull}`: the pull's duration): relax, load, pull at vx = 1."""

@@ -17,6 +17,7 @@ import h5py
 import numpy as np
 import pytest
 
+from cases import STUDY_SCENE
 from clirun import cli
 from taichi_adhesion.io.h5md import RunWriter, open_run, read_checkpoint
 
@@ -329,26 +330,6 @@ def test_a_reader_in_a_loop_never_sees_a_torn_record_and_counts_only_grow(env, t
 
 # ------------------------------------------------------------- a study point that cannot write
 
-SCENE = """[scene]
-name = "short"
-record_every = 10
-snapshot_every = 100
-
-[[phase]]
-name = "relax"
-duration = 0.4
-
-[[phase]]
-name = "load"
-duration = 2.0
-ball = "load"
-
-[[phase]]
-name = "pull"
-duration = 1.6
-ball = "pull"
-vx = 1.0
-"""
 
 
 @pytest.mark.slow
@@ -359,7 +340,7 @@ def test_a_study_point_whose_file_cannot_be_written_fails_and_the_others_finish(
     from taichi_adhesion.io import writer
     from taichi_adhesion.studies.study import load_study, run_study
 
-    (tmp_path / "scene.toml").write_text(SCENE)
+    (tmp_path / "scene.toml").write_text(STUDY_SCENE.format(pull=1.6))
     path = tmp_path / "s.toml"
     path.write_text('[study]\nscene = "scene.toml"\nwindow = 1.0\n[set]\nslab.columns = 30\n'
                     'slab.rows = 8\n"ball.R" = 8.0\n[[points]]\nscene.load = 10\n'

@@ -17,30 +17,11 @@ import pytest
 from taichi_adhesion.analysis import stickslip
 from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.cli.studies import cmd_study, register_study
+from cases import STUDY_SCENE as SCENE
+
 from taichi_adhesion.cli.studies import main as cli_main
 from taichi_adhesion.studies.study import (COLUMNS, FRICTION_COLUMNS, TEXT_COLUMNS, load_study,
                                            run_study, summary_rows)
-
-SCENE = """[scene]
-name = "short"
-record_every = 10
-snapshot_every = 100
-
-[[phase]]
-name = "relax"
-duration = 0.4
-
-[[phase]]
-name = "load"
-duration = 2.0
-ball = "load"
-
-[[phase]]
-name = "pull"
-duration = {pull}
-ball = "pull"
-vx = 1.0
-"""
 
 SMALL = """[set]
 slab.columns = 30

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import drive, stickslip
-from ..io.h5md import Run, open_run
+from ..io.h5md import Run
 from .study import Study
 
 
@@ -87,13 +87,9 @@ def rigid_point(run: Run, slide_skip: float, seed: int) -> RigidPoint:
 
 def points(study: Study) -> tuple[list[SpringPoint], list[RigidPoint], int]:
     """The study's spring-driven and rigid points with complete runs, and how many are not."""
-    springs, rigids, missing = [], [], 0
-    for p in study.points:
-        path = study.path(p)
-        run = open_run(path) if path.exists() else None
-        if run is None or not run.complete:
-            missing += 1
-            continue
+    springs, rigids = [], []
+    found, missing = study.complete_runs()
+    for p, run in found:
         pull = [ph for ph in p.scene.phases if ph.ball == "pull"][-1]
         seed = p.params.adhesion.seed
         if pull.drive == "spring":

@@ -107,6 +107,17 @@ class Study:
     def path(self, point: Point) -> Path:
         return self.out / f"{point.name}.h5"
 
+    def complete_runs(self) -> tuple[list[tuple[Point, Run]], int]:
+        """The points whose run files are complete, each with its open run, and how many
+        points have none (not run, or unfinished)."""
+        found = []
+        for p in self.points:
+            path = self.path(p)
+            run = open_run(path) if path.exists() else None
+            if run is not None and run.complete:
+                found.append((p, run))
+        return found, len(self.points) - len(found)
+
 
 def _label(key: str, value: Any) -> str:
     """``load=+25``, ``ball.U0adh=-0.1``: a filesystem-safe ``key=value``."""
