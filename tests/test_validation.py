@@ -26,13 +26,42 @@ def by_key(claims):
     return {c.key: c for c in claims}
 
 
-@pytest.mark.skipif(not PAPER.exists(), reason="the paper file (shared/paper) is not beside the repository")
-def test_every_quote_is_verbatim_in_the_paper():
-    text = PAPER.read_text()
+EXCERPTS = Path(__file__).resolve().parent / "data" / "paper_excerpts.json"
+
+
+def stored_paragraphs() -> list[str]:
+    import json
+    doc = json.loads(EXCERPTS.read_text())
+    assert "10.3390/computation12050107" in doc["source"] and "CC BY" in doc["license"]
+    return doc["paragraphs"]
+
+
+def test_every_quote_is_verbatim_in_the_papers_stored_paragraphs():
+    """In every clone: each claim's quote is word for word in one of the paper's paragraphs
+    kept in tests/data (python scripts/paper_excerpts.py), and each paragraph kept is quoted by
+    a claim (none stale). The twin: a quote changed by one word is in none."""
+    paragraphs = stored_paragraphs()
+    used = set()
     for spec in V.SPECS:
         assert spec.quote, spec.key
         for sentence in spec.quote:
+            holding = [i for i, p in enumerate(paragraphs) if sentence in p]
+            assert holding, (spec.key, sentence)
+            used.update(holding)
+    assert used == set(range(len(paragraphs)))
+    quote = V.SPECS[0].quote[0]
+    changed = quote.replace(" were ", " was ", 1)
+    assert changed != quote and not any(changed in p for p in paragraphs)
+
+
+@pytest.mark.skipif(not PAPER.exists(), reason="the paper file (shared/paper) is not beside the repository")
+def test_every_quote_and_stored_paragraph_is_verbatim_in_the_paper():
+    text = PAPER.read_text()
+    for spec in V.SPECS:
+        for sentence in spec.quote:
             assert sentence in text, (spec.key, sentence)
+    for paragraph in stored_paragraphs():
+        assert paragraph in text, paragraph[:80]
 
 
 def test_specs_are_unique_sourced_and_all_reported():
