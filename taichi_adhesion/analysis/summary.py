@@ -38,7 +38,7 @@ def _phase_end(run: Run, name: str) -> float:
     scene = run.parameters["scene"]
     phases = scene["phases"]
     t = 0.0
-    for key in sorted(phases):
+    for key in sorted(phases, key=int):  # "00", "01", ...: "100" after "99"
         t += float(phases[key]["duration"])
         if phases[key]["name"] == name:
             return t

@@ -36,7 +36,9 @@ def recorded_inputs(params: ModelParams, scene: Scene) -> dict[str, Any]:
 def stored_scene(tree: dict[str, Any]) -> Scene:
     """The scene of a run file's ``parameters["scene"]`` (encoded by :func:`encoding.encode_tree`)."""
     phases = tree["phases"]
-    phases = [phases[k] for k in sorted(phases)] if isinstance(phases, dict) else list(phases)
+    if isinstance(phases, dict):  # keyed "00", "01", ...: in their numbers' order ("100" after "99")
+        phases = [phases[k] for k in sorted(phases, key=int)]
+    phases = list(phases)
     return Scene.from_dict(_none({**tree, "phases": [_none(p, *OPTIONAL_PHASE_KEYS)
                                                      for p in phases]}, "ball_x"))
 
