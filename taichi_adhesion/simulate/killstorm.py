@@ -65,6 +65,7 @@ IGNORED = frozenset({
 """Attributes (``object@name``) two runs of the same inputs legitimately differ in: the
 provenance that scripts/compare_runs.py ignores (its IGNORED lists why each)."""
 
+_COPY = ".resuming"  # the suffix of a resume's copy of the file (simulate.driver.resume)
 _PAUSE_S = 300.0  # a stopped child that no one kills ends itself after this long
 
 
@@ -146,6 +147,7 @@ class Segment:
     returncode: int
     killed: bool  # SIGKILLed by the storm while running (the kill landed)
     in_checkpoint: int | None  # the step of the checkpoint write it died in (None: outside)
+    in_copy: bool  # that write was a resume's copy's (simulate.driver.resume's scratch file)
     paused_at: tuple[int, int] | None  # a forced kill's (step, point)
     stepping_s: float  # from its first checkpoint write's beginning to its last one's end
     log: str
@@ -159,6 +161,7 @@ class Kill:
     landed: bool = False
     in_checkpoint: int | None = None
     point: int | None = None
+    in_copy: bool = False  # the checkpoint write was a resume's copy's
     checkpoint_after: int | None = None  # the file's committed checkpoint after the kill
     anew: bool = False  # no checkpoint yet: the run was started anew
 
@@ -243,7 +246,9 @@ def run_segment(cli_args: Sequence[str], *, kill_after: float | None = None,
     stepping = reader.last_end - reader.first if reader.first is not None and \
         reader.last_end is not None else 0.0
     return Segment(proc.returncode, killed and proc.returncode == -signal.SIGKILL,
-                   reader.inside if killed else None, reader.paused, stepping,
+                   reader.inside if killed else None,
+                   killed and reader.inside is not None and reader.inside_path.endswith(_COPY),
+                   reader.paused, stepping,
                    b"".join(log).decode(errors="replace"))
 
 
@@ -264,6 +269,7 @@ class _Reports:
         self.first: float | None = None
         self.last_end: float | None = None
         self.inside: int | None = None
+        self.inside_path = ""
         self.paused: tuple[int, int] | None = None
 
     def read(self) -> bool:
@@ -271,10 +277,10 @@ class _Reports:
         self.buffer += data
         *lines, self.buffer = self.buffer.split(b"\n")
         for line in lines:
-            word, *rest = line.decode().split()
+            word, *rest = line.decode().split(maxsplit=2)
             if word == "begin":
                 self.first = time.monotonic() if self.first is None else self.first
-                self.inside = int(rest[0])
+                self.inside, self.inside_path = int(rest[0]), rest[1] if len(rest) > 1 else ""
             elif word == "end":
                 self.inside, self.last_end = None, time.monotonic()
             elif word == "pause":
@@ -304,7 +310,7 @@ def kill_storm(run_args: Sequence[str], path: str | os.PathLike, reference: str 
     reference_s = time.monotonic() - t0
     steps = int(open_run(reference).observables["Fx"].step[-1])
     if ref.stepping_s <= 0:
-        raise RuntimeError(f"the reference run {reference} wrote no checkpoint to time the kills by")
+        raise RuntimeError(f"the reference run {reference} wrote no checkpoint to time kills by")
     rate = steps / ref.stepping_s
     say(f"reference: {reference}, {steps} steps in {reference_s:.1f} s ({ref.stepping_s:.1f} s "
         f"stepping, {rate:.0f} steps/s)")
@@ -330,7 +336,7 @@ def kill_storm(run_args: Sequence[str], path: str | os.PathLike, reference: str 
             say(f"kill {k + 1}/{kills}: the run completed before it (not landed)")
             done = True
             break
-        kill.landed, kill.in_checkpoint = True, seg.in_checkpoint
+        kill.landed, kill.in_checkpoint, kill.in_copy = True, seg.in_checkpoint, seg.in_copy
         kill.point = seg.paused_at[1] if seg.paused_at else None
         kill.checkpoint_after = _checkpoint_step(path)
         if kill.checkpoint_after is None:
@@ -340,6 +346,7 @@ def kill_storm(run_args: Sequence[str], path: str | os.PathLike, reference: str 
             path.unlink(missing_ok=True)
         fresh, at = kill.checkpoint_after is None, kill.checkpoint_after or 0
         where = (f"inside the checkpoint write of step {seg.in_checkpoint}"
+                 + (" (the resume's copy)" if seg.in_copy else "")
                  + (f", forced at point {kill.point}" if kill.point is not None else "")
                  if seg.in_checkpoint is not None else "outside checkpoint writes")
         say(f"kill {k + 1}/{kills} at step ~{moment:.0f} ({delay:.2f} s), {where}; checkpoint "
@@ -358,7 +365,7 @@ def kill_storm(run_args: Sequence[str], path: str | os.PathLike, reference: str 
 
 
 def _scratch(path: Path) -> Path:
-    return path.with_name(path.name + ".resuming")  # resume's copy (simulate.driver.resume)
+    return path.with_name(path.name + _COPY)
 
 
 def _checkpoint_step(path: Path) -> int | None:
