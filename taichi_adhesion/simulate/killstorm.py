@@ -20,7 +20,9 @@ run's expected duration, none is lost to the interpreter's and Taichi's start, a
 lands before the run's end (a resumed process steps slower at first, so a kill tends to
 come earlier in the run than its moment). A *timed* kill is the parent's SIGKILL once its
 delay has passed, wherever the run is (inside a record, a checkpoint write, a resume's copy);
-the hook's reports tell whether it landed inside a checkpoint write.
+the hook's reports tell whether it landed inside a checkpoint write, and whether that was the
+resume's copy's (the first write of a process whose writer is on the ``.resuming`` scratch:
+a resume's writer keeps that name after it renames the copy over the file).
 
 Forced checkpoint-write kills. A checkpoint is written in place into the slot not in use, in
 n + 3 dataset writes (n arrays, ``slot_step``, ``slot_crc32``, a flush, then ``current``, the
@@ -247,7 +249,7 @@ def run_segment(cli_args: Sequence[str], *, kill_after: float | None = None,
         reader.last_end is not None else 0.0
     return Segment(proc.returncode, killed and proc.returncode == -signal.SIGKILL,
                    reader.inside if killed else None,
-                   killed and reader.inside is not None and reader.inside_path.endswith(_COPY),
+                   killed and reader.inside is not None and reader.in_copy,
                    reader.paused, stepping,
                    b"".join(log).decode(errors="replace"))
 
@@ -269,7 +271,8 @@ class _Reports:
         self.first: float | None = None
         self.last_end: float | None = None
         self.inside: int | None = None
-        self.inside_path = ""
+        self.in_copy = False  # the write under way is a resume's copy's: its first, on the scratch
+        self.begins = 0
         self.paused: tuple[int, int] | None = None
 
     def read(self) -> bool:
@@ -280,7 +283,8 @@ class _Reports:
             word, *rest = line.decode().split(maxsplit=2)
             if word == "begin":
                 self.first = time.monotonic() if self.first is None else self.first
-                self.inside, self.inside_path = int(rest[0]), rest[1] if len(rest) > 1 else ""
+                self.inside, self.begins = int(rest[0]), self.begins + 1
+                self.in_copy = self.begins == 1 and len(rest) > 1 and rest[1].endswith(_COPY)
             elif word == "end":
                 self.inside, self.last_end = None, time.monotonic()
             elif word == "pause":
