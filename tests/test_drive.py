@@ -162,6 +162,12 @@ def test_a_spring_checkpoint_restores_the_stage_bitwise():
     with Simulation(FREE) as again:
         again.restore(old)
         assert not again.spring and again.ball_mass == 0.0 and again.mobility is None
+        # Eq. 13's mobility is stored as 0, not NaN: checkpoints compare equal to themselves
+        # (test_pool's reused engines); the first files' NaN reads back as it.
+        drive = again.checkpoint()["drive"]
+        assert drive[6] == 0.0 and np.array_equal(drive, again.checkpoint()["drive"])
+        again.restore({**cp, "drive": np.r_[cp["drive"][:6], np.nan]})
+        assert again.spring and again.mobility is None
 
 
 def test_drive_settings_are_checked_and_recorded():

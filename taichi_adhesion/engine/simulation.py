@@ -216,8 +216,7 @@ class Simulation:
             cp["clock"] = np.array([self.time, self.dt], dtype=np.float64)
             cp["counters"] = np.array([self.steps, counts[m], self._mask], dtype=np.int64)
             cp["drive"] = np.array([self.loads[m], self.vx, self.vy, float(self.vertical),
-                                    self.k_drive, self.ball_mass,
-                                    math.nan if self.mobility is None else self.mobility])
+                                    self.k_drive, self.ball_mass, self.mobility or 0.0])
         return out
 
     def restore(self, checkpoint: dict[str, np.ndarray]) -> None:
@@ -234,13 +233,14 @@ class Simulation:
         steps, n_attached, mask = (int(v) for v in checkpoint["counters"])
         self.steps, self._mask = steps, mask
         self.state.n_attached.from_numpy(np.array([n_attached], dtype=np.int32))
-        # Checkpoints written before the spring drive hold the first four: a rigid drive.
+        # Checkpoints written before the spring drive hold the first four: a rigid drive. A
+        # mobility of 0 (NaN in the first files with the drive) is Eq. 13's γ.
         load, vx, vy, vertical, k_drive, mass, mobility = (
-            float(v) for v in (*checkpoint["drive"], math.inf, 0.0, math.nan)[:7])
+            float(v) for v in (*checkpoint["drive"], math.inf, 0.0, 0.0)[:7])
         # The stage comes from the checkpoint: set the drive as it was, without the fresh
         # spring's relaxed start.
         self.k_drive, self.ball_mass = k_drive, mass
-        self.mobility = None if math.isnan(mobility) else mobility
+        self.mobility = None if math.isnan(mobility) or mobility == 0.0 else mobility
         self.drive(load=load, vx=vx, vy=vy, vertical=bool(vertical))
         self.grid.build()  # forces stay as saved: they hold the half-step dissipation
 
