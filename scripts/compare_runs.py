@@ -66,18 +66,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from taichi_adhesion.io.layout import PROVENANCE
 from taichi_adhesion.studies.bench import OBSERVED, observable_errors
 
-IGNORED = {
-    "/taichi_adhesion@writer_host": "host name of the writing machine",
-    "/taichi_adhesion@writer_pid": "process id of the writer",
-    "/taichi_adhesion/metadata@git_commit": "commit of the code",
-    "/taichi_adhesion/metadata@creator_version": "package version",
-    "/h5md/creator@version": "package version (H5MD header)",
-    "/taichi_adhesion/metadata@author": "$USER who ran it",
-    "/h5md/author@name": "$USER who ran it (H5MD header)",
-    "/taichi_adhesion/metadata@resumed_from_step": "where a resumed run was resumed",
-}
+IGNORED = PROVENANCE
 """Attributes (``object path@name``) left out of the comparison: provenance, not physics."""
 
 BLOCK_ELEMENTS = 1 << 24

@@ -24,6 +24,18 @@ CONTACT = "contact"
 """The contact map's subgroup of ``/taichi_adhesion``."""
 CONTACT_RECORDS = "contact_records"
 """The counter of the contact map's committed records, in ``/taichi_adhesion``."""
+PROVENANCE = {
+    "/taichi_adhesion@writer_host": "host name of the writing machine",
+    "/taichi_adhesion@writer_pid": "process id of the writer",
+    "/taichi_adhesion/metadata@git_commit": "commit of the code",
+    "/taichi_adhesion/metadata@creator_version": "package version",
+    "/h5md/creator@version": "package version (H5MD header)",
+    "/taichi_adhesion/metadata@author": "$USER who ran it",
+    "/h5md/author@name": "$USER who ran it (H5MD header)",
+    "/taichi_adhesion/metadata@resumed_from_step": "where a resumed run was resumed",
+}
+"""The attributes (``object path@name``) that two runs of the same inputs legitimately differ
+in, each with why: provenance, not physics (scripts/compare_runs.py, simulate/killstorm.py)."""
 SERIES = (("particles/slab", "snapshot_records"), ("observables", "observable_records"),
           (f"{CREATOR}/{CONTACT}", CONTACT_RECORDS))
 """Each group of time-dependent elements and the counter of its committed records."""

@@ -55,17 +55,14 @@ from typing import Callable, Sequence
 import h5py
 import numpy as np
 
+from ..io.layout import PROVENANCE
 from ..io.reader import open_file, open_run, read_checkpoint
 
 CHECKPOINT_GROUP = "/taichi_adhesion/checkpoint"
 
-IGNORED = frozenset({
-    "/taichi_adhesion@writer_host", "/taichi_adhesion@writer_pid",
-    "/taichi_adhesion/metadata@git_commit", "/taichi_adhesion/metadata@creator_version",
-    "/h5md/creator@version", "/taichi_adhesion/metadata@author", "/h5md/author@name",
-    "/taichi_adhesion/metadata@resumed_from_step"})
+IGNORED = frozenset(PROVENANCE)
 """Attributes (``object@name``) two runs of the same inputs legitimately differ in: the
-provenance that scripts/compare_runs.py ignores (its IGNORED lists why each)."""
+provenance (io/layout.py's PROVENANCE says why each)."""
 
 _COPY = ".resuming"  # the suffix of a resume's copy of the file (simulate.driver.resume)
 _PAUSE_S = 300.0  # a stopped child that no one kills ends itself after this long
