@@ -11,6 +11,7 @@ import h5py
 import numpy as np
 import pytest
 
+from taichi_adhesion.analysis.runs import phases
 from taichi_adhesion.analysis.summary import _phase_end
 from taichi_adhesion.io.tree import recorded, stored_scene
 from taichi_adhesion.scene import load_toml
@@ -64,3 +65,6 @@ def test_a_scene_of_over_100_phases_reads_back_in_order(tmp_path):
     assert stored_scene(stored) == scene
     run = SimpleNamespace(parameters={"scene": stored})
     assert _phase_end(run, "pull9") == 12 + 10 * 20 and _phase_end(run, "pull99") == 12 + 100 * 20
+    spans = phases(run)  # analysis.runs' phase spans, the same order
+    assert [sp.name for sp in spans] == [ph.name for ph in scene.phases]
+    assert spans[101].end == pytest.approx(scene.duration)

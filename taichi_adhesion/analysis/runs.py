@@ -38,7 +38,7 @@ def phases(run: Run) -> list[PhaseSpan]:
     """The scene's phases with their time spans (``parameters["scene"]["phases"]``, keyed
     "00", "01", ... as a run file stores them)."""
     raw = run.parameters.get("scene", {}).get("phases", {})
-    items = [raw[k] for k in sorted(raw)] if isinstance(raw, dict) else list(raw)
+    items = [raw[k] for k in sorted(raw, key=int)] if isinstance(raw, dict) else list(raw)
     out, t = [], 0.0
     for p in items:
         d = float(p["duration"])

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..io.h5md import Run
+from .runs import phases
 
 
 @dataclass(frozen=True)
@@ -35,13 +36,9 @@ class RunSummary:
 
 
 def _phase_end(run: Run, name: str) -> float:
-    scene = run.parameters["scene"]
-    phases = scene["phases"]
-    t = 0.0
-    for key in sorted(phases, key=int):  # "00", "01", ...: "100" after "99"
-        t += float(phases[key]["duration"])
-        if phases[key]["name"] == name:
-            return t
+    for p in phases(run):
+        if p.name == name:
+            return p.end
     raise KeyError(f"run has no phase {name!r}")
 
 
