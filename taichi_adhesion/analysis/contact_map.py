@@ -80,7 +80,7 @@ def contact_map(run: Run, skip: float = 0.0, half_width: float | None = None,
     xi = np.arange(-half_width, half_width + 1e-9, step or spacing / 4)
     c = run.contact
     time = c["ball"].time
-    keep = (time >= span.start + skip - 1e-9) & (time <= span.end + 1e-9)
+    keep = span.covers(time, skip)
     if keep.sum() < 3:
         raise ValueError(f"{run.path}: {keep.sum()} contact-map records after t = "
                          f"{span.start + skip:g}; at least 3 are needed")

@@ -28,6 +28,12 @@ class PhaseSpan:
     end: float
     vx: float
 
+    def covers(self, t: np.ndarray, skip: float = 0.0) -> np.ndarray:
+        """Which of the times ``t`` lie in [start + skip, end] (to 1e-9: the phase's own end
+        record included)."""
+        t = np.asarray(t)
+        return (t >= self.start + skip - 1e-9) & (t <= self.end + 1e-9)
+
 
 def as_run(run: Run | str | os.PathLike) -> Run:
     """A Run as is, or the run file at a path read with ``open_run``."""

@@ -504,7 +504,7 @@ def friction_signal(run: Run, skip: float = 0.0) -> tuple[np.ndarray, np.ndarray
     if span is None:
         raise ValueError(f"{run.path}: the scene has no pull phase")
     series = run.observables["Fx"]
-    inside = (series.time >= span.start + skip - 1e-9) & (series.time <= span.end + 1e-9)
+    inside = span.covers(series.time, skip)
     regular = inside & (series.step % int(run.parameters["scene"]["record_every"]) == 0)
     t, fx = series.time[regular], series.value[regular]
     spacing = float(run.parameters["model"]["slab"]["spacing"])

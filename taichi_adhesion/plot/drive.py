@@ -22,7 +22,7 @@ def drive_figure(columns: list[tuple[str, str | os.PathLike]], out: Path,
         span = stickslip.last_pull(run)
         obs = run.observables
         t = obs["Fx"].time
-        pull = (t >= span.start - 1e-9) & (t <= span.end + 1e-9)
+        pull = span.covers(t)
         tp = t[pull] - span.start
         x = obs["ball_position"].value[pull, 0]
         stage = obs["drive_stage"].value[pull] if "drive_stage" in obs else x

@@ -58,7 +58,7 @@ def spring_point(run: Run, k_drive: float, mobility: float, seed: int) -> Spring
     span = stickslip.last_pull(run)
     obs = run.observables
     t = obs["Fx"].time
-    pull = np.flatnonzero((t >= span.start - 1e-9) & (t <= span.end + 1e-9))
+    pull = np.flatnonzero(span.covers(t))
     spacing = float(run.parameters["model"]["slab"]["spacing"])
     x, v = obs["ball_position"].value[:, 0], obs["ball_velocity"].value[:, 0]
     friction = -math.copysign(1.0, span.vx) * obs["Fx"].value
