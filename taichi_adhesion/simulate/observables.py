@@ -75,7 +75,8 @@ def measure_members(sim, ref: Reference, phase: int, with_energy: bool = True,
     kinetic = sim.kinetic_energies()
     potential = sim.potential_energies() if with_energy else np.full(sim.members, np.nan)
     bond = sim.bond_energies()
-    stage = sim.stages() if sim.spring else position[:, 0]
+    if drive:
+        stage = sim.stages() if sim.spring else position[:, 0]
     out = []
     for m in range(sim.members):
         rows = slice(m * per, (m + 1) * per)

@@ -55,11 +55,11 @@ from ..presets import DEFAULT, preset
 from ..scene import BUILTIN, Scene, line_of, resolve, tomllib
 from ..simulate.equilibrium import SLAB_FTOL, cache_key
 
-SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every",
-              "contact_every", "k_drive", "ball_mass", "mobility")
 DRIVE_KEYS = ("k_drive", "ball_mass", "mobility")
 """The scene keys of the spring drive: k_drive (inf: rigid) turns every pull phase to a spring
 drive with the ball's mass and mobility (``Scene.with_drive``)."""
+SCENE_KEYS = ("load", "vx", "t_end", "ball_x", "ball_gap", "record_every", "snapshot_every",
+              "contact_every", *DRIVE_KEYS)
 KEYS = "GROUP.FIELD (e.g. bonds.K0) or scene.KEY"
 """What a study's setting keys are, as its errors say it."""
 STUDY_KEYS = ("scene", "preset", "out", "window", "slide_skip", "plot", "plot_by")
