@@ -500,8 +500,8 @@ def test_cli_search_on_two_processes_resumes(tmp_path):
     confirmation on the tiny slab; a second call runs nothing and keeps the table's rows."""
     path = tmp_path / "space.toml"
     path.write_text(TINY.format(t_end=13.0, jobs=2, threads=1))
-    cmd = [sys.executable, "-m", "taichi_adhesion.studies.calibrate", str(path), "--out", str(tmp_path / "out"),
-           "--table", str(tmp_path / "calibration.md")]
+    cmd = [sys.executable, "-m", "taichi_adhesion.cli", "calibrate", str(path),
+           "--out", str(tmp_path / "out"), "--table", str(tmp_path / "calibration.md")]
     env = {**os.environ, "TAICHI_ADHESION_CACHE": str(tmp_path / "cache")}
     first = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
     assert first.returncode == 0, first.stderr[-3000:]
@@ -514,8 +514,8 @@ def test_cli_search_on_two_processes_resumes(tmp_path):
     again = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
     assert again.returncode == 0 and "3 of 3 screening trials done" in again.stderr
     assert [p.stat().st_mtime_ns for p in runs] == stamps  # no run touched
-    bad = subprocess.run([sys.executable, "-m", "taichi_adhesion.studies.calibrate", str(tmp_path / "no.toml")],
-                         capture_output=True, text=True, timeout=120)
+    bad = subprocess.run([sys.executable, "-m", "taichi_adhesion.cli", "calibrate",
+                          str(tmp_path / "no.toml")], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "cannot read space file" in bad.stderr
 
 

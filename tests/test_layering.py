@@ -1,8 +1,8 @@
 """Imports run one way (docs/architecture.md): cli → studies → simulate → engine, with io below
 them all and analysis, plot beside them reading files only. Every import of every module of the
-package is walked with ``ast``, function-local ones included. A program's entry point (a
-``__main__.py``, or the body of an ``if __name__ == "__main__":`` guard) may also import the cli
-layer: ``python -m taichi_adhesion.studies.study`` runs the CLI's study command."""
+package is walked with ``ast``, function-local ones and those of an ``if __name__ ==
+"__main__":`` guard included, with no exceptions. The package's programs are the cli's
+(``taichi-adhesion``, ``python -m taichi_adhesion.cli``): no module below it is one."""
 from __future__ import annotations
 
 import ast
@@ -29,6 +29,11 @@ MAY_IMPORT = {
     "studies": {"core", "io", "analysis", "plot", "engine", "simulate", "studies"},
     "cli": {"core", "io", "analysis", "plot", "engine", "simulate", "studies", "cli"},
 }
+
+STRAY_PROGRAMS = {"simulate.killstorm": "a storm's run is the CLI under its kill hook, started as "
+                                        "`python -m` of the module itself"}
+"""The programs below the cli still to move into it, each with its reason: each may import the
+cli and no other layer above its own. None under studies/: its programs are the subcommands."""
 
 
 def layer(module: str) -> str:
@@ -69,21 +74,14 @@ def _is_main_guard(node: ast.AST) -> bool:
             and test.comparators[0].value == "__main__")
 
 
-def imports(module: str, path: Path, program: bool = False) -> set[str]:
-    """The package's modules that ``module`` imports anywhere in its body (dotted, without the
-    package name); ``from X import name`` counts X.name when that is a module. ``program``:
-    those of its entry point instead (a ``__main__`` module's, or its top-level
-    ``if __name__ == "__main__":`` guard's)."""
+def imports(module: str, path: Path) -> set[str]:
+    """The package's modules that ``module`` imports anywhere in its body, a ``__main__``
+    guard's included (dotted, without the package name); ``from X import name`` counts X.name
+    when that is a module."""
     is_package = path.stem == "__init__"
     tree = ast.parse(path.read_text(), str(path))
-    guards = [node for node in tree.body if _is_main_guard(node)]
-    if module.endswith("__main__"):
-        roots = [tree] if program else []
-    else:
-        roots = guards if program else [tree]
-    guarded = {id(n) for g in guards for n in ast.walk(g)} if not program else set()
     found: set[str] = set()
-    for node in (n for root in roots for n in ast.walk(root) if id(n) not in guarded):
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names if a.name.split(".")[0] == PACKAGE]
             found.update(n[len(PACKAGE) + 1:] for n in names)
@@ -115,12 +113,18 @@ def test_every_module_is_in_a_layer():
 @pytest.mark.parametrize("module", sorted(ALL))
 def test_no_module_imports_one_above_it(module):
     own = layer(module.removesuffix(".__main__"))
-    bad = sorted(m for m in imports(module, ALL[module])
-                 if m != "" and layer(m) not in MAY_IMPORT[own])
+    allowed = MAY_IMPORT[own] | ({"cli"} if module in STRAY_PROGRAMS else set())
+    bad = sorted(m for m in imports(module, ALL[module]) if m != "" and layer(m) not in allowed)
     assert not bad, f"{module} ({own}) imports {', '.join(f'{m} ({layer(m)})' for m in bad)}"
-    bad = sorted(m for m in imports(module, ALL[module], program=True)
-                 if m != "" and layer(m) not in MAY_IMPORT[own] | {"cli"})
-    assert not bad, f"{module}'s entry point imports {', '.join(f'{m} ({layer(m)})' for m in bad)}"
+
+
+def test_only_the_cli_is_a_program():
+    """No ``__main__.py`` and no ``if __name__ == "__main__":`` guard below the cli: a study's
+    program is its subcommand (``taichi-adhesion study|calibrate|bench``)."""
+    programs = sorted(module for module, path in ALL.items()
+                      if module.endswith("__main__")
+                      or any(_is_main_guard(n) for n in ast.parse(path.read_text()).body))
+    assert programs == sorted(["cli.__main__", *STRAY_PROGRAMS]), programs
 
 
 def test_no_argparse_below_the_cli():
@@ -142,18 +146,16 @@ def test_the_walk_sees_function_local_and_relative_imports(tmp_path):
     assert imports("io.probe", path) == {"simulate.driver", "runtime"}
 
 
-def test_the_walk_sets_a_main_guard_apart(tmp_path):
-    """A ``__main__`` guard's imports are the program's, not the module's; a ``__main__``
-    module's are all the program's."""
+def test_the_walk_counts_a_main_guard_and_a_main_module(tmp_path):
+    """A ``__main__`` guard's imports are the module's own; so are a ``__main__.py``'s."""
     path = tmp_path / "probe.py"
     path.write_text("from .driver import run\n\nif __name__ == '__main__':\n"
                     "    from ..cli.commands import main\n")
-    assert imports("simulate.probe", path) == {"simulate.driver"}
-    assert imports("simulate.probe", path, program=True) == {"cli.commands"}
+    assert imports("simulate.probe", path) == {"simulate.driver", "cli.commands"}
+    assert _is_main_guard(ast.parse(path.read_text()).body[1])
     main = tmp_path / "__main__.py"
     main.write_text("from ...cli.studies import main\n")
-    assert imports("studies.calibrate.__main__", main) == set()
-    assert imports("studies.calibrate.__main__", main, program=True) == {"cli.studies"}
+    assert imports("studies.calibrate.__main__", main) == {"cli.studies"}
 
 
 def _readme_rows() -> list[str]:

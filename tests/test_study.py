@@ -19,7 +19,7 @@ from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.cli.studies import cmd_study, register_study
 from cases import STUDY_SCENE as SCENE
 
-from taichi_adhesion.cli.studies import main as cli_main
+from taichi_adhesion.cli.commands import main as cli_main
 from taichi_adhesion.studies.study import (COLUMNS, FRICTION_COLUMNS, TEXT_COLUMNS, load_study,
                                            run_study, summary_rows)
 
@@ -31,8 +31,8 @@ slab.rows = 8
 
 
 def main(argv):
-    """``python -m taichi_adhesion.studies.study ARGV`` in this process."""
-    return cli_main("study", argv)
+    """``taichi-adhesion study ARGV`` in this process."""
+    return cli_main(["study", *argv])
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -152,7 +152,7 @@ def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
     """dt = 0.5 is far above the stability limit: that point blows up, the other completes."""
     path = study_file(tmp_path, '[[points]]\nnumerics.dt = 0.02\n\n[[points]]\nnumerics.dt = 0.5\n')
     code = ("import sys; sys.modules['distributed'] = None; "
-            "from taichi_adhesion.cli.studies import main; sys.exit(main('study', sys.argv[1:]))")
+            "from taichi_adhesion.cli.commands import main; sys.exit(main(['study', *sys.argv[1:]]))")
     res = subprocess.run([sys.executable, "-c", code, str(path), "--threads", "1"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 3, res.stderr

@@ -3,17 +3,17 @@
 Each ``register_*(subparsers)`` adds its subcommand with its handler (``set_defaults(handler=...)``,
 run by ``args.dispatch``); the handler reads the flags and calls the study's plain functions
 (``studies.study``, ``studies.calibrate``, ``studies.bench``), turning their ``ValueError`` into a
-``UsageError`` (exit 2). ``main(name, argv)`` runs one of them as a program of its own
-(``python -m taichi_adhesion.studies.study``, ``.studies.calibrate``, ``.studies.bench``).
+``UsageError`` (exit 2). These subcommands are the studies' only programs: nothing under
+``studies/`` runs as ``python -m``.
 """
 from __future__ import annotations
 
 import argparse
 import shlex
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
-from .args import UsageError, count, grouped, output_dir, setting, standalone
+from .args import UsageError, count, grouped, output_dir, setting
 
 
 # ----------------------------------------------------------------------------- study
@@ -133,7 +133,6 @@ def register_bench(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--set", dest="overrides", type=setting, action="append", default=[],
                    metavar="GROUP.FIELD=VALUE",
                    help="change the base model for every setting (e.g. slab.columns=60)")
-    p.add_argument("--worker", help=argparse.SUPPRESS)
     p.set_defaults(handler=cmd_bench)
     return p
 
@@ -153,11 +152,7 @@ def _bench_command(args: argparse.Namespace) -> str:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from ..studies import bench
-    from ..studies.worker import answer
 
-    if args.worker:  # a setting's fresh process (studies.bench.launch)
-        answer(bench.worker, args.worker)
-        return 0
     try:
         base = grouped(args.overrides)
     except ValueError as e:
@@ -167,14 +162,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-# ----------------------------------------------------------------------------- as programs
+# ----------------------------------------------------------------------------- the table
 
 REGISTER = {"study": register_study, "calibrate": register_calibrate, "bench": register_bench}
 """The studies' subcommands, in the order of ``taichi-adhesion --help``."""
-
-
-def main(name: str, argv: Sequence[str] | None = None) -> int:
-    """The subcommand ``name`` as a program of its own (``python -m
-    taichi_adhesion.studies.NAME``): the parsing, messages and exit codes of ``taichi-adhesion
-    NAME``."""
-    return standalone(REGISTER[name], name, argv)

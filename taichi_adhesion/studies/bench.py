@@ -179,6 +179,12 @@ def relative(difference: float, scale: float) -> float:
     return float(difference / scale) if scale else float("inf")
 
 
+WORKER = (sys.executable, "-c", "import sys; from taichi_adhesion.studies.bench import worker; "
+          "from taichi_adhesion.studies.worker import answer; answer(worker, sys.argv[-1])")
+"""The command that runs :func:`worker` in a fresh interpreter, given ``--worker JSON``
+(``studies.worker.launch``): the function by its import, not a program of this module's."""
+
+
 def force_error(forces: np.ndarray, ref: np.ndarray) -> float:
     rms = np.sqrt(np.mean(np.sum(ref ** 2, axis=2)))
     return float(np.linalg.norm(forces - ref, axis=2).max() / rms)
@@ -193,7 +199,7 @@ def launch(setting: Setting, out_dir: Path, base: dict, t_end: float,
             "forces": str(out_dir / f"{key}_forces.npy"), "snapshots": str(snapshots or out)}
     env = dict(os.environ, TAICHI_ADHESION_LOG="error")
     try:
-        result = launch_worker([sys.executable, "-m", "taichi_adhesion.studies.bench"], [spec], env)
+        result = launch_worker(WORKER, [spec], env)
     except WorkerFailed as e:
         return {"status": "failed", "error": str(e), "out": spec["out"], "forces": spec["forces"]}
     return {**result, "out": spec["out"], "forces": spec["forces"]}
@@ -353,7 +359,3 @@ def run_bench(out_dir: Path, settings=SETTINGS, base: dict | None = None, t_end:
         plot(results, plot_path)
     return text
 
-
-if __name__ == "__main__":  # python -m taichi_adhesion.studies.bench: taichi-adhesion bench
-    from ..cli.studies import main
-    sys.exit(main("bench"))

@@ -555,7 +555,3 @@ def _axis(values: list[Any]) -> tuple[np.ndarray, list[str]]:
     labels = sorted({_text(v) for v in values})
     return np.array([labels.index(_text(v)) for v in values], dtype=float), labels
 
-
-if __name__ == "__main__":  # python -m taichi_adhesion.studies.study: taichi-adhesion study
-    from ..cli.studies import main
-    sys.exit(main("study"))

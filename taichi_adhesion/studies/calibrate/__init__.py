@@ -3,7 +3,6 @@ parameters for the best total margin of the paper's claims (``validation.total_m
 
     taichi-adhesion calibrate SPACE.toml [--out DIR] [--table docs/calibration.md] [--trials N]
         [--confirm K] [--table-only] [--quiet]
-    python -m taichi_adhesion.studies.calibrate SPACE.toml ...      # the same
 
 Every trial is one point of the space: the base preset with the file's ``[set]`` and the
 trial's values, run on the cheap screening protocol (the paper scene cut at ``t_end``, a subset
