@@ -1,6 +1,5 @@
-"""scripts/compare_runs.py: per-load differences between two run directories, and every run
+"""scripts/compare_runs.py (analysis/run_diff.py): per-load differences between two run directories, and every run
 file's data compared dataset by dataset (bitwise, or the largest difference and where)."""
-import importlib.util
 import os
 import re
 import shutil
@@ -13,6 +12,7 @@ import numpy as np
 import pytest
 
 from cases import small_params
+from taichi_adhesion.analysis.run_diff import compare_files
 from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
 
@@ -44,6 +44,7 @@ import sys
 sys.path.insert(0, {str(Path(__file__).parent)!r})
 from pathlib import Path
 from cases import small_params
+from taichi_adhesion.analysis.run_diff import compare_files
 from taichi_adhesion import runtime
 from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.scene import paper
@@ -204,14 +205,6 @@ def test_differences_without_a_size_are_named(tmp_path):
     assert "/same" not in res.stdout
 
 
-def _script():
-    spec = importlib.util.spec_from_file_location("compare_runs", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # for its dataclasses
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_large_datasets_are_read_in_blocks_alike(tmp_path):
     def build(f, k):
         x = np.arange(10 * 3 * 2, dtype=np.float64).reshape(10, 3, 2) + 1.0
@@ -222,10 +215,9 @@ def test_large_datasets_are_read_in_blocks_alike(tmp_path):
         f.create_dataset("p", data=x, chunks=(2, 3, 2))
         f["s"] = np.arange(4) + k
     one, two = _pair(tmp_path, "big.h5", build)
-    m = _script()
-    whole = m.compare_files(one / "big.h5", two / "big.h5")
+    whole = compare_files(one / "big.h5", two / "big.h5")
     for block in (1, 6, 7, 13, 30):
-        blocked = m.compare_files(one / "big.h5", two / "big.h5", block=block)
+        blocked = compare_files(one / "big.h5", two / "big.h5", block=block)
         assert blocked.differences == whole.differences, block
     p = whole.differences[0]
     assert (p.where, p.abs, p.abs_at, p.rel, p.rel_at) == ("/p", 20.0, "/p[8, 0, 1]", 1.0, "/p[2, 1, 0]")
