@@ -92,24 +92,23 @@ def _same_protocol(points) -> None:
 
 
 def test_friction_figures_reads_the_contact_growth_and_the_checks():
-    """scripts/friction_figures.py: a contact length that steps from 20 to 43 at a known
-    sliding distance is found there (and a steady one is not); the checks' verdict is the
-    difference in combined standard errors."""
+    """analysis/friction_speeds.py (scripts/friction_figures.py): a contact length that steps
+    from 20 to 43 at a known sliding distance is found there (and a steady one is not); the
+    checks' verdict is the difference in combined standard errors."""
     from types import SimpleNamespace
 
-    from cases import script
+    from taichi_adhesion.analysis import friction_speeds as ff
 
-    ff = script("friction_figures")
     t = np.arange(0.0, 100.0, 0.5)
     v, pull_start = 0.5, 12.0
     length = np.where(t < pull_start + 30.0 / v, 20.0, 43.0)  # grows after 30 spacings
     series = lambda value: SimpleNamespace(time=t, value=value)  # noqa: E731
     run = SimpleNamespace(observables={"contact_length": series(length), "Fx": series(-0.25 * length)})
-    d = ff._drift(run, v, pull_start, pull_start + 10.0, 100.0)
+    d = ff.drift(run, v, pull_start, pull_start + 10.0, 100.0)
     assert d["growth"] == pytest.approx(30.0, abs=v * 0.5)  # a record's sliding
     assert (d["A_first"], d["A_last"], d["F_last"]) == (20.0, 43.0, 0.25 * 43.0)
     steady = SimpleNamespace(observables={"contact_length": series(np.full_like(t, 51.0)), "Fx": series(-t)})
-    assert np.isnan(ff._drift(steady, v, pull_start, 20.0, 100.0)["growth"])
+    assert np.isnan(ff.drift(steady, v, pull_start, 20.0, 100.0)["growth"])
     row = lambda kind, f, se: {"kind": kind, "scene.vx": 1.0, "scene.load": 25.0, "friction": f,  # noqa: E731
                                "friction_sem": se, "A_span": 50.0, "tau_span": f / 50.0}
     table = ff.checks([row("sweep", 11.30, 0.03), row("dt/2", 11.33, 0.04), row("wide", 11.46, 0.03)])
