@@ -286,3 +286,13 @@ def front_speed(times: np.ndarray, radii: np.ndarray, signals: np.ndarray) -> fl
     Slopes, not r/t, so that the source's width and the 2D wave's lagging peak cancel."""
     arrivals = [arrival_time(times, signals[:, q]) for q in range(len(radii))]
     return float(np.polyfit(arrivals, radii, 1)[0])
+
+
+WAVELENGTHS = (math.inf, 100.0, 30.0, 10.0)
+"""The plane waves' wavelengths of docs/mechanics.md's dispersion table."""
+
+
+def wave_speeds(params: ModelParams, spacing: float, wavelength: float) -> tuple[float, float]:
+    """``phase_speeds`` of plane waves of ``wavelength`` (inf: the long-wave limit, q = 1e-5)."""
+    return phase_speeds(params, spacing,
+                        1e-5 if math.isinf(wavelength) else 2 * math.pi / wavelength)
