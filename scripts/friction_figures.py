@@ -26,9 +26,9 @@ from typing import Any
 
 from taichi_adhesion.analysis import contact_map as cm
 from taichi_adhesion.analysis import mechanics
-from taichi_adhesion.analysis.friction_speeds import (GROWTH, beside, checks, classify, fmt,
-                                                     measured)
+from taichi_adhesion.analysis.friction_speeds import GROWTH, beside, checks, classify, fmt
 from taichi_adhesion.plot.friction_speeds import fig7, fig8
+from taichi_adhesion.studies.friction_speeds import measured
 from taichi_adhesion.studies.study import Study, load_study
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     (out / "figures").mkdir(parents=True, exist_ok=True)
     sweep = [r for r in rows if r["kind"] == "sweep"]
     fig7(sweep, out / "figures" / "fig7.png")
-    fig8(study, sweep, out / "figures" / "fig8.png")
+    fig8(study.out, sweep, out / "figures" / "fig8.png")
     print(document(study, rows, shear_speed, out / "friction_speeds.md", others))
     return 0
 

@@ -5,6 +5,7 @@ the width and the checks study's other radius and width against the sweep."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -12,7 +13,6 @@ import numpy as np
 from taichi_adhesion.analysis import contact_map as cm
 from taichi_adhesion.analysis.runs import phases
 from taichi_adhesion.io.h5md import open_run
-from taichi_adhesion.studies.study import Study, summary_rows
 
 GROWTH = 1.5
 """A contact length that rises to this many times its lowest value in the pull has grown from
@@ -30,13 +30,15 @@ def classify(row: dict[str, Any]) -> str:
     return "sweep"
 
 
-def measure(study: Study, row: dict[str, Any], shear_speed: float) -> dict[str, Any]:
-    """The contact map's numbers of one point: the contact length over the analysed span, the
+def measure(path: Path, row: dict[str, Any], slide_skip: float,
+            shear_speed: float) -> dict[str, Any]:
+    """The contact map's numbers of one point (its run file ``path``, its summary ``row``): the
+    contact length over the analysed span from ``slide_skip`` spacings of sliding on, the
     attached zone's edges, and what travels through the attached and velocity maps."""
-    run = open_run(study.out / row["file"])
+    run = open_run(path)
     pull = [p for p in phases(run) if p.ball == "pull"][-1]
     v = float(row["scene.vx"])
-    skip = study.slide_skip / v
+    skip = slide_skip / v
     m = cm.contact_map(run, skip=skip)
     length = run.observables["contact_length"]
     start = m.t[0]
@@ -79,19 +81,6 @@ def drift(run, v: float, pull_start: float, start: float, end: float) -> dict[st
 def contact_changed(r: dict[str, Any]) -> bool:
     """The contact length changed by more than a tenth over the analysed span."""
     return abs(r["A_last"] - r["A_first"]) > 0.1 * r["A_first"]
-
-
-def measured(study: Study, shear_speed: float) -> list[dict[str, Any]]:
-    """The summary rows of a complete study with the contact map's numbers (ValueError naming
-    the first point that is not complete)."""
-    rows = summary_rows(study)
-    missing = [r["file"] for r in rows if r["status"] != "complete"]
-    if missing:
-        raise ValueError(f"{len(missing)} points of {study.source} are not complete "
-                         f"(first: {missing[0]}): run `taichi-adhesion study {study.source}` first")
-    for r in rows:
-        r.update(measure(study, r, shear_speed))
-    return rows
 
 
 def fmt(x: Any, digits: int = 3) -> str:

@@ -13,7 +13,6 @@ from matplotlib.figure import Figure
 from taichi_adhesion.analysis import contact_map as cm
 from taichi_adhesion.analysis.friction_speeds import contact_changed
 from taichi_adhesion.io.h5md import open_run
-from taichi_adhesion.studies.study import Study
 
 REGIME_COLOURS = {"steady": "tab:blue", "periodic": "tab:orange", "irregular": "tab:red",
                   "": "lightgrey"}
@@ -72,16 +71,17 @@ def fig7(rows: list[dict[str, Any]], path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
-def fig8(study: Study, rows: list[dict[str, Any]], path: Path) -> None:
+def fig8(runs: Path, rows: list[dict[str, Any]], path: Path) -> None:
     """The attached map and the top row's velocity map: P = 25 at MAP_SPEEDS over MAP_DISTANCE
-    spacings from the analysed span's start, and P = −5 at GROWTH_SPEED over the whole pull."""
+    spacings from the analysed span's start, and P = −5 at GROWTH_SPEED over the whole pull
+    (its run file read from the directory ``runs``)."""
     def nearest(load: float, v: float) -> dict[str, Any]:
         return min((r for r in rows if r["scene.load"] == load),
                    key=lambda r: abs(r["scene.vx"] - v))
 
     panels = [(nearest(25.0, v), None, MAP_DISTANCE) for v in MAP_SPEEDS]
     grow = nearest(-5.0, GROWTH_SPEED)
-    panels.append((grow, cm.contact_map(open_run(study.out / grow["file"])), math.inf))
+    panels.append((grow, cm.contact_map(open_run(runs / grow["file"])), math.inf))
     fig = Figure(figsize=(11, 10.5), layout="constrained")
     axes = fig.subplots(len(panels), 2)
     for (ax_att, ax_vx), (r, m, distance) in zip(axes, panels):
