@@ -122,7 +122,7 @@ def render(results: dict, equivalents: list[dict]) -> str:
         rows.append(f"| `{module}` | {r['commit']} | {r['date']} | {run} | {killed} | "
                     f"{c['survived'] - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
         lists.append(f"\n### `{module}` (commit {r['commit']}; tests: "
-                     f"{', '.join(r['tests'])})\n")
+                     f"{' '.join(r['tests'])})\n")
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
                      if (module, s["old"], s["new"]) in why else "**survives**")
