@@ -70,7 +70,9 @@ a sensitivity table.
 Resumable: the optuna study lives in ``<out>/optuna.journal`` (or ``[search] journal``, a path
 that can be committed so that a fresh clone resumes the search); each point's runs in
 ``<out>/<screen|confirm>/<id>/`` (id: a hash of the point's model parameters, scene and
-precision), complete runs reused and interrupted ones resumed from their checkpoints. A search
+precision), complete runs reused and interrupted ones resumed from their checkpoints; each
+confirmation's results are recorded in the journal too (``records``), so that ``--table-only``
+rewrites the table from the journal alone, without the run files. A search
 killed and started again with the same file and out directory continues: finished trials are
 not redone, a trial that was running is asked again with the same values (its finished runs
 reused). Another space in the same out directory is refused, and so is the same file once
@@ -78,8 +80,10 @@ the base's values changed under it (a preset edited since the search began: the 
 values; pinning the old ones in [set] resumes it).
 
 The parts: ``space`` (the space file), ``execution`` (points and their runs), ``optuna_search``
-(the study, screening, confirmation), ``table`` (the markdown report), ``command`` (the whole
-search as one call, ``calibrate``; its parser is ``cli.studies``).
+(the study, screening, confirmation), ``records`` (the confirmations' results in the
+journal), ``table`` (the markdown report), ``command`` (the whole search as one call,
+``calibrate``; its parser is ``cli.studies``), ``carried`` (what carries the contact at each
+screened point, docs/carried.md).
 """
 from .command import calibrate, confirmed_rows
 from .execution import (FIELD_EVERY, FIELD_SCENES, PENALTY, SLAB_FTOL, Point, Runner,

@@ -35,10 +35,10 @@ def calibrate(space_path: str | Path, out: str | Path | None = None, table: str 
         if len(confirmed) < kept:
             raise ValueError(
                 f"{space.table} lists {kept} confirmed points and only {len(confirmed)} have "
-                f"complete runs under {space.out} (the confirmations' results live in their run "
-                f"files, not in the journal): rewriting it would drop the others; run the "
-                f"confirmations (the same command without --table-only) or write the table "
-                f"elsewhere (--table OTHER.md)")
+                f"complete runs under {space.out} or results in the journal (a journal from "
+                f"before the confirmations were recorded in it has none): rewriting it would "
+                f"drop the others; run the confirmations (the same command without "
+                f"--table-only) or write the table elsewhere (--table OTHER.md)")
         return write_table(space, study, confirmed, command)
     search(space, command=command, progress=progress)
     return space.table

@@ -44,6 +44,7 @@ class Point:
     claims: list[validation.Claim] = field(default_factory=list)
     run_s: float = 0.0  # the wall time of its runs, added up (runs reused: 0)
     cpu_s: float = 0.0  # their CPU time
+    notes: str = ""  # a confirmed point's thresholds and held-out score (table.point_notes)
 
     @property
     def total(self) -> float:

@@ -14,7 +14,8 @@ from typing import Any, Callable
 from ...analysis import validation
 from .execution import Point, Runner, make_point, point_runs, run_reusable
 from .space import LISTED, Space
-from .table import describe_values, write_table
+from . import records
+from .table import describe_values, point_notes, write_table
 
 def optuna_study(space: Space):
     """The optuna study in the out directory (created, or loaded and checked)."""
@@ -203,7 +204,9 @@ def chosen_values(space: Space, study) -> list[tuple[int, dict[str, Any]]]:
 
 def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -> list[Point]:
     """The chosen points (``chosen_values``) on the confirmation protocol (runs reused when
-    complete); ``run`` False: only those whose runs are all complete, nothing run."""
+    complete), each one's results recorded in the journal (``records``); ``run`` False: nothing
+    run, those whose runs are all complete scored from them (with the recorded times), the
+    others given their journal records, the rest left out."""
     chosen = chosen_values(space, study)
     points = [make_point(space, {k: v for k, v in values.items() if k != "why"}, space.confirm)
               for _, values in chosen]
@@ -214,10 +217,19 @@ def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -
             except ValueError:
                 return False
 
-        kept = [k for k, p in enumerate(points) if p.ok and complete(p)]
+        kept = []
+        for k, p in enumerate(points):
+            record = records.recorded(study, p)
+            if p.ok and complete(p):
+                p.claims = validation.evaluate_directory(p.directory, p.protocol.loads)
+                p.notes = point_notes(space, p)
+                p.run_s, p.cpu_s = (record["run_s"], record["cpu_s"]) if record else (0.0, 0.0)
+            elif record is not None:
+                records.recall(record, p)
+            else:
+                continue
+            kept.append(k)
         chosen, points = [chosen[k] for k in kept], [points[k] for k in kept]
-        for p in points:
-            p.claims = validation.evaluate_directory(p.directory, p.protocol.loads)
     elif points:
         log(f"confirming {len(points)} points on {space.confirm.describe()}")
         runner = Runner(space.confirm)
@@ -228,6 +240,9 @@ def confirm(space: Space, study, log: Callable[[str], None], run: bool = True) -
             raise
         finally:
             runner.close()
+        for p in points:
+            p.notes = point_notes(space, p) if p.ok else ""
+            records.remember(study, p)
     for (number, values), p in zip(chosen, points):
         p.values = {**p.values, "trial": number, "why": values["why"]}
         if run:

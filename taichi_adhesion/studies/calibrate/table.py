@@ -87,8 +87,7 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
                                             f"{p.total:+.2f}", *(_margin(margins.get(k)) for k in keys),
                                             _cell(p.status, STATUS_CHARS), f"{p.run_s:.0f}",
                                             f"{p.cpu_s:.0f}")) + " |")
-        lines += [""] + [f"- trial {p.values['trial']}: {_cell(validation.thresholds(validation.paper_runs(p.directory, p.protocol.loads)))}"
-                         f"; {held_out(space, p)}" for p in confirmed if p.ok] + [""]
+        lines += [""] + [f"- trial {p.values['trial']}: {p.notes}" for p in confirmed if p.ok] + [""]
         lines += pass_counts("the confirmed points", [{c.key: c.margin for c in p.claims}
                                                       for p in confirmed if p.ok], space.joint)
         if space.reference:
@@ -114,6 +113,13 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
     space.table.parent.mkdir(parents=True, exist_ok=True)
     space.table.write_text("\n".join(lines))
     return space.table
+
+
+def point_notes(space: Space, point: Point) -> str:
+    """A confirmed point's line under the table, from its run files: the thresholds its runs
+    measure, then its score on the held-out loads (``held_out``)."""
+    runs = validation.paper_runs(point.directory, point.protocol.loads)
+    return f"{_cell(validation.thresholds(runs))}; {held_out(space, point)}"
 
 
 def held_out(space: Space, point: Point) -> str:
