@@ -71,6 +71,7 @@ def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
         raise SystemExit(f"taichi_adhesion imports from {found!r}, not from the tree {tree}")
     for pyc in (tree / module).parent.glob(f"__pycache__/{Path(module).stem}.*.pyc"):
         pyc.unlink()  # no stale bytecode: each mutant is compiled from its source
+    commit = git(tree, "rev-parse", "--short", "HEAD")
     work.mkdir(parents=True, exist_ok=True)
     name = module.replace("/", "_")
     config, db = work / f"{name}.toml", work / f"{name}.sqlite"
@@ -102,7 +103,7 @@ def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
         pending = wdb.num_work_items - wdb.num_results
     if pending:
         raise SystemExit(f"{pending} mutants of {module} were not run")
-    return {"commit": git(tree, "rev-parse", "--short", "HEAD"),
+    return {"commit": commit,
             "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "machine": f"{platform.machine()}, {os.cpu_count()} cores",
             "tests": settings["modules"][module], "counts": counts,

@@ -1,0 +1,103 @@
+"""analysis/runs.py beyond tests/test_figures.py: phase spans and their edges, the pull speed of
+scenes that do not pull or pull backwards, records matched to snapshots, and the refusals.
+Scenes are plain parameter dictionaries; snapshots come from test_figures' synthetic run."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from test_figures import synthetic_run
+
+from taichi_adhesion.analysis import runs
+
+
+def scene(*phases: dict, load: float = 25.0) -> SimpleNamespace:
+    """A stand-in run whose parameters hold the phases as a run file stores them."""
+    return SimpleNamespace(parameters={"scene": {"load": load, "phases": {
+        f"{i:02d}": p for i, p in enumerate(phases)}}, "model": {"ball": {"R": 7.5}}})
+
+
+def test_phase_spans_follow_one_another_in_their_numbers_order():
+    """Keys "10" and "9": numeric order (9 before 10), not text order; each span starts where
+    the last ended; a phase without a ball mode reads "?" and without vx 0."""
+    raw = {str(i): {"name": f"p{i}", "duration": 1.0 + i, "ball": "pull", "vx": -0.5 * i}
+           for i in (10, 9, 0)}
+    raw["0"] = {"name": "p0", "duration": 2.0}
+    spans = runs.phases(SimpleNamespace(parameters={"scene": {"phases": raw}}))
+    assert [p.name for p in spans] == ["p0", "p9", "p10"]
+    assert [(p.start, p.end) for p in spans] == [(0.0, 2.0), (2.0, 12.0), (12.0, 23.0)]
+    assert (spans[0].ball, spans[0].vx) == ("?", 0.0) and spans[2].vx == -5.0
+    as_list = runs.phases(SimpleNamespace(parameters={"scene": {"phases": [raw["0"]]}}))
+    assert as_list == spans[:1]
+    assert runs.phases(SimpleNamespace(parameters={})) == []
+
+
+def test_a_span_covers_its_records_from_the_skip_to_its_end():
+    span = runs.PhaseSpan("pull", "pull", 2.0, 5.0, 1.0)
+    t = np.array([1.9, 2.0, 3.0, 3.5, 5.0, 5.1])
+    np.testing.assert_array_equal(span.covers(t), [0, 1, 1, 1, 1, 0])
+    np.testing.assert_array_equal(span.covers(t, skip=1.5), [0, 0, 0, 1, 1, 0])
+
+
+def test_the_phase_at_a_time_and_after_the_last():
+    run = scene({"name": "load", "duration": 2.0}, {"name": "pull", "duration": 3.0})
+    assert runs.phase_at(run, 0.0).name == "load" and runs.phase_at(run, 1.999).name == "load"
+    assert runs.phase_at(run, 2.0).name == "pull"  # a phase runs from its start
+    assert runs.phase_at(run, 9.0).name == "pull"  # after the end: the last one
+    assert runs.phase_at(scene(), 1.0) is None
+
+
+def test_the_pull_speed_is_that_of_the_first_phase_pulling():
+    run = scene({"name": "push", "duration": 1.0, "ball": "force", "vx": 9.0},
+                {"name": "rest", "duration": 1.0, "ball": "pull", "vx": 0.0},
+                {"name": "back", "duration": 1.0, "ball": "pull", "vx": -0.25},
+                {"name": "pull", "duration": 1.0, "ball": "pull", "vx": 2.0}, load=-40.0)
+    assert runs.pull_speed(run) == 0.25  # |Vx|: pulling backwards is pulling
+    assert runs.pull_speed(scene({"name": "load", "duration": 1.0})) == 1.0
+    assert runs.load_of(run) == -40.0 and runs.ball_radius(run) == 7.5
+
+
+@pytest.fixture
+def run(tmp_path):
+    return synthetic_run(tmp_path / "paper_P+25.h5", t_end=20.0, n_snapshots=21)
+
+
+def test_snapshots_of_a_phase_and_the_ball_at_each(run):
+    """Snapshots every 4th record at t = 0, 1, ..., 20; the load phase is (2, 12]."""
+    t = run.snapshots["position"].time
+    np.testing.assert_array_equal(t[runs.snapshots_in(run, "load")], np.arange(3.0, 13.0))
+    for k in (0, 7, 20):
+        np.testing.assert_array_equal(runs.ball_centre(run, k), run["ball_position"][4 * k])
+
+
+def test_a_snapshot_is_matched_to_the_record_of_its_step_or_the_nearest(run):
+    steps = run.observables["ball_position"].step
+    assert runs._record_index(run, int(steps[8])) == 8
+    assert runs._record_index(run, int(steps[-1]) + 50) == len(steps) - 1
+    assert runs._record_index(run, int(steps[8]) - 1) in (7, 8)
+
+
+def test_a_phase_without_snapshots_is_refused(tmp_path):
+    """Snapshots at t = 0, 10, 20: none after the relax phase's start (t = 0 is not in it)."""
+    sparse = synthetic_run(tmp_path / "sparse.h5", t_end=20.0, n_snapshots=3)
+    with pytest.raises(ValueError, match="no snapshot in phase 'relax'"):
+        runs.snapshots_in(sparse, "relax")
+    assert runs.last_snapshot_in(sparse, "load") == 1 and runs.last_snapshot_in(sparse, "pull") == 2
+
+
+def test_the_spacing_of_a_slab_not_built_from_its_parameters(run):
+    """Positions of another automaton count than the stored slab: the nearest-neighbour median
+    (here a square grid of spacing 0.5); automata too sparse to have neighbours: refused."""
+    grid = 0.5 * np.stack(np.meshgrid(np.arange(10), np.arange(10)), -1).reshape(-1, 2)
+    assert runs.lattice_spacing(run, grid) == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="too sparse"):
+        runs._nearest_neighbour_spacing(np.array([[0.0, 0.0], [1e4, 0.0], [0.0, 1e4]]))
+
+
+def test_the_field_frame_is_in_units_of_the_pull_speed(run):
+    frame = runs.field_frame(run, 6, radius=2.0)
+    v = run.snapshots["velocity"].value[6]
+    np.testing.assert_allclose(frame.velocity, v / runs.pull_speed(run))
+    np.testing.assert_allclose(frame.speed, np.linalg.norm(v, axis=1) / runs.pull_speed(run))
+    assert (frame.R, frame.load, frame.vx) == (6.0, 25.0, 1.0)
