@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import cases
 import numpy as np
 import pytest
 
@@ -135,12 +134,11 @@ def test_load_at_interpolates_a_power_law_exactly():
 def test_the_modulus_fit_recovers_a_scaled_layer_and_its_surface():
     """A model twice as stiff as the layer with its surface put 0.4 above the layer's is read
     as c = 2, δ0 = 0.4 with no residual; a model of another shape leaves one."""
-    script = cases.script("indentation")
     depths = np.linspace(0.05, 8.0, 800)
     fe = [layer.Contact(depth=d, load=d**1.5, half_width=0.0, extent=0.0, x=np.zeros(1),
                         forces=np.zeros(1)) for d in depths]
     d = np.array([0.5, 1.0, 2.0, 3.0, 4.0])
-    c, shift, rms = script.fit_modulus(fe, d, 2.0 * (d + 0.4) ** 1.5)
+    c, shift, rms = layer.fit_modulus(fe, d, 2.0 * (d + 0.4) ** 1.5)
     # the layer's curve is interpolated linearly on a 0.01 grid: ~1e-5 relative
     assert (c, shift) == pytest.approx((2.0, 0.4), rel=1e-3) and rms < 1e-4
-    assert script.fit_modulus(fe, d, 2.0 * d**2.5)[2] > 0.05
+    assert layer.fit_modulus(fe, d, 2.0 * d**2.5)[2] > 0.05

@@ -13,6 +13,8 @@ Lamé constants λ, μ, analysis/mechanics.py).
   non-negative least-squares problem ‖Lᵀp − L⁻¹g‖ (scipy.optimize.nnls).
 - ``half_width``: a = 2√⟨x²⟩ of a force profile, exact for Hertz's √(a² − x²) pressure; applied
   alike to the model's Eq. 6 forces and to the layer's nodal forces.
+- ``load_at``, ``fit_modulus``: a model's loads read against a layer's curve (at its
+  half-widths; as the layer's at a scaled modulus and a shifted surface).
 
 scikit-fem comes with the ``mechanics`` extra; only ``Layer`` needs it.
 """
@@ -149,3 +151,22 @@ def load_at(contacts: list[Contact], a) -> np.ndarray:
     order = np.argsort(aa)
     return np.exp(np.interp(np.log(np.asarray(a, dtype=float)), np.log(aa[order]),
                             np.log(PP[order]), left=np.nan, right=np.nan))
+
+
+def fit_modulus(fe: list[Contact], depth: np.ndarray, load: np.ndarray):
+    """The model's loads as the layer's at a scaled modulus and a shifted surface:
+    P(δ) = c·P_layer(δ + δ0), fitted by least squares on log P (scipy). The layer's loads scale
+    with E* (λ = μ), so c·E* is the contact modulus the model's depth response implies, and δ0
+    where its surface sits (> 0: above the top row's centres). Returns (c, δ0, RMS of the
+    relative residuals)."""
+    from scipy.optimize import least_squares
+
+    fd = np.array([c.depth for c in fe])
+    fP = np.array([c.load for c in fe])
+
+    def residual(v):
+        return np.log(v[0] * np.interp(depth + v[1], fd, fP)) - np.log(load)
+
+    fit = least_squares(residual, x0=(1.0, 0.0), bounds=((1e-3, -fd[0] - depth.min() + 1e-9),
+                                                         (1e3, fd[-1] - depth.max())))
+    return float(fit.x[0]), float(fit.x[1]), float(np.sqrt(np.mean(fit.fun**2)))

@@ -1,7 +1,9 @@
 """Quasi-static indentation of the model's slab without adhesion (issue 22 item 2): the ball
 held at a sequence of depths above the slab's middle, the slab minimised (FIRE, the engine's
 ``Simulation.minimise``) at each, and the load and contact half-width read from the Eq. 6
-forces. Compared with the continuum layer of analysis/layer.py by scripts/indentation.py.
+forces (``indent``). ``measure``: a slab's curves at each wall with its layer's
+(analysis/layer.py) and the moduli it is read against, for each slab of ``cases``; the page:
+studies/indentation_report.py, run by scripts/indentation.py.
 """
 from __future__ import annotations
 
@@ -10,7 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis import layer
+from ..analysis import mechanics as m
 from ..analysis.layer import half_width
+from ..lattice import triangular
 from ..params import Adhesion, ModelParams
 
 TERMS = ("repulsion", "attraction", "plate", "bonds", "ball_repulsion")
@@ -102,3 +107,65 @@ def indent(params: ModelParams, depths, ftol: float = 1e-4, max_steps: int = 200
                       f"{out['half_width'][-1]:.3g} ({out['steps'][-1]} FIRE steps)", flush=True)
     return Indentation(depth=depths, surface=surface, profiles=profiles,
                        **{k: np.asarray(v) for k, v in out.items()})
+
+
+DEPTHS = {"sliding, kinetic": (0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0),
+          "paper, calibrated": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0)}
+"""The ball's depths below the undeformed surface per slab: up to P ≈ 100 on `sliding` (the
+paper's largest load); the soft slab of `paper` to the same half-widths."""
+WALLS = (1.0, 0.1)
+"""Rrep of Eq. 6: the presets' soft wall, and a thin one (its force spread √(R·Rrep) ≈ 1.7)."""
+DEEP = {"columns": 300, "rows": 120}
+"""The deep slab of the Hertz check: h ≈ 103, 10–20 half-widths at its depths."""
+DEEP_DEPTHS = (0.25, 0.5, 1.0)
+"""The deep slab's depths (a ≤ 0.1 h)."""
+LAYER_REACH = 1.6
+"""The layer's curve runs to this many times the model's deepest depth, so that it spans the
+model's half-widths too (the model's run wider than the layer's at one depth: the wall's
+spread)."""
+FINE = 0.25
+"""The layer's mesh spacing at the contact: P(δ) moves ≤ 0.3 % and a ≤ 1 % from 0.5 to 0.25."""
+
+
+def slab_layer(p: ModelParams, x0: np.ndarray, constants: m.Elastic,
+               window: float) -> layer.Layer:
+    """The finite-element layer of the minimised slab ``x0``: thickness from the bottom row's
+    centres to the top row's, the slab's width, Lamé constants ``constants``."""
+    h = float(x0[:, 1].max() - x0[:, 1].min())
+    width = float(x0[:, 0].max() - x0[:, 0].min())
+    return layer.Layer(constants.lam, constants.mu, h=h, width=width, R=p.ball.R,
+                       window=window, fine=FINE)
+
+
+def measure(p: ModelParams, depths, walls, threads: int) -> dict:
+    """The model's curves (one per wall) and its layer's (Born constants at zero pressure), and
+    the constants the comparison reads the model's stiffness against."""
+    from .. import runtime
+    from ..simulate.equilibrium import relaxed_slab
+
+    runtime.init(threads=threads)
+    x0 = relaxed_slab(p)
+    model = {rrep: indent(without_adhesion(p, Rrep=rrep), depths) for rrep in walls}
+    s0 = m.equilibrium_spacing(p)
+    born = m.born(p, s0)
+    window = 1.6 * max(float(c.half_width.max()) for c in model.values())
+    slab = slab_layer(p, x0, born, window)
+    spacing = m.bulk_spacing(x0, triangular(p.slab).bond_pairs())
+    fe = slab.curve(np.linspace(0.05, LAYER_REACH * depths[-1], 60))
+    return {"model": model, "born": born, "fe": fe, "h": slab.h, "width": slab.width,
+            "window": window,
+            "moduli": {"Born, zero pressure": born.contact_modulus,
+                       "Born, the slab's spacing": m.born(p, spacing).contact_modulus,
+                       "no Eq. 2 attraction": m.born(p.replace(pair={"attraction": "off"}),
+                                                     s0).contact_modulus}}
+
+
+def cases(deep: bool) -> dict:
+    """What is indented: each distinct slab (its depths, both walls), and unless not ``deep``
+    the sliding slab made deep (the thin wall)."""
+    from ..presets import preset
+
+    out = {names: (p, DEPTHS[names], WALLS) for names, p in m.slabs().items()}
+    if deep:
+        out["sliding, deep"] = (preset("sliding").replace(slab=DEEP), DEEP_DEPTHS, WALLS[-1:])
+    return out
