@@ -1,7 +1,8 @@
 """Videos S1–S3 of the paper from one command: runs (or reuses) their dense runs, then renders.
 
     python scripts/make_videos.py                  # paper protocol: runs/ -> videos/
-    python scripts/make_videos.py --quick          # small slab, short phases: runs/quick -> videos/quick
+    python scripts/make_videos.py --quick          # small slab, short phases: runs/quick ->
+                                                   # videos/quick
 
 S1: P = 25; S2: P = -40 (strong negative load: the ball detaches); S3: P = -5 (weak negative
 load: the ball stays in contact) — all with the paper scene (relax, load, pull). V1, V2: P = 25
@@ -10,50 +11,18 @@ over 40 (issue 23; the study itself: examples/speed_sweep.toml). Each video is
 the three panels of Figures 3–5 through every snapshot of its own run file, which is the paper
 scene with a snapshot every few steps (about 150 frames; runs/paper_P+25_snap20.h5 and so on).
 A complete run file is never simulated again. Offscreen; H.264 MP4 (yuv420p) via imageio-ffmpeg.
+The runs: studies/paper_figures.py (video_jobs); the rendering: plot/video.py.
 """
 from __future__ import annotations
 
-import dataclasses
 import sys
 import time
 from pathlib import Path
 from typing import Sequence
 
-from taichi_adhesion.presets import DEFAULT
+from taichi_adhesion.studies.paper_figures import Job, ensure_runs, runs_dir, video_jobs, video_name
 
-from make_figures import (DENSE_FRAMES, Job, check_common, dense, ensure_runs, make_parser, protocol,
-                          run_file, runs_dir)
-
-VIDEOS = (("S1", 25.0), ("S2", -40.0), ("S3", -5.0))
-"""Supplementary Videos S1–S3: name and load P."""
-SPEED_VIDEOS = (("V1", 0.1, 10.0, DENSE_FRAMES), ("V2", 5.623, 40.0, 3 * DENSE_FRAMES))
-"""The speed study's videos (issue 23, docs/friction.md) at P = 25: name, Vx, the sliding
-distance (the slowest speed of examples/speed_sweep.toml over 10 spacings; the fastest over its
-40, with three times the snapshots, the pull being a third of that run) and the snapshots."""
-
-
-def video_jobs(runs: Path, quick: bool, frames: int = DENSE_FRAMES,
-               preset_name: str = DEFAULT) -> dict[str, Job]:
-    """The dense paper-scene run of each video, by video name: S1–S3 at Vx = 1, V1–V2 at the
-    speed study's slowest and fastest speeds (--quick: its short pull at that speed)."""
-    params, scenes = protocol(quick, preset_name)
-    scene = dense(scenes["paper"], params, frames)
-    jobs = {name: Job(run_file(runs, scene, load, True), params, scene.with_load(load),
-                      f"{name} P={load:g}") for name, load in VIDEOS}
-    for name, vx, distance, snapshots in SPEED_VIDEOS:
-        base = scenes["paper"].with_vx(vx)
-        if not quick:
-            base = base.truncated(sum(p.duration for p in base.phases if p.ball != "pull") + distance / vx)
-        fast = dense(dataclasses.replace(base, name=f"paper_vx{vx:g}"), params,
-                     snapshots * frames // DENSE_FRAMES)
-        jobs[name] = Job(run_file(runs, fast, 25.0, True), params, fast.with_load(25.0),
-                         f"{name} P=25 Vx={vx:g}")
-    return jobs
-
-
-def video_name(name: str, load: float) -> str:
-    """S1_P25.mp4, S2_P-40.mp4, S3_P-5.mp4, V1_P25.mp4, V2_P25.mp4."""
-    return f"{name}_P{load:g}.mp4"
+from make_figures import check_common, make_parser
 
 
 def _render(job: Job, out: Path, cmap: str, fps: float) -> str:
@@ -80,10 +49,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         wanted = {n.strip() for n in args.only.split(",") if n.strip()}
         unknown = wanted - set(jobs)
         if unknown:
-            ap.error(f"--only: no video(s) {', '.join(sorted(unknown))}; videos are {', '.join(jobs)}")
+            ap.error(f"--only: no video(s) {', '.join(sorted(unknown))}; "
+                     f"videos are {', '.join(jobs)}")
         names = [n for n in names if n in wanted]
     t0 = time.monotonic()
-    print(f"[videos] {'quick' if args.quick else 'full'} protocol: runs in {runs}, videos into {out}",
+    print(f"[videos] {'quick' if args.quick else 'full'} protocol: runs in {runs}, "
+          f"videos into {out}",
           flush=True)
     ensure_runs([jobs[n] for n in names], n_jobs=args.jobs, arch=args.arch,
                 precision=args.precision, threads=args.threads, tag="videos")
@@ -92,7 +63,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         import multiprocessing as mp
 
         with mp.get_context("spawn").Pool(min(args.jobs, len(targets))) as pool:
-            pending = [pool.apply_async(_render, (j, path, args.cmap, args.fps)) for j, path in targets]
+            pending = [pool.apply_async(_render, (j, path, args.cmap, args.fps))
+                       for j, path in targets]
             for p in pending:
                 print(f"[videos] {p.get()}", flush=True)
     else:

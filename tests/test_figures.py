@@ -2,7 +2,6 @@
 synthetic run files (no simulation), and the --quick pipeline end to end in a subprocess."""
 from __future__ import annotations
 
-import importlib
 import math
 import os
 import subprocess
@@ -20,6 +19,7 @@ from taichi_adhesion.lattice import triangular
 from taichi_adhesion.simulate.observables import OBSERVABLES
 from taichi_adhesion.params import ModelParams
 from taichi_adhesion.scene import paper
+from taichi_adhesion.studies import paper_figures
 
 ROOT = Path(__file__).resolve().parents[1]
 OMEGA = 0.05
@@ -221,7 +221,7 @@ def run_script(name: str, *args: str, env: dict[str, str], timeout: float = 400)
 
 
 @pytest.mark.slow
-def test_make_figures_quick(tmp_path_factory, monkeypatch):
+def test_make_figures_quick(tmp_path_factory):
     """The figures' 20 runs (whatever the videos' test, which shares `runs`, wrote before)."""
     runs, env = quick_dirs(tmp_path_factory)
     out = tmp_path_factory.mktemp("figures")
@@ -231,18 +231,16 @@ def test_make_figures_quick(tmp_path_factory, monkeypatch):
         png, pdf = out / f"fig{n}.png", out / f"fig{n}.pdf"
         assert png.stat().st_size > 50_000, png
         assert pdf.stat().st_size > 20_000, pdf
-    monkeypatch.syspath_prepend(str(ROOT / "scripts"))
-    figures_script = importlib.import_module("make_figures")
-    made = figures_script.runs_dir(runs, True)
-    wanted = {job.path for jobs in figures_script.figure_jobs(made, True).values() for job in jobs}
-    wanted |= {job.path for job in figures_script.validation_jobs(made, True)}
+    made = paper_figures.runs_dir(runs, True)
+    wanted = {job.path for jobs in paper_figures.figure_jobs(made, True).values() for job in jobs}
+    wanted |= {job.path for job in paper_figures.validation_jobs(made, True)}
     assert len(wanted) == 20  # 12 for the figures, 8 for validation:
     assert made / "paper_P-30.h5" in wanted and made / "paper_P-20.h5" in wanted  # levitation
     assert len([p for p in wanted if p.name.startswith("hold_P")]) == 5 and made / "still_P+0.h5" in wanted
     written = set(made.glob("*.h5"))
     assert wanted <= written and all(open_run(p).complete for p in wanted)
     # Nothing else but the videos' runs: under xdist their test may have run first into `runs`.
-    videos = {job.path for job in importlib.import_module("make_videos").video_jobs(made, True).values()}
+    videos = {job.path for job in paper_figures.video_jobs(made, True).values()}
     assert written - wanted <= videos, sorted(p.name for p in written - wanted - videos)
     assert "runs to simulate" in first.stdout
     # A second call re-simulates nothing.

@@ -26,12 +26,13 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from ..analysis import fields
-from ..analysis.runs import (FieldFrame, PhaseSpan, as_run, ball_centre, ball_radius, field_frame,
-                             lattice_spacing, load_of, phases, pull_speed)
-from ..io.h5md import Run
+from ..analysis.runs import (FieldFrame, PhaseSpan, as_run, ball_centre, ball_radius,
+                             fastest_snapshot_in, field_frame, last_snapshot_in, lattice_spacing,
+                             load_of, phases, pull_speed)
+from ..io.h5md import Run, open_run
 
 __all__ = ["FieldLimits", "Window", "FieldPanels", "field_window", "field_limits", "arrow_sites",
-           "figure2", "figure_fields", "figure6", "load_colour", "save", "number_label",
+           "figure2", "figure_fields", "figure6", "load_colour", "save", "draw", "number_label",
            "DEFAULT_CMAP"]
 
 DEFAULT_CMAP = "jet"
@@ -489,3 +490,27 @@ def save(fig: Figure, out_dir: str | os.PathLike, stem: str, formats: Sequence[s
         fig.savefig(path, dpi=dpi)
         paths.append(path)
     return paths
+
+
+def draw(name: str, paths: Sequence[str | os.PathLike], out: str | os.PathLike,
+         cmap: str = DEFAULT_CMAP) -> list[Path]:
+    """Draw figure ``name`` ('fig2' … 'fig6') from its run files and save it as PNG and PDF
+    (Figure 2 reads every path, the others the first); return the paths written."""
+    if name == "fig2":
+        fig = figure2(list(paths))
+    elif name == "fig3":
+        run = open_run(paths[0])
+        fig = figure_fields(run, last_snapshot_in(run, "pull"), cmap=cmap,
+                            title="Figure 3, sliding (paper scene)")
+    elif name in ("fig4", "fig5"):
+        run = open_run(paths[0])
+        lifting = name == "fig5"  # while the ball still holds bonded automata (lifting)
+        what = ("Figure 5, negative load, lifting (lift scene)" if lifting
+                else "Figure 4, indentation")
+        fig = figure_fields(run, fastest_snapshot_in(run, "load", in_contact=lifting),
+                            cmap=cmap, title=what)
+    elif name == "fig6":
+        fig = figure6(paths[0], cmap=cmap)
+    else:
+        raise ValueError(f"unknown figure {name!r}: figures are fig2 … fig6")
+    return save(fig, out, name)
