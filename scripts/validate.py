@@ -9,179 +9,27 @@ It reads what `python scripts/make_figures.py --preset NAME` produced in runs/NA
 nothing): the paper-scene runs (regimes 1–5), the run files of Figures 3–5 (regime 6, the field
 claims; a missing one is reported as not evaluated) and the P_crit probes of `taichi-adhesion pcrit`
 if present; the convergence when dt is halved and f32 replaces f64 comes from the results.json
-of `taichi-adhesion bench` (--bench).
+of `taichi-adhesion bench` (--bench). The claims: analysis/validation.py; the sections of the
+page: analysis/validation_report.py.
 """
 from __future__ import annotations
 
 import argparse
 import datetime
-import json
 import platform
 import sys
 from pathlib import Path
 
-from taichi_adhesion.io.h5md import open_run
+from taichi_adhesion.analysis.validation import (FIELD_CONVENTIONS, HOLD_LOADS, LEVITATION_LOADS,
+                                                 evaluate, evaluate_fields, hold_runs,
+                                                 total_margin)
+from taichi_adhesion.analysis.validation_report import (claims_section, convergence_section,
+                                                        load_runs, preset_section,
+                                                        robustness_section, soak_section)
 from taichi_adhesion.presets import DEFAULT
-from taichi_adhesion.analysis.validation import (CLIP, FIELD_CONVENTIONS, HOLD_LOADS,
-                                                 LEVITATION_LOADS, SPECS, Claim, evaluate,
-                                                 evaluate_fields, hold_runs, paper_runs,
-                                                 thresholds, total_margin)
 
-LOADS = (-50.0, -45.0, *LEVITATION_LOADS, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
 CHANGES_FILE = Path(__file__).resolve().parents[1] / "docs" / "validation_changes.md"
 """Every change to the claims, a markdown table kept by hand; claims_section copies it."""
-
-
-def load_runs(directory: Path) -> dict[float, object]:
-    runs = {}
-    for p in LOADS:
-        path = directory / f"paper_P{p:+g}.h5"
-        if not path.exists():
-            raise FileNotFoundError(f"{path} is missing: run `python scripts/make_figures.py "
-                                    f"--preset {directory.name}` first")
-        runs[p] = open_run(path)
-    return runs
-
-
-def pcrit_bracket(directory: Path) -> str:
-    """The saddle P0 and the detachment threshold (``validation.thresholds``) over every
-    complete paper-scene run in the directory (the sweep's and the P_crit bisection's)."""
-    return thresholds(paper_runs(directory))
-
-
-def cell(text: str) -> str:
-    """Text for a markdown table cell (|Fx| would end the cell)."""
-    return text.replace("|", "\\|")
-
-
-def claims_section() -> list[str]:
-    """What each claim tests, the unit of its margin, where it comes from, the paper's words."""
-    lines = ["## The claims", "",
-             "Each claim's margin is > 0 when it passes (by that much) and < 0 when it fails, in "
-             "the unit given; the total counts each margin clipped to "
-             f"±{CLIP:g}. Source: \"model text\" (the paper's text on its model and results), "
-             "\"experiment\" (the experiment the paper models), \"ours\" (the paper says "
-             "nothing of it). A claim whose loads or run file are missing is not evaluated.", "",
-             "| claim | regime | test | margin unit | source | the paper's words |",
-             "|---|---|---|---|---|---|"]
-    lines += [f"| `{s.key}` | {s.regime} | {cell(s.claim)} | {cell(s.unit)} | {s.source} | "
-              + cell(" … ".join(f"\"{q}\"" for q in s.quote)) + " |" for s in SPECS]
-    lines += ["", "### Changes to the claims (issue 14)", "", *changes_table()]
-    return lines + [""]
-
-
-def changes_table(path: Path = CHANGES_FILE) -> list[str]:
-    """The table of docs/validation_changes.md (its header row, rule and rows), as written."""
-    text = path.read_text().splitlines()
-    start = text.index("| where | old | new |")
-    end = next((k for k in range(start, len(text)) if not text[k].startswith("|")), len(text))
-    return text[start:end]
-
-
-def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]:
-    lines = [f"## Preset `{name}`", "",
-             f"Total margin {total_margin(claims):+.2f} over {sum(c.evaluated for c in claims)} "
-             f"claims evaluated; {sum(c.passed for c in claims)} pass.", "",
-             "| claim | regime | measured | margin | status |", "|---|---|---|---|---|"]
-    lines += [f"| `{c.key}` | {c.regime} | {cell(c.measured)} | "
-              f"{'—' if c.margin is None else f'{c.margin:+.3g}'} | "
-              f"{'pass' if c.passed else ('**fail**' if c.evaluated else 'not evaluated')} |"
-              for c in claims]
-    return lines + ["", f"Thresholds (every paper-scene run in {directory}, the P_crit bisection's "
-                        f"included): {pcrit_bracket(directory)}; the paper: P_crit ≈ −10, the "
-                        "saddle.", ""]
-
-
-def soak_section(path: Path) -> list[str]:
-    """The long soak's report (scripts/soak.py writes docs/soak.md), one heading level down."""
-    if not path.exists():
-        return ["## Long soak", "", f"No {path}: run `python scripts/soak.py`.", ""]
-    text = path.read_text().splitlines()
-    return ["## Long soak (copied from docs/soak.md, written by scripts/soak.py)", "",
-            *[("#" + line) if line.startswith("#") else line for line in text[1:]], ""]
-
-
-CONVERGENCE_ROWS = (("default (f64, dt 0.02", "dt = 0.02, f64 (the figures' setting)"),
-                    ("dt 0.01", "dt = 0.01 (halved), f64"), ("f32", "dt = 0.02, f32"))
-
-
-def convergence_section(results: Path) -> list[str]:
-    """dt halved and f32 for f64, from the speed-against-error bench (``taichi-adhesion bench``
-    writes results.json): the errors of the key observables against its reference run."""
-    head = ["## Convergence: dt halved, f32 for f64", ""]
-    if not results.exists():
-        return head + [f"No {results}: run `taichi-adhesion bench --out {results.parent}`.", ""]
-    data = json.loads(results.read_text())
-    out = head + [
-        f"From `taichi-adhesion bench --out {results.parent}` ({results}; the paper protocol at "
-        "P = 25, N = 8000, t = 60): relative errors against the bench's reference run (f64, "
-        "dt = 0.005, PM h = 1, the pair Gaussians by the exponential). \"series\": RMS over "
-        "t ∈ [2, 60]; \"pull mean\": of the mean over the pull. The series of one run decorrelate "
-        "from another's after the first attach/detach events (docs/performance.md), so the pull "
-        "means are the converging quantities.", "",
-        "| setting | series Fx | D_ind | A | pull mean Fx | D_ind | A |", "|---|---|---|---|---|---|---|"]
-    for prefix, label in CONVERGENCE_ROWS:
-        match = [v for k, v in data.items() if k.startswith(prefix) and "errors" in v]
-        if not match:
-            out.append(f"| {label} | not in {results} | | | | | |")
-            continue
-        e = match[0]["errors"]
-        cols = [e.get(k, float("nan")) for k in ("Fx", "indentation", "contact_length", "mean Fx",
-                                                  "mean indentation", "mean contact_length")]
-        out.append(f"| {label} | " + " | ".join(f"{c:.2g}" for c in cols) + " |")
-    return out + [""]
-
-
-def robustness_section(directory: Path, name: str) -> list[str]:
-    """The preset at Vx = 0.5 and 2 and at twice the size (scripts/robustness.py's runs in
-    ``directory/robustness``), reported, not scored."""
-    from taichi_adhesion.analysis.scalar_claims import (WINDOW, bonded_fraction, carried, far_field,
-                                                        far_field_ratio, mean_abs_fx,
-                                                        steady_friction)
-    from taichi_adhesion.analysis.summary import summarise
-
-    where = directory / "robustness"
-    head = [f"## Robustness of `{name}` (reported, not scored)", ""]
-    speeds = {}
-    for path in sorted(where.glob("paper_vx*_P*.h5")):
-        run = open_run(path)
-        if run.complete:
-            vx = float(path.name.split("_vx")[1].split("_P")[0])
-            speeds.setdefault(vx, {})[float(run.parameters["scene"]["load"])] = run
-    large = {float(r.parameters["scene"]["load"]): r for r in
-             (open_run(p) for p in sorted(where.glob("paper_x2_P*.h5"))) if r.complete}
-    if not speeds and not large:
-        return head + [f"No runs in {where}: `python scripts/robustness.py --preset {name}` "
-                       "makes them (~15 min on 2 cores).", ""]
-    dv = open_run(next(iter(where.glob("*.h5")))).parameters["model"]["adhesion"]["dv_crit"]
-    lines = head + [f"From `python scripts/robustness.py --preset {name}` (runs in {where}). "
-                    "Velocities in units of each run's own Vx; δv_crit is the preset's "
-                    f"{dv:g} at every speed (a parameter, not tied to the scene's Vx; the paper "
-                    "sets δv_crit = |Vx| = 1).", ""]
-    if speeds:
-        base = paper_runs(directory, (25.0, -5.0))
-        lines += ["| Vx | mean \\|Fx\\| at P = 25 | steady | far field | far/near | carried | "
-                  "bonded at P = −5 |", "|---|---|---|---|---|---|---|"]
-        for vx, runs in sorted({1.0: base, **speeds}.items()):
-            def status(claim):
-                return f"{claim.status} ({claim.margin:+.2g})" if claim.evaluated else claim.status
-            fx = f"{mean_abs_fx(runs[25.0]):.2f}" if 25.0 in runs else "—"
-            bonded = f"{bonded_fraction(runs[-5.0]):.0%}" if -5.0 in runs else "—"
-            lines.append(f"| {vx:g} | {fx} | {status(steady_friction(runs))} | "
-                         f"{status(far_field(runs))} | {status(far_field_ratio(runs))} | "
-                         f"{status(carried(runs))} | {bonded} |")
-        lines.append("")
-    if large:
-        small = paper_runs(directory, (25.0, 100.0))
-        lines += ["| size | P | A | mean Fx | τ0 = \\|Fx\\|/A |", "|---|---|---|---|---|"]
-        for label, runs in (("paper (R = 30, N = 8000)", small), ("twice (R = 60, N = 32000)", large)):
-            for p, run in sorted(runs.items()):
-                s = summarise(run, WINDOW)
-                tau = abs(s.Fx_slide) / s.A_slide if s.A_slide > 0 else float("nan")
-                lines.append(f"| {label} | {p:g} | {s.A_slide:.1f} | {s.Fx_slide:.2f} | {tau:.3f} |")
-        lines += ["", "Negative loads at twice the size are not run: scaling them needs that "
-                  "slab's own pull-off force (a bisection of its own).", ""]
-    return lines
 
 
 def main() -> int:
@@ -196,14 +44,14 @@ def main() -> int:
     presets = [p.strip() for p in args.presets.split(",") if p.strip()]
     lines = ["# Validation: the paper's claims, regime by regime", "",
              f"Generated by `python scripts/validate.py` on {datetime.date.today()} "
-             f"({platform.machine()}) from the runs of `python scripts/make_figures.py --preset NAME` "
-             "(N = 8000, f64, dt = 0.02, the paper scene to t = 60 at Figure 2's loads and at "
-             f"P = {', '.join(f'{p:g}' for p in LEVITATION_LOADS)}; the hold scene to t = 40 at "
-             f"P = {', '.join(f'{p:g}' for p in HOLD_LOADS)}; the still scene (no ball) to t = 40; the "
-             "indent and lift scenes of "
+             f"({platform.machine()}) from the runs of `python scripts/make_figures.py "
+             "--preset NAME` (N = 8000, f64, dt = 0.02, the paper scene to t = 60 at Figure 2's "
+             f"loads and at P = {', '.join(f'{p:g}' for p in LEVITATION_LOADS)}; the hold scene "
+             f"to t = 40 at P = {', '.join(f'{p:g}' for p in HOLD_LOADS)}; the still scene (no "
+             "ball) to t = 40; the indent and lift scenes of "
              "Figures 4–5 to t = 20). Regime 6 checks the field claims of Figures 3–5 on the run "
              "files the figures are drawn from.", "", FIELD_CONVENTIONS, ""]
-    lines += claims_section()
+    lines += claims_section(CHANGES_FILE)
     status = 0
     for k, name in enumerate(presets):
         directory = Path(args.runs) / name

@@ -1,16 +1,11 @@
-"""scripts/validate.py's convergence section, from a bench results.json (no simulation)."""
-import importlib.util
+"""The sections of docs/validation.md (analysis/validation_report.py, written by
+scripts/validate.py), from a bench results.json and synthetic runs (no simulation)."""
 import json
 from pathlib import Path
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "validate.py"
+from taichi_adhesion.analysis import validation_report as report
 
-
-def load():
-    spec = importlib.util.spec_from_file_location("validate_script", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+CHANGES = Path(__file__).resolve().parents[1] / "docs" / "validation_changes.md"
 
 
 def test_convergence_section_tabulates_dt_halved_and_f32(tmp_path):
@@ -21,7 +16,7 @@ def test_convergence_section_tabulates_dt_halved_and_f32(tmp_path):
         "_config": {}, "reference": {"status": "complete"},
         "default (f64, dt 0.02, PM h 2)": {"errors": errors(0.4)},
         "dt 0.01": {"errors": errors(0.2)}}))
-    lines = load().convergence_section(results)
+    lines = report.convergence_section(results)
     rows = {line.split(" | ")[0]: line for line in lines if line.startswith("| dt")}
     default = rows["| dt = 0.02, f64 (the figures' setting)"]
     assert default.endswith("| 0.4 | 0.2 | 0.1 | 0.05 | 0.025 | 0.013 |")  # 2 digits
@@ -30,16 +25,15 @@ def test_convergence_section_tabulates_dt_halved_and_f32(tmp_path):
 
 
 def test_convergence_section_without_a_bench_says_how_to_make_one(tmp_path):
-    lines = load().convergence_section(tmp_path / "nothing" / "results.json")
+    lines = report.convergence_section(tmp_path / "nothing" / "results.json")
     assert any("taichi-adhesion bench --out" in line for line in lines)
 
 
 def test_claims_section_lists_every_claim_its_source_words_and_the_changes():
     from taichi_adhesion.analysis.validation import SPECS
 
-    script = load()
-    lines = script.claims_section()
-    changes = script.changes_table()[2:]  # docs/validation_changes.md's rows
+    lines = report.claims_section(CHANGES)
+    changes = report.changes_table(CHANGES)[2:]  # docs/validation_changes.md's rows
     rows = [line for line in lines if line.startswith("| `")]
     assert [r.split("`")[1] for r in rows] == [s.key for s in SPECS]
     friction = next(r for r in rows if r.startswith("| `levitation`"))
@@ -54,7 +48,7 @@ def test_changes_table_is_the_files_table_alone(tmp_path):
     path = tmp_path / "changes.md"
     path.write_text("# Changes\n\nText | with a bar.\n\n| where | old | new |\n|---|---|---|\n"
                     "| regime 1 | a \\| b | c |\n\nAfter.\n")
-    assert load().changes_table(path) == ["| where | old | new |", "|---|---|---|",
+    assert report.changes_table(path) == ["| where | old | new |", "|---|---|---|",
                                           "| regime 1 | a \\| b | c |"]
 
 
@@ -62,7 +56,7 @@ def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):
     from taichi_adhesion.analysis.validation import SPECS
 
     claims = [SPECS[0].result("m", 0.25), SPECS[1].result("m", -3.0), SPECS[2].not_evaluated("no run")]
-    lines = load().preset_section("x", claims, tmp_path)
+    lines = report.preset_section("x", claims, tmp_path)
     assert "Total margin -0.75 over 2 claims evaluated; 1 pass." in lines
     body = [line for line in lines if line.startswith("| `")]
     assert body[0].endswith("| +0.25 | pass |") and body[1].endswith("| -3 | **fail** |")
@@ -73,14 +67,14 @@ def test_robustness_section_says_how_to_make_its_runs_and_tabulates_tau(tmp_path
     from test_summary import synthetic
 
     assert any("python scripts/robustness.py --preset sliding" in line
-               for line in load().robustness_section(tmp_path, "sliding"))
+               for line in report.robustness_section(tmp_path, "sliding"))
     model = {"adhesion": {"dv_crit": float("inf")}, "ball": {"R": 30.0, "gamma": 0.1}}
     (tmp_path / "robustness").mkdir()
     for p, area in ((25.0, 20.0), (100.0, 40.0)):  # Fx = -A/2: τ0 = 0.5
         synthetic(tmp_path / f"paper_P{p:+g}.h5", p, lambda t: 1.0, lambda t, a=area: a, model=model)
     synthetic(tmp_path / "robustness" / "paper_x2_P+50.h5", 50.0, lambda t: 1.0, lambda t: 30.0,
               Fx_of_t=lambda t: -30.0, model=model)  # τ0 = 1
-    lines = load().robustness_section(tmp_path, "sliding")
+    lines = report.robustness_section(tmp_path, "sliding")
     assert "| paper (R = 30, N = 8000) | 25 | 20.0 | -10.00 | 0.500 |" in lines
     assert "| twice (R = 60, N = 32000) | 50 | 30.0 | -30.00 | 1.000 |" in lines
     assert any("δv_crit is the preset's inf" in line for line in lines)
