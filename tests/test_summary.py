@@ -1,5 +1,8 @@
 """Run summaries computed from files (synthetic runs: no simulation)."""
+import dataclasses
+
 import numpy as np
+import pytest
 
 from taichi_adhesion.io.h5md import RunWriter, open_run
 from taichi_adhesion.simulate.observables import OBSERVABLES
@@ -68,3 +71,26 @@ def test_contact_lost_during_the_load_is_dated_when_it_happens(tmp_path):
     kept = summarise(synthetic(tmp_path / "e.h5", 25.0, lambda t: 1.0,
                                lambda t: 0.0 if t < 3.0 else 20.0))
     assert np.isnan(kept.contact_lost_at)
+
+
+def test_the_load_end_and_sliding_window_are_read_at_their_bounds(tmp_path):
+    """D rises at 0.2 per unit, then at 0.5 over t = 10–12, the end of loading: the load rate
+    is 0.5 (the last 2 units only), D there 3. A small contact (A = 0.5 < 1) until t = 14 is a contact, lost at 14. Fx steps to 1
+    at t = 19.5: the default window, the last 10 units of a run ending at t = 30, sees only
+    Fx = 1."""
+    D = lambda t: 0.2 * min(t, 10.0) + 0.5 * min(max(t - 10.0, 0.0), 2.0)
+    run = synthetic(tmp_path / "f.h5", 25.0, D,
+                    lambda t: 0.5 if t < 14.0 else 0.0, Fx_of_t=lambda t: float(t >= 19.5))
+    s = summarise(run)
+    assert s.t_end == pytest.approx(30.0) and s.D_load == pytest.approx(3.0)
+    assert s.D_rate_load == pytest.approx(0.5, rel=1e-9)
+    assert 14.0 <= s.contact_lost_at <= 14.1
+    assert s.Fx_slide == 1.0 and summarise(run, window=11.0).Fx_slide < 1.0
+
+
+def test_a_summary_is_a_value(tmp_path):
+    """Frozen: a summary handed to a table or a sweep cannot be changed afterwards."""
+    s = summarise(synthetic(tmp_path / "g.h5", 25.0, lambda t: 1.0, lambda t: 30.0))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.load = 0.0
+    assert s.as_dict()["detached"] is False and s.as_dict()["load"] == 25.0
