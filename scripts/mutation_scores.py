@@ -17,6 +17,7 @@ import datetime
 import json
 import os
 import platform
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -77,6 +78,10 @@ def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
     config, db = work / f"{name}.toml", work / f"{name}.sqlite"
     config.write_text(toml.dumps({"cosmic-ray": cosmic_config(module, settings)}))
     db.unlink(missing_ok=True)
+    baseline = subprocess.run(shlex.split(cosmic_config(module, settings)["test-command"]), cwd=tree,
+                              env=env, capture_output=True, text=True)
+    if baseline.returncode:
+        raise SystemExit(f"the tests of {module} fail unmutated:\n{baseline.stdout[-2000:]}")
     for cmd in (["cosmic-ray", "init", config, db], ["cr-filter-operators", db, config],
                 ["cosmic-ray", "exec", config, db]):
         subprocess.run([str(c) for c in cmd], cwd=tree, env=env, check=True)
