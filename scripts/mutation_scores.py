@@ -57,6 +57,25 @@ def changed_lines(diff: str) -> tuple[str, str]:
     return old, new
 
 
+def sentinel_killed(tree: Path, module: str, sentinel: dict, env: dict) -> None:
+    """Apply the module's known mutant by hand and require its test to fail: the proof that the
+    tests run the mutated file (Taichi compiles a kernel from its source; a cached kernel or
+    another copy of the package would let every mutant survive)."""
+    path = tree / module
+    source = path.read_text()
+    if source.count(sentinel["old"]) != 1:
+        raise SystemExit(f"the sentinel {sentinel['old']!r} is not once in {module}: update it")
+    path.write_text(source.replace(sentinel["old"], sentinel["new"]))
+    try:
+        rc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                             sentinel["test"]], cwd=tree, env=env, capture_output=True).returncode
+    finally:
+        path.write_text(source)
+    if rc == 0:
+        raise SystemExit(f"{sentinel['test']} passes with {sentinel['new']!r} in {module}: "
+                         "the tests do not run the mutated source, a score would mean nothing")
+
+
 def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
     """Run every mutant of `module` in `tree`; its counts and survivors."""
     import toml  # cosmic-ray's own dependency; its config is TOML with a [cosmic-ray] table
@@ -82,6 +101,8 @@ def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
                               env=env, capture_output=True, text=True)
     if baseline.returncode:
         raise SystemExit(f"the tests of {module} fail unmutated:\n{baseline.stdout[-2000:]}")
+    if module in settings.get("sentinels", {}):
+        sentinel_killed(tree, module, settings["sentinels"][module], env)
     for cmd in (["cosmic-ray", "init", config, db], ["cr-filter-operators", db, config],
                 ["cosmic-ray", "exec", config, db]):
         subprocess.run([str(c) for c in cmd], cwd=tree, env=env, check=True)
