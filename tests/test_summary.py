@@ -7,7 +7,7 @@ import pytest
 from taichi_adhesion.io.h5md import RunWriter, open_run
 from taichi_adhesion.simulate.observables import OBSERVABLES
 from taichi_adhesion.scene import paper
-from taichi_adhesion.analysis.summary import summarise
+from taichi_adhesion.analysis.summary import slope, summarise
 
 
 def synthetic(path, load, D_of_t, A_of_t, t_end=30.0, dt=0.1, *, Fx_of_t=None, Fz_of_t=None,
@@ -74,18 +74,39 @@ def test_contact_lost_during_the_load_is_dated_when_it_happens(tmp_path):
 
 
 def test_the_load_end_and_sliding_window_are_read_at_their_bounds(tmp_path):
-    """D rises at 0.2 per unit, then at 0.5 over t = 10–12, the end of loading: the load rate
-    is 0.5 (the last 2 units only), D there 3. A small contact (A = 0.5 < 1) until t = 14 is a contact, lost at 14. Fx steps to 1
-    at t = 19.5: the default window, the last 10 units of a run ending at t = 30, sees only
-    Fx = 1."""
-    D = lambda t: 0.2 * min(t, 10.0) + 0.5 * min(max(t - 10.0, 0.0), 2.0)
-    run = synthetic(tmp_path / "f.h5", 25.0, D,
-                    lambda t: 0.5 if t < 14.0 else 0.0, Fx_of_t=lambda t: float(t >= 19.5))
+    """D rises at 0.2 per unit, then as 0.25·(t − 10)² over t = 10–12, the end of loading: the
+    least-squares rate over those last 2 units is 0.25·(0 + 2) = 0.5 (over the last 1 or 3 it
+    would be 0.75 or less than 0.5), D there 3. A contact under one unit long (A = 0.5) until
+    t = 14 is a contact, lost at 14. Fx = t from t = 19.95 on, −100 before: the default window,
+    the last 10 units of a run ending at t = 30, averages t over 20…30."""
+    D = lambda t: 0.2 * min(t, 10.0) + 0.25 * min(max(t - 10.0, 0.0), 2.0) ** 2
+    run = synthetic(tmp_path / "f.h5", 25.0, D, lambda t: 0.5 if t < 14.0 else 0.0,
+                    Fx_of_t=lambda t: t if t >= 19.95 else -100.0)
     s = summarise(run)
     assert s.t_end == pytest.approx(30.0) and s.D_load == pytest.approx(3.0)
-    assert s.D_rate_load == pytest.approx(0.5, rel=1e-9)
+    assert s.D_rate_load == pytest.approx(0.5, rel=1e-6)
     assert 14.0 <= s.contact_lost_at <= 14.1
-    assert s.Fx_slide == 1.0 and summarise(run, window=11.0).Fx_slide < 1.0
+    assert s.Fx_slide == pytest.approx(25.0, abs=0.06)
+    assert summarise(run, window=11.0).Fx_slide < 20.0  # reaches the −100 records
+
+
+def test_a_run_cut_inside_its_load_phase_ends_loading_at_its_last_record(tmp_path):
+    """Cut at t = 8 in the load phase: the load's end state is the last record's (D = t)."""
+    s = summarise(synthetic(tmp_path / "h.h5", 25.0, lambda t: t, lambda t: 30.0, t_end=8.0))
+    assert s.D_load == pytest.approx(8.0) and s.t_end == pytest.approx(8.0)
+
+
+def test_a_contact_of_one_record_is_lost_at_the_next(tmp_path):
+    """Contact at the record t = 3 only, then none until t = 6: lost at 3.1 (the contact made
+    again later does not undo that)."""
+    A = lambda t: 20.0 if abs(t - 3.0) < 0.01 or t >= 6.0 else 0.0
+    s = summarise(synthetic(tmp_path / "i.h5", -50.0, lambda t: 0.0, A))
+    assert s.contact_lost_at == pytest.approx(3.1)
+
+
+def test_the_slope_needs_two_samples():
+    assert slope(np.array([0.0, 1.0]), np.array([1.0, 3.0])) == pytest.approx(2.0)
+    assert np.isnan(slope(np.array([0.0]), np.array([1.0])))
 
 
 def test_a_summary_is_a_value(tmp_path):
