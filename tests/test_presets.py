@@ -35,14 +35,14 @@ def test_unknown_preset():
 
 
 def test_the_parameter_table_of_docs_model_md_is_the_presets_own():
-    """docs/model.md's table is generated from the presets (scripts/parameter_table.py): a preset
-    changed without regenerating it fails here."""
-    import importlib.util
+    """docs/model.md's table is generated from the presets (analysis/parameter_table.py, written
+    by scripts/parameter_table.py): a preset changed without regenerating it fails here."""
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "scripts" / "parameter_table.py"
-    spec = importlib.util.spec_from_file_location("parameter_table", path)
-    table = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(table)
-    assert table.main(["--check"]) == 0
+    from taichi_adhesion.analysis import parameter_table as table
+
+    model_md = (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text()
+    assert table.spliced(model_md) == model_md
     assert "| K0, a, R0 (Eq. 5) | 1, 1, 1e-5 | 1, 1, 1e-05 | 1, 1, 1e-05 | **30**, 1, 1e-05 |" in table.table()
+    with pytest.raises(ValueError, match="no parameter table markers"):
+        table.spliced("# a page without the table")
