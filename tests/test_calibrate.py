@@ -278,7 +278,7 @@ def test_search_scores_every_trial_and_resumes_without_redoing_any(tmp_path, sta
     table = space.table.read_text()
     for t in trials:
         assert f"| {t.number} | {t.params['adhesion.f_crit']:.4g} | {t.params['adhesion.rule']} |" in table
-    assert "## Confirmed" in table and "`far_field`" in table
+    assert "## Confirmed" in table and "`far_field`" in table and "`fig4_pair` (sanity)" in table
     assert f"{os.cpu_count()} cores" in table and "```toml" in table
 
     # run again: nothing is run, the table is the same but for the date
@@ -308,7 +308,8 @@ def test_table_only_rewrites_a_table_from_the_journal_alone(tmp_path, stand_in):
     assert space.confirm.loads == (-10.0, 25.0, 0.0, 50.0)
     C.search(space, progress=False)
     before = space.table.read_text()
-    assert C.confirmed_rows(space.table) >= 2 and "on the held-out loads alone (P = 0, 50)" in before
+    assert C.confirmed_rows(space.table) >= 2
+    assert "on the held-out loads alone (P = 0, 50)" in before
     assert "## Against the reference point `paper values`" in before
     import shutil
     for part in ("screen", "confirm"):  # every run file: the journal alone is left
@@ -452,6 +453,22 @@ def test_pass_counts_name_a_claim_every_point_passes():
     assert "| `grow` | 2 | 2 | **passes everywhere** |" in lines
     assert "| `tau` | 1 | 2 |  |" in lines and "| `hold` | 0 | 0 |  |" in lines
     assert C.pass_counts("x", []) == []
+
+
+def test_a_sanity_check_stands_beside_a_points_total_not_in_it(tmp_path):
+    """fig4_pair (docs/validation.md: a sanity check) is in the point's status and its column,
+    not in its total; the penalty is every scored claim a full failure."""
+    space = space_file(tmp_path)
+    point = C.make_point(space, {"adhesion.f_crit": 3.0, "adhesion.rule": "glue"}, space.confirm)
+    scored = [s for s in V.SPECS if not s.sanity]
+    point.claims = [s.result("", 0.5 if not s.sanity else -2.0) for s in V.SPECS]
+    assert point.total == pytest.approx(0.5 * len(scored))
+    assert point.status == (f"complete: {len(scored)}/{len(scored)} pass; "
+                            "sanity checks, not scored: `fig4_pair` fail")
+    assert C.PENALTY == -len(scored) == -(len(V.SPECS) - 1)
+    lines = C.pass_counts("x", [{"fig4_pair": 0.5, "slab_flat": 0.2}])
+    assert "| `fig4_pair` | 1 | 1 | sanity check, not scored; **passes everywhere** |" in lines
+    assert "| `slab_flat` | 1 | 1 | **passes everywhere** |" in lines
 
 
 @pytest.mark.parametrize("edit,message", [

@@ -152,7 +152,8 @@ def test_sequential_without_dask_records_a_failed_point_and_goes_on(tmp_path):
     """dt = 0.5 is far above the stability limit: that point blows up, the other completes."""
     path = study_file(tmp_path, '[[points]]\nnumerics.dt = 0.02\n\n[[points]]\nnumerics.dt = 0.5\n')
     code = ("import sys; sys.modules['distributed'] = None; "
-            "from taichi_adhesion.cli.commands import main; sys.exit(main(['study', *sys.argv[1:]]))")
+            "from taichi_adhesion.cli.commands import main; "
+            "sys.exit(main(['study', *sys.argv[1:]]))")
     res = subprocess.run([sys.executable, "-c", code, str(path), "--threads", "1"],
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 3, res.stderr

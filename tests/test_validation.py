@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from taichi_adhesion.analysis import claims as C
 from taichi_adhesion.analysis import fields
 from taichi_adhesion.analysis import field_claims as F
 from taichi_adhesion.analysis import scalar_claims as S
@@ -83,6 +84,22 @@ def test_margin_sign_is_the_verdict_and_the_total_clips():
     assert none.status == "not evaluated" and not none.passed and not none.evaluated
     assert spec.result("", math.nan).margin == -math.inf  # nothing measurable fails
     assert V.total_margin([good, bad, none]) == pytest.approx(0.4 - 1.0)
+
+
+def test_a_sanity_check_is_reported_beside_the_score_not_counted_in_it():
+    """docs/validation.md: fig4_pair is the one sanity check (the indent scene's mirror symmetry
+    gives it); slab_flat, which the slab's K0 makes fail, stays scored."""
+    specs = by_key(V.SPECS)
+    assert {s.key for s in V.SPECS if s.sanity} == {"fig4_pair"} and specs["slab_flat"].sanity == ""
+    pair, flat = specs["fig4_pair"], specs["slab_flat"]
+    claims = [flat.result("", 0.4), pair.result("", 0.9)]
+    assert not claims[1].scored and claims[0].scored
+    assert V.total_margin(claims) == pytest.approx(0.4)  # not 1.3
+    assert C.sanity_report(claims) == "sanity checks, not scored: `fig4_pair` pass"
+    failing = [flat.result("", 0.4), pair.result("", -3.0)]
+    assert V.total_margin(failing) == pytest.approx(0.4)  # its failure is reported, not scored
+    assert C.sanity_report(failing) == "sanity checks, not scored: `fig4_pair` fail"
+    assert C.sanity_report([flat.result("", 0.4), pair.not_evaluated("no run")]) == ""
 
 
 def test_contact_and_band_margins():

@@ -10,6 +10,12 @@ can add them up (each clipped to ±``CLIP``). A claim whose loads or run file ar
 "not evaluated" (``margin`` None): neither passed nor failed, so that a screening on a subset
 of the loads still scores what it ran.
 
+A sanity check (a ``Spec`` with its ``sanity`` reason) is measured and reported like a claim but
+left out of ``total_margin``: what it tests no parameter of the searches can make fail (the
+scene's own symmetry gives it), so it checks the simulation, not the model's calibration, and
+it would only add the same margin to every point's score (docs/validation.md says which and
+why). ``sanity_report`` lists their verdicts beside the score.
+
 The claims themselves: ``scalar_claims`` (regimes 1–5, the far field of Fig. 3, the starting
 slab), ``field_claims`` (regime 6, the fields of Figures 3–5); ``validation`` evaluates them all.
 """
@@ -35,7 +41,8 @@ than its tolerance counts as one full failure, not more."""
 class Spec:
     """What a claim tests. ``claim``: the test with its tolerances; ``unit``: what a margin of
     1 means; ``source``: one of SOURCES; ``quote``: the paper's sentences it rests on,
-    verbatim (tests/test_validation.py finds each in the paper file)."""
+    verbatim (tests/test_validation.py finds each in the paper file); ``sanity``: why it is a
+    sanity check, reported beside the score and not counted in it ('' for a scored claim)."""
 
     key: str
     regime: str
@@ -43,6 +50,7 @@ class Spec:
     unit: str
     source: str
     quote: tuple[str, ...]
+    sanity: str = ""
 
     def __post_init__(self) -> None:
         if self.source not in SOURCES:
@@ -70,6 +78,7 @@ class Claim:
     unit = property(lambda self: self.spec.unit)
     source = property(lambda self: self.spec.source)
     quote = property(lambda self: self.spec.quote)
+    scored = property(lambda self: not self.spec.sanity)
 
     @property
     def evaluated(self) -> bool:
@@ -85,8 +94,17 @@ class Claim:
 
 
 def total_margin(claims: Iterable[Claim]) -> float:
-    """The sum of the evaluated claims' margins, each clipped to [−CLIP, CLIP]."""
-    return float(sum(min(max(c.margin, -CLIP), CLIP) for c in claims if c.margin is not None))
+    """The sum of the evaluated scored claims' margins (sanity checks left out), each clipped
+    to [−CLIP, CLIP]."""
+    return float(sum(min(max(c.margin, -CLIP), CLIP) for c in claims
+                     if c.margin is not None and c.scored))
+
+
+def sanity_report(claims: Iterable[Claim]) -> str:
+    """The evaluated sanity checks among ``claims`` and their verdicts, to stand beside the
+    score ('' when there are none): "sanity checks, not scored: `fig4_pair` pass"."""
+    checks = [f"`{c.key}` {c.status}" for c in claims if not c.scored and c.evaluated]
+    return f"sanity checks, not scored: {', '.join(checks)}" if checks else ""
 
 
 

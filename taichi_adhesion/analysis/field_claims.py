@@ -314,6 +314,13 @@ _FIG3_WAVES = ("One can see that the compression mainly takes place in front of 
 _FIG4 = ("One can see here a couple of the symmetric vortex and antivortex accompanied by the "
          "obvious compression under the ball leading to the extrusion of the material to its "
          "left and right sides.",)
+FIG4_PAIR_SANITY = (
+    "the indent scene is mirror-symmetric (the ball centred, pushed straight down), so ω, odd "
+    "under the mirror, is antisymmetric about the ball's axis by construction and a push down "
+    "gives its two opposite lobes: no parameter makes it fail (it passed at every confirmed "
+    "point of both searches of docs/calibration_paper_rule*.md); it checks the simulation's "
+    "and the frame's symmetry")
+"""Why ``fig4_pair`` is a sanity check, not scored (docs/validation.md)."""
 FIELD_CHECKS = (
     FieldCheck(Spec("fig3_vortices", "6 (Fig. 3)",
                     f"Fig. 3, P = 25 while pulling (the last {SNAPSHOTS} snapshots of the pull): "
@@ -335,7 +342,7 @@ FIELD_CHECKS = (
                     f"each at least {_S} in size, and the antisymmetry correlation of ω, "
                     "Σ ω(u, h)·(−ω(−u, h)) / Σ ω² over R/8 cells with |u| ≤ 1.5 at all depths, "
                     f"≥ {MIRROR:g}", f"{_FIELD_UNIT}, the correlation's {MIRROR:g}), the weaker",
-                    "model text", _FIG4), indentation_pair),
+                    "model text", _FIG4, sanity=FIG4_PAIR_SANITY), indentation_pair),
     FieldCheck(Spec("fig4_compression", "6 (Fig. 4)", "Fig. 4: compression under the ball: mean "
                     f"∇·v ≤ −{_S} in the column under the ball (|u| < 0.5, the slab's whole "
                     "depth)", f"{_FIELD_UNIT})", "model text", _FIG4), indentation_compression),

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from ...analysis import validation
+from ...analysis.claims import sanity_report
 from ...params import ModelParams
 from ...scene import Scene, indent, lift
 from ...scene import hold as scene_hold
@@ -22,8 +23,9 @@ from ...scene import still as scene_still
 from ...simulate.equilibrium import SLAB_FTOL  # the starting slab's force tolerance
 from .space import Protocol, Space
 
-PENALTY = -validation.CLIP * len(validation.SPECS)
-"""The value of a trial whose point is invalid or whose runs failed: every claim a full failure."""
+PENALTY = -validation.CLIP * sum(spec.sanity == "" for spec in validation.SPECS)
+"""The value of a trial whose point is invalid or whose runs failed: every scored claim a full
+failure (the sanity checks count in no total)."""
 FIELD_SCENES: dict[str, tuple[Callable[..., Scene], float]] = {"4": (indent, 100.0), "5": (lift, -40.0)}
 FIELD_EVERY = 20
 """The field runs of Figures 4–5: scene and load, a snapshot every FIELD_EVERY steps, as
@@ -58,8 +60,10 @@ class Point:
     def status(self) -> str:
         if self.error:
             return self.error
-        evaluated = [c for c in self.claims if c.evaluated]
-        return f"complete: {sum(c.passed for c in evaluated)}/{len(evaluated)} pass"
+        evaluated = [c for c in self.claims if c.evaluated and c.scored]
+        sanity = sanity_report(self.claims)
+        return (f"complete: {sum(c.passed for c in evaluated)}/{len(evaluated)} pass"
+                + (f"; {sanity}" if sanity else ""))
 
 
 def point_id(params: ModelParams, protocol: Protocol) -> str:

@@ -30,6 +30,11 @@ STATUS_CHARS = 200
 """A status longer than this (a run's diagnosis) is cut in the table; the run file keeps it."""
 
 
+def _column(spec: validation.Spec) -> str:
+    """A claim's column head; a sanity check's says so."""
+    return f"`{spec.key}`" + (" (sanity)" if spec.sanity else "")
+
+
 def _cell(text: str, limit: int | None = None) -> str:
     text = " ".join(str(text).split())
     if limit is not None and len(text) > limit:
@@ -54,8 +59,8 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
     keys = [s.key for s in validation.SPECS]
     trials = sorted(study.get_trials(deepcopy=False), key=lambda t: (t.value is None, -(t.value or 0)))
     dims = space.keys
-    head = "| " + " | ".join(("trial", *dims, "total", *(f"`{k}`" for k in keys), "status",
-                              "run s", "cpu s")) + " |"
+    head = "| " + " | ".join(("trial", *dims, "total", *(_column(s) for s in validation.SPECS),
+                              "status", "run s", "cpu s")) + " |"
     rule = "|" + "---|" * (len(dims) + len(keys) + 5)
     when = datetime.datetime.now().isoformat(timespec="minutes")
     lines = ["# Calibration: every point tried", "",
@@ -73,7 +78,8 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
              f"- Confirmation: {space.confirm.describe()}.", "",
              "Margins: > 0 passes, < 0 fails, in each claim's unit (docs/validation.md, \"The "
              f"claims\"); — not evaluated. The total adds the evaluated margins clipped to "
-             f"±{validation.CLIP:g}; an invalid point or one whose runs failed scores {PENALTY:g}. "
+             f"±{validation.CLIP:g}, but for the sanity checks' (marked \"sanity\": reported, "
+             f"not scored); an invalid point or one whose runs failed scores {PENALTY:g}. "
              "\"run s\", \"cpu s\": the wall and CPU time of the point's runs, added up (0: "
              "its runs were reused).", ""]
     if confirmed:
@@ -87,7 +93,7 @@ def write_table(space: Space, study, confirmed: Sequence[Point], command: str,
                                             f"{p.total:+.2f}", *(_margin(margins.get(k)) for k in keys),
                                             _cell(p.status, STATUS_CHARS), f"{p.run_s:.0f}",
                                             f"{p.cpu_s:.0f}")) + " |")
-        lines += [""] + [f"- trial {p.values['trial']}: {p.notes}" for p in confirmed if p.ok] + [""]
+        lines += ["", *(f"- trial {p.values['trial']}: {p.notes}" for p in confirmed if p.ok), ""]
         lines += pass_counts("the confirmed points", [{c.key: c.margin for c in p.claims}
                                                       for p in confirmed if p.ok], space.joint)
         if space.reference:
@@ -189,6 +195,7 @@ def pass_counts(what: str, margins: Sequence[dict[str, float | None]],
         passed = sum(v > 0 for v in got)
         note = "**passes everywhere**" if got and passed == len(got) else \
             ("never passes" if got and not passed else "")
+        note = f"sanity check, not scored{'; ' + note if note else ''}" if spec.sanity else note
         lines.append(f"| `{spec.key}` | {passed} | {len(got)} | {note} |")
     if joint:
         lines += ["", "| claims together | pass all | evaluate all | best joint margin |",
