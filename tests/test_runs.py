@@ -75,7 +75,23 @@ def test_a_snapshot_is_matched_to_the_record_of_its_step_or_the_nearest(run):
     steps = run.observables["ball_position"].step
     assert runs._record_index(run, int(steps[8])) == 8
     assert runs._record_index(run, int(steps[-1]) + 50) == len(steps) - 1
-    assert runs._record_index(run, int(steps[8]) - 1) in (7, 8)
+    sparse = SimpleNamespace(observables={"ball_position": SimpleNamespace(
+        step=np.array([0, 10, 20]))})
+    assert runs._record_index(sparse, 12) == 1 and runs._record_index(sparse, 18) == 2
+
+
+def test_the_contact_snapshots_are_those_with_one_bonded_automaton_or_more():
+    """Attached counts 0, 1, 2, 0 in the snapshots at t = 1…4 of the phase (0, 5]."""
+    run = scene({"name": "load", "duration": 5.0})
+    flags = np.zeros((5, 3), np.int8)
+    flags[2, 0] = flags[3, :2] = 1
+    run.snapshots = {"position": SimpleNamespace(time=np.arange(5.0)),
+                     "attached": SimpleNamespace(value=flags)}
+    np.testing.assert_array_equal(runs.contact_snapshots_in(run, "load"), [2, 3])
+    run.snapshots.pop("attached")
+    run.path = "flagless.h5"
+    with pytest.raises(ValueError, match="flagless.h5: the snapshots record no attached flags"):
+        runs.contact_snapshots_in(run, "load")
 
 
 def test_a_phase_without_snapshots_is_refused(tmp_path):
@@ -88,16 +104,38 @@ def test_a_phase_without_snapshots_is_refused(tmp_path):
 
 def test_the_spacing_of_a_slab_not_built_from_its_parameters(run):
     """Positions of another automaton count than the stored slab: the nearest-neighbour median
-    (here a square grid of spacing 0.5); automata too sparse to have neighbours: refused."""
+    (here a square grid of spacing 0.5)."""
     grid = 0.5 * np.stack(np.meshgrid(np.arange(10), np.arange(10)), -1).reshape(-1, 2)
     assert runs.lattice_spacing(run, grid) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("gap", [1.0, 200.0])
+def test_the_nearest_neighbour_search_widens_from_2_to_256(gap):
+    """The neighbour radius doubles from 2 eight times (2 … 256): pairs 200 apart are found,
+    300 apart are too sparse; more than half the automata need a neighbour."""
+    pair_and_one = np.array([[0.0, 0.0], [gap, 0.0], [0.0, 1e4]])
+    assert runs._nearest_neighbour_spacing(pair_and_one) == pytest.approx(gap)
     with pytest.raises(ValueError, match="too sparse"):
-        runs._nearest_neighbour_spacing(np.array([[0.0, 0.0], [1e4, 0.0], [0.0, 1e4]]))
+        runs._nearest_neighbour_spacing(np.array([[0.0, 0.0], [300.0, 0.0]]))
+    with pytest.raises(ValueError, match="too sparse"):  # 2 of 4 with a neighbour: not enough
+        runs._nearest_neighbour_spacing(np.vstack([pair_and_one, [[1e4, 1e4]]]))
 
 
 def test_the_field_frame_is_in_units_of_the_pull_speed(run):
-    frame = runs.field_frame(run, 6, radius=2.0)
-    v = run.snapshots["velocity"].value[6]
-    np.testing.assert_allclose(frame.velocity, v / runs.pull_speed(run))
-    np.testing.assert_allclose(frame.speed, np.linalg.norm(v, axis=1) / runs.pull_speed(run))
-    assert (frame.R, frame.load, frame.vx) == (6.0, 25.0, 1.0)
+    """The same run pulled at Vx = 2, its rigid rotation given an expansion at rate 0.01
+    (divergence 0.02): velocities, speeds, vorticity 2Ω and divergence over 2; a gradient
+    radius below the spacing (1) finds no neighbours."""
+    for p in run.parameters["scene"]["phases"].values():
+        p["vx"] = 2.0 if p["ball"] == "pull" else p.get("vx", 0.0)
+    x, v = run.snapshots["position"].value[6], run.snapshots["velocity"].value[6]
+    v += 0.01 * (x - x.mean(axis=0))
+    frame = runs.field_frame(run, 6)
+    np.testing.assert_allclose(frame.velocity, v / 2.0)
+    np.testing.assert_allclose(frame.speed, np.linalg.norm(v, axis=1) / 2.0)
+    interior = np.isfinite(frame.vorticity)
+    assert interior.sum() > 0.9 * len(interior)
+    omega = 0.05 * np.exp(-(((6.0 - 6.0) / 3.0) ** 2))
+    np.testing.assert_allclose(frame.vorticity[interior], 2 * omega / 2.0, rtol=1e-9)
+    np.testing.assert_allclose(frame.divergence[interior], 0.02 / 2.0, rtol=1e-9)
+    assert (frame.R, frame.load, frame.vx) == (6.0, 25.0, 2.0)
+    assert np.isnan(runs.field_frame(run, 6, radius=0.5).vorticity).all()
