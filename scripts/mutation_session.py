@@ -1,0 +1,119 @@
+"""One cosmic-ray session per module (scripts/mutation_scores.py): its config from pyproject's
+[tool.cosmic-ray], the unmutated and sentinel checks, the run in a separate worktree, and its
+counts and survivors read back from the session database."""
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+
+def git(tree: Path, *args: str) -> str:
+    return subprocess.run(["git", "-C", str(tree), *args], check=True, capture_output=True,
+                          text=True).stdout.strip()
+
+
+def cosmic_config(module: str, settings: dict) -> dict:
+    """The cosmic-ray session config of one module, from pyproject's [tool.cosmic-ray]."""
+    tests = settings["modules"].get(module)
+    if tests is None:
+        raise SystemExit(f"{module!r} has no test files in [tool.cosmic-ray.modules]; "
+                         f"configured: {', '.join(settings['modules'])}")
+    cfg = {k: v for k, v in settings.items() if k not in ("modules", "timeouts")}
+    cfg["module-path"] = module
+    cfg["timeout"] = float(settings["timeouts"].get(module, settings["timeout"]))
+    cfg["test-command"] = f"{settings['test-command']} {' '.join(tests)}"
+    return cfg
+
+
+def changed_lines(diff: str) -> tuple[str, str]:
+    """The first removed and added source lines of a mutant's diff (its stable name)."""
+    old = next((ln[1:].strip() for ln in diff.splitlines()
+                if ln.startswith("-") and not ln.startswith("---")), "")
+    new = next((ln[1:].strip() for ln in diff.splitlines()
+                if ln.startswith("+") and not ln.startswith("+++")), "")
+    return old, new
+
+
+def sentinel_killed(tree: Path, module: str, sentinel: dict, env: dict) -> None:
+    """Apply the module's known mutant by hand and require its test to fail: the proof that the
+    tests run the mutated file (Taichi compiles a kernel from its source; a cached kernel or
+    another copy of the package would let every mutant survive)."""
+    path = tree / module
+    source = path.read_text()
+    if source.count(sentinel["old"]) != 1:
+        raise SystemExit(f"the sentinel {sentinel['old']!r} is not once in {module}: update it")
+    path.write_text(source.replace(sentinel["old"], sentinel["new"]))
+    try:
+        rc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                             sentinel["test"]], cwd=tree, env=env, capture_output=True).returncode
+    finally:
+        path.write_text(source)
+    if rc == 0:
+        raise SystemExit(f"{sentinel['test']} passes with {sentinel['new']!r} in {module}: "
+                         "the tests do not run the mutated source, a score would mean nothing")
+
+
+def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
+    """Run every mutant of `module` in `tree`; its counts and survivors."""
+    import toml  # cosmic-ray's own dependency; its config is TOML with a [cosmic-ray] table
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import TestOutcome, WorkerOutcome
+
+    cfg = cosmic_config(module, settings)
+    if git(tree, "status", "--porcelain", "--", module):
+        raise SystemExit(f"{tree / module} differs from its commit: restore it before scoring")
+    env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
+    found = subprocess.run([sys.executable, "-c", "import taichi_adhesion as t; print(t.__file__)"],
+                           cwd=tree, env=env, capture_output=True, text=True).stdout.strip()
+    if not found.startswith(str(tree.resolve())):
+        raise SystemExit(f"taichi_adhesion imports from {found!r}, not from the tree {tree}")
+    for pyc in (tree / module).parent.glob(f"__pycache__/{Path(module).stem}.*.pyc"):
+        pyc.unlink()  # no stale bytecode: each mutant is compiled from its source
+    commit = git(tree, "rev-parse", "--short", "HEAD")
+    baseline = subprocess.run(shlex.split(cfg["test-command"]), cwd=tree, env=env,
+                              capture_output=True, text=True)
+    if baseline.returncode:
+        raise SystemExit(f"the tests of {module} fail unmutated:\n{baseline.stdout[-2000:]}")
+    work.mkdir(parents=True, exist_ok=True)
+    name = module.replace("/", "_")
+    config, db = work / f"{name}.toml", work / f"{name}.sqlite"
+    config.write_text(toml.dumps({"cosmic-ray": cfg}))
+    db.unlink(missing_ok=True)
+    if module in settings.get("sentinels", {}):
+        sentinel_killed(tree, module, settings["sentinels"][module], env)
+    for cmd in (["cosmic-ray", "init", config, db], ["cr-filter-operators", db, config],
+                ["cosmic-ray", "exec", config, db]):
+        subprocess.run([str(c) for c in cmd], cwd=tree, env=env, check=True)
+    if git(tree, "status", "--porcelain", "--", module):
+        raise SystemExit(f"a mutant is left in {tree / module}")
+    counts = {"killed": 0, "survived": 0, "timeout": 0, "skipped": 0, "error": 0}
+    survivors = []
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        for item, result in wdb.completed_work_items:
+            if result.worker_outcome in (WorkerOutcome.SKIPPED, WorkerOutcome.NO_TEST):
+                counts["skipped"] += 1
+            elif result.worker_outcome != WorkerOutcome.NORMAL:
+                counts["error"] += 1  # the mutation machinery failed: neither killed nor survived
+            elif result.output == "timeout":
+                counts["timeout"] += 1
+            elif result.test_outcome == TestOutcome.SURVIVED:
+                counts["survived"] += 1
+                mutation = item.mutations[0]
+                old, new = changed_lines(result.diff)
+                survivors.append({"line": mutation.start_pos[0], "operator":
+                                  mutation.operator_name, "old": old, "new": new})
+            else:
+                counts["killed"] += 1
+        pending = wdb.num_work_items - wdb.num_results
+    if pending:
+        raise SystemExit(f"{pending} mutants of {module} were not run")
+    return {"commit": commit,
+            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+            "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+            "tests": settings["modules"][module], "counts": counts,
+            "survivors": sorted(survivors, key=lambda s: (s["line"], s["operator"]))}
