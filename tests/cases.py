@@ -1,9 +1,7 @@
 """Shared test configurations: small perturbed slabs with the ball close to the surface."""
 from __future__ import annotations
 
-import importlib.util
 import signal
-from pathlib import Path
 
 import numpy as np
 
@@ -13,15 +11,6 @@ from taichi_adhesion.lattice import triangular
 SMALL = dict(slab={"columns": 14, "rows": 7},
              pair={"repulsion_cutoff": 2.5, "attraction_cutoff": 7.0, "attraction": "direct"},
              dissipation={"cutoff": 3.0})
-
-
-def script(name: str):
-    """The module of scripts/NAME.py, loaded from its file (scripts/ is no package)."""
-    path = Path(__file__).resolve().parents[1] / "scripts" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(f"{name}_script", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def small_params(**groups) -> ModelParams:
