@@ -3,6 +3,8 @@ checks, the rising edge, interpolation between grid points, unfinished rows and 
 error (exact values from hand-built maps)."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -81,3 +83,21 @@ def test_three_rows_are_the_fewest_and_their_times_must_match():
         fronts.front_speed(m[:2], t[:2], X)
     with pytest.raises(ValueError, match="one entry per row"):
         fronts.front_speed(m, t[:2], X)
+
+
+def test_three_rows_leave_one_degree_of_freedom():
+    """Three noisy rows x = t + (e, −2e, e) (orthogonal to 1 and t: slope 1 exactly): the
+    standard error is sqrt(Σr²/(3 − 2) / Σ(t − t̄)²) = sqrt(6e²/2) = √3·e."""
+    t, e = np.array([0.0, 1.0, 2.0]), 0.1
+    x = np.linspace(-1.0, 5.0, 6001)
+    edge = t + e * np.array([1.0, -2.0, 1.0])
+    front = fronts.front_speed((x[None, :] < edge[:, None]).astype(float), t, x)
+    assert front.speed == pytest.approx(1.0, abs=1e-3)
+    assert front.speed_error == pytest.approx(np.sqrt(3.0) * e, rel=0.02)
+
+
+def test_a_front_is_a_value():
+    front = fronts.front_speed(np.array([[1.0, 0.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0],
+                                         [1.0, 1.0, 1.0, 0.0]]), np.arange(3.0), X)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        front.speed = 0.0
