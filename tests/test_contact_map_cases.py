@@ -1,0 +1,103 @@
+"""analysis/contact_map.py beyond tests/test_contact_map.py: the map read from a run's contact
+records (a stand-in run of five top-row automata, stored out of order), its grid and its
+refusals, and travel's lags, frequency signal and error."""
+from __future__ import annotations
+
+import dataclasses
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from taichi_adhesion.analysis.contact_map import contact_map, travel
+
+T = np.arange(10.0)
+XI_ROW = np.array([2.0, 1.0, 0.0, -1.0, -2.0])
+"""The five automata's ball-frame positions, stored right to left."""
+
+
+def records(value: np.ndarray) -> SimpleNamespace:
+    return SimpleNamespace(time=T, value=value)
+
+
+def contact_run(*pulls: tuple[float, float], R: float = 2.0) -> SimpleNamespace:
+    """A load phase of 2 then the ``pulls`` (duration, vx); records at t = 0…9 of the ball at
+    X = 10 + t/2 and the row at X + XI_ROW, the automata at ξ = 0 and 1 attached, their
+    lab-frame vx = ξ/10."""
+    ball = np.stack([10.0 + 0.5 * T, np.full_like(T, 5.0)], axis=1)
+    position = np.stack([ball[:, :1] + XI_ROW, np.zeros((len(T), 5))], axis=2)
+    attached = np.tile((XI_ROW >= 0) & (XI_ROW <= 1), (len(T), 1)).astype(np.int8)
+    velocity = np.stack([np.tile(XI_ROW / 10, (len(T), 1)), np.zeros((len(T), 5))], axis=2)
+    phases = [{"name": "load", "duration": 2.0, "ball": "force"}]
+    phases += [{"name": f"pull{i}", "duration": d, "ball": "pull", "vx": v}
+               for i, (d, v) in enumerate(pulls)]
+    return SimpleNamespace(
+        path="cm.h5", contact={"ball": records(ball), "position": records(position),
+                               "attached": records(attached), "velocity": records(velocity)},
+        parameters={"scene": {"phases": {f"{i:02d}": p for i, p in enumerate(phases)}},
+                    "model": {"slab": {"spacing": 1.0}, "ball": {"R": R}}})
+
+
+def test_the_map_is_the_row_on_a_ball_frame_grid_of_the_last_pull():
+    """Default grid: ξ from −R to R at a quarter spacing; the attached state interpolated
+    linearly (0.5 half-way between an attached and a free automaton), as the velocity."""
+    m = contact_map(contact_run((8.0, 0.5)))
+    np.testing.assert_array_equal(m.t, T[2:])
+    np.testing.assert_allclose(m.xi, np.arange(-2.0, 2.01, 0.25))
+    expected = np.interp(m.xi, [-2.0, -1.0, 0.0, 1.0, 2.0], [0.0, 0.0, 1.0, 1.0, 0.0])
+    np.testing.assert_allclose(m.attached, np.tile(expected, (8, 1)))
+    assert m.attached[0, list(m.xi).index(-0.5)] == 0.5
+    np.testing.assert_allclose(m.vx, np.tile(m.xi / 10, (8, 1)), atol=1e-12)
+    assert (m.speed, m.spacing) == (0.5, 1.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.speed = 1.0
+
+
+def test_the_grid_can_be_set_and_is_nan_beyond_the_row():
+    m = contact_map(contact_run((8.0, 0.5)), half_width=3.0, step=0.5)
+    np.testing.assert_allclose(m.xi, np.arange(-3.0, 3.01, 0.5))
+    assert np.isnan(m.attached[:, [0, 1, -2, -1]]).all() and np.isfinite(m.attached[:, 2:-2]).all()
+
+
+def test_the_records_are_those_of_the_last_pull_from_the_skip():
+    """Pulls over t = 2–6 at +0.5 and 6–10 at −0.5: the last one, its records from t = 6 (its
+    start; its end at 10 is past the records) or from 6 + 1 with the skip."""
+    run = contact_run((4.0, 0.5), (4.0, -0.5))
+    m = contact_map(run)
+    np.testing.assert_array_equal(m.t, T[6:])
+    assert m.speed == -0.5
+    np.testing.assert_array_equal(contact_map(run, skip=1.0).t, T[7:])
+
+
+def test_a_map_needs_contact_records_a_pull_and_three_records():
+    run = contact_run((8.0, 0.5))
+    with pytest.raises(ValueError, match="1 contact-map records after t = 9; at least 3"):
+        contact_map(run, skip=7.0)
+    assert len(contact_map(run, skip=5.0).t) == 3
+    run.parameters["scene"]["phases"].pop("01")
+    with pytest.raises(ValueError, match="cm.h5: the scene has no pull phase"):
+        contact_map(run)
+    run.contact = {}
+    with pytest.raises(ValueError, match="cm.h5 has no contact map"):
+        contact_map(run)
+
+
+TIMES = np.arange(0.0, 40.0, 0.05)
+XI = np.arange(-15.0, 15.0, 0.25)
+WAVE = (np.sin(2 * np.pi * (XI[None, :] - 0.4 * TIMES[:, None]) / 4.0) > 0) * (np.abs(XI) < 10)
+
+
+def test_travel_follows_up_to_a_quarter_of_the_records_or_max_lag():
+    """A clean wave keeps its correlation peak: every lag up to k/4 (or max_lag) is used."""
+    r = travel(WAVE.astype(float), TIMES, XI)
+    assert r.lags == len(TIMES) // 4
+    assert r.speed_error < 1e-3 * abs(r.speed)
+    assert travel(WAVE.astype(float), TIMES, XI, max_lag=10).lags == 10
+
+
+def test_the_frequency_is_read_from_the_size_signal_when_given():
+    """The map's own line is 0.4/4 = 0.1; a size signal at 0.3 gives 0.3."""
+    size = np.sin(2 * np.pi * 0.3 * TIMES)
+    r = travel(WAVE.astype(float), TIMES, XI, size=size)
+    assert r.frequency == pytest.approx(0.3, rel=0.02)
+    assert travel(WAVE.astype(float), TIMES, XI).frequency == pytest.approx(0.1, rel=0.02)
