@@ -27,7 +27,7 @@ EQUIVALENTS = ROOT / "docs" / "mutation_equivalents.toml"
 DOC = ROOT / "docs" / "testing.md"
 
 
-def render(results: dict, equivalents: list[dict]) -> str:
+def render(results: dict, equivalents: list[dict], configured: list[str]) -> str:
     """docs/testing.md: the score per module and every survivor, killed later or equivalent."""
     why = {(e["module"], e["old"], e["new"]): e["why"] for e in equivalents}
     rows, lists = [], []
@@ -45,6 +45,7 @@ def render(results: dict, equivalents: list[dict]) -> str:
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
                      if (module, s["old"], s["new"]) in why else "**survives**")
                   for s in r["survivors"]] or ["- none"]
+    rows += [f"| `{m}` | not scored yet | | | | | | |" for m in configured if m not in results]
     machines = sorted({r["machine"] for r in results.values()})
     return "\n".join([
         "# Mutation testing", "",
@@ -55,7 +56,9 @@ def render(results: dict, equivalents: list[dict]) -> str:
         "(`exclude-operators`): an arithmetic operator is swapped only for its inverse, a",
         "comparison only for its negation. Score = killed / (run − equivalent); an equivalent",
         "mutant cannot change behaviour, and why is in docs/mutation_equivalents.toml.",
-        f"Machine: {'; '.join(machines)}.", "",
+        "Targets: >= 90 % on analysis/, >= 80 % on engine/adhesion.py and potentials.py.", "",
+        "    nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut <module> ...", "",
+        f"Machine: {'; '.join(machines)}. Each module is scored at the commit in its row.", "",
         "| module | commit | date | mutants run | killed | surviving | equivalent | score |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |", *rows, "",
         "## Survivors", *lists, ""])
@@ -79,7 +82,7 @@ def main() -> None:
             RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
     equivalents = (tomllib.loads(EQUIVALENTS.read_text())["equivalent"]
                    if EQUIVALENTS.exists() else [])
-    DOC.write_text(render(results, equivalents))
+    DOC.write_text(render(results, equivalents, list(settings["modules"])))
 
 
 if __name__ == "__main__":
