@@ -11,6 +11,12 @@ BIT = {name: 1 << k for k, name in enumerate(TERMS)}
 REP, ATT, PLATE, BONDS, BALL_REP, BALL_ADH, TETHER, DISS = (BIT[t] for t in TERMS)
 BALL_TERMS = ("ball_repulsion", "ball_adhesion", "tether")
 
+LEDGER = (*TERMS, "glue", "events", "drive")
+"""The energy ledger's columns (engine/ledger.py, the ``energy_ledger`` observable): each term's
+work on the free automata, the kinetic energy the glue gives, the potential energy the adhesion
+rule's events change, and the drive's work through the ball."""
+CONSERVATIVE = tuple(t for t in TERMS if t != "dissipation")
+
 
 def mask(terms: Iterable[str]) -> int:
     """Bit mask of the named terms; unknown names raise ``ValueError``."""

@@ -103,6 +103,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(handler=cmd_pcrit)
     i = sub.add_parser("info", help="print what a run file holds")
     i.add_argument("file", help="a run file (.h5)")
+    i.add_argument("--energy", action="store_true",
+                   help="also print the energy balance term by term from the run's energy "
+                        "ledger (docs/soak.md)")
     i.set_defaults(handler=cmd_info)
     e = sub.add_parser("export", help="export a run's snapshots for OVITO and ASE (xyz), ParaView "
                                       "(xdmf) or MDAnalysis (h5md)")
@@ -340,6 +343,12 @@ def cmd_info(args) -> int:
         run = open_run(args.file)
     except (OSError, ValueError) as e:
         raise UsageError(str(e)) from None
+    if args.energy:
+        from ..analysis.energy import balance, report
+        try:
+            books = balance(run)
+        except ValueError as e:
+            raise UsageError(f"{args.file}: {e}") from None
     scene = run.parameters.get("scene", {})
     print(f"{args.file}: status {run.status}{' — ' + run.message if run.message else ''}")
     print(f"  scene {scene.get('name', '?')}, load P = {scene.get('load', '?')}, "
@@ -359,6 +368,8 @@ def cmd_info(args) -> int:
         span = f", t = {t[0]:.4g} … {t[-1]:.4g}" if len(t) else ""
         print(f"  contact    {name:18s} {len(t):6d} records, shape {series.value.shape[1:]}{span} "
               f"(the top row's {len(run.contact_automata)} automata and the ball)")
+    if args.energy:
+        print("\n".join(f"  {line}" for line in report(books)))
     resumable = run.status in ("running", "interrupted")
     if run.checkpoint_step is not None and resumable:  # a complete or failed run is not continued
         print(f"  checkpoint at step {run.checkpoint_step} "

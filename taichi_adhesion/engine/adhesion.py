@@ -30,6 +30,9 @@ if E < k_off·exp(|f|/f_β)·dt, f the bond's force (``bond_force``): it survive
 probability exp(−k_off·e^(|f|/f_β)·dt) exactly. E = −ln(1 − u), u from Philox4x32-10 (philox.py)
 with counter (automaton within its member, step) and key (seed, KINETICS_STREAM); an automaton
 draws at most once per step (it is either bound or free).
+
+Every event books the change of the automaton's own ball terms' energy in the energy ledger
+(``ledger.py``, column ``events``): a capture, a release and a slip.
 """
 
 import math
@@ -37,7 +40,7 @@ import math
 import taichi as ti
 
 from ..params import ModelParams
-from . import philox
+from . import ledger, philox
 from .arena import Arena, Values
 from .state import State
 from .structure import Structure
@@ -53,11 +56,13 @@ KINETICS_STREAM = 0x4B696E65
 @ti.data_oriented
 class AdhesionRule:
     """The readings of ``structure`` are compiled in; thresholds and the rest of Adhesion's
-    values are run-time values written by ``configure``."""
+    values are run-time values written by ``configure``. ``forces``: the ``Forces`` whose
+    ``own_energy`` prices the events for the ledger."""
 
-    def __init__(self, structure: Structure, state: State, arena: Arena) -> None:
+    def __init__(self, structure: Structure, state: State, arena: Arena, forces) -> None:
         st = structure
         self.state = state
+        self.forces = forces
         self.enabled = st.rule != "off"
         self.glue = st.rule == "glue"
         self.criterion = st.detach
@@ -189,6 +194,7 @@ class AdhesionRule:
         (lo, hi)."""
         s, v = self.state, self.v
         if s.attached[i] == 1:
+            before = self.forces.own_energy(i)
             if ti.static(self.slip):
                 self.slide(i, m)
             release = self.should_detach(i, m)
@@ -200,6 +206,7 @@ class AdhesionRule:
                 s.wait[i] = v.refractory[None]  # 0 (the default): free from the next step
                 if ti.static(self.rearm_on_leaving):
                     s.armed[i] = 0
+            ledger.book(s, i, ledger.EVENTS, self.forces.own_energy(i) - before)
         elif s.wait[i] > 0:
             s.wait[i] = s.wait[i] - dt  # plain stores (integrate.py)
         else:
@@ -224,6 +231,7 @@ class AdhesionRule:
                 if capture:
                     capture = self.binds(i, m, dt, lo, hi)
             if capture:
+                before = self.forces.own_energy(i)
                 s.attached[i] = 1
                 s.anchor[i] = dx
                 if ti.static(self.on_surface):
@@ -239,3 +247,4 @@ class AdhesionRule:
                 s.captures[i] = s.captures[i] + 1
                 if ti.static(self.glue):
                     s.v[i] = s.ball_v[m]
+                ledger.book(s, i, ledger.EVENTS, self.forces.own_energy(i) - before)

@@ -8,6 +8,7 @@ import taichi as ti
 
 from ..lattice import MAX_BONDS
 from ..params import ModelParams
+from . import ledger
 from . import potentials as pot
 from .arena import Arena, Values
 from .grid import CellGrid
@@ -15,7 +16,12 @@ from .pm import ParticleMesh
 from .state import State
 from .structure import Structure
 from .tables import RadialTable
-from ..terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TETHER
+from ..terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TERMS, TETHER
+
+# Each term's row in the per-term forces of ``Forces.automaton`` (the ledger's columns).
+(ROW_REP, ROW_ATT, ROW_PLATE, ROW_BONDS, ROW_BALL_REP, ROW_BALL_ADH, ROW_TETHER,
+ ROW_DISS) = range(len(TERMS))
+N_TERMS = len(TERMS)
 
 
 # The run-time values the force kernels read (``Forces.v``), from ``configure``.
@@ -44,6 +50,10 @@ class Forces:
         self.v = Values(arena, state.real, VALUES)
         self.direct_attraction = st.attraction == "direct"
         self.member_energy = arena.field(ti.f64, state.members, scratch=True)
+        self.mask = arena.field(ti.i32, scratch=True)  # the last evaluation's terms (own_energy)
+        # Each member's ledger, column by column (ledger.COLUMNS), by ``ledger_totals``.
+        self.ledger_sum = arena.field(ti.f64, (state.members, len(ledger.COLUMNS)),
+                                      scratch=True)
         self.pm = None
         self.pm_attraction = st.attraction == "pm"
         if self.pm_attraction:
@@ -147,11 +157,13 @@ class Forces:
     @ti.func
     def short_range(self, i, mask: ti.i32, energy: ti.template()):
         """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy; 0
-        unless ``energy``, a compile-time flag: the force kernels skip it).
-        Only the list's near part can hold pairs within the repulsion cutoff."""
+        unless ``energy``, a compile-time flag: the force kernels skip it; and the force's
+        dissipative part, for the ledger). Only the list's near part can hold pairs within
+        the repulsion cutoff."""
         s, v = self.state, self.v
         xi, vi = s.x[i], s.v[i]
         fi = ti.Vector([0.0, 0.0])
+        fd = ti.Vector([0.0, 0.0])
         ei = 0.0
         if mask & DISS:
             for k in range(self.grid.nbr_near[i], self.grid.nbr_count[i]):
@@ -160,6 +172,7 @@ class Forces:
                 if self.drag_reaches(r2):
                     df, _ = self.drag(vi, j, r2)
                     fi += df
+                    fd += df
         for k in range(self.grid.nbr_near[i]):
             j = self.grid.nbr[i, k]
             dx = xi - s.x[j]
@@ -168,6 +181,7 @@ class Forces:
             if (mask & DISS) and self.drag_reaches(r2):
                 df, w = self.drag(vi, j, r2)
                 fi += df
+                fd += df
             if mask & REP:
                 if ti.static(self.rep_tabulated):
                     fi += self.rep_table.at(r2) * dx  # 0 beyond the cutoff: no branch
@@ -188,7 +202,7 @@ class Forces:
                                                 v.rep_fc[None])
                     fi += gfac * dx
                     ei += 0.5 * e
-        return fi, ei
+        return fi, ei, fd
 
     @ti.func
     def attraction(self, i):
@@ -245,10 +259,13 @@ class Forces:
 
     @ti.func
     def ball_terms(self, i, mask: ti.i32):
-        """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy)."""
+        """Eqs. 6, 7 and the tether spring on a non-glued automaton: (force, energy, and the
+        force's parts: Eq. 6's and Eq. 7's, for the ledger; the tether's is the rest)."""
         s, v = self.state, self.v
         dx = s.x[i] - s.ball_x[s.member(i)]
         fi = ti.Vector([0.0, 0.0])
+        f_rep = ti.Vector([0.0, 0.0])
+        f_adh = ti.Vector([0.0, 0.0])
         ei = 0.0
         if (mask & (BALL_REP | BALL_ADH)) and not self.bond_holds(i):
             r = dx.norm()
@@ -260,54 +277,77 @@ class Forces:
                     e, fr = pot.ball_repulsion(sep, v.U0rep[None], v.inv_Rrep[None], cut,
                                                v.brep_uc[None], v.brep_fc[None])
                     fi += fr * n
+                    f_rep = fr * n
                     ei += e
                 if mask & BALL_ADH:
                     e, fa = pot.ball_adhesion(sep, v.U0adh[None], v.inv_Radh2[None],
                                               v.adh_scale[None], cut, v.badh_uc[None],
                                               v.badh_fc[None])
                     fi += fa * n
+                    f_adh = fa * n
                     ei += e
         if ti.static(self.tether):
             if (mask & TETHER) and s.attached[i] == 1:
                 stretch = dx - s.anchor[i]
                 fi -= v.k[None] * stretch
                 ei += 0.5 * v.k[None] * stretch.norm_sqr()
-        return fi, ei
+        return fi, ei, f_rep, f_adh
+
+    @ti.func
+    def own_energy(self, i):
+        """The energy of automaton i's own ball terms (Eqs. 6, 7, the tether) in the last
+        evaluation's terms: what the adhesion rule's events switch (the ledger's ``events``)."""
+        e = 0.0
+        if self.glued(i) == 0:
+            _, e, _, _ = self.ball_terms(i, self.mask[None])
+        return e
 
     @ti.func
     def automaton(self, i, mask: ti.i32, energy: ti.template()):
-        """Total (slab force, ball force, energy) on automaton i for the terms in mask; the
-        short-range energy only if ``energy`` (compile time)."""
+        """Total (slab force, ball force, energy) on automaton i for the terms in mask, and the
+        force term by term (rows ``ROW_*``, for the ledger); the short-range energy only if
+        ``energy`` (compile time)."""
         s = self.state
         f_slab = ti.Vector([0.0, 0.0])
         f_ball = ti.Vector([0.0, 0.0])
+        part = ti.Matrix.zero(ti.f64, N_TERMS, 2)
         e = 0.0
         if mask & (REP | DISS):
-            df, de = self.short_range(i, mask, energy)
+            df, de, fd = self.short_range(i, mask, energy)
             f_slab += df
             e += de
+            part = _row(part, ROW_DISS, fd)
+            part = _row(part, ROW_REP, df - fd)
         if ti.static(self.direct_attraction):
             if mask & ATT:
                 df, de = self.attraction(i)
                 f_slab += df
                 e += de
+                part = _row(part, ROW_ATT, df)
         if ti.static(self.pm_attraction):
             if mask & ATT:
-                f_slab += self.v.D[None] * self.pm.gradient(s.x[i], s.member(i))
+                df = self.v.D[None] * self.pm.gradient(s.x[i], s.member(i))
+                f_slab += df
+                part = _row(part, ROW_ATT, df)
                 if ti.static(energy):
                     e -= 0.5 * self.v.D[None] * (self.pm.potential(s.x[i], s.member(i)) - 1.0)
         if mask & PLATE:
             ep, fy = pot.plate(s.x[i][1], self.v.plate_C[None], self.v.plate_inv_c[None])
             f_slab[1] += fy
             e += ep
+            part[ROW_PLATE, 1] = ti.cast(fy, ti.f64)
         if mask & BONDS:
             df, de = self.bonds(i)
             f_slab += df
             e += de
+            part = _row(part, ROW_BONDS, df)
         if self.glued(i) == 0:
-            f_ball, de = self.ball_terms(i, mask)
+            f_ball, de, f_rep, f_adh = self.ball_terms(i, mask)
             e += de
-        return f_slab, f_ball, e
+            part = _row(part, ROW_BALL_REP, f_rep)
+            part = _row(part, ROW_BALL_ADH, f_adh)
+            part = _row(part, ROW_TETHER, f_ball - f_rep - f_adh)
+        return f_slab, f_ball, e, part
 
     @ti.func
     def pair_hessian(self, dx, dudr, d2udr2, axis: ti.template()):
@@ -415,31 +455,70 @@ class Forces:
     def _evaluate(self, mask: ti.i32, jacobian: ti.i32):
         """Forces on every automaton and the force of the slab on the ball (Eqs. 13, 14)."""
         s = self.state
+        self.mask[None] = mask
         for i in range(s.n):
-            f_slab, f_ball, _ = self.automaton(i, mask, False)
+            f_slab, f_ball, _, part = self.automaton(i, mask, False)
             s.f[i] = f_slab + f_ball
             s.f_ball[i] = f_ball
+            f, v = ti.cast(s.f[i], ti.f64), ti.cast(s.v[i], ti.f64)
+            for t in ti.static(range(len(TERMS))):
+                s.f_dot_v[i, t] = part[t, 0] * v[0] + part[t, 1] * v[1]
+                s.f_dot_f[i, t] = part[t, 0] * f[0] + part[t, 1] * f[1]
+            s.drag[i] = ti.Vector([part[ROW_DISS, 0], part[ROW_DISS, 1]])
         # Serial reduction per member (members in parallel): the same summation order on
         # every run, and in a member as in its run alone.
         for m in range(s.members):
             total = ti.Vector([0.0, 0.0])
+            drag = ti.Vector([0.0, 0.0], ti.f64)
             for i in range(m * s.per, (m + 1) * s.per):
                 if self.glued(i) == 1:
                     total += s.f[i]
+                    drag += s.drag[i]
                 else:
                     total -= s.f_ball[i]
             s.ball_f[m] = total
+            # The ledger: the trapezoid's second half of the drive's last step, and no kick
+            # yet from these forces.
+            s.ball_fc[m] = ti.cast(total, ti.f64) - drag
+            s.drive_work[m] -= 0.5 * s.ball_fc[m].dot(s.ball_step[m])
+            s.ball_step[m] = ti.Vector([0.0, 0.0], ti.f64)
+            s.kicked[m] = 0.0
             if jacobian:
                 self.jacobian(mask, m, jacobian > 1)
+
+    def ledger_totals(self) -> np.ndarray:
+        """Each member's ledger: ndarray(shape=[members, len(ledger.COLUMNS) + 1]), the columns
+        summed over its automata, then the drive's work."""
+        self._ledger_totals()
+        drive = self.state.drive_work.to_numpy()[:, None]
+        return np.hstack([self.ledger_sum.to_numpy(), drive])
+
+    @ti.kernel
+    def _ledger_totals(self):
+        s = self.state
+        for m in range(s.members):  # serial per member: a fixed summation order
+            for c in ti.static(range(len(ledger.COLUMNS))):
+                total = 0.0
+                for i in range(m * s.per, (m + 1) * s.per):
+                    total += s.work[i, c]
+                self.ledger_sum[m, c] = total
 
     @ti.kernel
     def _potential_energy(self, mask: ti.i32):
         s = self.state
         for i in range(s.n):
-            _, _, e = self.automaton(i, mask, True)
+            _, _, e, _part = self.automaton(i, mask, True)
             s.energy[i] = e
         for m in range(s.members):  # serial per member
             total = 0.0
             for i in range(m * s.per, (m + 1) * s.per):
                 total += s.energy[i]
             self.member_energy[m] = total
+
+
+@ti.func
+def _row(part, t: ti.template(), f):
+    """``part`` with row t set to the force f (in f64)."""
+    part[t, 0] = ti.cast(f[0], ti.f64)
+    part[t, 1] = ti.cast(f[1], ti.f64)
+    return part

@@ -16,11 +16,13 @@ Order of one step (forces f(t) known):
 An ensemble's members (state.py) step together, each with its own ball and load.
 Steps 1–2 are one kernel (``advance``); inside a chunk of steps the closing half kick of step
 k is carried out at the start of ``advance`` for step k + 1 (the same arithmetic), so a step
-costs two kernel launches plus the force evaluation.
+costs two kernel launches plus the force evaluation. Every kick, every velocity the glue sets
+and every step of the ball are booked in the energy ledger (``ledger.py``).
 """
 
 import taichi as ti
 
+from . import ledger
 from ..params import ModelParams
 from .adhesion import AdhesionRule
 from .arena import Arena, Values
@@ -86,6 +88,8 @@ class Integrator:
         squared displacement since the list was built)."""
         s = self.state
         if self.moves_freely(i):
+            a, b = ledger.kicks(kick0, s.kicked[m], 0.5 * dt, self.v.inv_m[None])
+            ledger.kick(s, i, a, b)
             if kick0 > 0.0:
                 self.half_kick(i, kick0)
             self.half_kick(i, 0.5 * dt)
@@ -93,10 +97,14 @@ class Integrator:
         if ti.static(self.glue):
             if s.attached[i] == 1:
                 s.x[i] = s.ball_x[m] + s.anchor[i]
+                ledger.carry(s, i, s.v[i], s.ball_v[m], self.v.mass[None])
                 s.v[i] = s.ball_v[m]
         if ti.static(self.use_rule):
             if s.fixed[i] == 0:
+                v0 = s.v[i]
                 self.rule.update(i, m, dt, lo, hi)
+                if ti.static(self.glue):  # a capture sets the velocity to the ball's
+                    ledger.carry(s, i, v0, s.v[i], self.v.mass[None])
         return s.attached[i], self.grid.displacement2(i)
 
     @ti.kernel
@@ -128,6 +136,10 @@ class Integrator:
                                          s.ball_w[m], k_drive, mobility, mass, dt)
             s.ball_v[m] = ti.Vector([v_ball, vy])
             s.ball_x[m] += dt * s.ball_v[m]
+            # The ledger: the drive's work over this step, its trapezoid's first half (the
+            # second comes with the next forces, forces.py).
+            s.ball_step[m] = dt * ti.cast(s.ball_v[m], ti.f64)
+            s.drive_work[m] -= 0.5 * s.ball_fc[m].dot(s.ball_step[m])
         if ti.static(self.by_member):
             for m in range(s.members):
                 count = 0
@@ -162,15 +174,24 @@ class Integrator:
     def kick(self, dt: float):
         """Step 4 for every free automaton."""
         s = self.state
+        h = 0.5 * dt
         if ti.static(self.by_member):
             for m in range(s.members):
                 for i in range(m * s.per, (m + 1) * s.per):
-                    if self.moves_freely(i):
-                        self.half_kick(i, 0.5 * dt)
+                    self.closing_kick(i, m, h)
         else:
             for i in range(s.n):
-                if self.moves_freely(i):
-                    self.half_kick(i, 0.5 * dt)
+                self.closing_kick(i, s.member(i), h)
+        for m in range(s.members):
+            s.kicked[m] += h
+
+    @ti.func
+    def closing_kick(self, i, m, h):
+        """Step 4's half kick h of automaton i of member m, booked in the ledger."""
+        if self.moves_freely(i):
+            a, b = ledger.kicks(0.0, self.state.kicked[m], h, self.v.inv_m[None])
+            ledger.kick(self.state, i, a, b)
+            self.half_kick(i, h)
 
     @ti.kernel
     def kinetic_energy(self):

@@ -73,7 +73,7 @@ class Engine:
                              st.neighbour_slots, rt.real, self.arena, members=key.members)
         cpu = rt.backend in ("x64", "arm64")
         self.forces = Forces(st, self.state, self.grid, self.arena, deterministic=cpu)
-        self.rule = AdhesionRule(st, self.state, self.arena)
+        self.rule = AdhesionRule(st, self.state, self.arena, self.forces)
         self.integrator = Integrator(st, self.state, self.rule, self.grid,
                                      by_member=cpu and key.per <= SERIAL_LIMIT, arena=self.arena)
         self.fire = Fire(self.state, self.integrator.v.inv_m, self.arena)

@@ -305,6 +305,13 @@ class Simulation:
         'surface'), summed since the start, ndarray(shape=[members])."""
         return self.state.made.to_numpy().astype(np.float64)
 
+    def ledgers(self) -> np.ndarray:
+        """Each member's energy ledger since the start (engine/ledger.py), ndarray(shape=[members,
+        len(terms.LEDGER)]): the work of each term's kicks, the glue's and the events' jumps,
+        and the drive's work. ΔKE equals the sum of the first columns but the drive's, to
+        round-off."""
+        return self.forces.ledger_totals()
+
     def momentum(self) -> np.ndarray:
         return np.asarray(self.integrator.momentum(), dtype=np.float64)
 

@@ -4,7 +4,9 @@ import numpy as np
 import taichi as ti
 
 from ..lattice import MAX_BONDS, Lattice
+from ..terms import TERMS
 from .arena import Arena
+from .ledger import COLUMNS
 
 
 @ti.func
@@ -43,6 +45,14 @@ class State:
     (the spring drive, integrate.py); made: the spring energy put in by captures; n_attached:
     the automata attached; shape [members].
 
+    The energy ledger (ledger.py), in f64: work [n, len(COLUMNS)], each automaton's work per
+    term and its jumps since the start; f_dot_v, f_dot_f [n, len(TERMS)], each term's force
+    dotted with the velocity and with the total force at the last evaluation; drag: the
+    dissipation's force on a glued automaton there. Per member: drive_work, the work the drive
+    did on the conservative terms through the ball; ball_step, the ball's displacement whose
+    trapezoid awaits the next evaluation; ball_fc, the conservative force on the ball at the last
+    evaluation; kicked, the half kicks' time since it.
+
     A checkpoint is these fields (``rows``/``restore``) and the Simulation's clock and drive.
     """
 
@@ -76,6 +86,14 @@ class State:
         self.stage = a.field(real, members)
         self.made = a.field(real, members)
         self.n_attached = a.field(ti.i32, members)
+        self.work = a.field(ti.f64, (n, len(COLUMNS)))
+        self.f_dot_v = a.field(ti.f64, (n, len(TERMS)))
+        self.f_dot_f = a.field(ti.f64, (n, len(TERMS)))
+        self.drag = a.vector(2, ti.f64, n)
+        self.drive_work = a.field(ti.f64, members)
+        self.ball_step = a.vector(2, ti.f64, members)
+        self.ball_fc = a.vector(2, ti.f64, members)
+        self.kicked = a.field(ti.f64, members)
 
     def load(self, lattice: Lattice) -> None:
         """Write the slab of ``lattice`` (positions, glued row, bonds) into every member."""
@@ -135,12 +153,18 @@ class State:
 # Checkpoint rows (state field: row name in run files), per automaton and per member.
 AUTOMATON_ROWS = {"x": "x", "v": "v", "f": "f", "f_ball": "f_ball", "attached": "attached",
                   "anchor": "anchor", "x_attach": "x_attach", "factor": "rule_factor",
-                  "captures": "rule_count", "wait": "rule_wait", "armed": "rule_armed"}
+                  "captures": "rule_count", "wait": "rule_wait", "armed": "rule_armed",
+                  "work": "ledger_work", "f_dot_v": "ledger_f_dot_v",
+                  "f_dot_f": "ledger_f_dot_f", "drag": "ledger_drag"}
 MEMBER_ROWS = {"ball_x": "ball_x", "ball_v": "ball_v", "ball_f": "ball_f", "ball_k": "ball_k",
                "ball_w": "ball_w", "ball_kx": "ball_kx", "stage": "drive_stage",
-               "made": "rule_made"}
-# Rows that checkpoints written before Adhesion.refractory, .rearm and .anchor, and before the
-# spring drive, lack, and the value they stand for (no countdown, every automaton armed, no
-# energy put in; a rigid pull, which reads neither ball_kx nor the stage).
+               "made": "rule_made", "drive_work": "ledger_drive", "ball_step": "ledger_ball_step",
+               "ball_fc": "ledger_ball_fc", "kicked": "ledger_kicked"}
+# Rows that checkpoints written before Adhesion.refractory, .rearm and .anchor, before the
+# spring drive and before the energy ledger lack, and the value they stand for (no countdown,
+# every automaton armed, no energy put in; a rigid pull, which reads neither ball_kx nor the
+# stage; a ledger that starts at the resume).
 OPTIONAL_ROWS = {"rule_wait": 0.0, "rule_armed": 1, "rule_made": 0.0, "ball_kx": 0.0,
-                 "drive_stage": 0.0}
+                 "drive_stage": 0.0, "ledger_work": 0.0, "ledger_f_dot_v": 0.0,
+                 "ledger_f_dot_f": 0.0, "ledger_drag": 0.0, "ledger_drive": 0.0,
+                 "ledger_ball_step": 0.0, "ledger_ball_fc": 0.0, "ledger_kicked": 0.0}

@@ -1,6 +1,7 @@
 """Observables of a run (Figure 2): contact length A, friction Fx, normal force Fz, indentation
-depth D_ind, ball state, attachment counts and energies (kinetic, potential, and the energy the
-adhesion rule put in by capturing onto stretched bonds). Definitions in docs/model.md.
+depth D_ind, ball state, attachment counts and energies (kinetic, potential, the energy the
+adhesion rule put in by capturing onto stretched bonds, and the energy ledger: the columns of
+``terms.LEDGER``, docs/soak.md). Definitions in docs/model.md.
 
 Contact: an automaton is *in contact* when the adhesion rule holds it (attached) or it lies
 within δR_crit of the ball surface, |r − R| ≤ δR_crit. A = (number in contact) × lattice spacing.
@@ -14,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..terms import LEDGER
+
 OBSERVABLES: dict[str, tuple[int, ...]] = {
     "contact_length": (),
     "n_contact": (),
@@ -26,6 +29,7 @@ OBSERVABLES: dict[str, tuple[int, ...]] = {
     "kinetic_energy": (),
     "potential_energy": (),
     "bond_energy": (),
+    "energy_ledger": (len(LEDGER),),
     "phase": (),
 }
 """Name → per-record shape of everything a run records."""
@@ -75,6 +79,7 @@ def measure_members(sim, ref: Reference, phase: int, with_energy: bool = True,
     kinetic = sim.kinetic_energies()
     potential = sim.potential_energies() if with_energy else np.full(sim.members, np.nan)
     bond = sim.bond_energies()
+    books = sim.ledgers()
     if drive:
         stage = sim.stages() if sim.spring else position[:, 0]
     out = []
@@ -93,6 +98,7 @@ def measure_members(sim, ref: Reference, phase: int, with_energy: bool = True,
             "kinetic_energy": float(kinetic[m]),
             "potential_energy": float(potential[m]),
             "bond_energy": float(bond[m]),
+            "energy_ledger": books[m],
             "phase": float(phase),
         })
         if drive:
