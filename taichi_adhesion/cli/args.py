@@ -9,7 +9,7 @@ import argparse
 import os
 import sys
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable
 
 from ..params import read_value, setting_groups
 
@@ -148,13 +148,3 @@ def dispatch(args: argparse.Namespace) -> int:
         print(f"\n{PROG}: interrupted (a run file is marked so and goes on with "
               f"`{PROG} run --resume FILE`; a sweep resumes when run again)", file=sys.stderr)
         return EXIT_INTERRUPTED
-
-
-def standalone(register: Callable[[Any], argparse.ArgumentParser], name: str,
-               argv: Sequence[str] | None = None) -> int:
-    """The subcommand ``name``, added by ``register(subparsers)``, as a program of its own
-    (``python -m taichi_adhesion.studies.study``): the parsing, messages and exit codes of
-    ``taichi-adhesion NAME``."""
-    parser = Parser(prog=PROG)
-    register(parser.add_subparsers(dest="command", required=True))
-    return dispatch(parser.parse_args([name, *(sys.argv[1:] if argv is None else argv)]))
