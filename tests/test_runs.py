@@ -10,6 +10,7 @@ import pytest
 from test_figures import synthetic_run
 
 from taichi_adhesion.analysis import runs
+from taichi_adhesion.io.h5md import Run
 
 
 def scene(*phases: dict, load: float = 25.0) -> SimpleNamespace:
@@ -139,3 +140,30 @@ def test_the_field_frame_is_in_units_of_the_pull_speed(run):
     np.testing.assert_allclose(frame.divergence[interior], 0.02 / 2.0, rtol=1e-9)
     assert (frame.R, frame.load, frame.vx) == (6.0, 25.0, 2.0)
     assert np.isnan(runs.field_frame(run, 6, radius=0.5).vorticity).all()
+
+
+def test_a_run_or_its_path(run):
+    assert runs.as_run(run) is run
+    opened = runs.as_run(str(run.path))
+    assert isinstance(opened, Run) and opened is not run
+    t = run.snapshots["position"].time
+    np.testing.assert_array_equal(opened.snapshots["position"].time, t)
+
+
+def test_the_fastest_snapshot_is_the_one_of_largest_rms_speed():
+    """Snapshot 1: two of four automata at ±3 (RMS 2.12, mean velocity 0); snapshot 2: all four
+    at 1 (RMS 1): snapshot 1 is the fastest."""
+    v = np.zeros((3, 4, 2))
+    v[1, 0, 0], v[1, 1, 0], v[2, :, 0] = 3.0, -3.0, 1.0
+    run = scene({"name": "load", "duration": 5.0})
+    run.snapshots = {"position": SimpleNamespace(time=np.array([0.0, 1.0, 2.0])),
+                     "velocity": SimpleNamespace(value=v)}
+    assert runs.fastest_snapshot_in(run, "load") == 1
+
+
+def test_the_spacing_is_the_median_bond_not_the_nearest_neighbour(run):
+    """The slab squeezed to 0.8 along x: its bonds are 0.8 (a third, along x) and
+    √(0.4² + 0.75) ≈ 0.954 (two thirds): the median bond is 0.954, the nearest neighbour 0.8."""
+    x = run.snapshots["position"].value[0] * [0.8, 1.0]
+    assert runs.lattice_spacing(run, x) == pytest.approx(np.sqrt(0.4**2 + 0.75), rel=1e-9)
+    assert runs._nearest_neighbour_spacing(x) == pytest.approx(0.8)
