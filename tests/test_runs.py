@@ -163,7 +163,8 @@ def test_the_fastest_snapshot_is_the_one_of_largest_rms_speed():
 
 def test_the_spacing_is_the_median_bond_not_the_nearest_neighbour(run):
     """The slab squeezed to 0.8 along x: its bonds are 0.8 (a third, along x) and
-    √(0.4² + 0.75) ≈ 0.954 (two thirds): the median bond is 0.954, the nearest neighbour 0.8."""
+    √(0.4² + 0.75) ≈ 0.954 (two thirds): the median bond is 0.954, the nearest
+    neighbour 0.8."""
     x = run.snapshots["position"].value[0] * [0.8, 1.0]
     assert runs.lattice_spacing(run, x) == pytest.approx(np.sqrt(0.4**2 + 0.75), rel=1e-9)
     assert runs._nearest_neighbour_spacing(x) == pytest.approx(0.8)
