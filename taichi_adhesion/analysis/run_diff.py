@@ -78,20 +78,25 @@ class Difference:
 
 @dataclass
 class FileResult:
+    """One file's comparison: its differences, or why it could not be read."""
+
     name: str
     differences: list[Difference] = field(default_factory=list)
     error: str = ""  # the file could not be read
 
     @property
     def numeric(self) -> list[Difference]:
+        """The differences with a size (numbers)."""
         return [d for d in self.differences if d.abs is not None]
 
     @property
     def other(self) -> list[Difference]:
+        """The differences without a size (an object missing, a dtype, a shape, a string)."""
         return [d for d in self.differences if d.abs is None]
 
     @property
     def bitwise(self) -> bool:
+        """Read, and no difference at all."""
         return not self.error and not self.differences
 
     def largest(self, key: str) -> tuple[float, str]:
