@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "mutation_results.json"
 EQUIVALENTS = ROOT / "docs" / "mutation_equivalents.toml"
 DOC = ROOT / "docs" / "testing.md"
+BEGIN, END = "<!-- mutation_scores.py: begin -->", "<!-- mutation_scores.py: end -->"
 
 
 def render(results: dict, equivalents: list[dict], configured: list[str]) -> str:
@@ -39,7 +40,7 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
         pct = 100.0 * killed / max(run - len(equiv), 1)
         rows.append(f"| `{module}` | {r['commit']} | {r['date']} | {run} | {killed} | "
                     f"{c['survived'] - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
-        lists.append(f"\n### `{module}` (commit {r['commit']}; tests: "
+        lists.append(f"\n#### `{module}` (commit {r['commit']}; tests: "
                      f"{' '.join(r['tests'])})\n")
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
@@ -48,7 +49,7 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
     rows += [f"| `{m}` | not scored yet | | | | | | |" for m in configured if m not in results]
     machines = sorted({r["machine"] for r in results.values()})
     return "\n".join([
-        "# Mutation testing", "",
+        "## Mutation testing", "",
         "Written by `python scripts/mutation_scores.py` (docstring: how to run it; never in CI).",
         "cosmic-ray rewrites each module on disk per mutant (so Taichi compiles the mutated",
         "kernels) and runs the module's tests from `[tool.cosmic-ray.modules]` in pyproject.toml;",
@@ -61,7 +62,7 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
         f"Machine: {'; '.join(machines)}. Each module is scored at the commit in its row.", "",
         "| module | commit | date | mutants run | killed | surviving | equivalent | score |",
         "| --- | --- | --- | --- | --- | --- | --- | --- |", *rows, "",
-        "## Survivors", *lists, ""])
+        "### Survivors", *lists, ""])
 
 
 def main() -> None:
@@ -82,7 +83,13 @@ def main() -> None:
             RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
     equivalents = (tomllib.loads(EQUIVALENTS.read_text())["equivalent"]
                    if EQUIVALENTS.exists() else [])
-    DOC.write_text(render(results, equivalents, list(settings["modules"])))
+    section = f"{BEGIN}\n{render(results, equivalents, list(settings['modules']))}{END}\n"
+    text = DOC.read_text() if DOC.exists() else "# Testing\n"
+    if BEGIN in text:  # the rest of docs/testing.md is others' prose: only this part is rewritten
+        text = text[:text.index(BEGIN)] + section + text[text.index(END) + len(END) + 1:]
+    else:
+        text = text.rstrip("\n") + "\n\n" + section
+    DOC.write_text(text)
 
 
 if __name__ == "__main__":
