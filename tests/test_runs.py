@@ -46,6 +46,9 @@ def test_the_phase_at_a_time_and_after_the_last():
     assert runs.phase_at(run, 0.0).name == "load" and runs.phase_at(run, 1.999).name == "load"
     assert runs.phase_at(run, 2.0).name == "pull"  # a phase runs from its start
     assert runs.phase_at(run, 9.0).name == "pull"  # after the end: the last one
+    three = scene({"name": "a", "duration": 1.0}, {"name": "b", "duration": 1.0},
+                  {"name": "c", "duration": 1.0})
+    assert runs.phase_at(three, 9.0).name == "c"
     assert runs.phase_at(scene(), 1.0) is None
 
 
