@@ -3,6 +3,7 @@ scenes that do not pull or pull backwards, records matched to snapshots, and the
 Scenes are plain parameter dictionaries; snapshots come from test_figures' synthetic run."""
 from __future__ import annotations
 
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
@@ -171,3 +172,23 @@ def test_the_spacing_is_the_median_bond_not_the_nearest_neighbour(run):
     x = run.snapshots["position"].value[0] * [0.8, 1.0]
     assert runs.lattice_spacing(run, x) == pytest.approx(np.sqrt(0.4**2 + 0.75), rel=1e-9)
     assert runs._nearest_neighbour_spacing(x) == pytest.approx(0.8)
+
+
+@pytest.mark.parametrize("parameters", [{}, {"model": {"slab": {"columns": 10, "bogus": 1}}}])
+def test_without_usable_slab_parameters_the_spacing_is_the_nearest_neighbour(parameters):
+    """No slab group (KeyError) or one Slab does not take (TypeError): the nearest-neighbour
+    median of the positions (a square grid of spacing 0.5)."""
+    grid = 0.5 * np.stack(np.meshgrid(np.arange(10), np.arange(10)), -1).reshape(-1, 2)
+    assert runs.lattice_spacing(SimpleNamespace(parameters=parameters), grid) == 0.5
+
+
+def test_the_default_spacing_is_that_of_the_first_snapshot(run):
+    run.snapshots["position"].value[-1] *= 1.1
+    assert runs.lattice_spacing(run) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_spans_and_frames_are_values(run):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        runs.phases(run)[0].end = 0.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        runs.field_frame(run, 6).time = 0.0
