@@ -84,7 +84,7 @@ def pytest_unconfigure(config):
 
 
 @pytest.fixture(scope="session", autouse=True)
-def slab_cache(tmp_path_factory):
+def session_slab_cache(tmp_path_factory):
     """The slab cache (``$TAICHI_ADHESION_CACHE``, simulate.equilibrium) of this process and of
     the subprocesses it starts: a temporary folder for the session, so that no test writes into
     the user's ``~/.cache/taichi_adhesion`` or reads a slab an older version of the code left
@@ -95,7 +95,7 @@ def slab_cache(tmp_path_factory):
 
 
 @pytest.fixture(scope="session", autouse=True)
-def taichi_runtime(slab_cache):
+def taichi_runtime(session_slab_cache):
     from taichi_adhesion import runtime
 
     return runtime.init(arch="cpu", precision="f64", threads=2)
