@@ -174,10 +174,12 @@ def test_the_spacing_is_the_median_bond_not_the_nearest_neighbour(run):
     assert runs._nearest_neighbour_spacing(x) == pytest.approx(0.8)
 
 
-@pytest.mark.parametrize("parameters", [{}, {"model": {"slab": {"columns": 10, "bogus": 1}}}])
-def test_without_usable_slab_parameters_the_spacing_is_the_nearest_neighbour(parameters):
-    """No slab group (KeyError) or one Slab does not take (TypeError): the nearest-neighbour
-    median of the positions (a square grid of spacing 0.5)."""
+@pytest.mark.parametrize("slab", [None, {"columns": 10, "bogus": 1}, {"columns": -1}])
+def test_without_usable_slab_parameters_the_spacing_is_the_nearest_neighbour(slab):
+    """No slab group (KeyError), a key Slab does not take (TypeError) or a value it refuses
+    (ValueError): the nearest-neighbour median of the positions (a square grid of spacing
+    0.5)."""
+    parameters = {} if slab is None else {"model": {"slab": slab}}
     grid = 0.5 * np.stack(np.meshgrid(np.arange(10), np.arange(10)), -1).reshape(-1, 2)
     assert runs.lattice_spacing(SimpleNamespace(parameters=parameters), grid) == 0.5
 
