@@ -185,8 +185,21 @@ def test_without_usable_slab_parameters_the_spacing_is_the_nearest_neighbour(sla
 
 
 def test_the_default_spacing_is_that_of_the_first_snapshot(run):
-    run.snapshots["position"].value[-1] *= 1.1
+    run.snapshots["position"].value[1:] *= 1.1
     assert runs.lattice_spacing(run) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_the_default_gradient_radius_is_in_units_of_the_spacing(tmp_path):
+    """A slab of spacing 1.5 with noisy velocities: the default radius is GRADIENT_RADIUS_FACTOR
+    × 1.5 (the six nearest neighbours), not that factor / 1.5 (none: no gradient)."""
+    run = synthetic_run(tmp_path / "s.h5", scale=1.5)
+    v = run.snapshots["velocity"].value[2]
+    v += np.random.default_rng(0).normal(0.0, 0.01, v.shape)
+    default = runs.field_frame(run, 2).vorticity
+    radius = runs.GRADIENT_RADIUS_FACTOR
+    np.testing.assert_array_equal(default, runs.field_frame(run, 2, radius=radius * 1.5).vorticity)
+    assert np.isfinite(default).mean() > 0.9
+    assert np.isnan(runs.field_frame(run, 2, radius=radius / 1.5).vorticity).all()
 
 
 def test_spans_and_frames_are_values(run):
