@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from taichi_adhesion.analysis.contact_map import contact_map, travel
+from taichi_adhesion.analysis.contact_map import ContactMap, contact_map, edges, travel
 
 T = np.arange(10.0)
 XI_ROW = np.array([2.0, 1.0, 0.0, -1.0, -2.0])
@@ -101,3 +101,29 @@ def test_the_frequency_is_read_from_the_size_signal_when_given():
     r = travel(WAVE.astype(float), TIMES, XI, size=size)
     assert r.frequency == pytest.approx(0.3, rel=0.02)
     assert travel(WAVE.astype(float), TIMES, XI).frequency == pytest.approx(0.1, rel=0.02)
+
+
+def test_a_pattern_needs_min_lags_lags():
+    """max_lag = MIN_LAGS (5) is enough; 4 lags are not."""
+    assert travel(WAVE.astype(float), TIMES, XI, max_lag=5).lags == 5
+    with pytest.raises(ValueError, match=r"followed over 4 lag\(s\), fewer than MIN_LAGS = 5"):
+        travel(WAVE.astype(float), TIMES, XI, max_lag=4)
+
+
+def test_the_strongest_line_is_read_to_an_eighth_of_a_bin():
+    """The record is 40 long (bins of 1/40): a line at 12 3/8 bins lies on the eighth-bin grid
+    and is read there exactly; one at 2.5 bins is above the Hann window's main lobe (2 bins)
+    and is found."""
+    for bins in (12.375, 2.5):
+        size = np.sin(2 * np.pi * bins / 40.0 * TIMES)
+        assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency == pytest.approx(
+            bins / 40.0, abs=1e-12)
+
+
+def test_pulled_backwards_the_front_is_on_the_left_at_any_speed():
+    """The edges' sides follow the sign of the pull, at −0.5 as at −1."""
+    xi = np.arange(-2.0, 3.0)
+    zone = ((xi > -1.5) & (xi < 0.5)).astype(float)[None, :]  # attached at ξ = −1 and 0
+    rear, front = edges(ContactMap(T[:1], xi, zone, 0 * zone, speed=-0.5, spacing=1.0))
+    assert front[0] < rear[0]
+    np.testing.assert_allclose([front[0], rear[0]], [-1.5, 0.5])
