@@ -40,8 +40,10 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
         pct = 100.0 * killed / max(run - len(equiv), 1)
         rows.append(f"| `{module}` | {r['commit']} | {r['date']} | {run} | {killed} | "
                     f"{c['survived'] - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
+        before = (f"; {r['first']['survived']} survived its first pass, at {r['first']['commit']}"
+                  if "first" in r else "")
         lists.append(f"\n#### `{module}` (commit {r['commit']}; tests: "
-                     f"{' '.join(r['tests'])})\n")
+                     f"{' '.join(r['tests'])}{before})\n")
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
                      if (module, s["old"], s["new"]) in why else "**survives**")
@@ -79,7 +81,12 @@ def main() -> None:
         if args.tree is None or args.tree.resolve() == ROOT:
             raise SystemExit("--tree must name a separate worktree: mutants are written there")
         for module in args.modules or list(settings["modules"]):
-            results[module] = score(module, args.tree, settings, args.work)
+            new = score(module, args.tree, settings, args.work)
+            results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}  # others' since
+            first, results[module] = results.get(module, {}), new
+            if first:  # the first pass, kept: its survivors are what the tests since were for
+                results[module]["first"] = first.get("first") or {
+                    "commit": first["commit"], "survived": first["counts"]["survived"]}
             RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
     equivalents = (tomllib.loads(EQUIVALENTS.read_text())["equivalent"]
                    if EQUIVALENTS.exists() else [])
