@@ -5,11 +5,15 @@ other term of the preset active — sampled every few steps: the load, and per a
 top ROWS rows its offset, opening (distance to the ball's surface), traction (its pull on the
 ball along the normal, Eqs. 6–7 and the tether; the slab's force on a glued one) and
 attachment. With a flat (a ball of radius FLAT_R over the same slab, ``flat``) the same
-samples are the interface law, read by analysis/adhesive_contact.py's ``law`` (``read_law``). Compared with JKR and
-Maugis–Dugdale by scripts/adhesive_contact.py.
+samples are the interface law, read by analysis/adhesive_contact.py's ``law`` (``read_law``).
+The study's cases per preset (``CASES``, ``DEEP``: radii, speeds, how far each retreat rises)
+and ``traced``, one run's samples (run, or read back); compared with JKR and Maugis–Dugdale by
+studies/adhesive_contact_report.py, run by scripts/adhesive_contact.py.
 """
 from __future__ import annotations
 
+import dataclasses
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,6 +21,7 @@ import numpy as np
 
 from ..analysis.adhesive_contact import Law, law, zone_half_width
 from ..params import ModelParams
+from ..presets import preset
 from ..scene import Phase, Scene
 
 FLAT_R = 1e6
@@ -71,7 +76,8 @@ class Trace:
     def bonded(self) -> np.ndarray:
         """c per sample: the half-width of the zone of attached automata (the cohesive zone's
         outer edge; ``zone_half_width``)."""
-        return np.array([zone_half_width(x, h, self.spacing) for x, h in zip(self.x, self.attached)])
+        return np.array([zone_half_width(x, h, self.spacing)
+                         for x, h in zip(self.x, self.attached)])
 
     def closed(self, opening0: float) -> np.ndarray:
         """a per sample: the half-width of the surface automata whose opening is at most
@@ -162,3 +168,104 @@ def read_law(trace: Trace, band: np.ndarray, spacing: float, unloading: bool) ->
     return law(trace.opening[sel][:, band], trace.traction[sel][:, band],
                trace.attached[sel][:, band], trace.surface[band],
                float(np.count_nonzero(trace.surface[band])) * spacing, unloading)
+
+
+FLAT_VY = 0.05
+"""The flat's speed. Its w does not depend on it: each automaton's traction is a function of its
+own opening while its state holds (tests/test_adhesive_contact.py), so its work runs between its
+end states and the rule's thresholds whatever the path; its peak is where the free sides' peel
+reaches the middle."""
+RADII_SPEEDS = ((30.0, 0.02), (30.0, 0.01), (60.0, 0.02), (120.0, 0.02))
+CASES = {"sliding": RADII_SPEEDS, "paper": RADII_SPEEDS, "calibrated": RADII_SPEEDS}
+"""(R, vy) per preset: each at three radii (the pull-off ∝ R^(1/3)), and at R = 30 at half
+the speed (the quasi-static check)."""
+DEPTH = 2.0
+"""The ball's deepest point below the undeformed surface."""
+RISE = {"sliding": {30.0: 4.0, 60.0: 5.0, 120.0: 5.0},
+        "paper": {30.0: 10.0, 60.0: 10.0, 120.0: 10.0},
+        "calibrated": {30.0: 30.0, 60.0: 30.0, 120.0: 30.0}}
+"""How far above the undeformed surface the retreat ends, per preset and R: past full
+separation (the K0 = 1 slab, 30 times softer, stretches farther before its bonds break;
+calibrated's glue, re-glued at once, still holds the ball at 10 and lets go near 17 at R = 30)."""
+FLAT_RISE = {"sliding": 10.0, "paper": 30.0, "calibrated": 30.0}
+"""How far above the undeformed surface the flat's retreat ends, per preset."""
+DEEP = {"sliding": ((30.0, 0.02), (120.0, 0.02)), "paper": ((30.0, 0.02),), "calibrated": ()}
+"""(R, vy) per preset on its slab made DEEP_ROWS thick (the finite-thickness check: at R = 120
+the contact's c/h as at R = 30 on the preset's slab); paper's at R = 30 only, calibrated's
+not run (time: its retreat to 30 on a slab twice as thick is the longest run of all)."""
+DEEP_ROWS = {"sliding": 80, "paper": 80}
+
+
+def traced(kind: str, name: str, R: float, vy: float, runs: Path, reuse: bool,
+           threads: int) -> dict:
+    """The samples of one run (``flat`` when kind is 'flat', else ``run``), from ``runs`` when
+    ``reuse`` and there (refused when their retreat ends elsewhere than RISE or FLAT_RISE now
+    asks: the file's name holds no rise), with the run's wall time."""
+    samples = samples_path(kind, name, R, vy, runs)
+    run_file = samples.with_suffix(".h5")
+    rise = FLAT_RISE[name] if kind == "flat" else RISE[name][R]
+    if reuse and samples.exists():
+        out = dict(np.load(samples))
+        end = float(out["height"][-1])
+        if abs(end - rise) > 1e-3:
+            raise ValueError(f"{samples}: its retreat ends at {end:+.3f} above the surface, not at "
+                             f"the {rise:g} this script asks (RISE, FLAT_RISE): run it again "
+                             "without --reuse")
+        return out
+    from .. import runtime
+
+    runtime.init(threads=threads)
+    runs.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    if kind == "flat":
+        trace, band = flat(preset(name), FLAT_VY, run_file, rise=rise)
+        extra = {"band": band}
+    else:
+        trace = run(slab(name, kind).replace(ball={"R": R}), DEPTH, rise, vy, run_file)
+        extra = {}
+    return save_samples(samples, trace, time.time() - t0, **extra)
+
+
+def samples_path(kind: str, name: str, R: float, vy: float, runs: Path) -> Path:
+    """Where ``traced`` keeps one run's samples (its run file beside them, .h5 for .npz)."""
+    stem = {"flat": f"flat_{name}", "ball": f"{name}_R{R:g}_vy{vy:g}",
+            "deep": f"{name}_R{R:g}_vy{vy:g}_rows{DEEP_ROWS.get(name)}"}[kind]
+    return runs / f"{stem}.npz"
+
+
+def save_samples(samples: Path, trace: Trace, wall: float, **extra: np.ndarray) -> dict:
+    """Write a run's samples as ``traced`` reads them back: the trace's fields, ``extra`` (a
+    flat's band) and its wall time; returns them."""
+    out = {**dataclasses.asdict(trace), **extra, "wall": wall}
+    np.savez(samples, **out)
+    return out
+
+
+def slab(name: str, kind: str) -> ModelParams:
+    """The preset, its slab made DEEP_ROWS thick for kind 'deep'."""
+    p = preset(name)
+    return p.replace(slab={"rows": DEEP_ROWS[name]}) if kind == "deep" else p
+
+
+def thickness(p: ModelParams) -> float:
+    """The minimised slab's thickness, bottom row's centres to the top row's (its cache)."""
+    from .. import runtime
+    from ..simulate.equilibrium import relaxed_slab
+
+    runtime.init(threads=1)
+    x0 = relaxed_slab(p)
+    return float(x0[:, 1].max() - x0[:, 1].min())
+
+
+def as_trace(d: dict) -> Trace:
+    """The ``Trace`` of samples read back (``traced``'s dict: its extra keys ignored)."""
+    fields = {f.name for f in dataclasses.fields(Trace)}
+    return Trace(**{k: (float(v) if k == "spacing" else v) for k, v in d.items() if k in fields})
+
+
+def jobs(names: list[str]) -> list[tuple[str, str, float, float]]:
+    """The runs of the presets ``names``, (kind, preset, R, vy) as ``traced`` takes them: each
+    one's flat (R, vy: 0), its CASES on its slab ('ball') and its DEEP ones ('deep')."""
+    return ([("flat", n, 0.0, 0.0) for n in names]
+            + [("ball", n, R, vy) for n in names for R, vy in CASES[n]]
+            + [("deep", n, R, vy) for n in names for R, vy in DEEP[n]])
