@@ -498,7 +498,7 @@ class Forces:
         s = self.state
         for m in range(s.members):  # serial per member: a fixed summation order
             for c in ti.static(range(len(ledger.COLUMNS))):
-                total = 0.0
+                total = ti.cast(0.0, ti.f64)
                 for i in range(m * s.per, (m + 1) * s.per):
                     total += s.work[i, c]
                 self.ledger_sum[m, c] = total

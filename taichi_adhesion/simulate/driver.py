@@ -305,7 +305,8 @@ def _execute(files: list[RunWriter], sim, params: ModelParams, scenes: list[Scen
 
     fresh = paths is None
     paths = [Path(p) for p in (paths or [f.path for f in files])]
-    guards = [Guard(sim.per, params.slab.mass, sim.dt, dt_limit(params)) for _ in files]
+    guards = [Guard(sim.per, params.slab.mass, sim.dt, dt_limit(params), sim.runtime.precision)
+              for _ in files]
     bar = Progress(label, scenes[0].duration, progress, t_start=_time(sim))
 
     def on_term(signum, frame):  # SIGTERM: stop like Ctrl-C

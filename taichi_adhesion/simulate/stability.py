@@ -2,19 +2,30 @@
 did not put in (the first law). A failed check becomes a diagnosis that names the step, dt and
 the measured stability limit of dt.
 
-The energy check: the slab's energy E = kinetic + potential can grow only by the work the ball
-does on it, W = −∫F·dX (F the slab's force on the ball, X its centre; this covers the load, the
-pull and a lift) and by the adhesion rule's captures onto stretched bonds (the ``bond_energy``
-observable); dissipation, slipping and breaking tethers only take energy away. So the balance
-B = E − W − bond_energy never rises in a stable run, save for the bounded energy error of
-velocity Verlet. An unstable step makes energy: B rises. The guard tracks the rise of B above its lowest value
-since the last change of the active terms (which changes what E counts) and fails when it
-exceeds a tenth of the kinetic energy of the whole slab moving at the drive's speed.
+The energy checks read the run's energy ledger (engine/ledger.py, the ``energy_ledger``
+observable), changes since the guard's start:
+- the books: ΔKE = Σ_t W_t + W_glue holds to round-off in every run, whatever its dt; a force
+  that acted but no term booked (a corrupted or lost contribution) breaks it, and the guard
+  fails at the first check after, when |ΔKE − Σ W| exceeds IDENTITY_TOLERANCE of the books'
+  scale;
+- the energy error: ε = ΔU + Σ_conservative W_t − W_drive − W_events stays bounded in a stable
+  run (velocity Verlet's error; dissipation, the drive's work and the rule's events are booked,
+  so none of them hides a gain). An unstable step makes energy: ε rises, within a few hundred
+  steps. The guard tracks the rise of ε above its lowest value over the last WINDOW steps
+  (and since the last change of the active terms, which changes what U counts) and fails
+  when it exceeds a tenth of the kinetic energy of the whole slab moving at the drive's speed
+  plus a tenth of the energy dissipated since that lowest value. The window and the second
+  part leave a stable run its own error: a force that an adhesion event switches inside a
+  step errs by O(dt) per event, a drift that adds up over a long run (docs/energy_ledger.md:
+  ε reaches half the dissipated energy in 1000 steps of the sliding preset).
+  Before the ledger the balance was B = E − W − bond_energy, which the dissipation lowers: a
+  gain had to outgrow all the energy dissipated since the lowest B to be seen.
 """
 from __future__ import annotations
 
 import math
 import warnings
+from collections import deque
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -22,6 +33,7 @@ import numpy as np
 
 from ..params import ModelParams
 from ..scene import Scene, SceneError
+from ..terms import CONSERVATIVE, LEDGER, TERMS
 
 DT_LIMITS = {1.0: 0.0425, 30.0: 0.0275}
 """The largest stable dt measured per bond stiffness K0, the other settings the presets':
@@ -40,7 +52,17 @@ def _measured() -> str:
     return ", ".join(f"K0 = {k:g}: {v:g}" for k, v in DT_LIMITS.items())
 
 ENERGY_TOLERANCE = 0.1
-"""Allowed energy gain beyond the work done, in units of N·m·v_drive²/2."""
+"""Allowed rise of the energy error ε, in units of N·m·v_drive²/2 plus the energy dissipated."""
+IDENTITY_TOLERANCE = 1e-9
+"""Allowed |ΔKE − Σ W| in f64, relative to Σ|W| + KE: its round-off is ~1e-15 (measured,
+docs/energy_ledger.md). In f32 the books are kept in f64 but the kicks and the kinetic energy
+round at ~1e-7 (measured 8e-8 over 1000 steps of the small slab): 1e-5 there."""
+_KINETIC = [LEDGER.index(c) for c in (*TERMS, "glue")]
+_CONSERVATIVE = [LEDGER.index(c) for c in CONSERVATIVE]
+_DRIVE, _EVENTS = LEDGER.index("drive"), LEDGER.index("events")
+_DISSIPATION = LEDGER.index("dissipation")
+WINDOW = 1000
+"""Steps over which the guard takes the lowest ε (an instability grows within a few hundred)."""
 
 
 @dataclass(frozen=True)
@@ -94,17 +116,19 @@ class Guard:
     """Checks one run: call :meth:`check` every few steps with the observables of that step.
 
     n, mass: automata and their mass (the energy scale); dt: the time step and dt_limit the
-    limit measured for the slab (:func:`dt_limit`; None: none is), for diagnoses.
+    limit measured for the slab (:func:`dt_limit`; None: none is), for diagnoses; precision:
+    the run's ('f32' books at its round-off).
     """
 
-    def __init__(self, n: int, mass: float, dt: float, dt_limit: float | None = None) -> None:
+    def __init__(self, n: int, mass: float, dt: float, dt_limit: float | None = None,
+                 precision: str = "f64") -> None:
         self.n, self.mass, self.dt, self.dt_limit = n, mass, dt, dt_limit
+        self.identity_tolerance = IDENTITY_TOLERANCE if precision == "f64" else 1e-5
         self.last_good_step = 0
         self._terms: tuple[str, ...] | None = None
-        self._prev: tuple[np.ndarray, np.ndarray] | None = None  # ball force and position
-        self._work = 0.0
-        self._lowest = math.inf
-        self._lowest_step = 0
+        self._start: tuple[float, float, np.ndarray] | None = None  # KE, U, books
+        self._start_step = 0
+        self._recent: deque[tuple[int, float, float]] = deque()  # (step, ε, dissipated)
 
     def check(self, step: int, time: float, values: dict[str, Any], terms: tuple[str, ...],
               drive_speed: float) -> None:
@@ -115,25 +139,34 @@ class Guard:
         bad = [k for k, v in values.items() if not np.all(np.isfinite(v))]
         if bad:
             self._fail("non-finite", step, time, f"non-finite {', '.join(bad)}")
-        force = np.array([values["Fx"], values["Fz"]], dtype=np.float64)
-        position = np.asarray(values["ball_position"], dtype=np.float64)
-        if terms != self._terms or self._prev is None:
-            self._terms, self._work, self._lowest = terms, 0.0, math.inf
-        else:
-            self._work -= 0.5 * float((self._prev[0] + force) @ (position - self._prev[1]))
-        self._prev = (force, position)
-        balance = (float(values["kinetic_energy"]) + float(values["potential_energy"])
-                   - self._work - float(values.get("bond_energy", 0.0)))
-        if balance < self._lowest:
-            self._lowest, self._lowest_step = balance, step
-        gain = balance - self._lowest
+        ke, u = float(values["kinetic_energy"]), float(values["potential_energy"])
+        books = np.asarray(values["energy_ledger"], dtype=np.float64)
+        if terms != self._terms or self._start is None:
+            self._terms, self._start, self._start_step = terms, (ke, u, books), step
+            self._recent.clear()
+        ke0, u0, books0 = self._start
+        d = books - books0
+        unbooked = (ke - ke0) - float(d[_KINETIC].sum())
+        scale = float(np.abs(d).sum()) + abs(ke) + abs(ke0)
+        if abs(unbooked) > self.identity_tolerance * scale:
+            self._fail("energy", step, time,
+                       f"the energy books do not close: ΔKE − Σ W = {unbooked:.4g} since step "
+                       f"{self._start_step} (tolerance {self.identity_tolerance * scale:.3g}): a force acted that "
+                       f"no term booked (engine/ledger.py)")
+        eps = (u - u0) + float(d[_CONSERVATIVE].sum()) - d[_DRIVE] - d[_EVENTS]
+        dissipated = -float(d[_DISSIPATION])
+        self._recent.append((step, eps, dissipated))
+        while step - self._recent[0][0] > WINDOW:
+            self._recent.popleft()
+        low_step, low, low_dissipated = min(self._recent, key=lambda r: r[1])
+        gain = eps - low
         speed = max(1.0, drive_speed)  # a product, not ** 2: inf, not OverflowError, for 1e300
-        tolerance = ENERGY_TOLERANCE * 0.5 * self.n * self.mass * speed * speed
+        tolerance = ENERGY_TOLERANCE * (0.5 * self.n * self.mass * speed * speed
+                                        + dissipated - low_dissipated)
         if gain > tolerance:
             self._fail("energy", step, time,
-                       f"energy exploded: the slab gained {gain:.4g} more energy than the ball's "
-                       f"work since step {self._lowest_step} (tolerance {tolerance:.3g}; kinetic "
-                       f"energy now {float(values['kinetic_energy']):.4g})")
+                       f"energy exploded: the energy error ε rose by {gain:.4g} since step "
+                       f"{low_step} (tolerance {tolerance:.3g}; kinetic energy now {ke:.4g})")
         self.last_good_step = step
 
     def failure(self, kind: str, step: int, time: float, detail: str) -> Diagnosis:
