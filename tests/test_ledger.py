@@ -103,7 +103,7 @@ def test_checkpoint_restores_the_books_bitwise():
 @pytest.mark.slow
 def test_energy_error_is_second_order_without_events():
     """Without the adhesion rule (no force switches inside a step) ε over a fixed time falls
-    four-fold when dt halves (measured 3.99 and 3.98 on a 30 x 10 slab)."""
+    four-fold when dt halves (measured 3.97 and 4.00 here; 3 to 5 allows the O(dt³) rest)."""
     params = small_params(adhesion={"rule": "off"})
     eps = []
     for dt in (0.02, 0.01, 0.005):
