@@ -11,6 +11,11 @@ in turn, chunk by chunk (A B A B ...: 2·rounds chunks of 20 steps each), so tha
 drift falls on every set alike; prints each set's median step, the ratio to the first set with
 the spread of the per-round ratios, and the bonded automata.
 
+``--in-process``: the commits' packages imported side by side into this one process (each
+copied under a name of its own; the Taichi runtime initialised once and shared), each building
+the default model as below, timed in turn chunk by chunk like ``--settings``: the fairest
+comparison on a machine shared with other jobs.
+
 Each commit is checked out into a temporary git worktree; the rounds alternate between them
 (A B A B ...) so that the machine's load drifts over all of them alike. A round is one fresh
 process per commit that builds the default model (PM attraction, f64) on the cached minimised
@@ -111,6 +116,53 @@ def compare_settings(sets: list[str], preset_name: str, rounds: int, threads: in
               f"{np.std(ratio, ddof=1):.3f} | {np.mean(bonded[label]):.1f} |")
 
 
+def compare_in_process(trees: dict[str, Path], tmp: str, rounds: int, threads: int) -> None:
+    """The commits' packages side by side in this process (module docstring, --in-process)."""
+    import dataclasses
+    import importlib
+    import shutil
+    import time
+
+    import taichi as ti
+
+    sims, times = {}, {}
+    shared = None
+    for k, (commit, tree) in enumerate(trees.items()):
+        name = f"ta_{k}"
+        shutil.copytree(tree / "taichi_adhesion", Path(tmp) / "packages" / name)
+        sys.path.insert(0, str(Path(tmp) / "packages"))
+        ta = importlib.import_module(name)
+        runtime = importlib.import_module(f"{name}.runtime")
+        if shared is None:
+            shared = runtime.init(threads=threads)
+        else:  # one ti.init for all: the others' runtimes take the first's settings
+            runtime._current = runtime.Runtime(**dataclasses.asdict(shared))
+        equilibrium = importlib.import_module(f"{name}.simulate.equilibrium")
+        lattice = importlib.import_module(f"{name}.lattice")
+        p = ta.ModelParams()
+        x0 = equilibrium.relaxed_slab(p, ftol=1e-3, verbose=False)
+        sim = ta.Simulation(p, lattice=dataclasses.replace(lattice.triangular(p.slab), positions=x0))
+        sim.set_ball((x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]),
+                      x0[sim.lattice.top, 1].mean() + p.ball.R + 0.5))
+        sim.drive(load=25.0, vertical=True)
+        sim.step(300)
+        sim.drive(load=25.0, vx=1.0, vertical=True)
+        sim.step(20)
+        sims[commit], times[commit] = sim, []
+    for _ in range(rounds):
+        for commit, sim in sims.items():
+            t0 = time.perf_counter()
+            sim.step(20)
+            ti.sync()
+            times[commit].append((time.perf_counter() - t0) / 20)
+    first = next(iter(sims))
+    print(f"| commit | step (ms) | ratio to {first} (± sd of the rounds' ratios) |\n|---|---|---|")
+    for commit in sims:
+        ratio = np.array(times[commit]) / np.array(times[first])
+        print(f"| {commit} | {1e3 * np.median(times[commit]):.2f} | {np.median(ratio):.3f} ± "
+              f"{np.std(ratio, ddof=1):.3f} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("commits", nargs="*")
@@ -119,6 +171,8 @@ def main() -> None:
     ap.add_argument("--settings", nargs="+", metavar="LABEL:KEY=VALUE,...",
                     help="parameter sets timed in turn in this process (instead of commits)")
     ap.add_argument("--preset", default="sliding", help="the --settings' base preset")
+    ap.add_argument("--in-process", action="store_true",
+                    help="the commits side by side in this process, chunk by chunk")
     args = ap.parse_args()
     if args.settings:
         compare_settings(args.settings, args.preset, args.rounds, args.threads)
@@ -136,6 +190,9 @@ def main() -> None:
                            check=True, capture_output=True)
             trees[c] = path
         try:
+            if args.in_process:
+                compare_in_process(trees, tmp, args.rounds, args.threads)
+                return
             samples = {c: [] for c in args.commits}
             for r in range(args.rounds):
                 for c, tree in trees.items():
