@@ -464,7 +464,8 @@ class Forces:
             for t in ti.static(range(len(TERMS))):
                 s.f_dot_v[i, t] = part[t, 0] * v[0] + part[t, 1] * v[1]
                 s.f_dot_f[i, t] = part[t, 0] * f[0] + part[t, 1] * f[1]
-            s.drag[i] = ti.Vector([part[ROW_DISS, 0], part[ROW_DISS, 1]])
+            if ti.static(self.glue):  # the drag on a glued automaton, for the drive's work
+                s.drag[i] = ti.Vector([part[ROW_DISS, 0], part[ROW_DISS, 1]])
         # Serial reduction per member (members in parallel): the same summation order on
         # every run, and in a member as in its run alone.
         for m in range(s.members):
@@ -473,7 +474,8 @@ class Forces:
             for i in range(m * s.per, (m + 1) * s.per):
                 if self.glued(i) == 1:
                     total += s.f[i]
-                    drag += s.drag[i]
+                    if ti.static(self.glue):
+                        drag += s.drag[i]
                 else:
                     total -= s.f_ball[i]
             s.ball_f[m] = total
