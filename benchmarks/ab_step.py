@@ -76,28 +76,33 @@ def parameter_set(text: str, preset_name: str):
     return label, preset(preset_name).with_settings({k: read_value(v) for k, v in pairs.items()})
 
 
-def compare_settings(sets: list[str], preset_name: str, rounds: int, threads: int) -> None:
+def pressed(package, p):
+    """A Simulation of ``p`` from ``package`` (a taichi_adhesion, by any name) on its minimised
+    slab, the ball pressed at P = 25 for 300 steps, then pulled at Vx = 1 for 20 (the worker's
+    protocol)."""
     import dataclasses
+    import importlib
+
+    relaxed_slab = importlib.import_module(f"{package.__name__}.simulate.equilibrium").relaxed_slab
+    triangular = importlib.import_module(f"{package.__name__}.lattice").triangular
+    x0 = relaxed_slab(p, ftol=1e-3, verbose=False)
+    sim = package.Simulation(p, lattice=dataclasses.replace(triangular(p.slab), positions=x0))
+    sim.set_ball((x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]),
+                  x0[sim.lattice.top, 1].mean() + p.ball.R + 0.5))
+    sim.drive(load=25.0, vertical=True)
+    sim.step(300)
+    sim.drive(load=25.0, vx=1.0, vertical=True)
+    sim.step(20)
+    return sim
+
+
+def in_turn(sims: dict, rounds: int, what: str) -> None:
+    """Time 20-step chunks of each Simulation in turn, ``rounds`` times; print each one's median
+    step, its ratio to the first with the spread of the rounds' ratios, and the bonded count."""
     import time
 
     import taichi as ti
-    import taichi_adhesion as ta
-    from taichi_adhesion.lattice import triangular
-    from taichi_adhesion.simulate.equilibrium import relaxed_slab
 
-    ta.runtime.init(threads=threads)
-    sims = {}
-    for text in sets:
-        label, p = parameter_set(text, preset_name)
-        x0 = relaxed_slab(p, ftol=1e-3, verbose=False)
-        sim = ta.Simulation(p, lattice=dataclasses.replace(triangular(p.slab), positions=x0))
-        sim.set_ball((x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]),
-                      x0[sim.lattice.top, 1].mean() + p.ball.R + 0.5))
-        sim.drive(load=25.0, vertical=True)
-        sim.step(300)
-        sim.drive(load=25.0, vx=1.0, vertical=True)
-        sim.step(20)
-        sims[label] = sim
     times = {label: [] for label in sims}
     bonded = {label: [] for label in sims}
     for _ in range(rounds):
@@ -108,7 +113,7 @@ def compare_settings(sets: list[str], preset_name: str, rounds: int, threads: in
             times[label].append((time.perf_counter() - t0) / 20)
             bonded[label].append(sim.n_attached)
     first = next(iter(sims))
-    print(f"| set | step (ms) | ratio to {first} (± sd of the rounds' ratios) | bonded |\n"
+    print(f"| {what} | step (ms) | ratio to {first} (± sd of the rounds' ratios) | bonded |\n"
           "|---|---|---|---|")
     for label in sims:
         ratio = np.array(times[label]) / np.array(times[first])
@@ -116,16 +121,24 @@ def compare_settings(sets: list[str], preset_name: str, rounds: int, threads: in
               f"{np.std(ratio, ddof=1):.3f} | {np.mean(bonded[label]):.1f} |")
 
 
+def compare_settings(sets: list[str], preset_name: str, rounds: int, threads: int) -> None:
+    import taichi_adhesion as ta
+
+    ta.runtime.init(threads=threads)
+    sims = {}
+    for text in sets:
+        label, p = parameter_set(text, preset_name)
+        sims[label] = pressed(ta, p)
+    in_turn(sims, rounds, "set")
+
+
 def compare_in_process(trees: dict[str, Path], tmp: str, rounds: int, threads: int) -> None:
     """The commits' packages side by side in this process (module docstring, --in-process)."""
     import dataclasses
     import importlib
     import shutil
-    import time
 
-    import taichi as ti
-
-    sims, times = {}, {}
+    sims = {}
     shared = None
     for k, (commit, tree) in enumerate(trees.items()):
         name = f"ta_{k}"
@@ -137,30 +150,8 @@ def compare_in_process(trees: dict[str, Path], tmp: str, rounds: int, threads: i
             shared = runtime.init(threads=threads)
         else:  # one ti.init for all: the others' runtimes take the first's settings
             runtime._current = runtime.Runtime(**dataclasses.asdict(shared))
-        equilibrium = importlib.import_module(f"{name}.simulate.equilibrium")
-        lattice = importlib.import_module(f"{name}.lattice")
-        p = ta.ModelParams()
-        x0 = equilibrium.relaxed_slab(p, ftol=1e-3, verbose=False)
-        sim = ta.Simulation(p, lattice=dataclasses.replace(lattice.triangular(p.slab), positions=x0))
-        sim.set_ball((x0[:, 0].min() + 0.25 * np.ptp(x0[:, 0]),
-                      x0[sim.lattice.top, 1].mean() + p.ball.R + 0.5))
-        sim.drive(load=25.0, vertical=True)
-        sim.step(300)
-        sim.drive(load=25.0, vx=1.0, vertical=True)
-        sim.step(20)
-        sims[commit], times[commit] = sim, []
-    for _ in range(rounds):
-        for commit, sim in sims.items():
-            t0 = time.perf_counter()
-            sim.step(20)
-            ti.sync()
-            times[commit].append((time.perf_counter() - t0) / 20)
-    first = next(iter(sims))
-    print(f"| commit | step (ms) | ratio to {first} (± sd of the rounds' ratios) |\n|---|---|---|")
-    for commit in sims:
-        ratio = np.array(times[commit]) / np.array(times[first])
-        print(f"| {commit} | {1e3 * np.median(times[commit]):.2f} | {np.median(ratio):.3f} ± "
-              f"{np.std(ratio, ddof=1):.3f} |")
+        sims[commit] = pressed(ta, ta.ModelParams())
+    in_turn(sims, rounds, "commit")
 
 
 def main() -> None:
