@@ -127,3 +127,25 @@ def test_pulled_backwards_the_front_is_on_the_left_at_any_speed():
     rear, front = edges(ContactMap(T[:1], xi, zone, 0 * zone, speed=-0.5, spacing=1.0))
     assert front[0] < rear[0]
     np.testing.assert_allclose([front[0], rear[0]], [-1.5, 0.5])
+
+
+def test_a_standing_pattern_is_followed_from_rest():
+    """A pattern breathing in place with records 0.8 apart, its peaks 1 apart: the first lag is
+    searched from zero speed (the nearest peak at 0), not from a guessed one."""
+    t = np.arange(0.0, 80.0, 0.8)
+    xi = np.arange(-5.0, 5.0, 0.05)
+    field = (1.0 + 0.5 * np.sin(0.02 * t))[:, None] * np.sin(2 * np.pi * xi)[None, :]
+    r = travel(field, t, xi)
+    assert abs(r.speed) < 1e-6
+
+
+def test_a_small_line_on_a_large_mean_is_found():
+    """The size signal's mean (1000) is removed before its spectrum: the line at 0.3 is found,
+    not the window's leakage of the mean."""
+    size = 1000.0 + np.sin(2 * np.pi * 0.3 * TIMES)
+    assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency == pytest.approx(0.3)
+
+
+def test_a_travel_is_a_value():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        travel(WAVE.astype(float), TIMES, XI).speed = 0.0
