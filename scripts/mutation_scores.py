@@ -2,6 +2,7 @@
 
     git worktree add --detach /tmp/mut HEAD        # mutants are written into this copy only
     nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut taichi_adhesion/analysis/fronts.py
+    nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut --recheck <module>  # survivors
     python scripts/mutation_scores.py --render     # docs/testing.md from the stored results
 
 cosmic-ray rewrites the module on disk per mutant, so a Taichi kernel is compiled from the
@@ -19,7 +20,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
-from mutation_session import score
+from mutation_session import recheck, score
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "mutation_results.json"
@@ -33,21 +34,26 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
     why = {(e["module"], e["old"], e["new"]): e["why"] for e in equivalents}
     rows, lists = [], []
     for module, r in sorted(results.items()):
-        c = r["counts"]
+        c, later = r["counts"], r.get("rechecked", {"killed": []})
         equiv = [s for s in r["survivors"] if (module, s["old"], s["new"]) in why]
         run = c["killed"] + c["survived"] + c["timeout"]
-        killed = c["killed"] + c["timeout"]
+        killed = c["killed"] + c["timeout"] + len(later["killed"])
         pct = 100.0 * killed / max(run - len(equiv), 1)
-        rows.append(f"| `{module}` | {r['commit']} | {r['date']} | {run} | {killed} | "
-                    f"{c['survived'] - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
+        commit = r["commit"] + (f", survivors rechecked at {later['commit']}" if "commit" in later
+                                else "")
+        rows.append(f"| `{module}` | {commit} | {r['date']} | {run} | {killed} | "
+                    f"{len(r['survivors']) - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
         before = (f"; {r['first']['survived']} survived its first pass, at {r['first']['commit']}"
                   if "first" in r else "")
-        lists.append(f"\n#### `{module}` (commit {r['commit']}; tests: "
+        lists.append(f"\n#### `{module}` (commit {commit}; tests: "
                      f"{' '.join(r['tests'])}{before})\n")
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
                      if (module, s["old"], s["new"]) in why else "**survives**")
-                  for s in r["survivors"]] or ["- none"]
+                  for s in r["survivors"]]
+        lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — killed by "
+                  f"the tests at {later['commit']}" for s in later["killed"]]
+        lists += [] if r["survivors"] or later["killed"] else ["- none"]
     rows += [f"| `{m}` | not scored yet | | | | | | |" for m in configured if m not in results]
     machines = sorted({r["machine"] for r in results.values()})
     return "\n".join([
@@ -74,17 +80,20 @@ def main() -> None:
     ap.add_argument("--work", type=Path, default=Path(tempfile.gettempdir()) / "mutation_scores",
                     help="where the cosmic-ray sessions are kept")
     ap.add_argument("--render", action="store_true", help="only write docs/testing.md")
+    ap.add_argument("--recheck", action="store_true",
+                    help="run only the stored survivors again (the module unchanged since)")
     args = ap.parse_args()
     settings = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["cosmic-ray"]
     results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
     if not args.render:
         if args.tree is None or args.tree.resolve() == ROOT:
             raise SystemExit("--tree must name a separate worktree: mutants are written there")
-        for module in args.modules or list(settings["modules"]):
-            new = score(module, args.tree, settings, args.work)
+        for module in args.modules or list(results if args.recheck else settings["modules"]):
+            new = (recheck(module, args.tree, settings, results[module]) if args.recheck
+                   else score(module, args.tree, settings, args.work))
             results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}  # others' since
             first, results[module] = results.get(module, {}), new
-            if first:  # the first pass, kept: its survivors are what the tests since were for
+            if first and not args.recheck:  # the first pass, kept: what the tests since were for
                 results[module]["first"] = first.get("first") or {
                     "commit": first["commit"], "survived": first["counts"]["survived"]}
             RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")

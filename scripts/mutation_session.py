@@ -39,23 +39,48 @@ def changed_lines(diff: str) -> tuple[str, str]:
     return old, new
 
 
-def sentinel_killed(tree: Path, module: str, sentinel: dict, env: dict) -> None:
-    """Apply the module's known mutant by hand and require its test to fail: the proof that the
-    tests run the mutated file (Taichi compiles a kernel from its source; a cached kernel or
-    another copy of the package would let every mutant survive)."""
+def mutant_killed(tree: Path, module: str, old: str, new: str, tests: list[str],
+                  env: dict) -> bool | None:
+    """Write one mutant by hand (the text ``old`` → ``new``, which must occur once; else None)
+    into the tree's module, run ``tests`` on it and restore the file: whether they fail."""
     path = tree / module
     source = path.read_text()
-    if source.count(sentinel["old"]) != 1:
-        raise SystemExit(f"the sentinel {sentinel['old']!r} is not once in {module}: update it")
-    path.write_text(source.replace(sentinel["old"], sentinel["new"]))
+    if source.count(old) != 1:
+        return None
+    path.write_text(source.replace(old, new))
     try:
-        rc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                             sentinel["test"]], cwd=tree, env=env, capture_output=True).returncode
+        return subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                               *tests], cwd=tree, env=env, capture_output=True).returncode != 0
     finally:
         path.write_text(source)
-    if rc == 0:
+
+
+def sentinel_killed(tree: Path, module: str, sentinel: dict, env: dict) -> None:
+    """Require the module's known mutant to fail its test: the proof that the tests run the
+    mutated file (Taichi compiles a kernel from its source; a cached kernel or another copy of
+    the package would let every mutant survive)."""
+    killed = mutant_killed(tree, module, sentinel["old"], sentinel["new"], [sentinel["test"]], env)
+    if killed is None:
+        raise SystemExit(f"the sentinel {sentinel['old']!r} is not once in {module}: update it")
+    if not killed:
         raise SystemExit(f"{sentinel['test']} passes with {sentinel['new']!r} in {module}: "
                          "the tests do not run the mutated source, a score would mean nothing")
+
+
+def recheck(module: str, tree: Path, settings: dict, result: dict) -> dict:
+    """The survivors of a stored full pass run again against the tree's tests (the module
+    unchanged since): those now killed, with the commit, are kept apart from the pass."""
+    if git(tree, "status", "--porcelain", "--", module):
+        raise SystemExit(f"{tree / module} differs from its commit: restore it before scoring")
+    if git(tree, "diff", "--stat", result["commit"], "HEAD", "--", module):
+        raise SystemExit(f"{module} changed since {result['commit']}: score it in full")
+    env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
+    tests = settings["modules"][module]
+    killed = [s for s in result["survivors"]
+              if mutant_killed(tree, module, s["old"], s["new"], tests, env)]
+    return {**result, "survivors": [s for s in result["survivors"] if s not in killed],
+            "rechecked": {"commit": git(tree, "rev-parse", "--short", "HEAD"),
+                          "killed": result.get("rechecked", {}).get("killed", []) + killed}}
 
 
 def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
