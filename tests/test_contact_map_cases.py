@@ -149,3 +149,13 @@ def test_a_small_line_on_a_large_mean_is_found():
 def test_a_travel_is_a_value():
     with pytest.raises(dataclasses.FrozenInstanceError):
         travel(WAVE.astype(float), TIMES, XI).speed = 0.0
+
+
+def test_the_peak_followed_is_the_one_at_the_predicted_shift():
+    """A standing pattern of the shortest wavelength, two grid steps (columns alternate in
+    sign): its correlation peaks every two steps, and the one followed is at shift 0, where
+    the pattern is, not one a step to either side of the prediction."""
+    t = np.arange(0.0, 80.0, 0.8)
+    xi = np.arange(-5.0, 5.0, 0.25)
+    field = (1.0 + 0.5 * np.sin(0.02 * t))[:, None] * (-1.0) ** np.arange(len(xi))[None, :]
+    assert abs(travel(field, t, xi).speed) < 1e-6
