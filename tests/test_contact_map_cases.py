@@ -159,3 +159,11 @@ def test_the_peak_followed_is_the_one_at_the_predicted_shift():
     xi = np.arange(-5.0, 5.0, 0.25)
     field = (1.0 + 0.5 * np.sin(0.02 * t))[:, None] * (-1.0) ** np.arange(len(xi))[None, :]
     assert abs(travel(field, t, xi).speed) < 1e-6
+
+
+def test_the_strongest_line_is_by_power_summed_over_the_columns():
+    """A line at 0.3 of amplitude 3 in one column against one at 0.2 of amplitude 2 in two:
+    power 9 against 4 + 4, so 0.3 (summed amplitudes would say 0.2: 3 against 4)."""
+    line = lambda f, a: a * np.sin(2 * np.pi * f * TIMES)
+    size = np.stack([line(0.3, 3.0), line(0.2, 2.0), line(0.2, 2.0)], axis=1)
+    assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency == pytest.approx(0.3)
