@@ -167,3 +167,11 @@ def test_the_strongest_line_is_by_power_summed_over_the_columns():
     line = lambda f, a: a * np.sin(2 * np.pi * f * TIMES)
     size = np.stack([line(0.3, 3.0), line(0.2, 2.0), line(0.2, 2.0)], axis=1)
     assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency == pytest.approx(0.3)
+
+
+def test_a_pattern_moving_steps_per_record_is_followed_from_its_first_lag():
+    """At 2.5 with records 0.3 apart the wave moves 3 grid steps per record: the first lag's
+    peak is a local maximum 3 steps from the prediction (0), not a slope point nearer it."""
+    t = np.arange(0.0, 60.0, 0.3)
+    wave = (np.sin(2 * np.pi * (XI[None, :] - 2.5 * t[:, None]) / 4.0) > 0) * (np.abs(XI) < 10)
+    assert travel(wave.astype(float), t, XI).speed == pytest.approx(2.5, rel=0.01)
