@@ -73,6 +73,8 @@ def test_a_map_needs_contact_records_a_pull_and_three_records():
     run = contact_run((8.0, 0.5))
     with pytest.raises(ValueError, match="1 contact-map records after t = 9; at least 3"):
         contact_map(run, skip=7.0)
+    with pytest.raises(ValueError, match="2 contact-map records after t = 8; at least 3"):
+        contact_map(run, skip=6.0)
     assert len(contact_map(run, skip=5.0).t) == 3
     run.parameters["scene"]["phases"].pop("01")
     with pytest.raises(ValueError, match="cm.h5: the scene has no pull phase"):
@@ -167,6 +169,15 @@ def test_the_strongest_line_is_by_power_summed_over_the_columns():
     line = lambda f, a: a * np.sin(2 * np.pi * f * TIMES)
     size = np.stack([line(0.3, 3.0), line(0.2, 2.0), line(0.2, 2.0)], axis=1)
     assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency == pytest.approx(0.3)
+    # in three columns, 0.2 has the power (12 against 9; cubed amplitudes would say 24 < 27)
+    size = np.column_stack([size, line(0.2, 2.0)])
+    assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency == pytest.approx(0.2)
+
+
+def test_no_line_is_read_inside_the_window_main_lobe():
+    """A line at 1.5 bins lies inside the lowest 2 (zero's main lobe): what is read is above."""
+    size = np.sin(2 * np.pi * 1.5 / 40.0 * TIMES)
+    assert travel(WAVE.astype(float), TIMES, XI, size=size).frequency >= 2 / 40.0
 
 
 def test_a_pattern_moving_steps_per_record_is_followed_from_its_first_lag():
