@@ -39,15 +39,22 @@ def changed_lines(diff: str) -> tuple[str, str]:
     return old, new
 
 
-def mutant_killed(tree: Path, module: str, old: str, new: str, tests: list[str],
-                  env: dict) -> bool | None:
-    """Write one mutant by hand (the text ``old`` → ``new``, which must occur once; else None)
-    into the tree's module, run ``tests`` on it and restore the file: whether they fail."""
+def mutant_killed(tree: Path, module: str, old: str, new: str, tests: list[str], env: dict,
+                  line: int | None = None) -> bool | None:
+    """Write one mutant by hand into the tree's module (the text ``old`` → ``new``: on ``line``,
+    which must read ``old``, or where it occurs once; else None), run ``tests`` on it and
+    restore the file: whether they fail."""
     path = tree / module
     source = path.read_text()
-    if source.count(old) != 1:
+    lines = source.splitlines(keepends=True)
+    if line is not None and lines[line - 1].strip() == old:
+        lines[line - 1] = lines[line - 1].replace(old, new)
+        mutated = "".join(lines)
+    elif line is None and source.count(old) == 1:
+        mutated = source.replace(old, new)
+    else:
         return None
-    path.write_text(source.replace(old, new))
+    path.write_text(mutated)
     try:
         return subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
                                *tests], cwd=tree, env=env, capture_output=True).returncode != 0
@@ -77,7 +84,7 @@ def recheck(module: str, tree: Path, settings: dict, result: dict) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
     tests = settings["modules"][module]
     killed = [s for s in result["survivors"]
-              if mutant_killed(tree, module, s["old"], s["new"], tests, env)]
+              if mutant_killed(tree, module, s["old"], s["new"], tests, env, s["line"])]
     return {**result, "survivors": [s for s in result["survivors"] if s not in killed],
             "rechecked": {"commit": git(tree, "rev-parse", "--short", "HEAD"),
                           "killed": result.get("rechecked", {}).get("killed", []) + killed}}
