@@ -18,13 +18,17 @@ sys.path.insert(0, os.path.dirname(__file__))
 ProcessState = tuple[dict[str, str], str, list[str]]
 PYTEST_OWN = "PYTEST_CURRENT_TEST"
 """The variable pytest itself sets to the running test and stage."""
+SET_ON_IMPORT = ("QT_PLUGIN_PATH", "QT_QPA_PLATFORM", "HDF5_PLUGIN_PATH", "KMP_DUPLICATE_LIB_OK")
+"""Variables libraries set when first imported, for their own later use (OVITO's Qt plugins
+and headless platform; netCDF4's HDF5 plugins, through MDAnalysis; an OpenMP workaround of the
+Adhesion package and MDAnalysis): not the tests' doing, and kept."""
+UNWATCHED = (PYTEST_OWN, *SET_ON_IMPORT)
 
 
 def process_state() -> ProcessState:
-    """What a test may change only through monkeypatch: the environment (but PYTEST_OWN), the
+    """What a test may change only through monkeypatch: the environment (but UNWATCHED), the
     working directory and the import path (copies: a few microseconds)."""
-    env = dict(os.environ)
-    env.pop(PYTEST_OWN, None)
+    env = {k: v for k, v in os.environ.items() if k not in UNWATCHED}
     return env, os.getcwd(), list(sys.path)
 
 
@@ -52,9 +56,9 @@ def check_restored(before: ProcessState, what: str) -> None:
     if not changes:
         return
     env, cwd, path = before
-    own = os.environ.get(PYTEST_OWN)
+    unwatched = {k: os.environ[k] for k in UNWATCHED if k in os.environ}
     os.environ.clear()
-    os.environ.update(env if own is None else {**env, PYTEST_OWN: own})
+    os.environ.update({**env, **unwatched})
     os.chdir(cwd)
     sys.path[:] = path
     pytest.fail(f"{what} left the process changed (use monkeypatch, which restores it): "

@@ -10,7 +10,6 @@ engine (``pytest -m slow``)."""
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -18,17 +17,6 @@ import pytest
 from taichi_adhesion.analysis import adhesive_contact as ac
 
 R, E, W = 30.0, 34.6, 2.65  # the sliding preset's scale: a_c ≈ 3.5, pull-off ≈ −34
-
-
-@pytest.fixture(autouse=True)
-def _adhesion_openmp_flag(monkeypatch):
-    """The Adhesion package's first import sets os.environ['KMP_DUPLICATE_LIB_OK'] (an OpenMP
-    workaround): recorded here, so that monkeypatch puts it back as it was after each test
-    (conftest.py checks that a test leaves the environment as it found it)."""
-    before = os.environ.get("KMP_DUPLICATE_LIB_OK")
-    monkeypatch.setenv("KMP_DUPLICATE_LIB_OK", before or "")
-    if before is None:
-        monkeypatch.delenv("KMP_DUPLICATE_LIB_OK")
 
 
 def test_jkr_pulloff_is_the_minimum_of_its_load_at_the_critical_half_width():

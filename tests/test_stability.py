@@ -37,50 +37,42 @@ def record(ke=1.0, pe=0.0, **books):
 # --- the guard on synthetic records ------------------------------------------------------
 
 def test_guard_reads_the_books():
-    """Energy the drive put in, and dissipated, is no gain (ε = ΔU + Σ W_cons − W_drive −
-    W_events stays); the same rise of U with nothing booked is."""
+    """Energy the drive put in is no gain, nor a rise the events explain; the dissipation lowers
+    the balance B = ΔE − W_drive − W_events; a rise of U that nothing booked is a gain."""
     g = Guard(n=100, mass=0.1, dt=0.02, dt_limit=0.0425)  # tolerance 0.1 · 100 · 0.1 / 2 = 0.5 at speed 1
     g.check(0, 0.0, record(), ("bonds",), 1.0)
-    g.check(10, 0.2, record(pe=10.0, drive=10.0), ("bonds",), 1.0)  # ε = 0
-    # The bonds' work +1 goes into the dissipation (KE unchanged): ε = 8.9 + 1 − 10 = −0.1;
-    # the tolerance is now 0.1 · (50 · 0.1 + 1) = 0.6.
-    g.check(20, 0.4, record(pe=8.9, drive=10.0, bonds=1.0, dissipation=-1.0), ("bonds",), 1.0)
-    g.check(25, 0.5, record(pe=9.4, drive=10.0, bonds=1.0, dissipation=-1.0), ("bonds",), 1.0)
-    with pytest.raises(Unstable) as e:  # ε = 0.6: +0.7 since step 20, nothing booked
-        g.check(30, 0.6, record(pe=9.6, drive=10.0, bonds=1.0, dissipation=-1.0), ("bonds",), 1.0)
+    g.check(10, 0.2, record(pe=10.0, drive=10.0), ("bonds",), 1.0)  # B = 0
+    g.check(15, 0.3, record(pe=12.0, drive=10.0, events=2.0), ("bonds",), 1.0)  # a capture: B = 0
+    # The bonds' work 1 dissipated (KE unchanged): B = 11 − 10 − 2 = −1.
+    g.check(20, 0.4, record(pe=11.0, drive=10.0, events=2.0, bonds=1.0, dissipation=-1.0),
+            ("bonds",), 1.0)
+    with pytest.raises(Unstable) as e:  # B = −0.4: +0.6 since step 20, nothing booked
+        g.check(30, 0.6, record(pe=11.6, drive=10.0, events=2.0, bonds=1.0, dissipation=-1.0),
+                ("bonds",), 1.0)
     d = e.value.diagnosis
-    assert (d.kind, d.step, d.last_good_step) == ("energy", 30, 25)
-    assert "energy exploded" in d.message and "ε rose by 0.7 since step 20" in d.message
+    assert (d.kind, d.step, d.last_good_step) == ("energy", 30, 20)
+    assert "energy exploded" in d.message and "gained 0.6 more energy" in d.message
+    assert "since step 20" in d.message
     assert "dt = 0.02 is within the stability limit dt = 0.0425 measured for this slab's K0" in d.message
     unmeasured = Guard(n=100, mass=0.1, dt=0.02).failure("energy", 30, 0.6, "energy exploded")
     assert "no stability limit of dt is measured for this slab's K0 (K0 = 1: 0.0425, K0 = 30: 0.0275" \
         in unmeasured.message
 
 
-def test_guard_leaves_a_slow_drift_of_the_error_and_fails_a_fast_rise():
-    """ε drifting up by 0.2 every 500 steps (2 over 5000, four times the tolerance) is a stable
-    run's own error; a rise of 0.6 within 100 steps is not (0.8 over the window's 1000 steps,
-    from its lowest ε at step 4500)."""
-    g = Guard(n=100, mass=0.1, dt=0.02)
-    for k in range(11):
-        g.check(500 * k, 10.0 * k, record(pe=0.2 * k), ("bonds",), 1.0)
-    with pytest.raises(Unstable, match=r"ε rose by 0.8 since step 4500"):
-        g.check(5100, 102.0, record(pe=2.6), ("bonds",), 1.0)
-
-
 def test_guard_finds_a_force_no_term_booked():
     """ΔKE without the work that made it: the books do not close, at the first check after;
-    the same ΔKE booked to the repulsion passes, and events (potential jumps) are not work."""
+    the same ΔKE booked to the repulsion (its potential falling by as much) passes, and events
+    (potential jumps) are not work."""
     g = Guard(n=100, mass=0.1, dt=0.02)
     g.check(0, 0.0, record(), ("bonds",), 1.0)
-    g.check(10, 0.2, record(ke=1.5, repulsion=0.5, events=0.3, pe=0.3), ("bonds",), 1.0)
+    g.check(10, 0.2, record(ke=1.5, repulsion=0.5, events=0.3, pe=-0.2), ("bonds",), 1.0)
     with pytest.raises(Unstable, match=r"the energy books do not close: ΔKE − Σ W = 1e-06 since "
                                        r"step 0 .*a force acted that no term booked") as e:
-        g.check(20, 0.4, record(ke=1.500001, repulsion=0.5, events=0.3, pe=0.3), ("bonds",), 1.0)
+        g.check(20, 0.4, record(ke=1.500001, repulsion=0.5, events=0.3, pe=-0.2), ("bonds",), 1.0)
     assert e.value.diagnosis.kind == "energy"
     f32 = Guard(n=100, mass=0.1, dt=0.02, precision="f32")  # f32 rounds at ~1e-7
     f32.check(0, 0.0, record(), ("bonds",), 1.0)
-    f32.check(10, 0.2, record(ke=1.5000001, repulsion=0.5), ("bonds",), 1.0)
+    f32.check(10, 0.2, record(ke=1.5000001, repulsion=0.5, pe=-0.5), ("bonds",), 1.0)
 
 
 def test_the_limit_is_the_one_measured_for_the_slab():

@@ -8,24 +8,23 @@ observable), changes since the guard's start:
   that acted but no term booked (a corrupted or lost contribution) breaks it, and the guard
   fails at the first check after, when |ΔKE − Σ W| exceeds IDENTITY_TOLERANCE of the books'
   scale;
-- the energy error: ε = ΔU + Σ_conservative W_t − W_drive − W_events stays bounded in a stable
-  run (velocity Verlet's error; dissipation, the drive's work and the rule's events are booked,
-  so none of them hides a gain). An unstable step makes energy: ε rises, within a few hundred
-  steps. The guard tracks the rise of ε above its lowest value over the last WINDOW steps
-  (and since the last change of the active terms, which changes what U counts) and fails
-  when it exceeds a tenth of the kinetic energy of the whole slab moving at the drive's speed
-  plus a tenth of the energy dissipated since that lowest value. The window and the second
-  part leave a stable run its own error: a force that an adhesion event switches inside a
-  step errs by O(dt) per event, a drift that adds up over a long run (docs/energy_ledger.md:
-  ε reaches half the dissipated energy in 1000 steps of the sliding preset).
-  Before the ledger the balance was B = E − W − bond_energy, which the dissipation lowers: a
-  gain had to outgrow all the energy dissipated since the lowest B to be seen.
+- the first law: the slab's energy E = kinetic + potential grows only by the drive's work
+  through the ball (W_drive, booked every step) and the adhesion rule's events (W_events: a
+  capture onto a stretched spring puts energy in, a release takes it out); dissipation only
+  takes energy away. So B = ΔE − W_drive − W_events (the dissipation, the glue's kinetic energy
+  and velocity Verlet's error ε) never rises in a stable run, save for ε, bounded. An unstable
+  step makes energy: B rises. The guard tracks the rise of B above its lowest value since the
+  last change of the active terms (which changes what E counts) and fails when it exceeds a
+  tenth of the kinetic energy of the whole slab moving at the drive's speed.
+ε alone is no guard: where adhesion events switch a force inside a step it drifts up, by O(dt)
+per event (docs/energy_ledger.md: under `sliding` by half the dissipated energy), which the
+dissipation pays for. Before the ledger B was E − W − bond_energy with W sampled at the
+records; the books' check is new.
 """
 from __future__ import annotations
 
 import math
 import warnings
-from collections import deque
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -33,7 +32,7 @@ import numpy as np
 
 from ..params import ModelParams
 from ..scene import Scene, SceneError
-from ..terms import CONSERVATIVE, LEDGER, TERMS
+from ..terms import LEDGER, TERMS
 
 DT_LIMITS = {1.0: 0.0425, 30.0: 0.0275}
 """The largest stable dt measured per bond stiffness K0, the other settings the presets':
@@ -52,17 +51,13 @@ def _measured() -> str:
     return ", ".join(f"K0 = {k:g}: {v:g}" for k, v in DT_LIMITS.items())
 
 ENERGY_TOLERANCE = 0.1
-"""Allowed rise of the energy error ε, in units of N·m·v_drive²/2 plus the energy dissipated."""
+"""Allowed energy gain beyond the drive's work and the events', in units of N·m·v_drive²/2."""
 IDENTITY_TOLERANCE = 1e-9
 """Allowed |ΔKE − Σ W| in f64, relative to Σ|W| + KE: its round-off is ~1e-15 (measured,
 docs/energy_ledger.md). In f32 the books are kept in f64 but the kicks and the kinetic energy
 round at ~1e-7 (measured 8e-8 over 1000 steps of the small slab): 1e-5 there."""
 _KINETIC = [LEDGER.index(c) for c in (*TERMS, "glue")]
-_CONSERVATIVE = [LEDGER.index(c) for c in CONSERVATIVE]
 _DRIVE, _EVENTS = LEDGER.index("drive"), LEDGER.index("events")
-_DISSIPATION = LEDGER.index("dissipation")
-WINDOW = 1000
-"""Steps over which the guard takes the lowest ε (an instability grows within a few hundred)."""
 
 
 @dataclass(frozen=True)
@@ -128,7 +123,8 @@ class Guard:
         self._terms: tuple[str, ...] | None = None
         self._start: tuple[float, float, np.ndarray] | None = None  # KE, U, books
         self._start_step = 0
-        self._recent: deque[tuple[int, float, float]] = deque()  # (step, ε, dissipated)
+        self._lowest = math.inf
+        self._lowest_step = 0
 
     def check(self, step: int, time: float, values: dict[str, Any], terms: tuple[str, ...],
               drive_speed: float) -> None:
@@ -143,7 +139,7 @@ class Guard:
         books = np.asarray(values["energy_ledger"], dtype=np.float64)
         if terms != self._terms or self._start is None:
             self._terms, self._start, self._start_step = terms, (ke, u, books), step
-            self._recent.clear()
+            self._lowest = math.inf
         ke0, u0, books0 = self._start
         d = books - books0
         unbooked = (ke - ke0) - float(d[_KINETIC].sum())
@@ -153,20 +149,17 @@ class Guard:
                        f"the energy books do not close: ΔKE − Σ W = {unbooked:.4g} since step "
                        f"{self._start_step} (tolerance {self.identity_tolerance * scale:.3g}): a force acted that "
                        f"no term booked (engine/ledger.py)")
-        eps = (u - u0) + float(d[_CONSERVATIVE].sum()) - d[_DRIVE] - d[_EVENTS]
-        dissipated = -float(d[_DISSIPATION])
-        self._recent.append((step, eps, dissipated))
-        while step - self._recent[0][0] > WINDOW:
-            self._recent.popleft()
-        low_step, low, low_dissipated = min(self._recent, key=lambda r: r[1])
-        gain = eps - low
+        balance = (ke - ke0) + (u - u0) - float(d[_DRIVE]) - float(d[_EVENTS])
+        if balance < self._lowest:
+            self._lowest, self._lowest_step = balance, step
+        gain = balance - self._lowest
         speed = max(1.0, drive_speed)  # a product, not ** 2: inf, not OverflowError, for 1e300
-        tolerance = ENERGY_TOLERANCE * (0.5 * self.n * self.mass * speed * speed
-                                        + dissipated - low_dissipated)
+        tolerance = ENERGY_TOLERANCE * 0.5 * self.n * self.mass * speed * speed
         if gain > tolerance:
             self._fail("energy", step, time,
-                       f"energy exploded: the energy error ε rose by {gain:.4g} since step "
-                       f"{low_step} (tolerance {tolerance:.3g}; kinetic energy now {ke:.4g})")
+                       f"energy exploded: the slab gained {gain:.4g} more energy than the drive's "
+                       f"work and the adhesion events' since step {self._lowest_step} (tolerance "
+                       f"{tolerance:.3g}; kinetic energy now {ke:.4g})")
         self.last_good_step = step
 
     def failure(self, kind: str, step: int, time: float, detail: str) -> Diagnosis:
