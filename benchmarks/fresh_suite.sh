@@ -5,6 +5,7 @@
 # before the first (cold) and kept for the next two (warm). Each pass's log, junit file
 # and `/usr/bin/time -v` report go to WORK; WORK/summary.txt holds the three wall times.
 # Usage: bash benchmarks/fresh_suite.sh [REV (default HEAD)] [WORK (default a new temp dir)]
+# FRESH_PASSES="cold" runs the first pass alone (default "cold warm1 warm2").
 set -u
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 rev="${1:-HEAD}"
@@ -17,7 +18,7 @@ python3 -m venv "$work/venv" && . "$work/venv/bin/activate"
 python -m pip install --quiet --upgrade pip
 pip install --quiet -e '.[test]' > "$work/install.log" 2>&1 || { echo "install failed: $work/install.log" >&2; exit 1; }
 export TI_OFFLINE_CACHE_FILE_PATH="$work/ticache" TAICHI_ADHESION_CACHE="$work/slab"
-for pass in cold warm1 warm2; do
+for pass in ${FRESH_PASSES:-cold warm1 warm2}; do
   echo "fresh_suite: $pass pass ($(date -u +%TZ)) ..." >&2
   /usr/bin/time -v pytest -p no:cacheprovider --durations=25 --junitxml="$work/$pass.xml" \
     > "$work/$pass.log" 2>&1
