@@ -35,14 +35,15 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
     rows, lists = [], []
     for module, r in sorted(results.items()):
         c, later = r["counts"], r.get("rechecked", {"killed": []})
-        equiv = [s for s in r["survivors"] if (module, s["old"], s["new"]) in why]
+        survivors = [s for s in r["survivors"] if s not in later["killed"]]
+        equiv = [s for s in survivors if (module, s["old"], s["new"]) in why]
         run = c["killed"] + c["survived"] + c["timeout"]
         killed = c["killed"] + c["timeout"] + len(later["killed"])
         pct = 100.0 * killed / max(run - len(equiv), 1)
         commit = r["commit"] + (f", survivors rechecked at {later['commit']}" if "commit" in later
                                 else "")
         rows.append(f"| `{module}` | {commit} | {r['date']} | {run} | {killed} | "
-                    f"{len(r['survivors']) - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
+                    f"{len(survivors) - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
         before = (f"; {r['first']['survived']} survived its first pass, at {r['first']['commit']}"
                   if "first" in r else "")
         lists.append(f"\n#### `{module}` (commit {commit}; tests: "
@@ -50,10 +51,10 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
                      if (module, s["old"], s["new"]) in why else "**survives**")
-                  for s in r["survivors"]]
+                  for s in survivors]
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — killed by "
                   f"the tests at {later['commit']}" for s in later["killed"]]
-        lists += [] if r["survivors"] or later["killed"] else ["- none"]
+        lists += [] if r["survivors"] else ["- none"]
     rows += [f"| `{m}` | not scored yet | | | | | | |" for m in configured if m not in results]
     machines = sorted({r["machine"] for r in results.values()})
     return "\n".join([

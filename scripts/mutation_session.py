@@ -75,8 +75,8 @@ def sentinel_killed(tree: Path, module: str, sentinel: dict, env: dict) -> None:
 
 
 def recheck(module: str, tree: Path, settings: dict, result: dict) -> dict:
-    """The survivors of a stored full pass run again against the tree's tests (the module
-    unchanged since): those now killed, with the commit, are kept apart from the pass."""
+    """Every survivor of the stored full pass run again against the tree's tests (the module
+    unchanged since): those now killed, with the commit."""
     if git(tree, "status", "--porcelain", "--", module):
         raise SystemExit(f"{tree / module} differs from its commit: restore it before scoring")
     if git(tree, "diff", "--stat", result["commit"], "HEAD", "--", module):
@@ -85,9 +85,8 @@ def recheck(module: str, tree: Path, settings: dict, result: dict) -> dict:
     tests = settings["modules"][module]
     killed = [s for s in result["survivors"]
               if mutant_killed(tree, module, s["old"], s["new"], tests, env, s["line"])]
-    return {**result, "survivors": [s for s in result["survivors"] if s not in killed],
-            "rechecked": {"commit": git(tree, "rev-parse", "--short", "HEAD"),
-                          "killed": result.get("rechecked", {}).get("killed", []) + killed}}
+    return {**result, "rechecked": {"commit": git(tree, "rev-parse", "--short", "HEAD"),
+                                    "killed": killed}}
 
 
 def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
