@@ -29,9 +29,10 @@ DOC = ROOT / "docs" / "testing.md"
 BEGIN, END = "<!-- mutation_scores.py: begin -->", "<!-- mutation_scores.py: end -->"
 
 
-def render(results: dict, equivalents: list[dict], configured: list[str]) -> str:
+def render(results: dict, equivalents: dict, configured: list[str]) -> str:
     """docs/testing.md: the score per module and every survivor, killed later or equivalent."""
-    why = {(e["module"], e["old"], e["new"]): e["why"] for e in equivalents}
+    why = {(e["module"], e["old"], e["new"]): e["why"] for e in equivalents["equivalent"]}
+    left = {(e["module"], e["old"], e["new"]): e["why"] for e in equivalents.get("unkilled", [])}
     rows, lists = [], []
     for module, r in sorted(results.items()):
         c, later = r["counts"], r.get("rechecked", {"killed": []})
@@ -50,7 +51,9 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
                      f"{' '.join(r['tests'])}{before})\n")
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
-                     if (module, s["old"], s["new"]) in why else "**survives**")
+                     if (module, s["old"], s["new"]) in why else "**survives**"
+                     + (f": {left[(module, s['old'], s['new'])]}"
+                        if (module, s["old"], s["new"]) in left else ""))
                   for s in survivors]
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — killed by "
                   f"the tests at {later['commit']}" for s in later["killed"]]
@@ -65,7 +68,8 @@ def render(results: dict, equivalents: list[dict], configured: list[str]) -> str
         "a mutant is killed when they fail or time out. The operators left out are listed there",
         "(`exclude-operators`): an arithmetic operator is swapped only for its inverse, a",
         "comparison only for its negation. Score = killed / (run − equivalent); an equivalent",
-        "mutant cannot change behaviour, and why is in docs/mutation_equivalents.toml.",
+        "mutant cannot change behaviour, and why is in docs/mutation_equivalents.toml (which",
+        "also says why a survivor that can change it is not killed yet).",
         "Targets: >= 90 % on analysis/, >= 80 % on engine/adhesion.py and potentials.py.", "",
         "    nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut <module> ...", "",
         f"Machine: {'; '.join(machines)}. Each module is scored at the commit in its row.", "",
@@ -98,8 +102,8 @@ def main() -> None:
                 results[module]["first"] = first.get("first") or {
                     "commit": first["commit"], "survived": first["counts"]["survived"]}
             RESULTS.write_text(json.dumps(results, indent=1, ensure_ascii=False) + "\n")
-    equivalents = (tomllib.loads(EQUIVALENTS.read_text())["equivalent"]
-                   if EQUIVALENTS.exists() else [])
+    equivalents = (tomllib.loads(EQUIVALENTS.read_text()) if EQUIVALENTS.exists()
+                   else {"equivalent": []})
     section = f"{BEGIN}\n{render(results, equivalents, list(settings['modules']))}{END}\n"
     text = DOC.read_text() if DOC.exists() else "# Testing\n"
     if BEGIN in text:  # the rest of docs/testing.md is others' prose: only this part is rewritten
