@@ -18,11 +18,15 @@ sys.path.insert(0, os.path.dirname(__file__))
 ProcessState = tuple[dict[str, str], str, list[str]]
 PYTEST_OWN = "PYTEST_CURRENT_TEST"
 """The variable pytest itself sets to the running test and stage."""
-SET_ON_IMPORT = ("QT_PLUGIN_PATH", "QT_QPA_PLATFORM", "HDF5_PLUGIN_PATH", "KMP_DUPLICATE_LIB_OK")
-"""Variables libraries set when first imported, for their own later use (OVITO's Qt plugins
-and headless platform; netCDF4's HDF5 plugins, through MDAnalysis; an OpenMP workaround of the
-Adhesion package and MDAnalysis): not the tests' doing, and kept."""
-UNWATCHED = (PYTEST_OWN, *SET_ON_IMPORT)
+SET_BY_LIBRARIES = ("QT_PLUGIN_PATH", "QT_QPA_PLATFORM", "HDF5_PLUGIN_PATH",
+                    "KMP_DUPLICATE_LIB_OK", "MALLOC_TRIM_THRESHOLD_", "MKL_NUM_THREADS",
+                    "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "PYTHONHASHSEED",
+                    "__DASK_PARENT_PID")
+"""Variables libraries set in the process for their own later use: on their first import,
+OVITO's Qt plugins and headless platform, netCDF4's HDF5 plugins (through MDAnalysis), an
+OpenMP workaround (the Adhesion package, MDAnalysis); when a Dask LocalCluster starts its
+workers, their thread counts, allocator and hash seed. Not the tests' doing, and kept."""
+UNWATCHED = (PYTEST_OWN, *SET_BY_LIBRARIES)
 
 
 def process_state() -> ProcessState:

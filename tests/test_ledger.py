@@ -85,6 +85,18 @@ def test_identity_closes_on_each_reading(reading):
         check_identity(sim, [c for c in KINETIC if c not in idle])
 
 
+def test_the_books_do_not_depend_on_the_chunks():
+    """60 steps in one call, or in calls of 7, 23 and 30 (a chunk's closing half kick is then
+    booked at its end, not at the next step's start): bitwise the same books and state."""
+    params = small_params()
+    with pressed(params) as a, pressed(params) as b:
+        a.step(60)
+        for n in (7, 23, 30):
+            b.step(n)
+        assert np.array_equal(a.ledgers(), b.ledgers())
+        assert np.array_equal(a.velocities, b.velocities)
+
+
 @pytest.mark.slow
 def test_checkpoint_restores_the_books_bitwise():
     """A run restored from a checkpoint books every later step as the run that went on."""

@@ -88,10 +88,11 @@ class Integrator:
         squared displacement since the list was built)."""
         s = self.state
         if self.moves_freely(i):
-            a, b = ledger.kicks(kick0, s.kicked[m], 0.5 * dt, self.v.inv_m[None])
-            ledger.kick(s, i, a, b)
+            inv_m = self.v.inv_m[None]
             if kick0 > 0.0:
+                ledger.kick(s, i, kick0, s.kicked[m], inv_m)
                 self.half_kick(i, kick0)
+            ledger.kick(s, i, 0.5 * dt, s.kicked[m] + kick0, inv_m)
             self.half_kick(i, 0.5 * dt)
             s.x[i] = s.x[i] + dt * s.v[i]
         if ti.static(self.glue):
@@ -189,8 +190,7 @@ class Integrator:
     def closing_kick(self, i, m, h):
         """Step 4's half kick h of automaton i of member m, booked in the ledger."""
         if self.moves_freely(i):
-            a, b = ledger.kicks(0.0, self.state.kicked[m], h, self.v.inv_m[None])
-            ledger.kick(self.state, i, a, b)
+            ledger.kick(self.state, i, h, self.state.kicked[m], self.v.inv_m[None])
             self.half_kick(i, h)
 
     @ti.kernel

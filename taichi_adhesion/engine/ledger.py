@@ -34,17 +34,13 @@ GLUE, EVENTS = COLUMNS.index("glue"), COLUMNS.index("events")
 
 
 @ti.func
-def kick(state, i, a, b):
-    """Book a kick sequence on automaton i: W_t += a·(f_t·v) + b·(f_t·f), with a the kicks' time
-    and b = Σ h·(c + h/2)/m over them (see the module docstring)."""
+def kick(state, i, h, c, inv_m):
+    """Book a half kick h of automaton i at the offset c since the evaluation: W_t +=
+    h·(f_t·v) + h·(c + h/2)·(f_t·f)/m (the module docstring). One booking per half kick, so
+    that the books do not depend on how the steps are chunked (integrate.py)."""
+    b = h * (c + 0.5 * h) * inv_m
     for t in ti.static(range(len(TERMS))):
-        state.work[i, t] = state.work[i, t] + a * state.f_dot_v[i, t] + b * state.f_dot_f[i, t]
-
-
-@ti.func
-def kicks(h0, c0, h1, inv_m):
-    """(a, b) of ``kick`` for a half kick h0 and then h1 from an offset c0 since the evaluation."""
-    return h0 + h1, (h0 * (c0 + 0.5 * h0) + h1 * (c0 + h0 + 0.5 * h1)) * inv_m
+        state.work[i, t] = state.work[i, t] + h * state.f_dot_v[i, t] + b * state.f_dot_f[i, t]
 
 
 @ti.func
