@@ -15,6 +15,8 @@ LEDGER = (*TERMS, "glue", "events", "drive")
 """The energy ledger's columns (engine/ledger.py, the ``energy_ledger`` observable): each term's
 work on the free automata, the kinetic energy the glue gives, the potential energy the adhesion
 rule's events change, and the drive's work through the ball."""
+KINETIC = (*TERMS, "glue")
+"""The ledger's columns that change the kinetic energy: ΔKE is their sum, to round-off."""
 CONSERVATIVE = tuple(t for t in TERMS if t != "dissipation")
 
 

@@ -9,10 +9,10 @@ import pytest
 from cases import small_params
 from clirun import cli_here
 from taichi_adhesion import Simulation
-from taichi_adhesion.analysis.energy import KINETIC, balance
+from taichi_adhesion.analysis.energy import balance
 from taichi_adhesion.io.h5md import RunWriter, open_run
 from taichi_adhesion.simulate.observables import OBSERVABLES, Reference, measure_members
-from taichi_adhesion.terms import CONSERVATIVE, LEDGER
+from taichi_adhesion.terms import CONSERVATIVE, KINETIC, LEDGER
 
 TOL = 1e-10
 """The identity's tolerance, relative to Σ|W|: f64 round-off over a few hundred steps is ~1e-15."""

@@ -13,10 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..terms import CONSERVATIVE, LEDGER, TERMS
-
-KINETIC = (*TERMS, "glue")
-"""The ledger's columns that change the kinetic energy."""
+from ..terms import CONSERVATIVE, KINETIC, LEDGER
 
 
 @dataclass(frozen=True)

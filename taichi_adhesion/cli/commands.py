@@ -105,7 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("file", help="a run file (.h5)")
     i.add_argument("--energy", action="store_true",
                    help="also print the energy balance term by term from the run's energy "
-                        "ledger (docs/soak.md)")
+                        "ledger (docs/model.md, \"The energy ledger\")")
     i.set_defaults(handler=cmd_info)
     e = sub.add_parser("export", help="export a run's snapshots for OVITO and ASE (xyz), ParaView "
                                       "(xdmf) or MDAnalysis (h5md)")

@@ -19,8 +19,9 @@ from .tables import RadialTable
 from ..terms import ATT, BALL_ADH, BALL_REP, BONDS, DISS, PLATE, REP, TERMS, TETHER
 
 # Each term's row in the per-term forces of ``Forces.automaton`` (the ledger's columns).
-(ROW_REP, ROW_ATT, ROW_PLATE, ROW_BONDS, ROW_BALL_REP, ROW_BALL_ADH, ROW_TETHER,
- ROW_DISS) = range(len(TERMS))
+(ROW_REP, ROW_ATT, ROW_PLATE, ROW_BONDS, ROW_BALL_REP, ROW_BALL_ADH, ROW_TETHER, ROW_DISS) = (
+    TERMS.index(t) for t in ("repulsion", "attraction", "plate", "bonds", "ball_repulsion",
+                             "ball_adhesion", "tether", "dissipation"))
 N_TERMS = len(TERMS)
 
 

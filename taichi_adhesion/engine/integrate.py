@@ -88,12 +88,9 @@ class Integrator:
         squared displacement since the list was built)."""
         s = self.state
         if self.moves_freely(i):
-            inv_m = self.v.inv_m[None]
             if kick0 > 0.0:
-                ledger.kick(s, i, kick0, s.kicked[m], inv_m)
-                self.half_kick(i, kick0)
-            ledger.kick(s, i, 0.5 * dt, s.kicked[m] + kick0, inv_m)
-            self.half_kick(i, 0.5 * dt)
+                self.booked_kick(i, kick0, s.kicked[m])
+            self.booked_kick(i, 0.5 * dt, s.kicked[m] + kick0)
             s.x[i] = s.x[i] + dt * s.v[i]
         if ti.static(self.glue):
             if s.attached[i] == 1:
@@ -188,10 +185,16 @@ class Integrator:
 
     @ti.func
     def closing_kick(self, i, m, h):
-        """Step 4's half kick h of automaton i of member m, booked in the ledger."""
+        """Step 4's half kick h of automaton i of member m."""
         if self.moves_freely(i):
-            ledger.kick(self.state, i, h, self.state.kicked[m], self.v.inv_m[None])
-            self.half_kick(i, h)
+            self.booked_kick(i, h, self.state.kicked[m])
+
+    @ti.func
+    def booked_kick(self, i, h, c):
+        """A half kick h of automaton i, booked in the ledger at the offset c (the half kicks'
+        time since the forces were evaluated)."""
+        ledger.kick(self.state, i, h, c, self.v.inv_m[None])
+        self.half_kick(i, h)
 
     @ti.kernel
     def kinetic_energy(self):

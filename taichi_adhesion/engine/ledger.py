@@ -1,5 +1,5 @@
 """The energy ledger: every automaton's work per force term, and the jumps of the adhesion
-rule's events, accumulated each step in f64 (docs/soak.md, "The energy ledger").
+rule's events, accumulated each step in f64 (docs/model.md, "The energy ledger").
 
 Velocity Verlet (integrate.py) moves a free automaton's velocity by half kicks v → v + h·f/m,
 each of which changes ½m|v|² by exactly h·f·v + h²·f·f/(2m). With f = Σ_t f_t over the terms,
@@ -20,7 +20,8 @@ Besides the kicks (columns ``TERMS``):
   ball, −½(F_n + F_n+1)·ΔX per step (the trapezoid), F the conservative force on the ball.
 
 So ΔKE = Σ_t W_t + W_glue exactly (to round-off), and the mismatch ε = ΔU + Σ_cons W_t −
-W_drive − W_events is velocity Verlet's energy error, O(dt²) over a fixed time.
+W_drive − W_events is velocity Verlet's energy error: O(dt²) over a fixed time, O(dt) where an
+adhesion event switches a force inside a step (docs/energy_ledger.md).
 """
 
 import taichi as ti

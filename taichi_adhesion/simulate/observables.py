@@ -1,7 +1,7 @@
 """Observables of a run (Figure 2): contact length A, friction Fx, normal force Fz, indentation
 depth D_ind, ball state, attachment counts and energies (kinetic, potential, the energy the
 adhesion rule put in by capturing onto stretched bonds, and the energy ledger: the columns of
-``terms.LEDGER``, docs/soak.md). Definitions in docs/model.md.
+``terms.LEDGER``, docs/model.md "The energy ledger"). Definitions in docs/model.md.
 
 Contact: an automaton is *in contact* when the adhesion rule holds it (attached) or it lies
 within δR_crit of the ball surface, |r − R| ≤ δR_crit. A = (number in contact) × lattice spacing.

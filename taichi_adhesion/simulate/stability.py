@@ -32,7 +32,7 @@ import numpy as np
 
 from ..params import ModelParams
 from ..scene import Scene, SceneError
-from ..terms import LEDGER, TERMS
+from ..terms import KINETIC, LEDGER
 
 DT_LIMITS = {1.0: 0.0425, 30.0: 0.0275}
 """The largest stable dt measured per bond stiffness K0, the other settings the presets':
@@ -56,7 +56,7 @@ IDENTITY_TOLERANCE = 1e-9
 """Allowed |ΔKE − Σ W| in f64, relative to Σ|W| + KE: its round-off is ~1e-15 (measured,
 docs/energy_ledger.md). In f32 the books are kept in f64 but the kicks and the kinetic energy
 round at ~1e-7 (measured 8e-8 over 1000 steps of the small slab): 1e-5 there."""
-_KINETIC = [LEDGER.index(c) for c in (*TERMS, "glue")]
+_KINETIC = [LEDGER.index(c) for c in KINETIC]
 _DRIVE, _EVENTS = LEDGER.index("drive"), LEDGER.index("events")
 
 
@@ -147,8 +147,8 @@ class Guard:
         if abs(unbooked) > self.identity_tolerance * scale:
             self._fail("energy", step, time,
                        f"the energy books do not close: ΔKE − Σ W = {unbooked:.4g} since step "
-                       f"{self._start_step} (tolerance {self.identity_tolerance * scale:.3g}): a force acted that "
-                       f"no term booked (engine/ledger.py)")
+                       f"{self._start_step} (tolerance {self.identity_tolerance * scale:.3g}): "
+                       f"a force acted that no term booked (engine/ledger.py)")
         balance = (ke - ke0) + (u - u0) - float(d[_DRIVE]) - float(d[_EVENTS])
         if balance < self._lowest:
             self._lowest, self._lowest_step = balance, step
