@@ -167,3 +167,16 @@ def test_info_energy_prints_the_balance(tmp_path, capsys):
     old = cli_here(capsys, "info", "--energy", str(tmp_path / "old.h5"))
     assert old.returncode == 2
     assert "records no energy ledger" in old.stderr
+
+
+def test_the_ledger_table_gives_the_error_ratio_between_dt_and_its_half():
+    """studies.ledger.table: ε(dt)/ε(dt/2) on the row at dt of each preset and slab (4.0 for a
+    second-order error), none where no half-step row shares its slab; ε against D in percent."""
+    from taichi_adhesion.studies.ledger import Row, table
+
+    rows = [Row("paper", "20 x 8", 0.02, 100.0, 1e-15, -0.4, 0.5, 10.0),
+            Row("paper", "20 x 8", 0.01, 100.0, 1e-15, -0.1, 0.2, 10.0),
+            Row("paper", "40 x 8", 0.02, 100.0, 1e-15, -0.4, 0.5, 10.0)]
+    lines = table(rows)
+    assert lines[2].endswith("| 5.00% | 4 |")
+    assert lines[3].endswith("| 2.00% |  |") and lines[4].endswith("| 5.00% |  |")

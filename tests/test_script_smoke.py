@@ -157,3 +157,19 @@ def test_kinetics_report_writes_every_check(tmp_path):
 def test_parameter_table_of_docs_model_md_is_current():
     done = script("parameter_table", "--check")
     assert done.returncode == 0, done.stderr
+
+
+def test_energy_ledger_writes_the_books_of_each_run(tmp_path):
+    """scripts/energy_ledger.py on a 20 x 8 paper slab to t = 13: four runs (dt and dt/2, with
+    and without the adhesion rule), each row's identity at round-off, and ε's ratio between dt
+    and dt/2 on the rows at dt."""
+    done = script("energy_ledger", "--presets", "paper", "--columns", "20", "--rows", "8",
+                  "--t-end", "13", "--out", str(tmp_path), env=dict(os.environ))
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    rows = [line.split(" | ") for line in (tmp_path / "energy_ledger.md").read_text().splitlines()
+            if line.startswith("| paper")]
+    assert [(r[0], r[2]) for r in rows] == [("| paper", "0.02"), ("| paper", "0.01"),
+                                             ("| paper, rule off", "0.02"),
+                                             ("| paper, rule off", "0.01")]
+    assert all(float(r[4]) < 1e-12 for r in rows)  # the identity
+    assert all(float(r[-1].rstrip(" |")) > 0 for r in rows[::2])  # ε(dt)/ε(dt/2) given at dt
