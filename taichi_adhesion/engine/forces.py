@@ -160,11 +160,13 @@ class Forces:
         """Eq. 2 repulsion and Eq. 9 dissipation over the neighbour list: (force, energy; 0
         unless ``energy``, a compile-time flag: the force kernels skip it; and the force's
         dissipative part, for the ledger). Only the list's near part can hold pairs within
-        the repulsion cutoff."""
+        the repulsion cutoff, so the repulsion is summed apart there (fewer pairs than the
+        drag's) and the dissipative part is the rest; the force is summed as without the
+        ledger (docs/performance.md, "The energy ledger's cost")."""
         s, v = self.state, self.v
         xi, vi = s.x[i], s.v[i]
         fi = ti.Vector([0.0, 0.0])
-        fd = ti.Vector([0.0, 0.0])
+        fr = ti.Vector([0.0, 0.0])
         ei = 0.0
         if mask & DISS:
             for k in range(self.grid.nbr_near[i], self.grid.nbr_count[i]):
@@ -173,7 +175,6 @@ class Forces:
                 if self.drag_reaches(r2):
                     df, _ = self.drag(vi, j, r2)
                     fi += df
-                    fd += df
         for k in range(self.grid.nbr_near[i]):
             j = self.grid.nbr[i, k]
             dx = xi - s.x[j]
@@ -182,10 +183,11 @@ class Forces:
             if (mask & DISS) and self.drag_reaches(r2):
                 df, w = self.drag(vi, j, r2)
                 fi += df
-                fd += df
             if mask & REP:
                 if ti.static(self.rep_tabulated):
-                    fi += self.rep_table.at(r2) * dx  # 0 beyond the cutoff: no branch
+                    fr_j = self.rep_table.at(r2) * dx  # 0 beyond the cutoff: no branch
+                    fi += fr_j
+                    fr += fr_j
                     if ti.static(energy):
                         if r2 < v.rc_rep2[None]:
                             e, _ = pot.gaussian(r2, v.C[None], v.inv_c2[None],
@@ -202,8 +204,9 @@ class Forces:
                     e, gfac = pot.gaussian_from(g, r2, v.inv_c2[None], v.rep_shift[None],
                                                 v.rep_fc[None])
                     fi += gfac * dx
+                    fr += gfac * dx
                     ei += 0.5 * e
-        return fi, ei, fd
+        return fi, ei, fi - fr
 
     @ti.func
     def attraction(self, i):

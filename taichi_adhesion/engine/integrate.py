@@ -88,9 +88,7 @@ class Integrator:
         squared displacement since the list was built)."""
         s = self.state
         if self.moves_freely(i):
-            if kick0 > 0.0:
-                self.booked_kick(i, kick0, s.kicked[m])
-            self.booked_kick(i, 0.5 * dt, s.kicked[m] + kick0)
+            self.booked_kicks(i, kick0, 0.5 * dt, s.kicked[m])
             s.x[i] = s.x[i] + dt * s.v[i]
         if ti.static(self.glue):
             if s.attached[i] == 1:
@@ -187,14 +185,16 @@ class Integrator:
     def closing_kick(self, i, m, h):
         """Step 4's half kick h of automaton i of member m."""
         if self.moves_freely(i):
-            self.booked_kick(i, h, self.state.kicked[m])
+            self.booked_kicks(i, 0.0, h, self.state.kicked[m])
 
     @ti.func
-    def booked_kick(self, i, h, c):
-        """A half kick h of automaton i, booked in the ledger at the offset c (the half kicks'
-        time since the forces were evaluated)."""
-        ledger.kick(self.state, i, h, c, self.v.inv_m[None])
-        self.half_kick(i, h)
+    def booked_kicks(self, i, h0, h1, c):
+        """Two successive half kicks of automaton i, h0 (none if 0) and h1, booked in the
+        ledger from the offset c (the half kicks' time since the forces were evaluated)."""
+        ledger.kicks(self.state, i, h0, h1, c, self.v.inv_m[None])
+        if h0 > 0.0:
+            self.half_kick(i, h0)
+        self.half_kick(i, h1)
 
     @ti.kernel
     def kinetic_energy(self):

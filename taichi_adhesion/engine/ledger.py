@@ -35,13 +35,21 @@ GLUE, EVENTS = COLUMNS.index("glue"), COLUMNS.index("events")
 
 
 @ti.func
-def kick(state, i, h, c, inv_m):
-    """Book a half kick h of automaton i at the offset c since the evaluation: W_t +=
-    h·(f_t·v) + h·(c + h/2)·(f_t·f)/m (the module docstring). One booking per half kick, so
-    that the books do not depend on how the steps are chunked (integrate.py)."""
-    b = h * (c + 0.5 * h) * inv_m
+def kicks(state, i, h0, h1, c, inv_m):
+    """Book two successive half kicks of automaton i: h0 (none if 0) at the offset c since the
+    evaluation, then h1 at c + h0; each W_t += h·(f_t·v) + h·(c + h/2)·(f_t·f)/m (the module
+    docstring). Each half kick is booked by itself, in the order made, so that the books do
+    not depend on how the steps are chunked (integrate.py); the two share one pass over the
+    books."""
+    b0 = h0 * (c + 0.5 * h0) * inv_m
+    c1 = c + h0
+    b1 = h1 * (c1 + 0.5 * h1) * inv_m
     for t in ti.static(range(len(TERMS))):
-        state.work[i, t] = state.work[i, t] + h * state.f_dot_v[i, t] + b * state.f_dot_f[i, t]
+        fv, ff = state.f_dot_v[i, t], state.f_dot_f[i, t]
+        w = state.work[i, t]
+        if h0 > 0.0:
+            w = w + h0 * fv + b0 * ff
+        state.work[i, t] = w + h1 * fv + b1 * ff
 
 
 @ti.func
