@@ -30,11 +30,6 @@ MAY_IMPORT = {
     "cli": {"core", "io", "analysis", "plot", "engine", "simulate", "studies", "cli"},
 }
 
-STRAY_PROGRAMS = {"simulate.killstorm": "a storm's run is the CLI under its kill hook, started as "
-                                        "`python -m` of the module itself"}
-"""The programs below the cli still to move into it, each with its reason: each may import the
-cli and no other layer above its own. None under studies/: its programs are the subcommands."""
-
 
 def layer(module: str) -> str:
     """The layer of ``module`` (dotted, without the package name; '' is the package itself)."""
@@ -113,18 +108,19 @@ def test_every_module_is_in_a_layer():
 @pytest.mark.parametrize("module", sorted(ALL))
 def test_no_module_imports_one_above_it(module):
     own = layer(module.removesuffix(".__main__"))
-    allowed = MAY_IMPORT[own] | ({"cli"} if module in STRAY_PROGRAMS else set())
-    bad = sorted(m for m in imports(module, ALL[module]) if m != "" and layer(m) not in allowed)
+    bad = sorted(m for m in imports(module, ALL[module])
+                 if m != "" and layer(m) not in MAY_IMPORT[own])
     assert not bad, f"{module} ({own}) imports {', '.join(f'{m} ({layer(m)})' for m in bad)}"
 
 
 def test_only_the_cli_is_a_program():
     """No ``__main__.py`` and no ``if __name__ == "__main__":`` guard below the cli: a study's
-    program is its subcommand (``taichi-adhesion study|calibrate|bench``)."""
+    program is its subcommand (``taichi-adhesion study|calibrate|bench``), a kill storm's run
+    is ``python -m taichi_adhesion.cli.storm``."""
     programs = sorted(module for module, path in ALL.items()
                       if module.endswith("__main__")
                       or any(_is_main_guard(n) for n in ast.parse(path.read_text()).body))
-    assert programs == sorted(["cli.__main__", *STRAY_PROGRAMS]), programs
+    assert programs == ["cli.__main__", "cli.storm"], programs
 
 
 def test_no_argparse_below_the_cli():

@@ -2,9 +2,10 @@
 them inside checkpoint writes, resumed each time with ``taichi-adhesion run --resume`` until it
 completes, and its final file compared bitwise with the uninterrupted run's.
 
-How it runs. Every run is a subprocess of the command line under a *hook*: this module run as
-a program (``python -m taichi_adhesion.simulate.killstorm FD ARM POINT ARGS...``), which
-wraps ``RunWriter.write_checkpoint`` and then hands ``ARGS`` to the CLI's ``main``. The hook
+How it runs. Every run is a subprocess of the command line under a *hook*, :func:`hooked`,
+started as the cli's program :data:`HOOK_PROGRAM` (``python -m taichi_adhesion.cli.storm FD
+ARM POINT ARGS...``: the cli imports this layer, never the reverse), which wraps
+``RunWriter.write_checkpoint`` and then hands ``ARGS`` to the CLI's ``main``. The hook
 reports on the pipe ``FD`` when each checkpoint write begins and ends (``begin STEP PATH``,
 ``end STEP``), and changes nothing that reaches the file. The uninterrupted reference run
 is one of these, never killed; its stepping rate times the kills.
@@ -63,6 +64,9 @@ CHECKPOINT_GROUP = "/taichi_adhesion/checkpoint"
 IGNORED = frozenset(PROVENANCE)
 """Attributes (``object@name``) two runs of the same inputs legitimately differ in: the
 provenance (io/layout.py's PROVENANCE says why each)."""
+
+HOOK_PROGRAM = "taichi_adhesion.cli.storm"
+"""The module run as ``python -m`` for each of the storm's runs: :func:`hooked` around the CLI."""
 
 _COPY = ".resuming"  # the suffix of a resume's copy of the file (simulate.driver.resume)
 _PAUSE_S = 300.0  # a stopped child that no one kills ends itself after this long
@@ -207,7 +211,7 @@ def run_segment(cli_args: Sequence[str], *, kill_after: float | None = None,
     after that, instead. Neither: it runs to its end."""
     r, w = os.pipe()
     arm = kill_after if forced_point is not None else -1.0
-    cmd = [sys.executable, "-m", __name__, str(w), repr(float(arm)),
+    cmd = [sys.executable, "-m", HOOK_PROGRAM, str(w), repr(float(arm)),
            repr(float(forced_point or 0.0)), *cli_args]
     with open(os.devnull, "rb") as null:
         proc = subprocess.Popen(cmd, env=env, stdin=null, stdout=subprocess.PIPE,
@@ -395,8 +399,9 @@ def reciprocating_scene(t_end: float, *, leg: float = 20.0, vx: float = 1.0, loa
 # ------------------------------------------------------------------------------ the hook
 
 
-def _hooked(argv: list[str], main: Callable[[list[str]], int]) -> int:
-    """The hook's program (module docstring): ``FD ARM POINT CLI_ARGS...``."""
+def hooked(argv: list[str], main: Callable[[list[str]], int]) -> int:
+    """The hook (module docstring) around ``main``, the CLI's: ``argv`` is ``FD ARM POINT
+    CLI_ARGS...``; returns ``main(CLI_ARGS)``."""
     from ..io import writer
 
     fd, arm, point, cli_args = int(argv[0]), float(argv[1]), float(argv[2]), argv[3:]
@@ -436,8 +441,3 @@ def _hooked(argv: list[str], main: Callable[[list[str]], int]) -> int:
     writer._Whole.write = hooked_write
     return main(cli_args)
 
-
-if __name__ == "__main__":  # a storm's run: the CLI under the hook
-    from ..cli import main as cli_main
-
-    sys.exit(_hooked(sys.argv[1:], cli_main))
