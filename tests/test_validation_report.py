@@ -5,7 +5,8 @@ from pathlib import Path
 
 from taichi_adhesion.analysis import validation_report as report
 
-CHANGES = Path(__file__).resolve().parents[1] / "docs" / "validation_changes.md"
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+CHANGES = DOCS / "validation_changes.md"
 
 
 def test_convergence_section_tabulates_dt_halved_and_f32(tmp_path):
@@ -50,6 +51,53 @@ def test_changes_table_is_the_files_table_alone(tmp_path):
                     "| regime 1 | a \\| b | c |\n\nAfter.\n")
     assert report.changes_table(path) == ["| where | old | new |", "|---|---|---|",
                                           "| regime 1 | a \\| b | c |"]
+
+
+def test_changes_notes_are_the_sections_after_the_table_one_level_down(tmp_path):
+    path = tmp_path / "changes.md"
+    path.write_text("# Changes\n\n## Not a note: before the table\n\n| where | old | new |\n"
+                    "|---|---|---|\n| regime 1 | a | b |\n\nAfter the table.\n\n## A note\n\n"
+                    "Its text.\n\n### Its part\n\n- a point\n")
+    assert report.changes_notes(path) == ["### A note", "", "Its text.", "", "#### Its part", "",
+                                          "- a point"]
+    path.write_text("| where | old | new |\n|---|---|---|\n| regime 1 | a | b |\n")
+    assert report.changes_notes(path) == []
+
+
+def test_regenerating_the_claims_keeps_every_line_of_validation_md():
+    """docs/validation.md's claims part (its changes table, fig4_pair's row, the sanity checks'
+    section) is all in what claims_section makes of docs/validation_changes.md: regenerating the
+    page drops none of it."""
+    doc = (DOCS / "validation.md").read_text().splitlines()
+    part = doc[doc.index("## The claims"):next(k for k, line in enumerate(doc)
+                                                 if line.startswith("## Preset"))]
+    lines = report.claims_section(CHANGES)
+    assert "### Sanity checks, and the claims that could not fail (issue 37)" in part
+    assert any(line.startswith("| regime 6 (Fig. 4) | `fig4_pair` scored") for line in part)
+    assert [line for line in part if line not in lines] == []
+
+
+def test_preset_section_reports_the_sanity_checks_beside_the_total_not_in_it(tmp_path):
+    """fig4_pair (the one sanity check, docs/validation.md) in its own table after the total,
+    with its margin and status and why it is not scored; the total and the counts are the
+    scored claims' alone, whether the sanity check passes or fails."""
+    from taichi_adhesion.analysis.validation import SPECS
+
+    scored = [s for s in SPECS if not s.sanity][:2]
+    pair = next(s for s in SPECS if s.sanity)
+    for margin, status in ((0.75, "pass"), (-3.0, "**fail**")):
+        claims = [scored[0].result("m", 0.25), pair.result("ω pair", margin),
+                  scored[1].result("m", -0.5)]
+        lines = report.preset_section("x", claims, tmp_path)
+        total = lines.index("Total margin -0.25 over 2 claims evaluated; 1 pass.")
+        note = lines.index(report.SANITY_NOTE)
+        rows = [k for k, line in enumerate(lines) if line.startswith("| `")]
+        assert total < note < rows[0] and lines[rows[0]] == \
+            f"| `fig4_pair` | 6 (Fig. 4) | ω pair | {margin:+.3g} | {status} |"
+        assert [lines[k].split("`")[1] for k in rows[1:]] == [s.key for s in scored]
+        assert lines[rows[0] + 1] == ""  # its own table, apart from the scored claims'
+    lines = report.preset_section("x", [scored[0].result("m", 0.25)], tmp_path)
+    assert report.SANITY_NOTE not in lines  # no sanity check: no note
 
 
 def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):

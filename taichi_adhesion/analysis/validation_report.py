@@ -39,7 +39,8 @@ def cell(text: str) -> str:
 
 def claims_section(changes: Path) -> list[str]:
     """What each claim tests, the unit of its margin, where it comes from, the paper's words;
-    then the table of every change to the claims (``changes``: docs/validation_changes.md)."""
+    then the table of every change to the claims and the notes after it (``changes``:
+    docs/validation_changes.md)."""
     lines = ["## The claims", "",
              "Each claim's margin is > 0 when it passes (by that much) and < 0 when it fails, in "
              "the unit given; the total counts each margin clipped to "
@@ -50,8 +51,9 @@ def claims_section(changes: Path) -> list[str]:
              "|---|---|---|---|---|---|"]
     lines += [f"| `{s.key}` | {s.regime} | {cell(s.claim)} | {cell(s.unit)} | {s.source} | "
               + cell(" … ".join(f"\"{q}\"" for q in s.quote)) + " |" for s in SPECS]
-    lines += ["", "### Changes to the claims (issue 14)", "", *changes_table(changes)]
-    return lines + [""]
+    lines += ["", "### Changes to the claims (issue 14)", "", *changes_table(changes), ""]
+    notes = changes_notes(changes)
+    return lines + notes + [""] if notes else lines
 
 
 def changes_table(path: Path) -> list[str]:
@@ -63,18 +65,45 @@ def changes_table(path: Path) -> list[str]:
     return text[start:end]
 
 
-def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]:
-    """One preset's claims: each one's measurement, margin and status, the total margin, and
-    the thresholds over every paper-scene run in ``directory``."""
-    lines = [f"## Preset `{name}`", "",
-             f"Total margin {total_margin(claims):+.2f} over {sum(c.evaluated for c in claims)} "
-             f"claims evaluated; {sum(c.passed for c in claims)} pass.", "",
-             "| claim | regime | measured | margin | status |", "|---|---|---|---|---|"]
-    lines += [f"| `{c.key}` | {c.regime} | {cell(c.measured)} | "
+def changes_notes(path: Path) -> list[str]:
+    """The sections of ``path`` (docs/validation_changes.md) after its table, each ``## `` one
+    heading level down, as written ([] when it has none)."""
+    text = path.read_text().splitlines()
+    table = changes_table(path)
+    after = text[text.index(table[0]) + len(table):]
+    start = next((k for k, line in enumerate(after) if line.startswith("## ")), len(after))
+    return [("#" + line) if line.startswith("#") else line for line in after[start:]]
+
+
+SANITY_NOTE = ("Sanity checks (not counted in the total or in the claims evaluated): no "
+               "parameter of the searches can make what each tests fail (the scene's own "
+               "symmetry gives it), so it checks the simulation, not the calibration (\"Sanity "
+               "checks, and the claims that could not fail\" above; `Spec.sanity` in "
+               "analysis/claims.py).")
+"""The sentence before a preset's sanity checks: why they are not scored, and where it is said."""
+
+
+def claims_table(claims: list[Claim]) -> list[str]:
+    """Each claim's regime, measurement, margin and status: a markdown table."""
+    return ["| claim | regime | measured | margin | status |", "|---|---|---|---|---|",
+            *[f"| `{c.key}` | {c.regime} | {cell(c.measured)} | "
               f"{'—' if c.margin is None else f'{c.margin:+.3g}'} | "
               f"{'pass' if c.passed else ('**fail**' if c.evaluated else 'not evaluated')} |"
-              for c in claims]
-    return lines + ["", f"Thresholds (every paper-scene run in {directory}, the P_crit bisection's "
+              for c in claims]]
+
+
+def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]:
+    """One preset's scored claims (each one's measurement, margin and status) and their total
+    margin; its sanity checks beside them, in their own table after the total, not counted in
+    it (``SANITY_NOTE``); the thresholds over every paper-scene run in ``directory``."""
+    scored = [c for c in claims if c.scored]
+    sanity = [c for c in claims if not c.scored]
+    lines = [f"## Preset `{name}`", "",
+             f"Total margin {total_margin(scored):+.2f} over {sum(c.evaluated for c in scored)} "
+             f"claims evaluated; {sum(c.passed for c in scored)} pass.", ""]
+    if sanity:
+        lines += [SANITY_NOTE, "", *claims_table(sanity), ""]
+    return lines + [*claims_table(scored), "", f"Thresholds (every paper-scene run in {directory}, the P_crit bisection's "
                         f"included): {pcrit_bracket(directory)}; the paper: P_crit ≈ −10, the "
                         "saddle.", ""]
 
