@@ -78,9 +78,9 @@ def test_regenerating_the_claims_keeps_every_line_of_validation_md():
 
 
 def test_preset_section_reports_the_sanity_checks_beside_the_total_not_in_it(tmp_path):
-    """fig4_pair (the one sanity check, docs/validation.md) in its own table after the total,
-    with its margin and status and why it is not scored; the total and the counts are the
-    scored claims' alone, whether the sanity check passes or fails."""
+    """fig4_pair (the one sanity check, docs/validation.md) in a line after the total, with its
+    margin and status and why it is not scored, and in the table marked so; the total and the
+    counts are the scored claims' alone, whether the sanity check passes or fails."""
     from taichi_adhesion.analysis.validation import SPECS
 
     scored = [s for s in SPECS if not s.sanity][:2]
@@ -90,14 +90,15 @@ def test_preset_section_reports_the_sanity_checks_beside_the_total_not_in_it(tmp
                   scored[1].result("m", -0.5)]
         lines = report.preset_section("x", claims, tmp_path)
         total = lines.index("Total margin -0.25 over 2 claims evaluated; 1 pass.")
-        note = lines.index(report.SANITY_NOTE)
-        rows = [k for k, line in enumerate(lines) if line.startswith("| `")]
-        assert total < note < rows[0] and lines[rows[0]] == \
-            f"| `fig4_pair` | 6 (Fig. 4) | ω pair | {margin:+.3g} | {status} |"
-        assert [lines[k].split("`")[1] for k in rows[1:]] == [s.key for s in scored]
-        assert lines[rows[0] + 1] == ""  # its own table, apart from the scored claims'
-    lines = report.preset_section("x", [scored[0].result("m", 0.25)], tmp_path)
-    assert report.SANITY_NOTE not in lines  # no sanity check: no note
+        assert lines[total + 2] == f"Sanity checks: `fig4_pair` {margin:+.3g} {status} — " \
+                                   f"{report.SANITY_WHY}."
+        assert "analysis/claims.py" in report.SANITY_WHY and "\"Sanity checks" in report.SANITY_WHY
+        rows = [line for line in lines if line.startswith("| `")]
+        assert [r.split("`")[1] for r in rows] == [c.key for c in claims]
+        assert rows[1].endswith(f"| {margin:+.3g} | {status} (sanity check, not scored) |")
+    assert report.sanity_line([scored[0].result("m", 0.25)]) == ""  # none: no line
+    assert report.sanity_line([pair.not_evaluated("no run")]).startswith(
+        "Sanity checks: `fig4_pair` — not evaluated — ")
 
 
 def test_preset_section_shows_margins_statuses_and_the_total(tmp_path):

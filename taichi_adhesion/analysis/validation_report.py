@@ -75,35 +75,43 @@ def changes_notes(path: Path) -> list[str]:
     return [("#" + line) if line.startswith("#") else line for line in after[start:]]
 
 
-SANITY_NOTE = ("Sanity checks (not counted in the total or in the claims evaluated): no "
-               "parameter of the searches can make what each tests fail (the scene's own "
-               "symmetry gives it), so it checks the simulation, not the calibration (\"Sanity "
-               "checks, and the claims that could not fail\" above; `Spec.sanity` in "
-               "analysis/claims.py).")
-"""The sentence before a preset's sanity checks: why they are not scored, and where it is said."""
+SANITY_WHY = ("not counted in the total or in the claims evaluated: no parameter of the searches "
+              "can make what each tests fail (the scene's own symmetry gives it), so it checks "
+              "the simulation, not the calibration (\"Sanity checks, and the claims that could "
+              "not fail\" above; `Spec.sanity` in analysis/claims.py)")
+"""Why a preset's sanity checks are not scored, and where that is said."""
 
 
-def claims_table(claims: list[Claim]) -> list[str]:
-    """Each claim's regime, measurement, margin and status: a markdown table."""
-    return ["| claim | regime | measured | margin | status |", "|---|---|---|---|---|",
-            *[f"| `{c.key}` | {c.regime} | {cell(c.measured)} | "
-              f"{'—' if c.margin is None else f'{c.margin:+.3g}'} | "
-              f"{'pass' if c.passed else ('**fail**' if c.evaluated else 'not evaluated')} |"
-              for c in claims]]
+def margin_cell(claim: Claim) -> str:
+    return "—" if claim.margin is None else f"{claim.margin:+.3g}"
+
+
+def status_cell(claim: Claim) -> str:
+    return "pass" if claim.passed else ("**fail**" if claim.evaluated else "not evaluated")
+
+
+def sanity_line(claims: list[Claim]) -> str:
+    """The sanity checks among ``claims``, each with its margin and status, and why they are
+    not scored ('' when there are none)."""
+    checks = [f"`{c.key}` {margin_cell(c)} {status_cell(c)}" for c in claims if not c.scored]
+    return f"Sanity checks: {', '.join(checks)} — {SANITY_WHY}." if checks else ""
 
 
 def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]:
-    """One preset's scored claims (each one's measurement, margin and status) and their total
-    margin; its sanity checks beside them, in their own table after the total, not counted in
-    it (``SANITY_NOTE``); the thresholds over every paper-scene run in ``directory``."""
+    """One preset's total margin over its scored claims; its sanity checks in a line after it,
+    not counted in it (``sanity_line``); every claim's measurement, margin and status (a sanity
+    check's marked so); the thresholds over every paper-scene run in ``directory``."""
     scored = [c for c in claims if c.scored]
-    sanity = [c for c in claims if not c.scored]
+    sanity = sanity_line(claims)
     lines = [f"## Preset `{name}`", "",
              f"Total margin {total_margin(scored):+.2f} over {sum(c.evaluated for c in scored)} "
-             f"claims evaluated; {sum(c.passed for c in scored)} pass.", ""]
-    if sanity:
-        lines += [SANITY_NOTE, "", *claims_table(sanity), ""]
-    return lines + [*claims_table(scored), "", f"Thresholds (every paper-scene run in {directory}, the P_crit bisection's "
+             f"claims evaluated; {sum(c.passed for c in scored)} pass.", "",
+             *([sanity, ""] if sanity else []),
+             "| claim | regime | measured | margin | status |", "|---|---|---|---|---|"]
+    lines += [f"| `{c.key}` | {c.regime} | {cell(c.measured)} | {margin_cell(c)} | "
+              f"{status_cell(c)}{'' if c.scored else ' (sanity check, not scored)'} |"
+              for c in claims]
+    return lines + ["", f"Thresholds (every paper-scene run in {directory}, the P_crit bisection's "
                         f"included): {pcrit_bracket(directory)}; the paper: P_crit ≈ −10, the "
                         "saddle.", ""]
 
