@@ -9,12 +9,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from taichi_adhesion.analysis.energy import balance
 from taichi_adhesion.analysis.validation import SPECS
 from taichi_adhesion.analysis.validation_report import LOADS
+from taichi_adhesion.io.h5md import open_run
 from taichi_adhesion.simulate.driver import run
 from taichi_adhesion.studies.kinetics_checks import SPEEDS
+from taichi_adhesion.studies.soak_report import END
 from taichi_adhesion.studies.study import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -131,15 +135,23 @@ def test_validate_scores_every_claim_of_a_preset(tmp_path):
     assert "No " in page and "taichi-adhesion bench --out" in page  # no bench: says how
 
 
-def test_soak_reports_a_short_run(tmp_path):
+def test_soak_reports_the_ledger_and_keeps_the_hand_kept_sections(tmp_path):
     out = tmp_path / "soak.md"
-    done = script("soak", "--steps", "20", "--window", "10", "--threads", "1", "--run-file",
-                  str(tmp_path / "soak.h5"), "--out", str(out), env=dict(os.environ))
+    out.write_text((ROOT / "docs" / "soak.md").read_text())
+    kept = out.read_text().split(END)[1]
+    done = script("soak", "--steps", "1000", "--leg", "5", "--window", "100", "--threads", "1",
+                  "--set", "slab.columns=30", "--set", "slab.rows=8", "--set", "ball.R=8.0",
+                  "--run-file", str(tmp_path / "soak.h5"), "--out", str(out), env=dict(os.environ))
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
     page = out.read_text()
-    assert "Status: **complete** after 20 steps (t = 0.4)" in page
-    assert "| 0–10 |" in page and "| 10–20 |" in page
-    assert "| **residual** W_slab − ΔE − D − L |" in page
+    assert page.split(END)[1] == kept  # ## Faults, ## Kill storm, ## The guard and the books
+    assert "Preset `sliding`" in page and "**Shortened run**: 1000 steps" in page
+    assert "Status: **complete** after 1000 steps (t = 20.0)" in page
+    assert "| 0–100 |" in page and "| 900–1000 |" in page
+    assert "| pull0 | +1 | 25 |" in page and "| pull1 | -1 | 15 |" in page  # 5 and 3 time units
+    b = balance(open_run(tmp_path / "soak.h5"))
+    assert np.all(np.abs(b.residual) <= 1e-10 * b.scale)  # issue 36's criterion in f64
+    assert "(criterion 1e-10: **holds**)" in page
 
 
 def test_kinetics_report_writes_every_check(tmp_path):

@@ -1,40 +1,103 @@
-"""The soak test's energy balance of the slab (scripts/soak.py reports it), from its run file
-and the samples of the dissipated power.
-
-E = kinetic + potential, from the records every 10 steps:
-
-  W_slab = −∫F·dX  (the ball's work on the slab: the pull's −∫Fx dX and −∫Fy dY)
-  ΔE     = E(end) − E(start)
-  D      = ∫ η Σ_pairs w(r)|v_i − v_j|² dt  (Eqs. 9–10), sampled every --sample-every steps
-           from positions and velocities (the engine does not accumulate it)
-  L      ≈ (tethers seen to break) × f_crit²/(2k): the spring energy released at a break
-           (tether rule; breaks counted from the attachment state every 10 steps)
-  residual = W_slab − ΔE − D − L: the sampling errors of D and L and the integration error.
-
-The load's own work −∫P dY splits into W_slab's vertical part and the ball's mobility loss
-(Eq. 13), reported beside it.
-"""
+"""The soak test's measures (scripts/soak.py; issue 36 item 2), from its windows of steps and its
+run file: throughput and its trend, the memory's slope, the file's bytes per record, the
+friction of each pull leg and the energy books per window (the ledger's balance,
+analysis/energy.py)."""
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
-from taichi_adhesion.io.h5md import Run
+from .energy import Balance
 
 
-def balance(run: Run, power: list[tuple[float, float]]) -> dict[str, float]:
-    """The energy terms of the module docstring, from a run file and the power samples
-    ``(t, power)``."""
-    t = run.observables["Fx"].time
-    F = np.stack([run["Fx"], run["Fz"]], axis=1)
-    X = run["ball_position"]
-    step_work = -0.5 * (F[1:] + F[:-1]) * np.diff(X, axis=0)  # trapezoid, per component
-    E = run["kinetic_energy"] + run["potential_energy"]
-    phase = run["phase"].astype(int)
-    load = np.where(phase[1:] >= 1, float(run.parameters["scene"]["load"]), 0.0)
-    pt, pw = np.array(power).T if power else (np.zeros(1), np.zeros(1))
-    return {"W_pull": float(step_work[:, 0].sum()), "W_vertical": float(step_work[:, 1].sum()),
-            "W_load": float((-load * np.diff(X[:, 1])).sum()),
-            "dE_kinetic": float(run["kinetic_energy"][-1] - run["kinetic_energy"][0]),
-            "dE_potential": float(run["potential_energy"][-1] - run["potential_energy"][0]),
-            "dissipated": float(np.trapezoid(pw, pt)) if len(pt) > 1 else 0.0,
-            "E_start": float(E[0]), "t_end": float(t[-1])}
+def rates(steps: np.ndarray, wall: np.ndarray) -> np.ndarray:
+    """Steps per second in each window between consecutive (step, wall time) readings."""
+    return np.diff(np.asarray(steps, dtype=float)) / np.diff(np.asarray(wall, dtype=float))
+
+
+def trend(values: np.ndarray, fraction: float = 0.1) -> float:
+    """The relative change of the mean from the first ``fraction`` of ``values`` to the last
+    (at least one value each): mean(last) / mean(first) − 1."""
+    values = np.asarray(values, dtype=float)
+    if not 0 < fraction <= 0.5 or len(values) < 2:
+        raise ValueError(f"trend needs >= 2 values and a fraction in (0, 0.5]; got "
+                         f"{len(values)} values, fraction = {fraction!r}")
+    n = max(1, int(len(values) * fraction))
+    return float(values[-n:].mean() / values[:n].mean() - 1.0)
+
+
+def slope(x: np.ndarray, y: np.ndarray) -> float:
+    """The least-squares slope dy/dx of the line through the points (x, y)."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if len(x) < 2 or np.ptp(x) == 0:
+        raise ValueError(f"a slope needs >= 2 distinct x; got {len(x)} points")
+    return float(np.polyfit(x, y, 1)[0])
+
+
+def records_at(record_steps: np.ndarray, steps: np.ndarray) -> np.ndarray:
+    """How many of the records (at ``record_steps``, sorted) a file holds at each of
+    ``steps``."""
+    return np.searchsorted(np.asarray(record_steps), np.asarray(steps), side="right")
+
+
+def bytes_per_record(file_bytes: np.ndarray, records: np.ndarray) -> tuple[np.ndarray, float]:
+    """The file's size per record at each reading, and the least-squares bytes per added
+    record over them (a file linear in its records has the two converging)."""
+    file_bytes, records = np.asarray(file_bytes, dtype=float), np.asarray(records, dtype=float)
+    return file_bytes / records, slope(records, file_bytes)
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One pull leg: its phase's name, its Vx, the records in it and their mean Fx."""
+
+    name: str
+    vx: float
+    records: int
+    mean_fx: float
+
+
+def leg_friction(phase: np.ndarray, fx: np.ndarray, legs: list[tuple[int, str, float]]
+                 ) -> list[Leg]:
+    """The mean Fx over the records of each leg ``(phase index, name, vx)``: the friction of
+    each pull, whose direction alternates (a leg without records is left out)."""
+    phase, fx = np.asarray(phase).astype(int), np.asarray(fx, dtype=float)
+    out = []
+    for k, name, vx in legs:
+        mine = phase == k
+        if mine.any():
+            out.append(Leg(name, vx, int(mine.sum()), float(fx[mine].mean())))
+    return out
+
+
+@dataclass(frozen=True)
+class Books:
+    """The energy books over one window of steps ``(start, end]``: the identity's largest
+    |ΔKE − Σ W| / Σ|W| over its records, ε at its end and its change over the window, and the
+    energy dissipated in it."""
+
+    start: int
+    end: int
+    identity: float
+    mismatch: float
+    mismatch_change: float
+    dissipated: float
+
+
+def books_per_window(b: Balance, record_steps: np.ndarray, bounds: np.ndarray) -> list[Books]:
+    """The Books of each window between consecutive ``bounds`` (steps), from the run's Balance
+    and its records' steps; a window without records is left out."""
+    record_steps = np.asarray(record_steps)
+    relative = np.abs(b.residual) / np.maximum(b.scale, np.finfo(float).tiny)
+    eps, dissipated = b.mismatch, -b.columns["dissipation"]
+    out = []
+    for s0, s1 in zip(bounds[:-1], bounds[1:]):
+        lo, hi = records_at(record_steps, [s0, s1])
+        if hi <= lo:
+            continue
+        before = max(lo - 1, 0)  # the window's opening record (the first, if none before)
+        out.append(Books(int(s0), int(s1), float(relative[lo:hi].max()), float(eps[hi - 1]),
+                         float(eps[hi - 1] - eps[before]),
+                         float(dissipated[hi - 1] - dissipated[before])))
+    return out

@@ -1,9 +1,10 @@
-"""The soak test's protocol (scripts/soak.py): a long run of the P = 25 paper scene through the
-production runner, its scene of pulls back and forth, and the observer that times each window
-of steps, records the peak memory and samples the dissipated power (Eqs. 9–10)."""
+"""The soak test's protocol (scripts/soak.py; issue 36 item 2): a long run at P = 25 through the
+production runner, its scene of pulls back and forth, and the observer that measures, per window
+of steps, the wall time, the process's memory, the run file's size and the far slab's drift."""
 from __future__ import annotations
 
 import dataclasses
+import os
 import platform
 import resource
 import time
@@ -13,9 +14,15 @@ import numpy as np
 
 from taichi_adhesion.scene import Phase, Scene, paper
 
+STATM = Path("/proc/self/statm")
+"""Linux's page counts of this process: its second field is the resident set, now."""
+
 
 def soak_scene(steps: int, dt: float, load: float = 25.0, leg: float = 100.0) -> Scene:
-    """The paper scene's relaxation and loading, then pulls back and forth, cut at ``steps``."""
+    """The paper scene's relaxation and loading, then pulls at Vx = ±1 of ``leg`` time units
+    back and forth (``pull0`` to +x, ``pull1`` back, ...), cut at ``steps``."""
+    if not leg > 0:
+        raise ValueError(f"leg = {leg!r} is invalid: a pull's duration must be > 0")
     base = paper(load)
     head = base.phases[:2]
     n_legs = max(0, int(np.ceil((steps * dt - sum(p.duration for p in head)) / leg)))
@@ -25,56 +32,65 @@ def soak_scene(steps: int, dt: float, load: float = 25.0, leg: float = 100.0) ->
                                snapshot_every=10_000).truncated(steps * dt)
 
 
-class Monitor:
-    """Called by the runner after every guard check: wall time and peak memory per window of
-    steps, and samples of the dissipated power."""
+@dataclasses.dataclass(frozen=True)
+class Window:
+    """What the Monitor reads at the end of a window: the step, the wall time since the
+    Monitor was made (s), the current and the peak resident memory (MiB), the run file's size
+    (bytes) and the far slab's mean displacement since step 0, (dx, dy)."""
 
-    def __init__(self, window: int, sample_every: int) -> None:
-        self.window, self.sample_every = window, sample_every
-        self.breaks = 0
-        self._attached: np.ndarray | None = None
-        self.windows: list[tuple[int, float, float]] = []  # (step, wall s, max RSS MiB)
-        self.power: list[tuple[float, float]] = []  # (t, dissipated power)
-        self.dissipated_power = DissipatedPower()
+    step: int
+    wall: float
+    rss: float
+    peak_rss: float
+    file_bytes: int
+    far_drift: tuple[float, float]
+
+
+class Monitor:
+    """The runner's observer (called after every guard check): a Window every ``window`` steps,
+    step 0 included. ``far``: the indices of the far slab's automata (:func:`far_automata`)."""
+
+    def __init__(self, window: int, run_file: Path, far: np.ndarray) -> None:
+        if window < 1:
+            raise ValueError(f"window = {window!r} is invalid: it must be >= 1 step")
+        self.window, self.run_file, self.far = window, Path(run_file), far
+        self.windows: list[Window] = []
+        self._far0: np.ndarray | None = None
         self.t0 = time.monotonic()
 
     def __call__(self, sim) -> None:
-        if sim.steps % self.window == 0:
-            self.windows.append((sim.steps, time.monotonic() - self.t0, max_rss_mib()))
-        if sim.steps % self.sample_every == 0:
-            self.power.append((sim.time, self.dissipated_power(sim)))
-        attached = sim.attached
-        if self._attached is not None:
-            self.breaks += int((self._attached & ~attached).sum())
-        self._attached = attached
+        if sim.steps % self.window:
+            return
+        x = sim.positions[self.far]
+        if self._far0 is None:
+            self._far0 = x.copy()
+        dx, dy = (x - self._far0).mean(axis=0)
+        self.windows.append(Window(sim.steps, time.monotonic() - self.t0, current_rss_mib(),
+                                   peak_rss_mib(), self.run_file.stat().st_size,
+                                   (float(dx), float(dy))))
 
 
-class DissipatedPower:
-    """η Σ_pairs w(r)|v_i − v_j|² over pairs within the dissipation cutoff (Eqs. 9–10), from
-    the engine's neighbour list (which covers the cutoff; read again only after a rebuild)
-    and the current state."""
-
-    def __init__(self) -> None:
-        self._pairs, self._builds = np.zeros((0, 2), int), -1
-
-    def __call__(self, sim) -> float:
-        d = sim.params.dissipation
-        if d.eta == 0:
-            return 0.0
-        if sim.grid.builds != self._builds:
-            pairs = sim.grid.pairs()
-            self._pairs, self._builds = pairs[pairs[:, 0] < pairs[:, 1]], sim.grid.builds
-        i, j = self._pairs.T
-        x, v = sim.positions, sim.velocities
-        r2 = ((x[i] - x[j]) ** 2).sum(axis=1)
-        near = r2 < d.cutoff ** 2
-        dv2 = ((v[i[near]] - v[j[near]]) ** 2).sum(axis=1)
-        return float(d.eta * (np.exp(-r2[near] / d.cv ** 2) * dv2).sum())
+def far_automata(columns: int, rows: int, fixed: np.ndarray, fraction: float = 0.1) -> np.ndarray:
+    """The free automata of the outer ``fraction`` of the slab's columns on either side (at
+    least one column each; the lattice is row-major, lattice.triangular): the slab far from
+    the ball, which the pulls keep in the middle half."""
+    if not 0 < fraction < 0.5:
+        raise ValueError(f"fraction = {fraction!r} is invalid: it must be in (0, 0.5)")
+    edge = max(1, int(columns * fraction))
+    column = np.arange(columns * rows) % columns
+    return np.flatnonzero(((column < edge) | (column >= columns - edge)) & ~fixed)
 
 
-def max_rss_mib() -> float:
-    """The process's peak resident memory in MiB."""
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: KiB
+def current_rss_mib() -> float:
+    """The process's resident memory now in MiB (/proc/self/statm; NaN where there is none)."""
+    if not STATM.exists():
+        return float("nan")
+    return int(STATM.read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+
+
+def peak_rss_mib() -> float:
+    """The process's peak resident memory in MiB (getrusage's ru_maxrss, KiB on Linux)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
 def cpu_name() -> str:
