@@ -399,12 +399,30 @@ def reciprocating_scene(t_end: float, *, leg: float = 20.0, vx: float = 1.0, loa
 # ------------------------------------------------------------------------------ the hook
 
 
-def hooked(argv: list[str], main: Callable[[list[str]], int]) -> int:
-    """The hook (module docstring) around ``main``, the CLI's: ``argv`` is ``FD ARM POINT
-    CLI_ARGS...``; returns ``main(CLI_ARGS)``."""
+def hook_arguments(argv: Sequence[str]) -> tuple[int, float, float, list[str]]:
+    """``FD ARM POINT CLI_ARGS...`` (what :func:`run_segment` passes :data:`HOOK_PROGRAM`) as
+    the pipe's descriptor, the forced kill's delay (−1: none), its point in [0, 1) and the
+    CLI's arguments; ValueError naming what is wrong."""
+    if len(argv) < 3:
+        raise ValueError(f"expected FD ARM POINT CLI_ARGS..., got {list(argv)!r}")
+    try:
+        fd, arm, point = int(argv[0]), float(argv[1]), float(argv[2])
+    except ValueError:
+        raise ValueError(f"FD ARM POINT = {' '.join(argv[:3])!r}: FD is an integer, ARM and "
+                         "POINT numbers") from None
+    if fd < 0 or not (arm == -1.0 or arm >= 0.0) or not 0.0 <= point < 1.0:
+        raise ValueError(f"FD ARM POINT = {fd} {arm!r} {point!r}: allowed FD >= 0, ARM -1 "
+                         "(no forced kill) or >= 0 seconds, POINT in [0, 1)")
+    return fd, arm, point, list(argv[3:])
+
+
+def hooked(fd: int, arm: float, point: float, cli_args: list[str],
+           main: Callable[[list[str]], int]) -> int:
+    """``main(cli_args)``, the CLI's, under the hook (module docstring), which reports on the
+    pipe ``fd`` and, with ``arm`` >= 0, stops the first checkpoint write that begins ``arm``
+    seconds after the first one at ``point`` (:func:`hook_arguments`)."""
     from ..io import writer
 
-    fd, arm, point, cli_args = int(argv[0]), float(argv[1]), float(argv[2]), argv[3:]
     write_checkpoint, whole_write = writer.RunWriter.write_checkpoint, writer._Whole.write
     state = {"first": None, "stop": None, "writes": 0, "step": 0, "last": 0}
 
