@@ -14,8 +14,9 @@ from taichi_adhesion.analysis.soak import (books_per_window, bytes_per_record, l
                                            rates, records_at, slope, trend)
 from taichi_adhesion.lattice import triangular
 from taichi_adhesion.params import Slab
-from taichi_adhesion.studies.soak import Monitor, far_automata, soak_scene
-from taichi_adhesion.studies.soak_report import BEGIN, END, spliced
+from taichi_adhesion.analysis.soak import Leg
+from taichi_adhesion.studies.soak import Monitor, Window, far_automata, soak_scene
+from taichi_adhesion.studies.soak_report import BEGIN, END, Context, report, spliced
 from taichi_adhesion.terms import CONSERVATIVE, KINETIC, LEDGER
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "soak.md"
@@ -55,9 +56,10 @@ def test_leg_friction_is_the_mean_fx_of_each_leg():
 
 
 def synthetic_balance(residual: np.ndarray) -> Balance:
-    """Five records, each column's work k·(its index + 1), ΔKE the kinetic columns' sum plus
-    ``residual``, ΔU = −Σ conservative W + 0.5·k (so ε = 0.5·k − W_drive − W_events)."""
-    k = np.arange(5.0)
+    """One record per entry of ``residual``, at k = 0, 1, ...: each column's work k·(its index
+    + 1), ΔKE the kinetic columns' sum plus ``residual``, ΔU = −Σ conservative W + 0.5·k (so
+    ε = 0.5·k − W_drive − W_events)."""
+    k = np.arange(float(len(residual)))
     columns = {c: (i + 1) * k for i, c in enumerate(LEDGER)}
     conservative = np.sum([columns[c] for c in CONSERVATIVE], axis=0)
     kinetic = np.sum([columns[c] for c in KINETIC], axis=0) + residual
@@ -128,3 +130,24 @@ def test_the_monitor_reads_a_window_every_window_steps(tmp_path):
     assert monitor.windows[1].file_bytes == 123
     # both read (the peak, ru_maxrss, is updated lazily: it may lag the current RSS a little)
     assert monitor.windows[1].rss > 0 and monitor.windows[1].peak_rss > 0
+
+
+def test_the_report_states_each_criterion_from_synthetic_windows():
+    record_steps = np.arange(0, 1001, 10)  # 101 records
+    rate = np.array([100.0] * 9 + [104.0])  # the last tenth 4 % faster than the first
+    wall = np.concatenate([[0.0], np.cumsum(100 / rate)])
+    windows = [Window(100 * k, wall[k], 200 + 0.1 * k, 250.0, 1000 + 80 * (10 * k + 1),
+                      (0.0, 0.0)) for k in range(11)]  # RSS +0.1 MiB per 100 steps
+    legs = [Leg("pull0", 1.0, 40, -2.0), Leg("pull1", -1.0, 40, 3.0), Leg("pull2", 1.0, 20, -4.0)]
+    ctx = Context("provenance", "complete", record_steps)
+    page = report(ctx, windows, synthetic_balance(np.zeros(101)), legs)
+    assert "**Shortened run**: 1000 steps" in page
+    assert "to the last: +4.0% (criterion: under 5%: **holds**)" in page
+    assert "slope +1e+03 MiB per 10^6 steps" in page and "80 bytes per added record" in page
+    assert "Legs at Vx = +1 (2): mean Fx -3, spread (max − min) 2." in page
+    assert "(criterion 1e-10: **holds**)" in page
+    residual = np.full(101, 2e-10 * sum(range(1, len(LEDGER) + 1)))  # 2e-10 of Σ|W| at k = 1
+    residual[0] = 0.0  # the first record: no change yet
+    assert "(criterion 1e-10: **fails**)" in report(ctx, windows, synthetic_balance(residual), legs)
+    assert "Fewer than two window readings" in report(ctx, windows[:1],
+                                                      synthetic_balance(np.zeros(101)), legs)

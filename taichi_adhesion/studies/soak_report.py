@@ -50,19 +50,22 @@ def report(ctx: Context, windows: list[Window], b: Balance, legs: list[Leg]) -> 
     """The page's generated part, markdown."""
     steps = np.array([w.step for w in windows])
     done = int(ctx.record_steps[-1])
-    wall = windows[-1].wall - windows[0].wall if len(windows) > 1 else float("nan")
     lines = ["# Soak test", "", ctx.provenance, ""]
     if done < 10 ** 6:
-        lines += [f"**Shortened run**: {done} steps instead of the issue's 10^6 (which take "
-                  f"about {10 ** 6 / (done / wall) / 3600:.1f} h at this throughput).", ""]
-    lines += [f"Status: **{ctx.status}** after {done} steps (t = {b.time[-1]:.1f}); "
-              f"{done / wall:.1f} steps/s over the windows ({wall:.0f} s).", ""]
-    lines += _windows(ctx, windows, steps) + _friction(legs) + _books(ctx, b, steps)
+        lines += [f"**Shortened run**: {done} steps instead of the issue's 10^6.", ""]
+    lines += [f"Status: **{ctx.status}** after {done} steps (t = {b.time[-1]:.1f}).", ""]
+    if len(windows) < 2:
+        lines += ["Fewer than two window readings: nothing to measure per window.", ""]
+    else:
+        lines += _windows(ctx, windows, steps)
+    lines += _friction(legs) + _books(ctx, b, steps)
     return "\n".join(lines) + "\n"
 
 
 def _windows(ctx: Context, windows: list[Window], steps: np.ndarray) -> list[str]:
+    """The windows' table and its trends (two windows at least)."""
     wall = np.array([w.wall for w in windows])
+    span = wall[-1] - wall[0]
     rss = np.array([w.rss for w in windows])
     sizes = np.array([w.file_bytes for w in windows])
     per_record, added = bytes_per_record(sizes, records_at(ctx.record_steps, steps))
@@ -78,6 +81,9 @@ def _windows(ctx: Context, windows: list[Window], steps: np.ndarray) -> list[str
         lines.append(f"| {steps[k]}–{w.step} | {r[k]:.1f} | {w.rss:.1f} | {w.peak_rss:.0f} | "
                      f"{w.file_bytes / 1e6:.2f} | {per_record[k + 1]:.0f} | "
                      f"{w.far_drift[0]:.3g} | {w.far_drift[1]:.3g} |")
+    overall = (steps[-1] - steps[0]) / span
+    lines += ["", f"Throughput: {overall:.1f} steps/s over the windows ({span:.0f} s; 10^6 "
+                  f"steps take {1e6 / overall / 3600:.1f} h at that rate)."]
     if len(r) >= 2:
         t = trend(r)
         lines += ["", f"Throughput from the first tenth of the windows to the last: {t:+.1%} "
@@ -85,11 +91,10 @@ def _windows(ctx: Context, windows: list[Window], steps: np.ndarray) -> list[str
                       f"**{'holds' if abs(t) < TREND_TOLERANCE else 'fails'}**); spread "
                       f"(max/min) {r.max() / r.min():.2f}. The machine is shared with other "
                       "jobs, so part of the spread is theirs."]
-    if len(windows) >= 2:
-        lines += ["", f"Current RSS from {rss[0]:.1f} to {rss[-1]:.1f} MiB, least-squares "
-                      f"slope {slope(steps, rss) * 1e6:+.3g} MiB per 10^6 steps. The file: "
-                      f"{added:.0f} bytes per added record (least squares over the windows; "
-                      "snapshots included), against the bytes per record above."]
+    lines += ["", f"Current RSS from {rss[0]:.1f} to {rss[-1]:.1f} MiB, least-squares "
+                  f"slope {slope(steps, rss) * 1e6:+.3g} MiB per 10^6 steps. The file: "
+                  f"{added:.0f} bytes per added record (least squares over the windows; "
+                  "snapshots included), against the bytes per record above."]
     return lines
 
 
