@@ -25,7 +25,8 @@ from taichi_adhesion.analysis.validation import (FIELD_CONVENTIONS, HOLD_LOADS, 
                                                  total_margin)
 from taichi_adhesion.analysis.validation_report import (claims_section, convergence_section,
                                                         load_runs, preset_section,
-                                                        robustness_section, soak_section)
+                                                        robustness_section, sanity_line,
+                                                        soak_section)
 from taichi_adhesion.presets import DEFAULT
 
 CHANGES_FILE = Path(__file__).resolve().parents[1] / "docs" / "validation_changes.md"
@@ -63,9 +64,12 @@ def main() -> int:
         claims = evaluate(runs, hold_runs(directory)) + evaluate_fields(directory)
         lines += preset_section(name, claims, directory)
         failed = [c.key for c in claims if not c.passed]
-        print(f"[validate] {name}: {sum(c.passed for c in claims)}/{len(claims)} claims pass, "
+        scored = [c for c in claims if c.scored]
+        sanity = sanity_line(claims)
+        print(f"[validate] {name}: {sum(c.passed for c in scored)}/{len(scored)} claims pass, "
               f"total margin {total_margin(claims):+.2f}"
-              + (f"; failing or not evaluated: {', '.join(failed)}" if failed else ""))
+              + (f"; failing or not evaluated: {', '.join(failed)}" if failed else "")
+              + (f"\n[validate] {sanity}" if sanity else ""))
         if k == 0 and failed:
             status = 1
     lines += robustness_section(Path(args.runs) / presets[0], presets[0])

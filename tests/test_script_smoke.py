@@ -131,7 +131,11 @@ def test_validate_scores_every_claim_of_a_preset(tmp_path):
     section = page[page.index("## Preset `x`"):]
     scored = [line.split("`")[1] for line in section.splitlines() if line.startswith("| `")]
     assert scored[:len(SPECS)] == [s.key for s in SPECS]
-    assert "claims pass, total margin" in done.stdout and f"wrote {out}" in done.stdout
+    rows = [line for line in section.splitlines() if line.startswith("| `")]
+    n_scored = sum("sanity check, not scored" not in line for line in rows)
+    assert n_scored < len(rows)  # fig4_pair is a sanity check: not counted below
+    assert f"/{n_scored} claims pass, total margin" in done.stdout
+    assert "Sanity checks: `fig4_pair`" in done.stdout and f"wrote {out}" in done.stdout
     assert "No " in page and "taichi-adhesion bench --out" in page  # no bench: says how
 
 
