@@ -81,7 +81,7 @@ def main(argv=None) -> int:
     command = " ".join(["python scripts/soak.py", *(argv if argv is not None else sys.argv[1:])])
     provenance = (
         f"Command: `{command}` — {time.strftime('%Y-%m-%d')}, {platform.machine()} "
-        f"({cpu_name()}, {os.cpu_count()} cores), {args.threads} threads, {args.precision}, "
+        f"({cpu_name()}, {os.cpu_count()} cores), threads: {args.threads}, {args.precision}, "
         f"commit {git_commit()[:7]}. Preset `{args.preset}`"
         f"{''.join(f', {g}.{f} = {v}' for g, f, v in args.set)}: N = {slab.columns * slab.rows}"
         f" ({slab.columns} × {slab.rows}), P = {args.load:g}, dt = {dt:g}; the paper scene's "
