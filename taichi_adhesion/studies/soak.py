@@ -73,7 +73,8 @@ class Monitor:
 def far_automata(columns: int, rows: int, fixed: np.ndarray, fraction: float = 0.1) -> np.ndarray:
     """The free automata of the outer ``fraction`` of the slab's columns on either side (at
     least one column each; the lattice is row-major, lattice.triangular): the slab far from
-    the ball, which the pulls keep in the middle half."""
+    the ball, which the default legs (100 on the paper's Lx = 200, from Lx/4) keep over the
+    middle half."""
     if not 0 < fraction < 0.5:
         raise ValueError(f"fraction = {fraction!r} is invalid: it must be in (0, 0.5)")
     edge = max(1, int(columns * fraction))
