@@ -127,3 +127,19 @@ def test_robustness_section_says_how_to_make_its_runs_and_tabulates_tau(tmp_path
     assert "| paper (R = 30, N = 8000) | 25 | 20.0 | -10.00 | 0.500 |" in lines
     assert "| twice (R = 60, N = 32000) | 50 | 30.0 | -30.00 | 1.000 |" in lines
     assert any("δv_crit is the preset's inf" in line for line in lines)
+
+
+def test_the_soak_section_copies_only_the_scripts_part_of_the_soak_page(tmp_path):
+    """docs/soak.md: scripts/soak.py's part between the markers, then hand-kept sections (faults,
+    the kill storm, the guard) that are not the soak's report and stay out of the page."""
+    from taichi_adhesion.analysis.soak import BEGIN, END
+    from taichi_adhesion.analysis.validation_report import soak_section
+
+    page = tmp_path / "soak.md"
+    page.write_text(f"{BEGIN}\n# Soak test\n\nthroughput\n\n## Energy\n\nbooks\n{END}\n\n"
+                    "## Faults\n\nby hand\n")
+    section = soak_section(page)
+    assert section[2:] == ["", "throughput", "", "### Energy", "", "books", ""]
+    assert not any("Faults" in line or "by hand" in line or "<!--" in line for line in section)
+    page.write_text("# Soak test\n\nthroughput\n")  # a page without markers: all of it
+    assert soak_section(page)[2:] == ["", "throughput", ""]

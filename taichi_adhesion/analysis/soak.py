@@ -10,6 +10,10 @@ import numpy as np
 
 from .energy import Balance
 
+BEGIN, END = "<!-- soak:begin -->", "<!-- soak:end -->"
+"""The markers around the part of docs/soak.md that scripts/soak.py writes (the rest of the
+page is kept by hand; analysis/validation_report.py copies only this part)."""
+
 
 def rates(steps: np.ndarray, wall: np.ndarray) -> np.ndarray:
     """Steps per second in each window between consecutive (step, wall time) readings."""

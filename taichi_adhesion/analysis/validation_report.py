@@ -8,6 +8,8 @@ from pathlib import Path
 
 from taichi_adhesion.analysis.validation import (CLIP, LEVITATION_LOADS, SPECS, Claim, paper_runs,
                                                  thresholds, total_margin)
+from taichi_adhesion.analysis.soak import BEGIN as SOAK_BEGIN
+from taichi_adhesion.analysis.soak import END as SOAK_END
 from taichi_adhesion.io.h5md import Run, open_run
 
 LOADS = (-50.0, -45.0, *LEVITATION_LOADS, -10.0, -5.0, 0.0, 25.0, 50.0, 75.0, 100.0)
@@ -117,10 +119,14 @@ def preset_section(name: str, claims: list[Claim], directory: Path) -> list[str]
 
 
 def soak_section(path: Path) -> list[str]:
-    """The long soak's report (scripts/soak.py writes docs/soak.md), one heading level down."""
+    """The long soak's report (scripts/soak.py writes its part of docs/soak.md, between the
+    markers: only that part), one heading level down."""
     if not path.exists():
         return ["## Long soak", "", f"No {path}: run `python scripts/soak.py`.", ""]
-    text = path.read_text().splitlines()
+    page = path.read_text()
+    if SOAK_BEGIN in page and SOAK_END in page:
+        page = page.split(SOAK_BEGIN, 1)[1].split(SOAK_END, 1)[0]
+    text = page.strip("\n").splitlines()
     return ["## Long soak (copied from docs/soak.md, written by scripts/soak.py)", "",
             *[("#" + line) if line.startswith("#") else line for line in text[1:]], ""]
 

@@ -8,13 +8,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.energy import Balance
-from ..analysis.soak import (Leg, books_per_window, bytes_per_record, rates, records_at, slope,
+from ..analysis.soak import (BEGIN, END, Leg, books_per_window, bytes_per_record, rates, records_at, slope,
                              trend)
 from ..terms import KINETIC, LEDGER
 from .soak import Window
 
-BEGIN, END = "<!-- soak:begin -->", "<!-- soak:end -->"
-"""The markers around the part of docs/soak.md that scripts/soak.py writes."""
 IDENTITY_TOLERANCE = 1e-10
 """Issue 36's criterion for the identity in f64: |ΔKE − Σ W| within 1e-10 of Σ|W|."""
 TREND_TOLERANCE = 0.05
