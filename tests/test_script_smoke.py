@@ -106,13 +106,24 @@ def test_kinetic_figures_writes_the_page_figures_9_10_and_its_video(tmp_path, en
     done = script("kinetic_figures", "--study", str(study), "--regimes", str(study), "--out",
                   str(out), "--videos", str(videos), env=env)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
-    page = (out / "kinetic_speeds.md").read_text()
-    assert "(2 of 2 runs complete)" in page and "2 of 2 runs of `taichi-adhesion study" in page
-    for heading in ("## τ per speed", "## The regime map"):
+    speeds_page = (out / "kinetic_speeds.md").read_text()
+    regimes_page = (out / "kinetic_regimes.md").read_text()
+    for page, heading in ((speeds_page, "## τ per speed"),
+                          (regimes_page, "# The kinetic preset's regime map")):
+        assert "(2 of 2 runs complete)" in page
         rows = table_rows(page, heading)
         assert [r.split(" | ")[:2] for r in rows] == [["| 25", "1"], ["| 25", "2"]], heading
     for n in (9, 10):
         assert (out / "figures" / f"fig{n}.png").stat().st_size > 10_000
+    # A study with no complete run leaves its page as it is.
+    (out / "kinetic_regimes.md").write_text("kept")
+    empty = tmp_path / "none.toml"  # the same points, none of them run
+    empty.write_text(study.read_text().replace('out = "kinetic_runs"', 'out = "none_runs"'))
+    done = script("kinetic_figures", "--study", str(study), "--regimes", str(empty), "--out",
+                  str(out), "--videos", str(videos), env=env)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    assert (out / "kinetic_regimes.md").read_text() == "kept"
+    assert f"left {out / 'kinetic_regimes.md'} as it is" in done.stdout
 
 
 def test_validate_scores_every_claim_of_a_preset(tmp_path):
