@@ -94,7 +94,7 @@ def main() -> None:
         if args.tree is None or args.tree.resolve() == ROOT:
             raise SystemExit("--tree must name a separate worktree: mutants are written there")
         for module in args.modules or list(results if args.recheck else settings["modules"]):
-            new = (recheck(module, args.tree, settings, results[module]) if args.recheck
+            new = (recheck(module, args.tree, settings, results[module], args.work) if args.recheck
                    else score(module, args.tree, settings, args.work))
             results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}  # others' since
             first, results[module] = results.get(module, {}), new

@@ -30,6 +30,14 @@ def cosmic_config(module: str, settings: dict) -> dict:
     return cfg
 
 
+def mutant_env(tree: Path, work: Path) -> dict[str, str]:
+    """The environment of the tests run on mutants: the worktree's package first, no bytecode
+    written, and a Taichi kernel cache of the session's own (a test killed at its timeout can
+    leave a stale lock in the cache it was writing, which would block the user's cache)."""
+    return dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1",
+                TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
+
+
 def changed_lines(diff: str) -> tuple[str, str]:
     """The first removed and added source lines of a mutant's diff (its stable name)."""
     old = next((ln[1:].strip() for ln in diff.splitlines()
@@ -74,14 +82,14 @@ def sentinel_killed(tree: Path, module: str, sentinel: dict, env: dict) -> None:
                          "the tests do not run the mutated source, a score would mean nothing")
 
 
-def recheck(module: str, tree: Path, settings: dict, result: dict) -> dict:
+def recheck(module: str, tree: Path, settings: dict, result: dict, work: Path) -> dict:
     """Every survivor of the stored full pass run again against the tree's tests (the module
     unchanged since): those now killed, with the commit."""
     if git(tree, "status", "--porcelain", "--", module):
         raise SystemExit(f"{tree / module} differs from its commit: restore it before scoring")
     if git(tree, "diff", "--stat", result["commit"], "HEAD", "--", module):
         raise SystemExit(f"{module} changed since {result['commit']}: score it in full")
-    env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
+    env = mutant_env(tree, work)
     tests = settings["modules"][module]
     killed = [s for s in result["survivors"]
               if mutant_killed(tree, module, s["old"], s["new"], tests, env, s["line"])]
@@ -98,7 +106,7 @@ def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
     cfg = cosmic_config(module, settings)
     if git(tree, "status", "--porcelain", "--", module):
         raise SystemExit(f"{tree / module} differs from its commit: restore it before scoring")
-    env = dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1")
+    env = mutant_env(tree, work)
     found = subprocess.run([sys.executable, "-c", "import taichi_adhesion as t; print(t.__file__)"],
                            cwd=tree, env=env, capture_output=True, text=True).stdout.strip()
     if not found.startswith(str(tree.resolve())):
