@@ -1,5 +1,6 @@
 """Each potential's curvature (U′, U″) beside it in potentials.py matches central differences
-of its energy and of its U′ (f64), on both sides of the minimum and near the cutoff."""
+of its energy and of its U′ (f64), on both sides of the minimum and near the cutoff; and the
+force factor each potential returns is −U′ in the module's convention."""
 import numpy as np
 import pytest
 import taichi as ti
@@ -19,33 +20,33 @@ PC, PCC = 5.0, 0.7
 
 @ti.func
 def energy_and_curvature(which: ti.template(), x):
-    u, d1, d2 = 0.0, 0.0, 0.0
+    u, d1, d2, f = 0.0, 0.0, 0.0, 0.0
     if ti.static(which == "gaussian"):
-        u, _ = pot.gaussian(x * x, A, 1.0 / W ** 2, SHIFT, FC)
+        u, f = pot.gaussian(x * x, A, 1.0 / W ** 2, SHIFT, FC)
         d1, d2 = pot.gaussian_curvature(x * x, A, 1.0 / W ** 2, FC)
     elif ti.static(which == "plate"):
-        u, _ = pot.plate(x, PC, 1.0 / PCC)
+        u, f = pot.plate(x, PC, 1.0 / PCC)
         d1, d2 = pot.plate_curvature(x, PC, 1.0 / PCC)
     elif ti.static(which == "bond_harmonic"):
-        u, _ = pot.bond_harmonic(x, K, AB, K * AB)
+        u, f = pot.bond_harmonic(x, K, AB, K * AB)
         d1, d2 = pot.bond_harmonic_curvature(x, K, AB)
     elif ti.static(which == "bond_eq5"):
-        u, _ = pot.bond_eq5(x, K, 1.0 / AB ** 2, 1.0 / R0 ** 2)
+        u, f = pot.bond_eq5(x, K, 1.0 / AB ** 2, 1.0 / R0 ** 2)
         d1, d2 = pot.bond_eq5_curvature(x, K, 1.0 / AB ** 2, 1.0 / R0 ** 2)
     elif ti.static(which == "ball_repulsion"):
-        u, _ = pot.ball_repulsion(x, U0R, 1.0 / RREP, CUT, BUC, BFC)
+        u, f = pot.ball_repulsion(x, U0R, 1.0 / RREP, CUT, BUC, BFC)
         d1, d2 = pot.ball_repulsion_curvature(x, U0R, 1.0 / RREP, BFC)
     else:
-        u, _ = pot.ball_adhesion(x, U0A, 1.0 / RADH ** 2, 2.0 * U0A / RADH ** 2, CUT, AUC, AFC)
+        u, f = pot.ball_adhesion(x, U0A, 1.0 / RADH ** 2, 2.0 * U0A / RADH ** 2, CUT, AUC, AFC)
         d1, d2 = pot.ball_adhesion_curvature(x, U0A, 1.0 / RADH ** 2, AFC)
-    return ti.Vector([u, d1, d2])
+    return ti.Vector([u, d1, d2, f])
 
 
 @ti.kernel
 def evaluate(which: ti.template(), xs: ti.types.ndarray(), out: ti.types.ndarray()):
     for k in range(xs.shape[0]):
         v = energy_and_curvature(which, xs[k])
-        for c in ti.static(range(3)):
+        for c in ti.static(range(4)):
             out[k, c] = v[c]
 
 
@@ -55,7 +56,7 @@ SAMPLES = {"gaussian": np.linspace(0.6, 2.45, 9), "plate": np.linspace(-0.5, 3.0
 
 
 def table(which: str, x: np.ndarray) -> np.ndarray:
-    out = np.zeros((x.size, 3))
+    out = np.zeros((x.size, 4))
     evaluate(which, np.ascontiguousarray(x, dtype=np.float64), out)
     return out
 
@@ -71,3 +72,19 @@ def test_curvature_is_the_derivative_of_the_energy_and_of_its_slope(which):
     assert np.abs(slope - at[:, 1]).max() < 1e-6 * scale
     assert np.abs(curvature - at[:, 2]).max() < 1e-6 * scale
     assert np.abs(at[:, 2]).max() > 1e-3  # a real curvature was compared
+
+
+PAIR_TERMS = ("gaussian", "bond_harmonic", "bond_eq5")
+"""The force is factor · separation for these (so factor · r = −U′), factor · unit normal for
+the ball and plate terms (factor = −U′: potentials.py's docstring)."""
+
+
+@pytest.mark.parametrize("which", sorted(SAMPLES))
+def test_force_factor_is_minus_the_slope(which):
+    x = SAMPLES[which]
+    at = table(which, x)
+    force = at[:, 3] * (x if which in PAIR_TERMS else 1.0)
+    # Both analytic in f64: they differ by round-off of values of size ~50.
+    scale = max(np.abs(at[:, 1]).max(), 1.0)
+    assert np.abs(force + at[:, 1]).max() < 1e-12 * scale
+    assert np.abs(force).max() > 1e-3  # a real force was compared
