@@ -1,6 +1,8 @@
 """Each potential's curvature (U′, U″) beside it in potentials.py matches central differences
 of its energy and of its U′ (f64), on both sides of the minimum and near the cutoff; and the
 force factor each potential returns is −U′ in the module's convention."""
+import math
+
 import numpy as np
 import pytest
 import taichi as ti
@@ -88,3 +90,36 @@ def test_force_factor_is_minus_the_slope(which):
     scale = max(np.abs(at[:, 1]).max(), 1.0)
     assert np.abs(force + at[:, 1]).max() < 1e-12 * scale
     assert np.abs(force).max() > 1e-3  # a real force was compared
+
+
+@pytest.mark.parametrize("which, cutoff", [("gaussian", RC), ("ball_repulsion", CUT),
+                                           ("ball_adhesion", CUT)])
+def test_shifted_force_terms_vanish_with_their_slope_at_the_cutoff(which, cutoff):
+    at = table(which, np.array([cutoff]))[0]
+    inside = table(which, np.array([0.9 * cutoff]))[0]
+    # Values of size ~50 cancel there: round-off ~1e-14 of them.
+    assert abs(at[0]) < 1e-12 * 50 and abs(at[1]) < 1e-12 * 50
+    assert abs(inside[0]) > 1e-6 and abs(inside[1]) > 1e-6  # not zero everywhere
+
+
+@ti.kernel
+def powers(x: float, out: ti.types.ndarray()):
+    for k in ti.static(range(1, 9)):
+        out[k - 1] = pot.int_power(x, k)
+
+
+def test_int_power_is_the_power():
+    out = np.zeros(8)
+    for x in (0.7, 1.3, -1.1):
+        powers(x, out)
+        np.testing.assert_allclose(out, x ** np.arange(1, 9), rtol=1e-14, atol=0)
+
+
+def test_exp_power_finds_an_integer_ratio_of_squared_widths_or_none():
+    """exp(−r²/w_i²) = exp(−r²/w_o²)^k with k = (w_o/w_i)², an integer in [1, largest]."""
+    assert pot.exp_power(2.0, 1.0) == 4 and pot.exp_power(1.0, 1.0) == 1
+    assert pot.exp_power(math.sqrt(8.0), 1.0) == 8 and pot.exp_power(math.sqrt(8.0), 1.0, 7) == 0
+    assert pot.exp_power(3.0, 1.0) == 0  # 9 > largest
+    assert pot.exp_power(1.5, 1.0) == 0 and pot.exp_power(1.0, 2.0) == 0  # 2.25, 0.25
+    assert pot.exp_power(math.sqrt(3.0) * (1 + 1e-14), 1.0) == 3  # round-off of a ratio of 3
+    assert pot.exp_power(math.sqrt(3.0) * (1 + 1e-9), 1.0) == 0  # not an integer ratio
