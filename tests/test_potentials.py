@@ -16,7 +16,7 @@ SHIFT = UC + RC * FC
 U0R, RREP, U0A, RADH, CUT = 40.0, 0.5, -6.0, 1.2, 4.0
 BUC, BFC = pot.ball_repulsion_cut(U0R, RREP, CUT)
 AUC, AFC = pot.ball_adhesion_cut(U0A, RADH, CUT)
-K, AB, R0 = 12.0, 1.0, 1.5
+K, AB, R0 = 12.0, 1.1, 1.5  # AB != 1: a width and its reciprocal differ
 PC, PCC = 5.0, 0.7
 
 
@@ -122,4 +122,6 @@ def test_exp_power_finds_an_integer_ratio_of_squared_widths_or_none():
     assert pot.exp_power(3.0, 1.0) == 0  # 9 > largest
     assert pot.exp_power(1.5, 1.0) == 0 and pot.exp_power(1.0, 2.0) == 0  # 2.25, 0.25
     assert pot.exp_power(math.sqrt(3.0) * (1 + 1e-14), 1.0) == 3  # round-off of a ratio of 3
+    # The tolerance is relative to the ratio: 8·(1 + 1e-13) is 8 within 1e-12·8, not 1e-12/8.
+    assert pot.exp_power(math.sqrt(8.0 * (1 + 1e-13)), 1.0) == 8
     assert pot.exp_power(math.sqrt(3.0) * (1 + 1e-9), 1.0) == 0  # not an integer ratio
