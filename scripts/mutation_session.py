@@ -39,11 +39,12 @@ def mutant_env(tree: Path, work: Path) -> dict[str, str]:
 
 
 def changed_lines(diff: str) -> tuple[str, str]:
-    """The first removed and added source lines of a mutant's diff (its stable name)."""
+    """The first removed and added source lines of a mutant's diff that are not blank (its
+    stable name; a removed decorator takes the blank lines above it along)."""
     old = next((ln[1:].strip() for ln in diff.splitlines()
-                if ln.startswith("-") and not ln.startswith("---")), "")
+                if ln.startswith("-") and not ln.startswith("---") and ln[1:].strip()), "")
     new = next((ln[1:].strip() for ln in diff.splitlines()
-                if ln.startswith("+") and not ln.startswith("+++")), "")
+                if ln.startswith("+") and not ln.startswith("+++") and ln[1:].strip()), "")
     return old, new
 
 
