@@ -246,6 +246,14 @@ def linear_fall(n: int, i: int, j: int, drop: float) -> np.ndarray:
     return f
 
 
+@pytest.mark.parametrize("lag", [1, 7, 64])
+def test_the_spread_at_a_lag_is_white_noise_s_sigma(lag):
+    """f[i] − f[i+L] of white noise has √2 σ at every lag: 10⁴ samples of σ = 0.3 give σ to the
+    robust estimate's scatter, 1.2 % (5 % is over 4 of it)."""
+    x = np.random.default_rng(lag).normal(0.0, 0.3, 10 ** 4)
+    assert ss._spread(x, lag) == pytest.approx(0.3, rel=0.05)
+
+
 def test_a_sudden_fall_beats_the_noise_at_some_power_of_two_lag():
     """A fall by 3 over 8 samples against a noise of period 4 (no spread at lags 4 and 8, 4.2 or
     more at lags 1, 2, 3, 9, 10): it beats it at lag 4 (a power of 2), at no lag of 1, 3, 9, …;
