@@ -100,6 +100,20 @@ def test_a_spacing_that_is_not_positive_is_refused(spacing):
         ss.analyse(t, f, 1.0, spacing)
 
 
+@pytest.mark.xfail(
+    strict=True, raises=pytest.fail.Exception,
+    reason="stickslip.py checks neither Thresholds' levels nor the noise given to analyse: "
+           "negative levels give h < 0 (every step down an event: this periodic sawtooth reads "
+           "irregular), a NaN noise h = NaN (no event: it reads steady), both silently")
+@pytest.mark.parametrize("thresholds, noise", [
+    (ss.Thresholds(drop_sigmas=-8.0, drop_floor=-0.02), None), (ss.Thresholds(), float("nan"))])
+def test_a_negative_level_or_a_nan_noise_is_refused(thresholds, noise):
+    t, f = sawtooth(6)
+    with pytest.raises(ValueError):
+        ss.analyse(t, f + np.random.default_rng(0).normal(0.0, 0.01, len(t)), 1.0, 1.0,
+                   thresholds, noise)
+
+
 # --- statistics and the detrending -----------------------------------------------------------------
 def test_the_coefficient_of_variation_is_the_sample_one():
     """std with ddof = 1 over the mean: [1, 3] → √2/2; fewer than two values NaN, silently."""
