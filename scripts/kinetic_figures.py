@@ -1,8 +1,8 @@
 """Figures 9–10, docs/kinetic_speeds.md and docs/kinetic_regimes.md from the kinetic preset's
 studies (issue 35).
 
-    taichi-adhesion study examples/kinetic_speeds.toml    # the runs (resumes; ~70 min on 2 cores)
-    taichi-adhesion study examples/kinetic_regimes.toml   # the regime map (~25 min on 2 cores)
+    taichi-adhesion study examples/kinetic_speeds.toml    # the runs (resumes; 2-4 h on 2 cores)
+    taichi-adhesion study examples/kinetic_regimes.toml   # the regime map (1-2 h on 2 cores)
     python scripts/kinetic_figures.py [--study ...] [--regimes ...] [--out docs]
 
 Figure 9: τ = F/A over the last pull from the study's slide_skip on (mean over the seeds, bars
