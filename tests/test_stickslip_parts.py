@@ -100,18 +100,27 @@ def test_a_spacing_that_is_not_positive_is_refused(spacing):
         ss.analyse(t, f, 1.0, spacing)
 
 
-@pytest.mark.xfail(
-    strict=True, raises=pytest.fail.Exception,
-    reason="stickslip.py checks neither Thresholds' levels nor the noise given to analyse: "
-           "negative levels give h < 0 (every step down an event: this periodic sawtooth reads "
-           "irregular), a NaN noise h = NaN (no event: it reads steady), both silently")
-@pytest.mark.parametrize("thresholds, noise", [
-    (ss.Thresholds(drop_sigmas=-8.0, drop_floor=-0.02), None), (ss.Thresholds(), float("nan"))])
-def test_a_negative_level_or_a_nan_noise_is_refused(thresholds, noise):
+@pytest.mark.parametrize("levels, name", [
+    ({"drop_sigmas": -8.0}, "drop_sigmas"), ({"drop_floor": -0.02}, "drop_floor"),
+    ({"drop_sigmas": float("nan")}, "drop_sigmas"), ({"cv_periodic": 0.0}, "cv_periodic"),
+    ({"lattice_tolerance": 0.6}, "lattice_tolerance"), ({"lattice_tolerance": 0.0},
+                                                        "lattice_tolerance"),
+    ({"min_events": 0}, "min_events"), ({"min_events": 2.5}, "min_events")])
+def test_thresholds_refuse_a_level_that_means_nothing(levels, name):
+    """A negative level gave h < 0 (every step down an event: a periodic sawtooth read
+    irregular), silently."""
+    with pytest.raises(ValueError, match=f"Thresholds.{name} = "):
+        ss.Thresholds(**levels)
+    assert ss.Thresholds(drop_sigmas=0.0, drop_floor=0.0).drop_floor == 0.0  # 0 is allowed
+
+
+@pytest.mark.parametrize("noise", [float("nan"), -0.01, float("inf")])
+def test_analyse_refuses_a_noise_that_is_no_sigma(noise):
+    """A NaN noise gave h = NaN (no event: a periodic sawtooth read steady), silently."""
     t, f = sawtooth(6)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="noise = "):
         ss.analyse(t, f + np.random.default_rng(0).normal(0.0, 0.01, len(t)), 1.0, 1.0,
-                   thresholds, noise)
+                   noise=noise)
 
 
 # --- statistics and the detrending -----------------------------------------------------------------

@@ -138,6 +138,23 @@ class Thresholds:
     lattice_tolerance: float = LATTICE_TOLERANCE
     min_events: int = MIN_EVENTS
 
+    def __post_init__(self) -> None:
+        levels = {"drop_sigmas": self.drop_sigmas, "drop_floor": self.drop_floor}
+        for name, value in levels.items():
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"Thresholds.{name} = {value!r} is invalid: must be a finite "
+                                 f"number >= 0 (the fall that counts as a slip, h, is the larger "
+                                 f"of drop_sigmas·σ and drop_floor·range)")
+        if not (np.isfinite(self.cv_periodic) and self.cv_periodic > 0):
+            raise ValueError(f"Thresholds.cv_periodic = {self.cv_periodic!r} is invalid: must be "
+                             f"a finite number > 0")
+        if not 0 < self.lattice_tolerance <= 0.5:
+            raise ValueError(f"Thresholds.lattice_tolerance = {self.lattice_tolerance!r} is "
+                             f"invalid: must be in (0, 0.5] spacings")
+        if not (isinstance(self.min_events, (int, np.integer)) and self.min_events >= 1):
+            raise ValueError(f"Thresholds.min_events = {self.min_events!r} is invalid: must be "
+                             f"an integer >= 1")
+
     def scaled(self, factor: float) -> "Thresholds":
         """Every level times ``factor`` (the lattice tolerance at most half a spacing;
         ``min_events``, a count, kept)."""
@@ -439,6 +456,9 @@ def analyse(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
     if not (np.isfinite(v) and v != 0 and spacing > 0):
         raise ValueError(f"v = {v!r} must be finite and non-zero, spacing = {spacing!r} > 0")
     f = _detrended(force)
+    if noise is not None and not (np.isfinite(noise) and noise >= 0):
+        raise ValueError(f"noise = {noise!r} is invalid: must be a finite σ >= 0 (or None: "
+                         f"measured from the signal)")
     sigma = noise_level(f) if noise is None else float(noise)
     spread = float(np.subtract(*np.percentile(f, [99, 1])))
     h = max(thresholds.drop_sigmas * sigma, thresholds.drop_floor * spread)
