@@ -47,8 +47,9 @@ def render(results: dict, equivalents: dict, configured: list[str]) -> str:
                     f"{len(survivors) - len(equiv)} | {len(equiv)} | {pct:.1f} % |")
         before = (f"; {r['first']['survived']} survived its first pass, at {r['first']['commit']}"
                   if "first" in r else "")
-        lists.append(f"\n#### `{module}` (commit {commit}; tests: "
-                     f"{' '.join(r['tests'])}{before})\n")
+        tests = " ".join(r["tests"]) + (f"; rechecked with {' '.join(later['tests'])}"
+                                        if later.get("tests", r["tests"]) != r["tests"] else "")
+        lists.append(f"\n#### `{module}` (commit {commit}; tests: {tests}{before})\n")
         lists += [f"- L{s['line']} `{s['operator']}`: `{s['old']}` → `{s['new']}` — "
                   + (f"equivalent: {why[(module, s['old'], s['new'])]}"
                      if (module, s["old"], s["new"]) in why else "**survives**"

@@ -95,7 +95,7 @@ def recheck(module: str, tree: Path, settings: dict, result: dict, work: Path) -
     killed = [s for s in result["survivors"]
               if mutant_killed(tree, module, s["old"], s["new"], tests, env, s["line"])]
     return {**result, "rechecked": {"commit": git(tree, "rev-parse", "--short", "HEAD"),
-                                    "killed": killed}}
+                                    "killed": killed, "tests": tests}}
 
 
 def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
