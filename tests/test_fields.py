@@ -314,3 +314,59 @@ def test_space_time():
     assert fields.space_time([], [], grid).shape == (0, len(grid))
     with pytest.raises(ValueError):
         fields.space_time([x], [], grid)
+
+
+# ---------------------------------------------------------------- the parts, one by one
+
+def test_neighbours_find_a_pair_that_straddles_two_cell_borders():
+    """Cells are a little wider than the radius, so a pair closer than it is never two cells
+    apart: here A sits a hair below a cell border and B, 1 − 2e-10 away, a hair above the next
+    one for cells a hair narrower than the radius."""
+    side = 1.0 - 1e-9  # what a cell narrower than the radius 1 would be
+    a = side * (1.0 - 1e-10)
+    x = np.array([[0.0, 0.0], [a, 0.0], [a + 1.0 - 2e-10, 0.0]])
+    assert pair_set(*fields.neighbours(x, 1.0)) == pair_set(*brute_force(x, 1.0)) == {
+        (0, 1), (1, 0), (1, 2), (2, 1)}
+
+
+def test_neighbours_refuse_a_radius_that_is_not_positive_and_finite():
+    x = np.zeros((3, 2))
+    for radius in (0.0, -1.0, np.inf, np.nan):
+        with pytest.raises(ValueError, match="radius must be positive and finite"):
+            fields.neighbours(x, radius)
+    with pytest.raises(ValueError, match="positions must be finite"):
+        fields.neighbours(np.array([[0.0, 0.0], [np.nan, 1.0]]), 1.0)
+
+
+def test_neighbours_refuse_more_cells_than_the_keys_can_number():
+    """nx·ny cells (the extent over the radius, and a ring) must stay below 2^62, so that a key
+    and its stencil's offsets fit an int64: 2.63e9 cells a side is 6.9e18 > 2^62 = 4.6e18."""
+    far = np.array([[0.0, 0.0], [2.63e9, 2.63e9]])
+    with pytest.raises(ValueError, match="radius too small"):
+        fields.neighbours(far, 1.0)
+    near = np.array([[0.0, 0.0], [2.0e9, 2.0e9]])  # 4.0e18 < 2^62: numbered, no pair
+    assert len(fields.neighbours(near, 1.0)[0]) == 0
+
+
+@pytest.mark.parametrize("direction", [(1.0, 0.0), (1.0, 1.0), (1.0, 2.0)])
+def test_a_nearly_collinear_neighbourhood_gives_nan(direction):
+    """A dense line with offsets of 1e-7 across it: det(M) ~ 1e-14·tr(M)², far below the
+    _SINGULAR · tr(M)² = 1e-10·tr(M)² that marks it collinear, along x, the diagonal and
+    (1, 2) alike (each moment matrix entry matters: M00 ≈ M11 on the diagonal, M01 ≈ 0 along x,
+    M01 ≠ M00 along (1, 2)); 0.1 across it is a plane, with finite gradients."""
+    d = np.array(direction) / np.hypot(*direction)
+    s = np.arange(40) * 0.3
+    for across, finite in ((1e-7, False), (0.1, True)):
+        wobble = across * np.where(np.arange(40) % 2 == 0, 1.0, -1.0)
+        x = s[:, None] * d + wobble[:, None] * np.array([-d[1], d[0]])
+        g = fields.velocity_gradient(x, np.ones_like(x))
+        inner = g[5:-5]
+        assert (np.isfinite(inner).all() if finite else np.isnan(inner).all()), across
+
+
+def test_inverse_gap_floor_defaults_to_a_tenth():
+    pos = np.array([[0.0, 0.0], [4.0, 0.0]])
+    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([0.0, 2.5]), radius=2.0)
+    assert inv[0] == pytest.approx(2.0)  # gap 0.5: above the floor
+    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([0.0, 1.0]), radius=2.0)
+    assert inv[0] == pytest.approx(10.0)  # overlapping: 1 / 0.1
