@@ -364,9 +364,10 @@ def test_a_nearly_collinear_neighbourhood_gives_nan(direction):
         assert (np.isfinite(inner).all() if finite else np.isnan(inner).all()), across
 
 
-def test_inverse_gap_floor_defaults_to_a_tenth():
-    pos = np.array([[0.0, 0.0], [4.0, 0.0]])
-    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([0.0, 2.5]), radius=2.0)
+def test_inverse_gap_floor_defaults_to_a_tenth_off_the_origin():
+    pos = np.array([[3.0, 0.0], [7.0, 0.0]])  # the ball over x = 3, not 0
+    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([3.0, 2.5]), radius=2.0)
     assert inv[0] == pytest.approx(2.0)  # gap 0.5: above the floor
-    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([0.0, 1.0]), radius=2.0)
+    assert inv[1] == pytest.approx(1.0 / (np.hypot(4.0, 2.5) - 2.0))
+    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([3.0, 1.0]), radius=2.0)
     assert inv[0] == pytest.approx(10.0)  # overlapping: 1 / 0.1
