@@ -348,12 +348,13 @@ def test_neighbours_refuse_more_cells_than_the_keys_can_number():
     assert len(fields.neighbours(near, 1.0)[0]) == 0
 
 
-@pytest.mark.parametrize("direction", [(1.0, 0.0), (1.0, 1.0), (1.0, 2.0)])
+@pytest.mark.parametrize("direction", [(1.0, 0.0), (1.0, 1.0), (1.0, -1.0), (1.0, 2.0)])
 def test_a_nearly_collinear_neighbourhood_gives_nan(direction):
     """A dense line with offsets of 1e-7 across it: det(M) ~ 1e-14·tr(M)², far below the
-    _SINGULAR · tr(M)² = 1e-10·tr(M)² that marks it collinear, along x, the diagonal and
-    (1, 2) alike (each moment matrix entry matters: M00 ≈ M11 on the diagonal, M01 ≈ 0 along x,
-    M01 ≠ M00 along (1, 2)); 0.1 across it is a plane, with finite gradients."""
+    _SINGULAR · tr(M)² = 1e-10·tr(M)² that marks it collinear, along x, both diagonals and
+    (1, 2) alike (each moment matrix entry matters: M00 ≈ M11 on the diagonals, M01 ≈ 0 along
+    x, M01 ≈ −M00 on the anti-diagonal, M01 ≠ M00 along (1, 2)); 0.1 across it is a plane,
+    with finite gradients."""
     d = np.array(direction) / np.hypot(*direction)
     s = np.arange(40) * 0.3
     for across, finite in ((1e-7, False), (0.1, True)):
@@ -365,9 +366,59 @@ def test_a_nearly_collinear_neighbourhood_gives_nan(direction):
 
 
 def test_inverse_gap_floor_defaults_to_a_tenth_off_the_origin():
-    pos = np.array([[3.0, 0.0], [7.0, 0.0]])  # the ball over x = 3, not 0
-    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([3.0, 2.5]), radius=2.0)
+    pos = np.array([[3.0, 0.5], [7.0, 0.5]])  # the ball over x = 3, the layer at y = 0.5
+    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([3.0, 3.0]), radius=2.0)
     assert inv[0] == pytest.approx(2.0)  # gap 0.5: above the floor
     assert inv[1] == pytest.approx(1.0 / (np.hypot(4.0, 2.5) - 2.0))
-    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([3.0, 1.0]), radius=2.0)
+    xs, inv = fields.inverse_gap(pos, np.array([0, 1]), np.array([3.0, 1.5]), radius=2.0)
     assert inv[0] == pytest.approx(10.0)  # overlapping: 1 / 0.1
+
+
+def test_neighbours_of_clouds_across_the_origin_and_taller_than_wide():
+    """Cells count from the cloud's own corner, and the key's column stride from its height:
+    a lattice at (−100, −50), one just below the origin (y from −5.3 to −1: cells counted
+    from anywhere else would number its rows with a stride too small to keep the stencil's
+    offsets apart, and find pairs twice), the same turned on its side (taller than wide) and a
+    random cloud across the origin; each pair exactly once, sorted by i then j (as brute
+    force)."""
+    x, _ = lattice(nx=12, ny=6, seed=3)
+    cloud = np.random.default_rng(3).uniform([-10.0, -10.0], [10.0, 100.0], (500, 2))
+    below = x + [0.0, -1.0 - x[:, 1].max()]
+    for pts in (x - [100.0, 50.0], below, x[:, ::-1] + [7.0, -30.0], cloud):
+        for got, want in zip(fields.neighbours(pts, 1.6), brute_force(pts, 1.6)):
+            np.testing.assert_array_equal(got, want)
+
+
+def test_min_neighbours_three_by_default_and_at_least_two():
+    """A triangle: each corner has two neighbours, not collinear. Three are needed by
+    default (NaN); two when asked (the exact gradient of a linear field); never fewer."""
+    x = np.array([[0.0, 0.0], [1.0, 0.0], [0.3, 0.9]])
+    v = x @ np.array([[0.5, -1.0], [2.0, 0.25]]).T  # v = A x: G = A
+    assert np.isnan(fields.velocity_gradient(x, v, radius=1.5)).all()
+    for asked in (2, 1):
+        g = fields.velocity_gradient(x, v, radius=1.5, min_neighbours=asked)
+        np.testing.assert_allclose(g, np.broadcast_to([[0.5, -1.0], [2.0, 0.25]], g.shape),
+                                   atol=1e-12)
+
+
+def test_the_collinearity_test_is_relative_to_the_neighbourhood_s_size():
+    """A plane lattice shrunk by 1e-3 (radius too): det(M) ~ 1e-12 is small in absolute terms
+    but not against tr(M)²; the gradient of a linear field stays exact."""
+    x, _ = lattice(nx=8, ny=6, seed=4)
+    a = np.array([[0.3, -0.7], [1.1, 0.2]])
+    small = 1e-3 * x
+    g = fields.velocity_gradient(small, small @ a.T, radius=1.6e-3)
+    inner = np.isfinite(g).all(axis=(1, 2))
+    assert inner.sum() >= len(x) - 4
+    np.testing.assert_allclose(g[inner], np.broadcast_to(a, g[inner].shape), atol=1e-9)
+
+
+def test_space_time_sorts_any_frame_that_steps_back():
+    """A small step back (−0.5) and a frame that only steps back are sorted before the
+    interpolation; a sorted frame is used as it is."""
+    grid = np.array([0.5, 1.0, 1.5])
+    xs = [np.array([1.0, 0.5, 2.0]), np.array([2.0, 1.0, 0.0]), np.array([0.0, 1.0, 2.0])]
+    values = [np.array([10.0, 5.0, 20.0]), np.array([20.0, 10.0, 0.0]),
+              np.array([0.0, 10.0, 20.0])]
+    np.testing.assert_allclose(fields.space_time(xs, values, grid),
+                               [[5.0, 10.0, 15.0], [5.0, 10.0, 15.0], [5.0, 10.0, 15.0]])
