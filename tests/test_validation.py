@@ -1,6 +1,7 @@
 """The claims and their margins on synthetic runs and on a tiny real slab: each claim can pass
 (margin > 0) and fail (margin < 0), with the margin its spec states; a claim without its loads
 or files is not evaluated."""
+import dataclasses
 import math
 from pathlib import Path
 
@@ -603,3 +604,27 @@ def test_thresholds_of_runs_cut_before_the_pull_say_so(tmp_path):
     text = V.thresholds(runs)
     assert "detachment threshold not measured" in text and "no pull phase" in text
     assert S.detachment(runs).status == "not evaluated"
+
+
+def test_specs_and_claims_are_frozen():
+    spec = V.SPECS[0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        spec.key = "other"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        spec.result("measured", 0.5).margin = 1.0
+
+
+def test_complete_by_load_keeps_the_complete_runs_past_an_unreadable_file(tmp_path):
+    """An unreadable file (first, so that skipping it must go on to the rest) and a run that
+    did not finish are left out; the complete ones are keyed by their load."""
+    import h5py
+    from test_summary import synthetic
+
+    (tmp_path / "a_garbage.h5").write_bytes(b"not an HDF5 file")
+    for load in (25.0, -5.0, 50.0):
+        synthetic(tmp_path / f"b_P{load:+g}.h5", load, lambda t: 1.0, lambda t: 20.0, t_end=2.0)
+    with h5py.File(tmp_path / "b_P+50.h5", "r+") as f:  # one that did not finish
+        f["taichi_adhesion/status"][()] = np.bytes_("interrupted")
+    runs = C.complete_by_load(sorted(tmp_path.glob("*.h5")))
+    assert sorted(runs) == [-5.0, 25.0]
+    assert all(r.complete for r in runs.values())
