@@ -40,6 +40,11 @@ class Balance:
         return self.kinetic - self.summed(KINETIC)
 
     @property
+    def relative_residual(self) -> np.ndarray:
+        """|ΔKE − Σ W| against Σ|W| at each record (0 where nothing was booked and ΔKE is 0)."""
+        return np.abs(self.residual) / np.maximum(self.scale, np.finfo(float).tiny)
+
+    @property
     def mismatch(self) -> np.ndarray:
         """ε = ΔU + Σ_conservative W − W_drive − W_events (the integration error)."""
         return (self.potential + self.summed(CONSERVATIVE) - self.columns["drive"]

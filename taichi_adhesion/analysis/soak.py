@@ -93,7 +93,7 @@ def books_per_window(b: Balance, record_steps: np.ndarray, bounds: np.ndarray) -
     """The Books of each window between consecutive ``bounds`` (steps), from the run's Balance
     and its records' steps; a window without records is left out."""
     record_steps = np.asarray(record_steps)
-    relative = np.abs(b.residual) / np.maximum(b.scale, np.finfo(float).tiny)
+    relative = b.relative_residual
     eps, dissipated = b.mismatch, -b.columns["dissipation"]
     out = []
     for s0, s1 in zip(bounds[:-1], bounds[1:]):

@@ -74,7 +74,13 @@ def changes_notes(path: Path) -> list[str]:
     table = changes_table(path)
     after = text[text.index(table[0]) + len(table):]
     start = next((k for k, line in enumerate(after) if line.startswith("## ")), len(after))
-    return [("#" + line) if line.startswith("#") else line for line in after[start:]]
+    return one_level_down(after[start:])
+
+
+def one_level_down(lines: list[str]) -> list[str]:
+    """Markdown ``lines`` with every heading one level down (a page's sections copied into
+    this one's)."""
+    return [("#" + line) if line.startswith("#") else line for line in lines]
 
 
 SANITY_WHY = ("not counted in the total or in the claims evaluated: no parameter of the searches "
@@ -128,7 +134,7 @@ def soak_section(path: Path) -> list[str]:
         page = page.split(SOAK_BEGIN, 1)[1].split(SOAK_END, 1)[0]
     text = page.strip("\n").splitlines()
     return ["## Long soak (copied from docs/soak.md, written by scripts/soak.py)", "",
-            *[("#" + line) if line.startswith("#") else line for line in text[1:]], ""]
+            *one_level_down(text[1:]), ""]
 
 
 CONVERGENCE_ROWS = (("default (f64, dt 0.02", "dt = 0.02, f64 (the figures' setting)"),

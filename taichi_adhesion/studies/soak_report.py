@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis.energy import Balance
-from ..analysis.soak import (BEGIN, END, Leg, books_per_window, bytes_per_record, rates, records_at, slope,
-                             trend)
+from ..analysis.soak import (BEGIN, END, Leg, books_per_window, bytes_per_record, rates,
+                             records_at, slope, trend)
 from ..terms import KINETIC, LEDGER
 from .soak import Window
 
@@ -110,7 +110,7 @@ def _friction(legs: list[Leg]) -> list[str]:
 
 
 def _books(ctx: Context, b: Balance, steps: np.ndarray) -> list[str]:
-    relative = np.abs(b.residual) / np.maximum(b.scale, np.finfo(float).tiny)
+    relative = b.relative_residual
     worst = float(relative.max())
     lines = ["", "## Energy books (the ledger)", "",
              "From the run's `energy_ledger` observable (analysis/energy.py; docs/model.md, \"The "
