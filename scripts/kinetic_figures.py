@@ -112,5 +112,6 @@ def write(path: Path, lines: list[str]) -> None:
     path.write_text("\n".join(lines))
     print(f"wrote {path}")
 
+
 if __name__ == "__main__":
     main()

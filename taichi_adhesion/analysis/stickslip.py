@@ -455,10 +455,10 @@ def analyse(t: np.ndarray, force: np.ndarray, v: float, spacing: float,
     t, force = _uniform(t, force)
     if not (np.isfinite(v) and v != 0 and spacing > 0):
         raise ValueError(f"v = {v!r} must be finite and non-zero, spacing = {spacing!r} > 0")
-    f = _detrended(force)
     if noise is not None and not (np.isfinite(noise) and noise >= 0):
         raise ValueError(f"noise = {noise!r} is invalid: must be a finite σ >= 0 (or None: "
                          f"measured from the signal)")
+    f = _detrended(force)
     sigma = noise_level(f) if noise is None else float(noise)
     spread = float(np.subtract(*np.percentile(f, [99, 1])))
     h = max(thresholds.drop_sigmas * sigma, thresholds.drop_floor * spread)
