@@ -14,6 +14,7 @@ import pytest
 from cases import small_params
 from taichi_adhesion.analysis.run_diff import compare_files
 from taichi_adhesion.simulate.driver import run
+from taichi_adhesion.simulate.provenance import git_tree
 from taichi_adhesion.scene import paper
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "compare_runs.py"
@@ -55,12 +56,15 @@ run(Path(sys.argv[1]), small_params(slab={{"columns": 20, "rows": 6}}, ball={{"R
 
 # The provenance compare_runs ignores that one machine and one checkout cannot vary: b's file
 # gets it as another host, commit and version would have written it.
+OTHER_TREE = "modified" if git_tree() != "modified" else "clean"
 ELSEWHERE = {("taichi_adhesion", "writer_host"): "elsewhere",
              ("taichi_adhesion/metadata", "git_commit"): "0123456789abcdef0123456789abcdef01234567",
+             ("taichi_adhesion/metadata", "git_tree"): OTHER_TREE,
              ("taichi_adhesion/metadata", "creator_version"): "9.9.9",
              ("h5md/creator", "version"): "9.9.9"}
 PROVENANCE = [("taichi_adhesion", "writer_host"), ("taichi_adhesion", "writer_pid"),
-              ("taichi_adhesion/metadata", "git_commit"), ("taichi_adhesion/metadata", "creator_version"),
+              ("taichi_adhesion/metadata", "git_commit"), ("taichi_adhesion/metadata", "git_tree"),
+              ("taichi_adhesion/metadata", "creator_version"),
               ("h5md/creator", "version"), ("taichi_adhesion/metadata", "author"), ("h5md/author", "name")]
 
 

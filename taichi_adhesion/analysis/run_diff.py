@@ -24,6 +24,8 @@ Ignored: the attributes that two runs of the same inputs legitimately differ in,
     /taichi_adhesion@writer_pid               the writing process's id (same use)
     /taichi_adhesion/metadata@git_commit      the repository commit of the code
                                               (provenance.git_commit)
+    /taichi_adhesion/metadata@git_tree        whether the code's tracked files matched it
+                                              (provenance.git_tree)
     /taichi_adhesion/metadata@creator_version the package version (taichi_adhesion.__version__)
     /h5md/creator@version                     the same version, in the H5MD header
     /taichi_adhesion/metadata@author          $USER of whoever ran it (simulate.provenance)

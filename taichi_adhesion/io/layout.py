@@ -28,6 +28,7 @@ PROVENANCE = {
     "/taichi_adhesion@writer_host": "host name of the writing machine",
     "/taichi_adhesion@writer_pid": "process id of the writer",
     "/taichi_adhesion/metadata@git_commit": "commit of the code",
+    "/taichi_adhesion/metadata@git_tree": "whether the code matched that commit",
     "/taichi_adhesion/metadata@creator_version": "package version",
     "/h5md/creator@version": "package version (H5MD header)",
     "/taichi_adhesion/metadata@author": "$USER who ran it",
