@@ -21,11 +21,11 @@ from test_validation import (GRID, R_FAR, carried_run, detaching, field_run, lat
 GAMMA = {"ball": {"gamma": 0.1}}
 
 
-def steady(tmp_path, name, load, D=1.0, A=20.0, **kw):
-    """The paper scene at ``load`` with D_ind and A constant (numbers) unless given as
-    functions of t; ``kw`` as ``synthetic``'s."""
+def steady(tmp_path, name, load, D=1.0, A=20.0, dt=0.5, **kw):
+    """The paper scene at ``load`` recorded every ``dt``, with D_ind and A constant (numbers)
+    unless given as functions of t; ``kw`` as ``synthetic``'s."""
     return synthetic(tmp_path / f"{name}{load}.h5", load, D if callable(D) else lambda t: D,
-                     A if callable(A) else lambda t: A, **kw)
+                     A if callable(A) else lambda t: A, dt=dt, **kw)
 
 
 def depths(tmp_path, name, by_load):
@@ -133,9 +133,9 @@ def test_settled_scores_the_peak_to_peak_and_fails_without_an_equilibrium_depth(
 
 
 def test_load_end_depth_reads_the_last_two_units_of_the_load(tmp_path):
-    """D = 2 but +1 at t = 9.9 and +2 at 12.1 (outside t = 10…12), +0.3 at 10 and −0.2 at 11.5
-    (inside): D(12) = 2 and peak-to-peak 0.5."""
-    bumps = {9.9: 1.0, 10.0: 0.3, 11.5: -0.2, 12.1: 2.0}
+    """Records every 0.5: D = 2 but +1 at t = 9.5 and +2 at 12.5 (outside t = 10…12), +0.3 at
+    10 and −0.2 at 11.5 (inside): D(12) = 2 and peak-to-peak 0.5."""
+    bumps = {9.5: 1.0, 10.0: 0.3, 11.5: -0.2, 12.5: 2.0}
 
     def D(t):
         return 2.0 + sum(b for at, b in bumps.items() if abs(t - at) < 0.01)
@@ -147,13 +147,13 @@ def test_load_end_depth_reads_the_last_two_units_of_the_load(tmp_path):
 # ------------------------------------------------ regime 2: the saddle
 
 def test_saddle_depth_reads_the_contact_of_the_last_two_units_of_the_load(tmp_path):
-    """No contact before t = 10 nor in the pull; within t = 10…12 A = 20 but 10 at t = 11: the
-    contact margin is 10 / mean A there; with A constant the depth margin 1 − |D| scores."""
+    """No contact before t = 10 nor in the pull; within t = 10…12 (5 records) A = 20 but 10 at
+    t = 11: the contact margin is 10 / 18; with A constant the depth margin 1 − |D| scores."""
     def A(t):
         return 0.0 if t < 9.95 or t > 12.05 else (10.0 if abs(t - 11.0) < 0.01 else 20.0)
 
     thin = S.saddle_depth({-10.0: steady(tmp_path, "t", -10.0, D=0.1, A=A)})
-    assert thin.margin == pytest.approx(10.0 / (410.0 / 21))
+    assert thin.margin == pytest.approx(10.0 / 18.0)
     deep = S.saddle_depth({-10.0: steady(tmp_path, "d", -10.0, D=0.5)})
     assert deep.margin == pytest.approx(0.5)
 
@@ -237,8 +237,9 @@ def test_levitation_reads_every_negative_load_and_no_other(tmp_path):
 
 
 def test_detachment_reads_both_loads_thin_contacts_and_clips(tmp_path):
-    """Load phase t = 2…12. Lost late at P = −50: its margin scores; a thin contact (A = 0.5)
-    to t = 8 is contact: (12 − 7.9)/10; lost in the relax phase, or never made: +1."""
+    """Load phase t = 2…12, records every 0.5. Lost late at P = −50: its margin scores; a thin
+    contact (A = 0.5) to t = 8 is contact: (12 − 7.5)/10; lost in the relax phase, or never
+    made: +1."""
     def lost(name, A):
         return {p: steady(tmp_path, name, p, D=0.0, A=A, model=GAMMA) for p in (-45.0, -50.0)}
 
@@ -246,7 +247,7 @@ def test_detachment_reads_both_loads_thin_contacts_and_clips(tmp_path):
     late = {-45.0: quick, -50.0: detaching(tmp_path, "l", -50.0, 0.1)}
     assert S.detachment(late).margin == pytest.approx(-0.09, abs=0.011)
     thin = S.detachment(lost("t", lambda t: 0.5 if t < 8 else 0.0))
-    assert thin.margin == pytest.approx(0.41, abs=0.011)
+    assert thin.margin == pytest.approx(0.45)
     assert S.detachment(lost("r", lambda t: 20.0 if t < 1 else 0.0)).margin == 1.0
     never = S.detachment(lost("n", 0.0))
     assert never.margin == 1.0 and "last contact at t = -inf" in never.measured
@@ -256,13 +257,13 @@ def test_detachment_reads_both_loads_thin_contacts_and_clips(tmp_path):
 
 def test_steady_friction_scores_the_drift_and_small_or_zero_friction(tmp_path):
     """|Fx| 10 to t = 25, then rising at 0.1 per unit about a mean of 10 over the last window
-    (t = 25…35): change 0.1·10/10, margin 1 − 0.1/0.2 (the ratio to the window before, 1, is
-    not the smaller); |Fx| constant at 0.5 or 0: steady, +1."""
+    (records t = 25.5…35, mean t 30.25): change 0.1·10/10, margin 1 − 0.1/0.2 (the ratio to the
+    window before, 1, is not the smaller); |Fx| constant at 0.5 or 0: steady, +1."""
     def fx(t):
-        return -10.0 if t <= 25.0 else -(10.0 + 0.1 * (t - 30.05))
+        return -10.0 if t <= 25.0 else -(10.0 + 0.1 * (t - 30.25))
 
     rising = steady(tmp_path, "r", 25.0, Fx_of_t=fx, t_end=35.0)
-    assert S.steady_friction({25.0: rising}).margin == pytest.approx(0.5, abs=1e-3)
+    assert S.steady_friction({25.0: rising}).margin == pytest.approx(0.5)
     for f in (0.5, 0.0):
         run = steady(tmp_path, f"c{f:g}_", 25.0, Fx_of_t=lambda t, f=f: -f, t_end=35.0)
         assert S.steady_friction({25.0: run}).margin == pytest.approx(1.0)
