@@ -3,6 +3,7 @@
     git worktree add --detach /tmp/mut HEAD        # mutants are written into this copy only
     nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut taichi_adhesion/analysis/fronts.py
     nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut --recheck <module>  # survivors
+    nice -n 10 python scripts/mutation_scores.py --tree /tmp/mut --resume <module>   # after a stop
     python scripts/mutation_scores.py --render     # docs/testing.md from the stored results
 
 cosmic-ray rewrites the module on disk per mutant, so a Taichi kernel is compiled from the
@@ -88,6 +89,9 @@ def main() -> None:
     ap.add_argument("--render", action="store_true", help="only write docs/testing.md")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the stored survivors again (the module unchanged since)")
+    ap.add_argument("--resume", action="store_true",
+                    help="finish a stopped session (killed, or the machine gone) of the same "
+                         "commit: only the mutants it had not run")
     args = ap.parse_args()
     settings = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["cosmic-ray"]
     results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
@@ -96,7 +100,7 @@ def main() -> None:
             raise SystemExit("--tree must name a separate worktree: mutants are written there")
         for module in args.modules or list(results if args.recheck else settings["modules"]):
             new = (recheck(module, args.tree, settings, results[module], args.work) if args.recheck
-                   else score(module, args.tree, settings, args.work))
+                   else score(module, args.tree, settings, args.work, args.resume))
             results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}  # others' since
             first, results[module] = results.get(module, {}), new
             if first and not args.recheck:  # the first pass, kept: what the tests since were for

@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from mutation_db import session_outcome
+
 
 def git(tree: Path, *args: str) -> str:
     return subprocess.run(["git", "-C", str(tree), *args], check=True, capture_output=True,
@@ -36,16 +38,6 @@ def mutant_env(tree: Path, work: Path) -> dict[str, str]:
     leave a stale lock in the cache it was writing, which would block the user's cache)."""
     return dict(os.environ, PYTHONPATH=str(tree), PYTHONDONTWRITEBYTECODE="1",
                 TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
-
-
-def changed_lines(diff: str) -> tuple[str, str]:
-    """The first removed and added source lines of a mutant's diff that are not blank (its
-    stable name; a removed decorator takes the blank lines above it along)."""
-    old = next((ln[1:].strip() for ln in diff.splitlines()
-                if ln.startswith("-") and not ln.startswith("---") and ln[1:].strip()), "")
-    new = next((ln[1:].strip() for ln in diff.splitlines()
-                if ln.startswith("+") and not ln.startswith("+++") and ln[1:].strip()), "")
-    return old, new
 
 
 def mutant_killed(tree: Path, module: str, old: str, new: str, tests: list[str], env: dict,
@@ -98,11 +90,26 @@ def recheck(module: str, tree: Path, settings: dict, result: dict, work: Path) -
                                     "killed": killed, "tests": tests}}
 
 
-def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
-    """Run every mutant of `module` in `tree`; its counts and survivors."""
+def resumable(db: Path, started: Path, config: Path, text: str, commit: str, tree: Path) -> None:
+    """Refuse to resume a session that is not there, was started at another commit or with
+    another config ``text`` (its results would mix two versions of the module or its tests)."""
+    if not all(p.exists() for p in (db, started, config)):
+        raise SystemExit(f"no stopped session to resume: {db}, {started} or {config} is missing; "
+                         "score the module without --resume")
+    if config.read_text() != text:
+        raise SystemExit(f"the session in {db} ran another config ({config}; the tests or "
+                         "operators in pyproject.toml changed since): score it without --resume")
+    first = started.read_text().strip()
+    if first != commit:
+        raise SystemExit(f"the session in {db} was started at {first}, the tree is at {commit}: "
+                         f"`git -C {tree} checkout -q --detach {first}` to resume it, or score "
+                         "the module without --resume")
+
+
+def score(module: str, tree: Path, settings: dict, work: Path, resume: bool = False) -> dict:
+    """Run every mutant of `module` in `tree`; its counts and survivors. With ``resume``, run
+    only the mutants a stopped session of the same commit left (its database in ``work``)."""
     import toml  # cosmic-ray's own dependency; its config is TOML with a [cosmic-ray] table
-    from cosmic_ray.work_db import WorkDB, use_db
-    from cosmic_ray.work_item import TestOutcome, WorkerOutcome
 
     cfg = cosmic_config(module, settings)
     if git(tree, "status", "--porcelain", "--", module):
@@ -121,35 +128,23 @@ def score(module: str, tree: Path, settings: dict, work: Path) -> dict:
         raise SystemExit(f"the tests of {module} fail unmutated:\n{baseline.stdout[-2000:]}")
     work.mkdir(parents=True, exist_ok=True)
     name = module.replace("/", "_")
-    config, db = work / f"{name}.toml", work / f"{name}.sqlite"
-    config.write_text(toml.dumps({"cosmic-ray": cfg}))
-    db.unlink(missing_ok=True)
+    config, db, started = (work / f"{name}.{ext}" for ext in ("toml", "sqlite", "commit"))
+    text = toml.dumps({"cosmic-ray": cfg})
+    if resume:
+        resumable(db, started, config, text, commit, tree)
+    config.write_text(text)
     if module in settings.get("sentinels", {}):
         sentinel_killed(tree, module, settings["sentinels"][module], env)
-    for cmd in (["cosmic-ray", "init", config, db], ["cr-filter-operators", db, config],
-                ["cosmic-ray", "exec", config, db]):
+    steps = [["cosmic-ray", "exec", config, db]]
+    if not resume:
+        db.unlink(missing_ok=True)
+        started.write_text(commit + "\n")
+        steps = [["cosmic-ray", "init", config, db], ["cr-filter-operators", db, config], *steps]
+    for cmd in steps:
         subprocess.run([str(c) for c in cmd], cwd=tree, env=env, check=True)
     if git(tree, "status", "--porcelain", "--", module):
         raise SystemExit(f"a mutant is left in {tree / module}")
-    counts = {"killed": 0, "survived": 0, "timeout": 0, "skipped": 0, "error": 0}
-    survivors = []
-    with use_db(str(db), WorkDB.Mode.open) as wdb:
-        for item, result in wdb.completed_work_items:
-            if result.worker_outcome in (WorkerOutcome.SKIPPED, WorkerOutcome.NO_TEST):
-                counts["skipped"] += 1
-            elif result.worker_outcome != WorkerOutcome.NORMAL:
-                counts["error"] += 1  # the mutation machinery failed: neither killed nor survived
-            elif result.output == "timeout":
-                counts["timeout"] += 1
-            elif result.test_outcome == TestOutcome.SURVIVED:
-                counts["survived"] += 1
-                mutation = item.mutations[0]
-                old, new = changed_lines(result.diff)
-                survivors.append({"line": mutation.start_pos[0], "operator":
-                                  mutation.operator_name, "old": old, "new": new})
-            else:
-                counts["killed"] += 1
-        pending = wdb.num_work_items - wdb.num_results
+    counts, survivors, pending = session_outcome(db)
     if pending:
         raise SystemExit(f"{pending} mutants of {module} were not run")
     return {"commit": commit,
