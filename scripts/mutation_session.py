@@ -122,16 +122,15 @@ def score(module: str, tree: Path, settings: dict, work: Path, resume: bool = Fa
     for pyc in (tree / module).parent.glob(f"__pycache__/{Path(module).stem}.*.pyc"):
         pyc.unlink()  # no stale bytecode: each mutant is compiled from its source
     commit = git(tree, "rev-parse", "--short", "HEAD")
+    name, text = module.replace("/", "_"), toml.dumps({"cosmic-ray": cfg})
+    config, db, started = (work / f"{name}.{ext}" for ext in ("toml", "sqlite", "commit"))
+    if resume:
+        resumable(db, started, config, text, commit, tree)
     baseline = subprocess.run(shlex.split(cfg["test-command"]), cwd=tree, env=env,
                               capture_output=True, text=True)
     if baseline.returncode:
         raise SystemExit(f"the tests of {module} fail unmutated:\n{baseline.stdout[-2000:]}")
     work.mkdir(parents=True, exist_ok=True)
-    name = module.replace("/", "_")
-    config, db, started = (work / f"{name}.{ext}" for ext in ("toml", "sqlite", "commit"))
-    text = toml.dumps({"cosmic-ray": cfg})
-    if resume:
-        resumable(db, started, config, text, commit, tree)
     config.write_text(text)
     if module in settings.get("sentinels", {}):
         sentinel_killed(tree, module, settings["sentinels"][module], env)
