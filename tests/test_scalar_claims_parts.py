@@ -15,10 +15,8 @@ from taichi_adhesion.io.h5md import RunWriter, open_run
 from taichi_adhesion.scene import hold, paper
 from taichi_adhesion.simulate.writers import LATTICE
 from test_summary import synthetic
-from test_validation import (GRID, R_FAR, carried_run, detaching, field_run, lattice_slab,
-                             negative, slab_run)
-
-GAMMA = {"ball": {"gamma": 0.1}}
+from test_validation import (GAMMA, GRID, R_FAR, carried_run, detaching, field_run,
+                             lattice_slab, negative, slab_run)
 
 
 def steady(tmp_path, name, load, D=1.0, A=20.0, dt=0.5, **kw):
