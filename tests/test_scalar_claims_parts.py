@@ -204,33 +204,32 @@ def test_surface_raise_needs_the_top_row_near_and_far_from_the_ball(tmp_path):
 
 
 def test_small_contact_reads_both_loads_and_fails_against_no_reference_contact(tmp_path):
-    runs = {-10.0: negative(tmp_path, "a", -10.0, lambda t: 20.0),
-            -5.0: negative(tmp_path, "a", -5.0, lambda t: 10.0),
-            25.0: negative(tmp_path, "a", 25.0, lambda t: 30.0)}
+    runs = {-10.0: steady(tmp_path, "a", -10.0, A=20.0), -5.0: steady(tmp_path, "a", -5.0, A=10.0),
+            25.0: steady(tmp_path, "a", 25.0, A=30.0)}
     assert S.small_contact(runs).margin == pytest.approx(1 - 20 / 30)
-    bare = {**runs, 25.0: negative(tmp_path, "z", 25.0, lambda t: 0.0)}
+    bare = {**runs, 25.0: steady(tmp_path, "z", 25.0, A=0.0)}
     assert S.small_contact(bare).margin == -math.inf
 
 
 def test_levitation_band_against_the_reference_friction(tmp_path):
     """|Fx| 0.04 levitating against P = 25's 0.8: 5 %, margin min(0.04/0.008 − 1, 1 − 0.2);
     against a P = 25 with no friction: fails."""
-    low = negative(tmp_path, "v", -20.0, lambda t: 20.0, Fx=lambda t: -0.04, D=-1.0)
-    ref = negative(tmp_path, "r", 25.0, lambda t: 30.0, Fx=lambda t: -0.8)
+    low = steady(tmp_path, "v", -20.0, D=-1.0, Fx_of_t=lambda t: -0.04)
+    ref = steady(tmp_path, "r", 25.0, A=30.0, Fx_of_t=lambda t: -0.8)
     claim = S.levitation_friction({25.0: ref, -20.0: low})
     assert claim.margin == pytest.approx(0.8)
     assert "P = -20: mean |Fx| = 0.04 (5% of P = 25's 0.8)" in claim.measured
-    still = negative(tmp_path, "s", 25.0, lambda t: 30.0, Fx=lambda t: 0.0)
+    still = steady(tmp_path, "s", 25.0, A=30.0, Fx_of_t=lambda t: 0.0)
     assert S.levitation_friction({25.0: still, -20.0: low}).margin == -math.inf
 
 
 def test_levitation_reads_every_negative_load_and_no_other(tmp_path):
     """P = −30 pressed (D > 0), P = −1 levitating at 5 % of P = 25's friction: passes by 0.8;
     a frictionless "levitating" run at P = 0 is not a levitation load."""
-    ref = negative(tmp_path, "r", 25.0, lambda t: 30.0)  # |Fx| = 15
-    runs = {25.0: ref, -30.0: negative(tmp_path, "p", -30.0, lambda t: 20.0, D=1.0),
-            -1.0: negative(tmp_path, "v", -1.0, lambda t: 20.0, Fx=lambda t: -0.75, D=-1.0),
-            0.0: negative(tmp_path, "z", 0.0, lambda t: 20.0, Fx=lambda t: 0.0, D=-1.0)}
+    ref = steady(tmp_path, "r", 25.0, A=30.0)  # |Fx| = A/2 = 15
+    runs = {25.0: ref, -30.0: steady(tmp_path, "p", -30.0, D=1.0),
+            -1.0: steady(tmp_path, "v", -1.0, D=-1.0, Fx_of_t=lambda t: -0.75),
+            0.0: steady(tmp_path, "z", 0.0, D=-1.0, Fx_of_t=lambda t: 0.0)}
     assert S.levitation_friction(runs).margin == pytest.approx(1 - 0.05 / 0.25)
 
 
