@@ -255,7 +255,7 @@ def test_detachment_reads_both_loads_thin_contacts_and_clips(tmp_path):
 def test_steady_friction_scores_the_drift_and_small_or_zero_friction(tmp_path):
     """|Fx| 10 to t = 25, then rising at 0.1 per unit about a mean of 10 over the last window
     (records t = 25.5…35, mean t 30.25): change 0.1·10/10, margin 1 − 0.1/0.2 (the ratio to the
-    window before, 1, is not the smaller); |Fx| constant at 0.5 or 0: steady, +1."""
+    window before, 1, is not the smaller); |Fx| constant at 0.5 or 0: steady, +1, its change 0 %."""
     def fx(t):
         return -10.0 if t <= 25.0 else -(10.0 + 0.1 * (t - 30.25))
 
@@ -263,7 +263,9 @@ def test_steady_friction_scores_the_drift_and_small_or_zero_friction(tmp_path):
     assert S.steady_friction({25.0: rising}).margin == pytest.approx(0.5)
     for f in (0.5, 0.0):
         run = steady(tmp_path, f"c{f:g}_", 25.0, Fx_of_t=lambda t, f=f: -f, t_end=35.0)
-        assert S.steady_friction({25.0: run}).margin == pytest.approx(1.0)
+        claim = S.steady_friction({25.0: run})
+        assert claim.margin == pytest.approx(1.0)
+        assert "change 0%" in claim.measured  # no friction: no drift, not an undefined one
 
 
 def test_steady_friction_skips_a_short_run_and_reads_the_next(tmp_path):
