@@ -326,7 +326,7 @@ def test_speeds_are_in_units_of_the_pull_speed(tmp_path):
     run = sliding(tmp_path, "v2", lambda t: np.ones(len(GRID)), attached=GAP <= 1.0,
                   scene=paper().with_vx(2.0))
     assert S.near_speeds(run) == pytest.approx([0.5] * 3)
-    assert S.carried_measures(run) == pytest.approx([(1.0, 0.5, 0.5)] * 3)
+    assert np.array(S.carried_measures(run)) == pytest.approx(np.tile([1.0, 0.5, 0.5], (3, 1)))
 
 
 def test_no_band_near_the_ball_is_at_rest(tmp_path):
