@@ -49,7 +49,7 @@ def measure(name: str, out: Path, *, dt: float | None = None, t_end: float = 20.
     b = balance(open_run(out))
     scale = float(b.scale[-1])
     return Row(name, f"{slab.columns} x {slab.rows}", params.numerics.dt, scale,
-               float(np.max(np.abs(b.residual) / np.maximum(b.scale, 1e-300))),
+               float(np.max(b.relative_residual)),
                float(b.mismatch[-1]), float(np.max(np.abs(b.mismatch))),
                -float(b.columns["dissipation"][-1]))
 
