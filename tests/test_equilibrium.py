@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from taichi_adhesion import Simulation
-from taichi_adhesion.simulate.equilibrium import cache_key, relaxed_slab
+from taichi_adhesion.simulate import equilibrium
+from taichi_adhesion.simulate.equilibrium import cache_key, code_digest, relaxed_slab
 from cases import small_params
 
 
@@ -29,6 +30,30 @@ def test_cache_key_depends_on_what_shapes_the_slab():
     assert cache_key(p.replace(bonds={"K0": 2.0}), 1e-3, "f64") != k
     assert cache_key(p, 1e-3, "f32") != k
     assert cache_key(p.replace(ball={"R": 10.0}), 1e-3, "f64") == k  # the ball plays no part
+
+
+def test_cache_key_depends_on_the_code(tmp_path, monkeypatch):
+    """A slab minimised by other engine code gets another key (a stale slab once survived code
+    changes, docs/kinetics.md); the digest reads the lattice and every engine module."""
+    (tmp_path / "engine").mkdir()
+    (tmp_path / "lattice.py").write_text("rows = 1\n")
+    (tmp_path / "engine" / "forces.py").write_text("k = 1\n")
+    (tmp_path / "engine" / "notes.txt").write_text("not code\n")
+    first = code_digest(tmp_path)
+    code_digest.cache_clear()
+    (tmp_path / "engine" / "notes.txt").write_text("changed\n")
+    assert code_digest(tmp_path) == first
+    for name, text in (("engine/forces.py", "k = 2\n"), ("lattice.py", "rows = 2\n"),
+                       ("engine/minimise.py", "")):
+        code_digest.cache_clear()
+        (tmp_path / name).write_text(text)
+        assert code_digest(tmp_path) != first, name
+        first = code_digest(tmp_path)
+    code_digest.cache_clear()
+    p = small_params()
+    k = cache_key(p, 1e-3, "f64")
+    monkeypatch.setattr(equilibrium, "code_digest", lambda: "other code")
+    assert cache_key(p, 1e-3, "f64") != k
 
 
 def test_non_convergence_is_an_error(tmp_path, monkeypatch):

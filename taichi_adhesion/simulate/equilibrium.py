@@ -2,10 +2,13 @@
 
 The paper relaxes for t ∈ [0, 2] only; with the published parameters the slab swells by tens
 of percent and breathes slowly, so the protocol starts from a minimised slab instead
-(docs/model.md). The cache key is a hash of every parameter that shapes the equilibrium.
+(docs/model.md). The cache key is a hash of every parameter that shapes the equilibrium and of
+the code that computes it (the lattice and the engine's sources), so a slab minimised by older
+code is never read back as today's.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -28,13 +31,30 @@ def cache_dir() -> Path:
     return Path(root)
 
 
+PACKAGE = Path(__file__).resolve().parents[1]
+
+
+@functools.lru_cache(maxsize=None)
+def code_digest(package: Path = PACKAGE) -> str:
+    """sha256 of the sources that compute the equilibrium: ``lattice.py`` (the initial lattice)
+    and every module of ``engine/`` (forces, FIRE, the neighbour grid, the PM attraction). Any
+    change there, even one that leaves the slab as it was, makes a new key: a needless
+    minimisation is cheap; a stale slab read as today's is not."""
+    h = hashlib.sha256()
+    for path in sorted([package / "lattice.py", *(package / "engine").glob("*.py")]):
+        h.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()
+
+
 def cache_key(params: ModelParams, ftol: float, precision: str) -> str:
-    """Hash of what the equilibrium depends on (slab, Eq. 2, Eq. 4, bonds, tolerance, precision)."""
+    """Hash of what the equilibrium depends on (slab, Eq. 2, Eq. 4, bonds, tolerance, precision)
+    and of the code that computes it (``code_digest``)."""
     d = params.to_dict()
     relevant = {k: d[k] for k in ("slab", "pair", "plate", "bonds")}
     relevant["numerics"] = {"skin": d["numerics"]["skin"], "margin": d["numerics"]["margin"]}
     relevant["ftol"] = ftol
     relevant["precision"] = precision
+    relevant["code"] = code_digest()
     blob = json.dumps(relevant, sort_keys=True).encode()
     return hashlib.sha256(blob).hexdigest()[:20]
 
