@@ -6,6 +6,7 @@ import math
 import os
 import re
 
+import h5py
 import numpy as np
 import pytest
 
@@ -103,6 +104,14 @@ def test_growth_needs_two_non_negative_loads_and_reads_small_and_flat_steps(tmp_
     assert flat.margin == pytest.approx(0.0)
 
 
+def test_growth_reports_the_loads_to_a_tenth_and_the_series_to_hundredths(tmp_path):
+    """P = 12.5 is reported as run, D = 1.234 as 1.23."""
+    runs = {p: steady(tmp_path, "t", p, D=d, A=10.0 + p)
+            for p, d in {0.0: 1.234, 12.5: 1.5}.items()}
+    measured = S.positive_loads(runs).measured
+    assert measured.startswith("P = [0.0, 12.5]: D(t=12) = [1.23, 1.5] (margin +1.00)")
+
+
 def test_settled_reads_non_negative_loads_and_reports_the_rate_to_three_digits(tmp_path):
     """dD/dt = 0.0123 at the end of the load: margin 1 − 0.0123/0.05; a creeping run at
     P = −1 is not read."""
@@ -111,6 +120,13 @@ def test_settled_reads_non_negative_loads_and_reports_the_rate_to_three_digits(t
     claim = S.settled({-1.0: creeping, 25.0: slow})
     assert claim.margin == pytest.approx(1 - 0.0123 / 0.05)
     assert "dD/dt at the end of the load: [0.012] at P = [25.0]" in claim.measured
+
+
+def test_settled_reads_the_rate_at_p0(tmp_path):
+    """P = 0 creeping at 0.0123, P = 25 still: the margin is P = 0's, 1 − 0.0123/0.05."""
+    runs = {0.0: steady(tmp_path, "c", 0.0, D=lambda t: 1.0 + 0.0123 * t),
+            25.0: steady(tmp_path, "s", 25.0)}
+    assert S.settled(runs).margin == pytest.approx(1 - 0.0123 / 0.05)
 
 
 def held(tmp_path, name, D):
@@ -128,6 +144,15 @@ def test_settled_scores_the_peak_to_peak_and_fails_without_an_equilibrium_depth(
     assert zero.margin == -math.inf and "P = 25: D_eq = 0" in zero.measured
     off = S.settled({25.0: steady(tmp_path, "o", 25.0, D=2.0)}, held(tmp_path, "h1", 2.02))
     assert "D(12) = 2.000, D_eq = 2.020 (-1.0%)" in off.measured
+
+
+def test_equilibrium_depth_includes_the_record_ten_units_before_the_end(tmp_path):
+    """A hold run to t = 40 recorded every 0.5, D = 2 but +1 at t = 30 and +3 at 29.5: the
+    last 10 units are the 21 records t = 30…40, their mean 2 + 1/21."""
+    def D(t):
+        return 2.0 + (1.0 if abs(t - 30.0) < 0.01 else 0.0) + (3.0 if abs(t - 29.5) < 0.01 else 0.0)
+
+    assert S.equilibrium_depth(held(tmp_path, "w", D)[25.0]) == pytest.approx(2.0 + 1.0 / 21)
 
 
 def test_load_end_depth_reads_the_last_two_units_of_the_load(tmp_path):
@@ -178,6 +203,28 @@ def test_saddle_bounds_without_a_crossing(tmp_path):
     assert falling.status == "not evaluated"
 
 
+def test_saddle_needs_two_loads_and_bounds_by_the_lowest_or_highest(tmp_path):
+    """One load locates nothing; D < 0 (but above −1) up to −10 only: P0 > −10, in or out of
+    the interval; D ≥ 0 from −50 on: P0 < −50, the margin and text of the lowest load."""
+    one = S.saddle(depths(tmp_path, "o", {-20.0: 1.0}))
+    assert one.measured == "not evaluated: needs at least two loads"
+    shallow = S.saddle(depths(tmp_path, "s", {-20.0: -0.5, -10.0: -0.5}))
+    assert shallow.status == "not evaluated"
+    below = S.saddle(depths(tmp_path, "b", {-50.0: 1.0, -30.0: 1.0, 25.0: 4.0}))
+    assert below.measured.endswith(": P0 < -50") and below.margin == pytest.approx(1 - 40 / 5)
+
+
+def test_zero_depth_load_without_a_crossing_says_on_which_side_d_lies(tmp_path):
+    """D ≥ 0 everywhere (0.456 reported 0.46; above and below 1: a crossing of 1 is not one of
+    0), D < 0 everywhere (above −1 at one load), or D falling through 0: no P0."""
+    cases = {"p": ({-10.0: 0.456, -5.0: 1.5}, "[0.46, 1.5] at P = [-10.0, -5.0] (≥ 0)"),
+             "n": ({-20.0: -2.0, -10.0: -0.5}, "[-2.0, -0.5] at P = [-20.0, -10.0] (< 0)"),
+             "m": ({-10.0: 0.5, 0.0: -1.0}, "[0.5, -1.0] at P = [-10.0, 0.0] (mixed)")}
+    for name, (by_load, text) in cases.items():
+        assert S.zero_depth_load(depths(tmp_path, name, by_load)) == \
+            (None, f"no crossing: D(t=12) = {text}")
+
+
 # ------------------------------------------------ regimes 3–4: negative loads
 
 def intermittent(tmp_path, name, load):
@@ -195,6 +242,37 @@ def test_detachment_bracket_reads_detaching_loads_below_the_contact_kept(tmp_pat
     assert "saddle: P0 = -7.5" in S.thresholds(depths(tmp_path, "t", {-10.0: -1.0, -5.0: 1.0}))
 
 
+def test_thresholds_name_the_end_the_loads_do_not_bracket(tmp_path):
+    gone = {p: detaching(tmp_path, "g", p, 0.1) for p in (-45.0, -50.0)}
+    assert S.thresholds(gone).endswith("detachment threshold not bracketed by the loads run "
+                                       "(detaches: -45, keeps contact: none)")
+    kept = {p: steady(tmp_path, "k", p) for p in (-10.0, 25.0)}
+    assert S.thresholds(kept).endswith("(detaches: none, keeps contact: from -10)")
+
+
+def test_hold_without_snapshots_in_the_pull_fails(tmp_path):
+    """Bonded at every record, but no snapshot measures the surface's raise: −inf."""
+    bare = steady(tmp_path, "b", -10.0, model={"ball": {"R": R_FAR, "gamma": 0.1}},
+                  reference={"surface_y": 19.0, "top": list(range(1900, 2000))})
+    claim = S.sliding_under_negative_load({-10.0: bare})
+    assert claim.margin == -math.inf
+    assert "surface raised [] against the far RMS [] (margin -inf)" in claim.measured
+
+
+def test_surface_raise_takes_the_rms_beyond_two_radii(tmp_path):
+    """The top row (y = 19, x 0…99; the ball at x = 50, R = 10) raised 1 within R, alternating
+    ±0.1 only at 2 R < |x − 50| ≤ 3 R (x 20…29, 71…80: 20 automata of the 59 beyond 2 R, their
+    mean 0): the raise 1 and the RMS 0.1·√(20/59) in each snapshot."""
+    x0 = GRID.copy()
+    top = np.arange(1900, 2000)
+    u = np.abs(x0[top, 0] - 50.0)
+    x0[top[u <= R_FAR], 1] += 1.0
+    rough = top[(u > 2 * R_FAR) & (u <= 3 * R_FAR)]
+    x0[rough, 1] += 0.1 * (-1.0) ** np.arange(len(rough))
+    measured = S.surface_raise(field_run(tmp_path, "rms", 0.0, 0.0, slab=x0))
+    assert np.array(measured) == pytest.approx(np.tile([1.0, 0.1 * math.sqrt(20 / 59)], (3, 1)))
+
+
 def test_surface_raise_needs_the_top_row_near_and_far_from_the_ball(tmp_path):
     """The slab moved 200 along x (no top row within R of the ball), or squeezed into x 40…60
     (none beyond 2 R): no snapshot measures the raise."""
@@ -209,6 +287,8 @@ def test_small_contact_reads_both_loads_and_fails_against_no_reference_contact(t
     assert S.small_contact(runs).margin == pytest.approx(1 - 20 / 30)
     bare = {**runs, 25.0: steady(tmp_path, "z", 25.0, A=0.0)}
     assert S.small_contact(bare).margin == -math.inf
+    thin = {-10.0: steady(tmp_path, "t", -10.0, A=0.25), 25.0: steady(tmp_path, "t", 25.0, A=0.5)}
+    assert S.small_contact(thin).margin == pytest.approx(1 - 0.25 / 0.5)  # A(25) < 1 scales too
 
 
 def test_levitation_band_against_the_reference_friction(tmp_path):
@@ -221,6 +301,22 @@ def test_levitation_band_against_the_reference_friction(tmp_path):
     assert "P = -20: mean |Fx| = 0.04 (5% of P = 25's 0.8)" in claim.measured
     still = steady(tmp_path, "s", 25.0, A=30.0, Fx_of_t=lambda t: 0.0)
     assert S.levitation_friction({25.0: still, -20.0: low}).margin == -math.inf
+
+
+def test_levitation_band_scores_its_lower_edge_in_units_of_it(tmp_path):
+    """|Fx| 0.012 against P = 25's 0.8: 1.5 %, above the 1 % floor (0.008) by half of it:
+    margin 0.5 (the upper edge, 1 − 0.012/0.2, is farther)."""
+    low = steady(tmp_path, "v", -20.0, D=-1.0, Fx_of_t=lambda t: -0.012)
+    ref = steady(tmp_path, "r", 25.0, A=30.0, Fx_of_t=lambda t: -0.8)
+    assert S.levitation_friction({25.0: ref, -20.0: low}).margin == pytest.approx(0.5)
+
+
+def test_no_load_levitating_reports_each_loads_depth_and_bonding(tmp_path):
+    ref = steady(tmp_path, "r", 25.0, A=30.0)
+    claim = S.levitation_friction({25.0: ref, -20.0: steady(tmp_path, "p", -20.0, D=1.0)})
+    assert claim.margin == -1.0
+    assert claim.measured == ("no load levitates: P = -20: max D over the pull 1.00, bonded in "
+                              "100% of the records; not run: P = -30")
 
 
 def test_levitation_reads_every_negative_load_and_no_other(tmp_path):
@@ -287,16 +383,16 @@ GAP = np.abs(np.linalg.norm(GRID - CENTRE, axis=1) - R_FAR)  # distance to the b
 NEAR = GAP <= 0.5 * R_FAR
 
 
-def sliding(tmp_path, name, vx_of_t, attached=None, *, A=20.0, **kw):
-    """P = 25 on GRID (top row y = 19) with the ball (R = 10, δR_crit = 1) at CENTRE, snapshot
-    x-velocities ``vx_of_t(t)`` [n] and bonded flags ``attached`` [n] (none by default);
-    ``kw`` as ``synthetic``'s (t_end, snapshot_dt, scene)."""
-    flags = np.zeros(len(GRID)) if attached is None else attached
+def sliding(tmp_path, name, vx_of_t, attached=None, *, A=20.0, x=GRID, **kw):
+    """P = 25 on GRID (top row y = 19; or the automata at ``x``) with the ball (R = 10,
+    δR_crit = 1) at CENTRE, snapshot x-velocities ``vx_of_t(t)`` [n] and bonded flags
+    ``attached`` [n] (none by default); ``kw`` as ``synthetic``'s (t_end, snapshot_dt, scene)."""
+    flags = np.zeros(len(x)) if attached is None else attached
 
     def state(t):
-        v = np.zeros_like(GRID)
+        v = np.zeros_like(x)
         v[:, 0] = vx_of_t(t)
-        return GRID, v, flags
+        return x, v, flags
 
     return steady(tmp_path, name, 25.0, A=A, slab=state,
                   model={"ball": {"R": R_FAR, "gamma": 0.1}, "adhesion": {"dR_crit": 1.0},
@@ -388,9 +484,8 @@ def test_starting_slab_is_none_without_a_copy_or_a_readable_file(tmp_path):
     assert S.starting_slab(spoilt) is None
 
 
-def test_starting_slab_from_the_checkpoint_when_the_first_snapshot_is_later(tmp_path):
-    x0 = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.87]])
-    path = tmp_path / "ck.h5"
+def checkpointed(path, x0):
+    """A run file whose first snapshot (step 50) is x0 + 0.2, with x0 in its checkpoint."""
     w = RunWriter(path, n_particles=3, box=np.array([[0.0, 0.0], [2.0, 2.0]]), parameters={},
                   metadata={"creator_version": "t"}, observables={"Fx": ()},
                   checkpoint={LATTICE: np.zeros((3, 2))})
@@ -399,7 +494,31 @@ def test_starting_slab_from_the_checkpoint_when_the_first_snapshot_is_later(tmp_
     w.write_checkpoint(50, {LATTICE: x0})
     w.set_status("complete")
     w.close()
-    assert S.starting_slab(open_run(path)) == pytest.approx(x0)
+    return open_run(path)
+
+
+X0 = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.87]])
+
+
+def test_starting_slab_from_the_checkpoint_when_the_first_snapshot_is_later(tmp_path):
+    assert S.starting_slab(checkpointed(tmp_path / "ck.h5", X0)) == pytest.approx(X0)
+
+
+def test_starting_slab_is_none_when_the_only_checkpoint_is_damaged(tmp_path):
+    """Its slot's bytes changed after its CRC32 was stored (read_checkpoint: a ValueError)."""
+    run = checkpointed(tmp_path / "bad.h5", X0)
+    with h5py.File(run.path, "r+") as f:
+        group = f["taichi_adhesion/checkpoint"]
+        group[f"slot{int(group['current'][()])}/{LATTICE}"][0, 0] += 1.0
+    assert S.starting_slab(run) is None
+
+
+def test_starting_slab_is_the_snapshot_at_step_0_not_a_later_one(tmp_path):
+    """The lattice at t = 0, swollen 1.5-fold in every later snapshot: the one at t = 0."""
+    x, _ = lattice_slab()
+    run = synthetic(tmp_path / "grown.h5", 25.0, lambda t: 1.0, lambda t: 20.0,
+                    slab=lambda t: (x * (1.0 if t == 0.0 else 1.5), np.zeros_like(x)))
+    assert S.starting_slab(run) == pytest.approx(x)
 
 
 def test_slab_shape_does_not_depend_on_where_the_slab_lies(tmp_path):
@@ -428,3 +547,18 @@ def test_slab_flat_reads_the_middle_80_percent(tmp_path):
     assert raised(int(np.argmin(xs))) == pytest.approx(1.0)
     assert raised(int(np.argmax(xs))) == pytest.approx(1.0)
     assert raised(int(np.argmin(np.abs(xs - 6.0)))) == pytest.approx(1 - 3 / 2)
+
+
+def test_slab_flat_cuts_a_tenth_of_the_width_at_each_end(tmp_path):
+    """The 40 × 8 lattice (x 0…39.5: the middle 80 % is x 3.95…35.55) with one top automaton
+    raised 3: at x ≈ 2 or 37.5, in an outer tenth, not counted; moved to x 100…139.5, the one
+    at x ≈ 130 is (its middle is x 103.95…135.55, wherever the slab's y lies)."""
+    x, top = lattice_slab()
+
+    def raised(shift, at):
+        bent = x + np.array([shift, 0.0])
+        bent[top[int(np.argmin(np.abs(bent[top, 0] - at)))], 1] += 3.0
+        return S.slab_flat({25.0: slab_run(tmp_path, f"c{shift:g}_{at:g}", bent, top)}).margin
+
+    assert raised(0.0, 2.0) == pytest.approx(1.0) and raised(0.0, 37.5) == pytest.approx(1.0)
+    assert raised(100.0, 130.0) == pytest.approx(1 - 3 / 2)

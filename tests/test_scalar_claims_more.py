@@ -1,0 +1,115 @@
+"""The scalar claims' parts on hand-built runs, continued (tests/test_scalar_claims_parts.py):
+regime 5's steady friction, the far field of Fig. 3 and the carried contact — which loads and
+snapshots each reads, its edges and the text it reports (analysis/scalar_claims.py)."""
+import numpy as np
+import pytest
+
+from taichi_adhesion.analysis import scalar_claims as S
+from test_scalar_claims_parts import GAP, sliding, speeds, steady
+from test_validation import GRID, carried_run, field_run
+
+# ------------------------------------------------ regime 5: steady friction
+
+
+def rising(base, slope, before=None):
+    """|Fx| = ``before`` (default ``base``) to t = 25, then rising at ``slope`` per unit about
+    ``base`` over the last window of a run to t = 35 (records t = 25.5…35, their mean t 30.25)."""
+    first = base if before is None else before
+    return lambda t: -first if t <= 25.0 else -(base + slope * (t - 30.25))
+
+
+def test_steady_friction_reads_every_p_ge_0_and_a_negative_load_only_if_it_keeps_contact(
+        tmp_path):
+    """P = 0 losing contact at one record (t = 15), |Fx| 8 in the window before the last and 10
+    rising at 0.1 in it: read, +25 % (margin 1 − 0.25/0.1), change 0.1·10/10; P = −30 losing
+    contact for a unit, its |Fx| doubling from 5 to 10: not read."""
+    flicker = steady(tmp_path, "f", 0.0, A=lambda t: 0.0 if abs(t - 15.0) < 0.01 else 20.0,
+                     Fx_of_t=rising(10.0, 0.1, before=8.0), t_end=35.0)
+    lost = steady(tmp_path, "l", -30.0, A=lambda t: 0.0 if 15.0 <= t < 16.0 else 20.0,
+                  Fx_of_t=lambda t: -5.0 if t <= 25.0 else -10.0, t_end=35.0)
+    assert not S.keeps_contact(flicker) and not S.keeps_contact(lost)
+    claim = S.steady_friction({0.0: flicker, -30.0: lost})
+    assert claim.margin == pytest.approx(1 - 0.25 / 0.1)
+    assert claim.measured == "P = 0: 8.0 → 10.0 (+25%), change 10%"
+
+
+def test_steady_friction_drift_is_relative_to_a_mean_below_one(tmp_path):
+    """|Fx| 0.5 rising at 0.005 per unit: change 0.005·10/0.5 = 10 %, margin 1 − 0.1/0.2."""
+    run = steady(tmp_path, "q", 25.0, Fx_of_t=rising(0.5, 0.005), t_end=35.0)
+    claim = S.steady_friction({25.0: run})
+    assert claim.margin == pytest.approx(0.5) and "change 10%" in claim.measured
+
+
+def test_steady_friction_needs_two_windows_of_pull(tmp_path):
+    """The pull from t = 12: a run to t = 32 holds the two windows exactly and is read, one
+    to 31.5 is half a unit short."""
+    exact = S.steady_friction({25.0: steady(tmp_path, "e", 25.0, t_end=32.0)})
+    assert exact.margin == pytest.approx(1.0)
+    short = S.steady_friction({25.0: steady(tmp_path, "s", 25.0, t_end=31.5)})
+    assert short.measured == "not evaluated: the pull is shorter than 20 time units"
+
+
+# ------------------------------------------------ the far field
+
+def test_far_field_reads_p25_even_when_it_loses_contact(tmp_path):
+    """P = 25 losing contact at one record of the pull (t = 15), its far slab behind at 0.05."""
+    run = sliding(tmp_path, "k", lambda t: speeds(behind=0.05),
+                  A=lambda t: 0.0 if abs(t - 15.0) < 0.01 else 20.0)
+    assert not S.keeps_contact(run)
+    assert S.far_field({25.0: run}).margin == pytest.approx(1 - 0.05 / 0.1)
+
+
+def test_far_speeds_read_the_upper_half_of_the_slab(tmp_path):
+    """The far slab behind moving at 0.5 Vx below the median height (y < 9.5), at rest above
+    it: at rest."""
+    lower = sliding(tmp_path, "lo", lambda t: np.where(GRID[:, 1] < 9.5, speeds(behind=0.5), 0.0))
+    behind, ahead = S.far_speeds(lower)
+    assert behind.tolist() == [0.0] * 3 and ahead.tolist() == [0.0] * 3
+
+
+def test_far_speeds_with_no_automaton_on_one_side_are_at_rest_there(tmp_path):
+    """The slab moved 40 to −x (x −40…59, the ball at x = 50): none beyond 1.5 R ahead."""
+    run = field_run(tmp_path, "ahead", 0.05, 0.3, slab=GRID - np.array([40.0, 0.0]))
+    behind, ahead = S.far_speeds(run)
+    assert behind == pytest.approx([0.05] * 3) and ahead.tolist() == [0.0] * 3
+
+
+def test_far_field_ratio_skips_a_load_without_snapshots_and_reports_to_three_digits(tmp_path):
+    """A run keyed at P = −10 that keeps contact but has no snapshot in the pull, then P = 25:
+    the near band at Vx, the far slab ahead at 0.0456: ratio 0.0456, reported 0.046."""
+    bare = sliding(tmp_path, "bare", lambda t: np.zeros(len(GRID)), snapshot_dt=50.0)
+    moving = sliding(tmp_path, "mv", lambda t: speeds(near=1.0, ahead=0.0456))
+    claim = S.far_field_ratio({-10.0: bare, 25.0: moving})
+    assert claim.margin == pytest.approx(1 - 0.0456 / 0.1)
+    assert claim.measured == "P = 25: near [1.0, 1.0, 1.0], far/near [0.046, 0.046, 0.046]"
+
+
+def test_far_field_ratio_over_a_near_band_at_rest_is_floored(tmp_path):
+    """The band near the contact at rest, the far slab ahead at 0.05: the ratio divides by the
+    floor 1e-300, a finite failing margin, not −inf."""
+    run = sliding(tmp_path, "rest", lambda t: speeds(ahead=0.05))
+    claim = S.far_field_ratio({25.0: run})
+    assert claim.margin == pytest.approx(1 - 0.05 / 1e-300 / 0.1)
+
+
+# ------------------------------------------------ the carried contact
+
+def test_carried_measures_are_zero_without_a_bonded_belt(tmp_path):
+    """The belt there but none of it bonded, or no automaton in the belt at all (the slab moved
+    200 along x): (0, 0, 0) in each of the 3 snapshots."""
+    unbonded = carried_run(tmp_path, "u", 1.0, bonded=0.0)
+    away = sliding(tmp_path, "away", lambda t: np.ones(len(GRID)), x=GRID + np.array([200.0, 0.0]))
+    for run in (unbonded, away):
+        assert np.array(S.carried_measures(run)) == pytest.approx(np.zeros((3, 3)))
+
+
+def test_top_row_inside_the_contact_is_within_half_the_bonded_extent(tmp_path):
+    """The belt (GAP ≤ 1: the top row at x 47…53) bonded, at Vx but for its automaton at x = 50
+    at 0.2 Vx: inside the contact (|x − 50| < 3) is the top row at x 48…52, mean (4 + 0.2)/5;
+    the belt's mean (6 + 0.2)/7."""
+    belt = GAP <= 1.0
+    assert np.flatnonzero(belt).tolist() == list(range(1947, 1954))
+    v = np.where(belt, 1.0, 0.0)
+    v[1950] = 0.2
+    measures = np.array(S.carried_measures(sliding(tmp_path, "w", lambda t: v, attached=belt)))
+    assert measures == pytest.approx(np.tile([1.0, 6.2 / 7, 4.2 / 5], (3, 1)))
