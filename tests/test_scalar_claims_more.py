@@ -1,12 +1,13 @@
 """The scalar claims' parts on hand-built runs, continued (tests/test_scalar_claims_parts.py):
-regime 5's steady friction, the far field of Fig. 3 and the carried contact — which loads and
-snapshots each reads, its edges and the text it reports (analysis/scalar_claims.py)."""
+regime 5's steady friction and τ0, the far field of Fig. 3, the carried contact and the starting
+slab's flatness — which loads and snapshots each reads, its edges and the text it reports
+(analysis/scalar_claims.py)."""
 import numpy as np
 import pytest
 
 from taichi_adhesion.analysis import scalar_claims as S
 from test_scalar_claims_parts import GAP, sliding, speeds, steady
-from test_validation import GRID, carried_run, field_run
+from test_validation import GRID, carried_run, field_run, lattice_slab, slab_run
 
 # ------------------------------------------------ regime 5: steady friction
 
@@ -49,6 +50,13 @@ def test_steady_friction_needs_two_windows_of_pull(tmp_path):
     assert short.measured == "not evaluated: the pull is shorter than 20 time units"
 
 
+def test_shear_stress_reads_a_contact_shorter_than_one(tmp_path):
+    """A = 0.5 at P = 0 (|Fx| 0.25), 20 at P = 25 (|Fx| 10): τ 0.5 at both, one τ0."""
+    runs = {0.0: steady(tmp_path, "a", 0.0, A=0.5), 25.0: steady(tmp_path, "a", 25.0)}
+    claim = S.shear_stress(runs)
+    assert claim.margin == pytest.approx(1.0) and "at P = [0.0, 25.0]" in claim.measured
+
+
 # ------------------------------------------------ the far field
 
 def test_far_field_reads_p25_even_when_it_loses_contact(tmp_path):
@@ -65,6 +73,16 @@ def test_far_speeds_read_the_upper_half_of_the_slab(tmp_path):
     lower = sliding(tmp_path, "lo", lambda t: np.where(GRID[:, 1] < 9.5, speeds(behind=0.5), 0.0))
     behind, ahead = S.far_speeds(lower)
     assert behind.tolist() == [0.0] * 3 and ahead.tolist() == [0.0] * 3
+
+
+def test_far_speeds_start_one_and_a_half_radii_from_the_centre(tmp_path):
+    """The slab moving at 0.05 Vx only at 1.5 R < |x − 50| ≤ 2.5 R (10 of the 35 columns x < 35
+    behind, 10 of the 34 columns x > 65 ahead): their share of the far means."""
+    u = np.abs(GRID[:, 0] - 50.0)
+    band = sliding(tmp_path, "band", lambda t: np.where((u > 15.0) & (u <= 25.0), 0.05, 0.0))
+    behind, ahead = S.far_speeds(band)
+    assert behind == pytest.approx([0.05 * 10 / 35] * 3)
+    assert ahead == pytest.approx([0.05 * 10 / 34] * 3)
 
 
 def test_far_speeds_with_no_automaton_on_one_side_are_at_rest_there(tmp_path):
@@ -113,3 +131,12 @@ def test_top_row_inside_the_contact_is_within_half_the_bonded_extent(tmp_path):
     v[1950] = 0.2
     measures = np.array(S.carried_measures(sliding(tmp_path, "w", lambda t: v, attached=belt)))
     assert measures == pytest.approx(np.tile([1.0, 6.2 / 7, 4.2 / 5], (3, 1)))
+
+
+# ------------------------------------------------ the starting slab
+
+def test_slab_flat_reports_the_middle_it_measured(tmp_path):
+    """The 40 × 8 lattice stretched to x 0…40: the middle 80 % is x 4…36."""
+    x, top = lattice_slab()
+    wide = slab_run(tmp_path, "wide", x * np.array([40.0 / 39.5, 1.0]), top)
+    assert S.slab_flat({25.0: wide}).measured.startswith("top row's height range over x 4.0…36.0: ")

@@ -122,11 +122,13 @@ def test_settled_reads_non_negative_loads_and_reports_the_rate_to_three_digits(t
     assert "dD/dt at the end of the load: [0.012] at P = [25.0]" in claim.measured
 
 
-def test_settled_reads_the_rate_at_p0(tmp_path):
-    """P = 0 creeping at 0.0123, P = 25 still: the margin is P = 0's, 1 − 0.0123/0.05."""
+def test_settled_reads_the_rate_at_p0_and_reports_the_loads_to_a_tenth(tmp_path):
+    """P = 0 creeping at 0.0123, P = 12.5 still: the margin is P = 0's, 1 − 0.0123/0.05."""
     runs = {0.0: steady(tmp_path, "c", 0.0, D=lambda t: 1.0 + 0.0123 * t),
-            25.0: steady(tmp_path, "s", 25.0)}
-    assert S.settled(runs).margin == pytest.approx(1 - 0.0123 / 0.05)
+            12.5: steady(tmp_path, "s", 12.5)}
+    claim = S.settled(runs)
+    assert claim.margin == pytest.approx(1 - 0.0123 / 0.05)
+    assert "at P = [0.0, 12.5]" in claim.measured
 
 
 def held(tmp_path, name, D):
