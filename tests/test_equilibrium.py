@@ -4,7 +4,7 @@ import pytest
 
 from taichi_adhesion import Simulation
 from taichi_adhesion.simulate import equilibrium
-from taichi_adhesion.simulate.equilibrium import cache_key, code_digest, relaxed_slab
+from taichi_adhesion.simulate.equilibrium import cache_key, relaxed_slab, source_digest
 from cases import small_params
 
 
@@ -33,23 +33,20 @@ def test_cache_key_depends_on_what_shapes_the_slab():
 
 
 def test_cache_key_depends_on_the_code(tmp_path, monkeypatch):
-    """A slab minimised by other engine code gets another key (a stale slab once survived code
-    changes, docs/kinetics.md); the digest reads the lattice and every engine module."""
+    """A slab minimised by other engine code gets another key (the paper preset's cached slab
+    once came from older code); the digest reads the lattice and every engine module."""
     (tmp_path / "engine").mkdir()
     (tmp_path / "lattice.py").write_text("rows = 1\n")
     (tmp_path / "engine" / "forces.py").write_text("k = 1\n")
     (tmp_path / "engine" / "notes.txt").write_text("not code\n")
-    first = code_digest(tmp_path)
-    code_digest.cache_clear()
+    first = source_digest(tmp_path)
     (tmp_path / "engine" / "notes.txt").write_text("changed\n")
-    assert code_digest(tmp_path) == first
+    assert source_digest(tmp_path) == first
     for name, text in (("engine/forces.py", "k = 2\n"), ("lattice.py", "rows = 2\n"),
                        ("engine/minimise.py", "")):
-        code_digest.cache_clear()
         (tmp_path / name).write_text(text)
-        assert code_digest(tmp_path) != first, name
-        first = code_digest(tmp_path)
-    code_digest.cache_clear()
+        assert source_digest(tmp_path) != first, name
+        first = source_digest(tmp_path)
     p = small_params()
     k = cache_key(p, 1e-3, "f64")
     monkeypatch.setattr(equilibrium, "code_digest", lambda: "other code")

@@ -34,16 +34,21 @@ def cache_dir() -> Path:
 PACKAGE = Path(__file__).resolve().parents[1]
 
 
-@functools.lru_cache(maxsize=None)
-def code_digest(package: Path = PACKAGE) -> str:
-    """sha256 of the sources that compute the equilibrium: ``lattice.py`` (the initial lattice)
-    and every module of ``engine/`` (forces, FIRE, the neighbour grid, the PM attraction). Any
-    change there, even one that leaves the slab as it was, makes a new key: a needless
-    minimisation is cheap; a stale slab read as today's is not."""
+def source_digest(package: Path) -> str:
+    """sha256 of the sources under ``package`` that compute the equilibrium: ``lattice.py``
+    (the initial lattice) and every module of ``engine/`` (forces, FIRE, the neighbour grid,
+    the PM attraction). Any change there, even one that leaves the slab as it was, makes a new
+    key: a needless minimisation is cheap; a stale slab read as today's is not."""
     h = hashlib.sha256()
     for path in sorted([package / "lattice.py", *(package / "engine").glob("*.py")]):
         h.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return h.hexdigest()
+
+
+@functools.cache
+def code_digest() -> str:
+    """``source_digest`` of this package, read once per process."""
+    return source_digest(PACKAGE)
 
 
 def cache_key(params: ModelParams, ftol: float, precision: str) -> str:
