@@ -102,6 +102,24 @@ def test_far_field_ratio_skips_a_load_without_snapshots_and_reports_to_three_dig
     assert claim.measured == "P = 25: near [1.0, 1.0, 1.0], far/near [0.046, 0.046, 0.046]"
 
 
+def test_far_field_ratio_fails_a_slab_at_rest_everywhere(tmp_path):
+    """The whole slab at rest: far/near is 0/0, read as 0 (the floor 1e-300), so the ratio alone
+    would pass (+1); the band near the contact moving at 0 < 0.1 Vx fails it: margin
+    0/0.1 − 1 = −1 (the spec: "a slab that barely moves anywhere does not pass")."""
+    run = sliding(tmp_path, "rest", lambda t: speeds())
+    assert S.far_field_ratio({25.0: run}).margin == pytest.approx(-1.0)
+
+
+def test_far_field_ratio_needs_the_near_band_at_the_far_field_rest_speed(tmp_path):
+    """The far slab at rest, the near band at 0.05 Vx (under FAR_SPEED = 0.1, the speed below
+    which `far_field` calls the slab at rest): margin 0.05/0.1 − 1 = −0.5 although the ratio is
+    0; at 0.2 Vx the ratio's +1 and the band's 0.2/0.1 − 1 = +1 give +1."""
+    slow = sliding(tmp_path, "slow", lambda t: speeds(near=0.05))
+    assert S.far_field_ratio({25.0: slow}).margin == pytest.approx(-0.5)
+    moving = sliding(tmp_path, "moving", lambda t: speeds(near=0.2))
+    assert S.far_field_ratio({25.0: moving}).margin == pytest.approx(1.0)
+
+
 def test_far_field_ratio_over_a_near_band_at_rest_is_floored(tmp_path):
     """The band near the contact at rest, the far slab ahead at 0.05: the ratio divides by the
     floor 1e-300, a finite failing margin, not −inf."""

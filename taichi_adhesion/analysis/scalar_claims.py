@@ -218,7 +218,7 @@ CARRIED_SPEC = Spec(
      "motion.",))
 LEVITATION = Spec(
     "levitation", "3", "levitation between the saddle and the detachment threshold (P = "
-    f"{', '.join(f'{p:g}' for p in LEVITATION_LOADS)} run, and any other negative load): a load "
+    f"{_listed(LEVITATION_LOADS)} run, and any other negative load): a load "
     "levitates when D_ind < 0 at every record of the pull with a bonded contact kept; at each "
     f"such load friction very small but non-zero: mean |Fx| over the pull between {NONZERO:.0%} "
     f"and {LEVITATION_FRICTION:.0%} of P = 25's; no load levitating fails",
@@ -265,8 +265,10 @@ FAR_RATIO_SPEC = Spec(
     f"upper slab's mean |v| (as in `far_field`, behind and ahead) at most {FAR_RATIO:g} × the "
     f"mean |v| of the automata within {NEAR_BAND:g} R of the ball's surface, in every snapshot "
     f"of the last {FAR_WINDOW:g} time units of the pull, at P = 25 and every other load that "
-    "keeps contact (a slab that barely moves anywhere does not pass)",
-    f"1 − (largest far/near ratio) / {FAR_RATIO:g}", "model text",
+    f"keeps contact; a slab that barely moves anywhere does not pass: that band's mean |v| at "
+    f"least {FAR_SPEED:g} Vx (the speed below which `far_field` calls the slab at rest)",
+    f"the smaller of 1 − (largest far/near ratio) / {FAR_RATIO:g} and (slowest band's mean "
+    f"|v|/Vx) / {FAR_SPEED:g} − 1", "model text",
     ("It can be seen directly that the elastic substrate is involved in the motion of the ball "
      "mainly near a region of the contact.",))
 SLAB_SIZE_SPEC = Spec(
@@ -457,15 +459,11 @@ def surface_raise(run: Run) -> list[tuple[float, float]]:
     return out
 
 
-def _reference_friction(runs: dict[float, Run], reference: float) -> float:
-    return mean_abs_fx(runs[reference])
-
-
 def small_contact(runs: dict[float, Run], loads=(-10.0, -5.0), reference: float = 25.0) -> Claim:
     present, missing = _loads(runs, loads)
     if not present or reference not in runs:
         return SMALL_CONTACT.not_evaluated(f"needs P = {reference:g} and one of "
-                                           f"{', '.join(f'{p:g}' for p in loads)}")
+                                           f"{_listed(loads)}")
     a_ref = float(runs[reference].observables["contact_length"].value[_pull_mask(runs[reference])].mean())
     a = {p: float(runs[p].observables["contact_length"].value[_pull_mask(runs[p])].mean())
          for p in present}
@@ -481,7 +479,7 @@ def small_contact(runs: dict[float, Run], loads=(-10.0, -5.0), reference: float 
 def _friction_band(spec: Spec, runs: dict[float, Run], loads: Sequence[float], hi: float,
                    reference: float, why: str) -> Claim:
     """Mean |Fx| over the pull at ``loads`` between NONZERO and ``hi`` times P = reference's."""
-    f_ref = _reference_friction(runs, reference)
+    f_ref = mean_abs_fx(runs[reference])
     f = {p: mean_abs_fx(runs[p]) for p in loads}
     margin = min(band_margin(v, NONZERO * f_ref, hi * f_ref) for v in f.values()) \
         if f_ref > 0 else -math.inf
@@ -493,7 +491,7 @@ def _friction_band(spec: Spec, runs: dict[float, Run], loads: Sequence[float], h
 
 def levitates(run: Run) -> bool:
     """D_ind < 0 at every record of the pull, with a bonded contact kept."""
-    t, D = _series(run, "indentation")
+    _, D = _series(run, "indentation")
     pull = _pull_mask(run)
     return bool(pull.any() and D[pull].max() < 0 and keeps_bonded(run))
 
@@ -509,7 +507,7 @@ def levitation_friction(runs: dict[float, Run], reference: float = 25.0) -> Clai
     if not levitating:
         parts = []
         for p in tried:
-            t, D = _series(runs[p], "indentation")
+            _, D = _series(runs[p], "indentation")
             pull = _pull_mask(runs[p])
             parts.append(f"P = {p:g}: max D over the pull {D[pull].max():.2f}, bonded in "
                          f"{bonded_fraction(runs[p]):.0%} of the records")
@@ -561,7 +559,7 @@ def steady_friction(runs: dict[float, Run]) -> Claim:
         parts.append(f"P = {p:g}: {then:.1f} → {now:.1f} ({ratio - 1:+.0%}), change {drift:.0%}")
     if not margins:
         return STEADY_SPEC.not_evaluated(f"the pull is shorter than {2 * WINDOW:g} time units")
-    why = f"; pull too short at P = {', '.join(f'{p:g}' for p in short)}" if short else ""
+    why = f"; pull too short at P = {_listed(short)}" if short else ""
     return STEADY_SPEC.result("; ".join(parts) + why, min(margins))
 
 
@@ -593,7 +591,7 @@ def far_field(runs: dict[float, Run], reference: float = 25.0) -> Claim:
     if not worst:
         return FAR_FIELD.not_evaluated(f"no snapshot in the last {FAR_WINDOW:g} time units of the "
                                        "pull")
-    why = f"; no snapshots at P = {', '.join(f'{p:g}' for p in missing)}" if missing else ""
+    why = f"; no snapshots at P = {_listed(missing)}" if missing else ""
     return FAR_FIELD.result("mean |v|/Vx per snapshot: " + "; ".join(parts) + why,
                             1.0 - max(worst) / FAR_SPEED)
 
@@ -644,18 +642,20 @@ def near_speeds(run: Run) -> np.ndarray:
 
 def far_field_ratio(runs: dict[float, Run], reference: float = 25.0) -> Claim:
     loads = sorted(p for p in runs if p == reference or keeps_contact(runs[p]))
-    parts, worst = [], []
+    parts, worst, slowest = [], [], []
     for p in loads:
         far, near = far_speeds(runs[p]), near_speeds(runs[p])
         if far is None or not len(near):
             continue
         ratio = np.maximum(far[0], far[1]) / np.maximum(near, 1e-300)
         worst.append(float(ratio.max()))
+        slowest.append(float(near.min()))
         parts.append(f"P = {p:g}: near {_r(near)}, far/near {_r(ratio, 3)}")
     if not worst:
         return FAR_RATIO_SPEC.not_evaluated(f"no snapshot in the last {FAR_WINDOW:g} time units "
                                             "of the pull at a load that keeps contact")
-    return FAR_RATIO_SPEC.result("; ".join(parts), 1.0 - max(worst) / FAR_RATIO)
+    return FAR_RATIO_SPEC.result("; ".join(parts), min(1.0 - max(worst) / FAR_RATIO,
+                                                       min(slowest) / FAR_SPEED - 1.0))
 
 
 def carried_measures(run: Run) -> list[tuple[float, float, float]]:
