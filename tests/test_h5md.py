@@ -229,6 +229,23 @@ def test_uncompressed_snapshots(tmp_path):
     assert list(open_run(path).snapshots) == ["position"]
 
 
+
+def test_every_extensible_dataset_caches_two_of_its_chunks(tmp_path):
+    """The writer appends records and never reads them back: each extensible dataset's chunk
+    cache holds the chunk being filled and the one before, 2 × its chunk's bytes, not HDF5's
+    default 1 MiB, with which the process grew with its file (docs/soak.md). Read from each
+    dataset's access property list in the writer's own handle (a reader's has its own)."""
+    with make_writer(tmp_path / "run.h5", contact=np.arange(3)) as w:
+        write_records(w, 3, snapshot_every=1)
+        grown = []
+        w._file.visititems(lambda name, obj: grown.append((name, obj)) if isinstance(
+            obj, h5py.Dataset) and obj.maxshape[:1] == (None,) else None)
+        caches = {name: (ds.id.get_access_plist().get_chunk_cache()[1],
+                         2 * math.prod(ds.chunks) * ds.dtype.itemsize) for name, ds in grown}
+    assert {"observables/Fx/value", "observables/ball/value", "observables/Fx/time",
+            "particles/slab/position/value", "taichi_adhesion/contact/position/value"} <= set(caches)
+    assert {name: c for name, c in caches.items() if c[0] != c[1]} == {}
+
 # ------------------------------------------------------------------------------ killed writers
 
 WRITER = r'''

@@ -63,6 +63,7 @@ _FIELD_LAYOUTS: dict[str, tuple[tuple[int, ...], type]] = {"attached": ((), np.i
 _DEFAULT_LAYOUT: tuple[tuple[int, ...], type] = ((2,), np.float64)  # any other field: (N, 2) floats
 _UNITLESS_FIELDS = ("attached",)
 _CONTACT_CHUNK = 64  # records per chunk of the contact map (M·16 bytes each)
+_CACHED_CHUNKS = 2  # chunks each extensible dataset keeps in memory (HDF5's chunk cache)
 
 
 class WriteError(OSError):
@@ -513,9 +514,15 @@ class _Elements:
 
 def _extensible(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: type, chunk_records: int,
                 **compress: Any) -> h5py.Dataset:
-    """An empty dataset of records of ``shape``, extensible along its first axis."""
+    """An empty dataset of records of ``shape``, extensible along its first axis. Its chunk
+    cache holds _CACHED_CHUNKS chunks, the one being filled and the one before: records are
+    appended and never read back here, and HDF5's default cache of 1 MiB per dataset only kept
+    the chunks written last, a process that grew with its file up to 1 MiB × datasets
+    (docs/soak.md)."""
+    chunk_bytes = chunk_records * int(np.prod(shape, dtype=np.int64)) * np.dtype(dtype).itemsize
     return group.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape),
-                                chunks=(chunk_records, *shape), dtype=dtype, **compress)
+                                chunks=(chunk_records, *shape), dtype=dtype,
+                                rdcc_nbytes=_CACHED_CHUNKS * chunk_bytes, **compress)
 
 
 def _contact_map(app: h5py.Group, automata: np.ndarray) -> _Elements:
