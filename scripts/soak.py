@@ -41,6 +41,8 @@ def arguments(argv) -> argparse.Namespace:
                     help="time units of each pull leg (default 100)")
     ap.add_argument("--threads", type=int, default=2, help="CPU threads (default 2)")
     ap.add_argument("--precision", choices=("f64", "f32"), default="f64")
+    ap.add_argument("--record-every", type=int, default=10,
+                    help="steps between observable records (default 10, the paper scene's)")
     ap.add_argument("--window", type=int, default=None,
                     help="steps per window (default: steps/10, a multiple of 10)")
     ap.add_argument("--run-file", default=None,
@@ -65,7 +67,7 @@ def main(argv=None) -> int:
 
     params = presets.preset(args.preset).replace(**grouped(args.set))
     slab, dt = params.slab, params.numerics.dt
-    scene = soak_scene(args.steps, dt, args.load, args.leg)
+    scene = soak_scene(args.steps, dt, args.load, args.leg, args.record_every)
     window = args.window or max(10, args.steps // 100 * 10)
     path = Path(args.run_file or Path(tempfile.mkdtemp()) / "soak.h5")
     far = far_automata(slab.columns, slab.rows, triangular(slab).fixed)
@@ -86,7 +88,7 @@ def main(argv=None) -> int:
         f"{''.join(f', {g}.{f} = {v}' for g, f, v in args.set)}: N = {slab.columns * slab.rows}"
         f" ({slab.columns} × {slab.rows}), P = {args.load:g}, dt = {dt:g}; the paper scene's "
         f"relaxation and loading, then pulls at Vx = ±1 of {args.leg:g} time units back and "
-        f"forth; a window every {window} steps.")
+        f"forth; a record every {args.record_every} steps, a window every {window} steps.")
     ctx = Context(provenance, status, r.observables["energy_ledger"].step)
     part = report(ctx, monitor.windows, b, leg_friction(r["phase"], r["Fx"], legs))
     out = Path(args.out)

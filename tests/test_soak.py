@@ -108,6 +108,9 @@ def test_the_soak_scene_alternates_its_pulls_and_ends_at_the_steps():
     assert sum(p.duration for p in scene.phases) == pytest.approx(20.0, abs=1e-12)
     with pytest.raises(ValueError, match="leg = 0"):
         soak_scene(1000, 0.02, leg=0)
+    assert scene.record_every == 10 and soak_scene(1000, 0.02, record_every=1).record_every == 1
+    with pytest.raises(ValueError, match="record_every"):
+        soak_scene(1000, 0.02, record_every=0)
 
 
 def test_far_automata_are_the_free_outer_tenth_of_the_columns():

@@ -18,9 +18,11 @@ STATM = Path("/proc/self/statm")
 """Linux's page counts of this process: its second field is the resident set, now."""
 
 
-def soak_scene(steps: int, dt: float, load: float = 25.0, leg: float = 100.0) -> Scene:
+def soak_scene(steps: int, dt: float, load: float = 25.0, leg: float = 100.0,
+               record_every: int = 10) -> Scene:
     """The paper scene's relaxation and loading, then pulls at Vx = ±1 of ``leg`` time units
-    back and forth (``pull0`` to +x, ``pull1`` back, ...), cut at ``steps``."""
+    back and forth (``pull0`` to +x, ``pull1`` back, ...), cut at ``steps``; an observable
+    record every ``record_every`` steps (the paper scene's 10 by default)."""
     if not leg > 0:
         raise ValueError(f"leg = {leg!r} is invalid: a pull's duration must be > 0")
     base = paper(load)
@@ -28,8 +30,8 @@ def soak_scene(steps: int, dt: float, load: float = 25.0, leg: float = 100.0) ->
     n_legs = max(0, int(np.ceil((steps * dt - sum(p.duration for p in head)) / leg)))
     legs = tuple(Phase(f"pull{k}", leg, "pull", vx=1.0 if k % 2 == 0 else -1.0)
                  for k in range(n_legs))
-    return dataclasses.replace(base, name="soak", phases=(*head, *legs),
-                               snapshot_every=10_000).truncated(steps * dt)
+    return dataclasses.replace(base, name="soak", phases=(*head, *legs), snapshot_every=10_000,
+                               record_every=record_every).truncated(steps * dt)
 
 
 @dataclasses.dataclass(frozen=True)
