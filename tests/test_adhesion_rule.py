@@ -87,25 +87,32 @@ def test_a_distance_criterion_releases_just_above_q_f_crit_over_k(rule, detach):
 
 def test_the_origin_reading_captures_only_within_f_crit_over_k_of_the_start():
     """Eq. 11 as one condition: the slab and the ball moved together by 0.9·f_crit/k, the
-    automata in the belt are captured; by 1.1·f_crit/k, none is."""
+    automata in the belt are captured; by 1.1·f_crit/k, none is. f_crit/k = 1.5 here, where
+    the limit's square (2.25) is neither twice (3) nor the cube (3.4) of it."""
+    limit = 1.5
     for ratio, captures in ((1.1, False), (0.9, True)):
-        params = rule_params(rule="glue", detach="origin", spread=0.0)
+        params = rule_params(rule="glue", detach="origin", spread=0.0, f_crit=limit * K)
         with ball_over_surface(params, gap=0.3) as sim:
-            shift = np.array([ratio * LIMIT, 0.0])
+            shift = np.array([ratio * limit, 0.0])
             sim.set_state(sim.positions + shift, np.zeros((sim.n, 2)))
             sim.set_ball(sim.ball.position + shift)
             sim.step()
             assert (sim.n_attached >= 6) == captures and sim.attached.any() == captures
 
 
-def test_the_force_criterion_releases_just_above_q_f_crit_in_any_direction():
-    """|f| > q·f_crit, f the slab's force on a glued automaton, set before the step: 0.95 or
-    1.05 of q·f_crit in random directions, pushing into the ball as well as pulling."""
-    sim, held, q = captured(rule_params(rule="glue", detach="force"))
-    assert np.all(sim.state.f_ball.to_numpy()[held] == 0.0)  # glued: no Eqs. 6–7 to subtract
+@pytest.mark.parametrize("rule", ["glue", "tether"])
+def test_the_force_criterion_releases_just_above_q_f_crit_in_any_direction(rule):
+    """|f| > q·f_crit, f the slab's force on a bonded automaton (its total less the ball's
+    Eqs. 6–7), both set before the step: the slab's part 0.95 or 1.05 of q·f_crit in random
+    directions, pushing into the ball as well as pulling, the ball's part 3·f_crit in others
+    (which a total or a sum would count)."""
+    sim, held, q = captured(rule_params(rule=rule, detach="force"))
     ratio = alternate(len(held), BELOW, ABOVE)
+    f_ball = sim.state.f_ball.to_numpy()
+    f_ball[held] = 3.0 * F_CRIT * directions(len(held), seed=6)
     f = sim.state.f.to_numpy()
-    f[held] = (ratio * q * F_CRIT)[:, None] * directions(len(held))
+    f[held] = f_ball[held] + (ratio * q * F_CRIT)[:, None] * directions(len(held))
+    sim.state.f_ball.from_numpy(f_ball)
     sim.state.f.from_numpy(f)
     sim.step()
     assert np.array_equal(sim.attached[held], ratio < 1)
@@ -153,23 +160,25 @@ def test_the_anchor_slides_to_the_slip_limit_on_the_side_it_was():
     assert np.allclose(after[~slid], before[~slid], rtol=0, atol=1e-7)
 
 
-@pytest.mark.parametrize("dv_crit", [0.5, 1.5])
+@pytest.mark.parametrize("dv_crit", [0.5, 1.5, math.inf])
 def test_the_velocity_test_compares_the_relative_speed_with_dv_crit(dv_crit):
     """|v − V| ≤ δv_crit (compared as squares): automata in the belt at 0.9 or 1.1 of δv_crit
     relative to the sliding ball, in random directions; only the slower are captured.
-    δv_crit = 0.5 and 1.5: on either side of 1, where a square and a double differ."""
+    δv_crit = 0.5 and 1.5: on either side of 1, where a square and a double differ; math.inf
+    (no velocity test): all of them, at 9 and 11 relative to the ball."""
     params = small_params(adhesion={"dv_crit": dv_crit}, numerics={"dt": TINY})
     sim = ball_over_surface(params, gap=0.3)
     ball_velocity = np.array([0.7, 0.0])
     sim.drive(vx=ball_velocity[0])
     ratio = alternate(sim.n, 0.9, 1.1)
-    sim.set_state(sim.positions,
-                  ball_velocity + (ratio * dv_crit)[:, None] * directions(sim.n, seed=2))
+    speed = ratio * (dv_crit if math.isfinite(dv_crit) else 10.0)
+    sim.set_state(sim.positions, ball_velocity + speed[:, None] * directions(sim.n, seed=2))
     distance = np.linalg.norm(sim.positions - sim.ball.position, axis=1) - params.ball.R
     close = (np.abs(distance) <= params.adhesion.dR_crit) & ~sim.lattice.fixed
     sim.step()
-    expected = close & (ratio < 1)
-    assert expected.sum() >= 3 and (close & (ratio > 1)).sum() >= 3
+    expected = close & ((ratio < 1) | (dv_crit == math.inf))
+    assert (close & (ratio < 1)).sum() >= 3 and (close & (ratio > 1)).sum() >= 3
+    assert np.allclose(sim.ball.velocity, ball_velocity)
     assert np.array_equal(sim.attached, expected)
 
 
