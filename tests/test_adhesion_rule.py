@@ -206,6 +206,13 @@ def hash_uniform(salt: int, i: np.ndarray, k: np.ndarray) -> np.ndarray:
     return (h >> np.uint64(8)).astype(np.float64) / 2.0 ** 24
 
 
+def spread_factors(seed: int, index: np.ndarray, count: int) -> np.ndarray:
+    """q = 1 + spread·(2u − 1) of the automata of ``index`` (within their member) at their
+    capture number ``count`` (0 first), u the hash; the engine's own order of operations."""
+    u = hash_uniform(salt_of(seed), index.astype(np.int32), np.full(len(index), count))
+    return (2.0 * SPREAD) * u + (1.0 - SPREAD)
+
+
 @ti.kernel
 def _rule_uniforms(rule: ti.template(), i: ti.types.ndarray(), k: ti.types.ndarray(),
                    out: ti.types.ndarray()):
@@ -238,16 +245,12 @@ def test_each_capture_counts_once_and_draws_its_factor_from_the_hash():
                           numerics={"dt": TINY})
     sim = ball_over_surface(params, gap=0.3)
     home = sim.ball.position.copy()
-
-    def factors(count: int) -> np.ndarray:
-        u = hash_uniform(salt_of(seed), held.astype(np.int32), np.full(len(held), count))
-        return (2.0 * SPREAD) * u + (1.0 - SPREAD)
-
     sim.step()
     held = np.flatnonzero(sim.attached)
     assert len(held) >= 6
     np.testing.assert_array_equal(sim.state.captures.to_numpy(), sim.attached.astype(np.int32))
-    np.testing.assert_array_equal(sim.state.factor.to_numpy()[held], factors(0))
+    factor = sim.state.factor.to_numpy()[held]
+    np.testing.assert_array_equal(factor, spread_factors(seed, held, 0))
     sim.set_ball(home + [0.0, 2.0])
     sim.step()
     assert not sim.attached.any()
@@ -256,7 +259,16 @@ def test_each_capture_counts_once_and_draws_its_factor_from_the_hash():
     sim.step()
     assert np.array_equal(np.flatnonzero(sim.attached), held)
     np.testing.assert_array_equal(sim.state.captures.to_numpy()[held], 2)
-    np.testing.assert_array_equal(sim.state.factor.to_numpy()[held], factors(1))
+    factor = sim.state.factor.to_numpy()[held]
+    np.testing.assert_array_equal(factor, spread_factors(seed, held, 1))
+
+
+def exponentials(seed: int, index: np.ndarray, step: int) -> np.ndarray:
+    """Bell's draws E = −ln(1 − u) of the automata of ``index`` (within their member) at
+    ``step``, u Philox4x32-10 of counter (index, step, 0, 0) and key (seed, KINETICS_STREAM)."""
+    zero = np.zeros(len(index))
+    counter = np.stack([index, np.full(len(index), step), zero, zero], axis=1).astype(np.uint32)
+    return -np.log1p(-philox.uniforms(counter, np.array([seed, KINETICS_STREAM], np.uint32)))
 
 
 def test_bell_binds_and_unbinds_exactly_as_philox_draws():
@@ -276,14 +288,12 @@ def test_bell_binds_and_unbinds_exactly_as_philox_draws():
     offsets = sim.positions - sim.ball.position
     sim.set_attachment(np.arange(sim.n) % 2 == 0,
                        offsets - (force / K)[:, None] * directions(sim.n, seed=5))
-    index = np.arange(sim.n, dtype=np.uint32)
+    index = np.arange(sim.n)
     unbound, bound = 0, 0
     for step in range(3):
         was = sim.attached
         f = K * np.linalg.norm(sim.positions - sim.ball.position - sim.anchors, axis=1)
-        counter = np.stack([index, np.full(sim.n, step), np.zeros(sim.n), np.zeros(sim.n)],
-                           axis=1).astype(np.uint32)
-        e = -np.log1p(-philox.uniforms(counter, np.array([seed, KINETICS_STREAM], np.uint32)))
+        e = exponentials(seed, index, step)
         threshold = np.where(was, k_off * np.exp(f / f_beta), k_on) * TINY
         assert np.all(np.abs(e / threshold - 1.0)[free] > 1e-6)
         expected = np.where(free, was ^ (e < threshold), was)
@@ -292,3 +302,27 @@ def test_bell_binds_and_unbinds_exactly_as_philox_draws():
         unbound += int((was & ~expected).sum())
         bound += int((~was & expected).sum())
     assert unbound >= 5 and bound >= 5 and sim.attached[free].sum() >= 5
+
+
+def test_an_ensemble_member_draws_as_its_run_alone():
+    """Two members, every automaton free in the belt (Bell, k_on·dt = 0.5, spread 0.5): in each
+    member the automaton j within it binds in the first step iff E(j) < k_on·dt and draws the
+    factor of hash(j, 0), as in a run of its own: both draws are keyed on the index within the
+    member, not in the ensemble."""
+    seed, k_on = 9, 5e8
+    params = small_params(adhesion={"kinetics": "bell", "k_on": k_on, "f_crit": 1e6,
+                                    "dv_crit": math.inf, "dR_crit": EVERYWHERE, "spread": SPREAD,
+                                    "seed": seed}, numerics={"dt": TINY})
+    with Simulation(params, members=2) as ens:
+        ens.set_attachment(np.zeros(ens.n, bool))
+        ens.step()
+        per = ens.per
+        attached = ens.attached.reshape(2, per)
+        factor = ens.state.factor.to_numpy().reshape(2, per)
+        free = ~ens.lattice.fixed
+    j = np.arange(per)
+    binds = free & (exponentials(seed, j, 0) < k_on * TINY)
+    assert 5 <= binds.sum() <= free.sum() - 5
+    for member in range(2):
+        assert np.array_equal(attached[member], binds), member
+        np.testing.assert_array_equal(factor[member, binds], spread_factors(seed, j[binds], 0))
