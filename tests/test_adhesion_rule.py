@@ -18,7 +18,6 @@ import taichi as ti
 from cases import small_params
 from taichi_adhesion import Simulation
 from taichi_adhesion.engine import philox
-from taichi_adhesion.engine.adhesion import KINETICS_STREAM
 from taichi_adhesion.studies.kinetics import EVERYWHERE
 from test_adhesion import TINY, ball_over_surface
 
@@ -261,6 +260,10 @@ def test_each_capture_counts_once_and_draws_its_factor_from_the_hash():
     np.testing.assert_array_equal(sim.state.captures.to_numpy()[held], 2)
     factor = sim.state.factor.to_numpy()[held]
     np.testing.assert_array_equal(factor, spread_factors(seed, held, 1))
+
+
+KINETICS_STREAM = int.from_bytes(b"Kine", "big")
+"""The kinetics' second key word as documented ("Kine", 0x4B696E65), not read from the engine."""
 
 
 def exponentials(seed: int, index: np.ndarray, step: int) -> np.ndarray:
