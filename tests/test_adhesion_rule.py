@@ -16,7 +16,7 @@ import pytest
 import taichi as ti
 
 from cases import small_params
-from taichi_adhesion import Simulation
+from taichi_adhesion import Simulation, terms
 from taichi_adhesion.engine import philox
 from taichi_adhesion.studies.kinetics import EVERYWHERE
 from test_adhesion import TINY, ball_over_surface
@@ -82,6 +82,21 @@ def test_a_distance_criterion_releases_just_above_q_f_crit_over_k(rule, detach):
     set_anchors(sim, held, sim.anchors[held] + shift)
     sim.step()
     assert np.array_equal(sim.attached[held], ratio < 1)
+
+
+def test_a_tethers_capture_and_release_book_its_spring_energy_as_events():
+    """The ledger's events column books the change of the automaton's own ball terms: a capture
+    onto an anchor at its offset (anchor = 'attach') puts no spring energy in (0 to round-off);
+    a release takes ½k·|e|² out, e the spring's extension; Eqs. 6–7 act before and after (contact
+    'kept') and cancel. Energies of ~10 here: agreement to 1e-9."""
+    sim, held, q = captured(rule_params())
+    events = terms.LEDGER.index("events")
+    assert abs(sim.ledgers()[0, events]) < 1e-9
+    shift = (ABOVE * q * LIMIT)[:, None] * directions(len(held))
+    set_anchors(sim, held, sim.anchors[held] + shift)
+    sim.step()
+    assert not sim.attached[held].any()
+    assert sim.ledgers()[0, events] == pytest.approx(-0.5 * K * np.sum(shift ** 2), abs=1e-9)
 
 
 def test_the_origin_reading_captures_only_within_f_crit_over_k_of_the_start():
