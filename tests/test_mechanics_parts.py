@@ -218,8 +218,9 @@ def test_the_page_s_dispersion_table_has_the_module_s_wavelengths():
 # --- a pulse's arrival -------------------------------------------------------------------------
 
 def parabola(times: np.ndarray, peak: float) -> np.ndarray:
-    """3 − 2·(t − peak)²: the three-point parabola through its largest sample is itself."""
-    return 3.0 - 2.0 * (times - peak) ** 2
+    """3 − 5·(t − peak)²: the three-point parabola through its largest sample is itself (its
+    second difference over TIMES, −2·5·0.5² = −2.5, is not ±1, so dividing by it shows)."""
+    return 3.0 - 5.0 * (times - peak) ** 2
 
 
 TIMES = 2.0 + 0.5 * np.arange(20)
