@@ -229,7 +229,6 @@ def test_uncompressed_snapshots(tmp_path):
     assert list(open_run(path).snapshots) == ["position"]
 
 
-
 def test_every_extensible_dataset_caches_two_of_its_chunks(tmp_path):
     """The writer appends records and never reads them back: each extensible dataset's chunk
     cache holds the chunk being filled and the one before, 2 × its chunk's bytes, not HDF5's
@@ -245,6 +244,7 @@ def test_every_extensible_dataset_caches_two_of_its_chunks(tmp_path):
     assert {"observables/Fx/value", "observables/ball/value", "observables/Fx/time",
             "particles/slab/position/value", "taichi_adhesion/contact/position/value"} <= set(caches)
     assert {name: c for name, c in caches.items() if c[0] != c[1]} == {}
+
 
 # ------------------------------------------------------------------------------ killed writers
 
